@@ -1,0 +1,47 @@
+"""optitraj: trajectory methods from the literature as real optimization problems, verified
+exactly and compared with TOPP-RA and Ruckig.
+
+Typical use::
+
+    import optitraj as ot
+    spec = ot.load_spec("problems/puma560_polynomial_joint.yaml")
+    results = ot.solve(spec)              # list of SolveResult
+    r = results[0]; r.status, r.certified, r.trajectory.sample(1.0, order=1)
+"""
+
+__version__ = "0.1.0"
+
+from .errors import OptitrajError, SpecError, UserError  # noqa: E402
+from .status import Status  # noqa: E402
+from .trajectory import SampledTrajectory, Trajectory, read_csv  # noqa: E402
+from .verify import Limits, Verification, exact_peaks, verify  # noqa: E402
+
+_LAZY = {
+    "load_spec": ("optitraj.spec.loader", "load_spec"),
+    "parse_spec": ("optitraj.spec.loader", "parse_spec"),
+    "json_schema": ("optitraj.spec.loader", "json_schema"),
+    "solve": ("optitraj.solve", "solve"),
+    "SolveResult": ("optitraj.solve", "SolveResult"),
+    "certify": ("optitraj.certify", "certify"),
+    "PLANNERS": ("optitraj.formulations", "PLANNERS"),
+    "boundary_polynomial": ("optitraj.curves.polynomial", "boundary_polynomial"),
+    "waypoint_polynomial": ("optitraj.curves.piecewise", "waypoint_polynomial"),
+    "kappa_jerk": ("optitraj.metrics", "kappa_jerk"),
+    "overshoot": ("optitraj.metrics", "overshoot"),
+}
+
+
+def __getattr__(name):
+    # Why: keeps ``import optitraj`` fast (no pydantic/solver imports until needed).
+    if name in _LAZY:
+        import importlib
+
+        mod, attr = _LAZY[name]
+        value = getattr(importlib.import_module(mod), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'optitraj' has no attribute {name!r}")
+
+
+__all__ = ["Limits", "OptitrajError", "SampledTrajectory", "SpecError", "Status", "Trajectory",
+           "UserError", "Verification", "exact_peaks", "read_csv", "verify", *_LAZY]

@@ -1,0 +1,214 @@
+"""Command-line interface: parse options -> one library call -> print. No logic of its own.
+
+Exit codes: 0 every case solved and certified; 1 some case infeasible/failed/not certified;
+2 invalid input (message names the field; nothing is written).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="optitraj: trajectory optimization from the literature, verified exactly.")
+# Why: off a terminal rich falls back to 80 columns, which truncates the results table.
+console = Console(width=None if sys.stdout.isatty() else 160)
+err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
+
+EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+
+
+def _user_error(exc: Exception) -> None:
+    err_console.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
+    raise typer.Exit(EXIT_INVALID)
+
+
+def _fmt(x, nd=5) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        return f"{x:.{nd}g}"
+    return str(x)
+
+
+def results_table(results, title: str) -> Table:
+    t = Table(title=title, title_justify="left")
+    for col, just in (("case", "left"), ("method", "left"), ("status", "left"),
+                      ("duration s", "right"), ("max|v|", "right"), ("max|a|", "right"),
+                      ("max|j|", "right"), ("worst ratio", "right"), ("certified", "left"),
+                      ("solve ms", "right")):
+        t.add_column(col, justify=just)
+    for r in results:
+        m, v = r.metrics, r.verification
+        style = "green" if r.ok else ("yellow" if r.status.ok else "red")
+        cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({v.method})"
+        t.add_row(r.name, r.method, f"[{style}]{r.status.value}[/]", _fmt(r.duration_s),
+                  _fmt(m.get("max_peak_velocity")), _fmt(m.get("max_peak_acceleration")),
+                  _fmt(m.get("max_peak_jerk")),
+                  _fmt(None if v is None or not v.ratios else v.worst_ratio, 4), cert,
+                  f"{1000 * r.solve_time_s:.2f}")
+    return t
+
+
+def _print_notes(results) -> None:
+    for r in results:
+        if r.message and not r.ok:
+            console.print(f"  [bold]{r.name}[/]: {r.message}", highlight=False)
+        if r.suggestion:
+            console.print(f"    suggestion: {r.suggestion}", highlight=False)
+
+
+@app.command()
+def solve(
+    spec: Annotated[Path, typer.Argument(help="YAML problem spec.")],
+    out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Output directory.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
+    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
+) -> None:
+    """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md."""
+    from .errors import UserError
+    from .report.writers import write_results
+    from .solve import solve_case
+    from .spec.loader import load_spec
+
+    try:
+        s = load_spec(spec)
+    except UserError as exc:
+        _user_error(exc)
+    cases = list(s.cases)
+    if case:
+        unknown = [c for c in case if c not in s.case_names]
+        if unknown:
+            _user_error(ValueError(f"--case: no case named {', '.join(unknown)} in {spec} "
+                                   f"(cases: {', '.join(s.case_names)})"))
+        cases = [c for c in cases if c.name in case]
+    if planner is not None:
+        from .formulations import PLANNERS
+
+        if planner not in PLANNERS:
+            _user_error(ValueError(f"--planner: unknown planner {planner!r} "
+                                   f"(known: {', '.join(sorted(PLANNERS))})"))
+    results = []
+    if len(cases) > 1:
+        from rich.progress import Progress
+
+        with Progress(console=err_console, transient=True) as progress:
+            task = progress.add_task(f"solving {spec.name}", total=len(cases))
+            for c in cases:
+                progress.update(task, description=f"solving {c.name}")
+                results.append(solve_case(c, planner))
+                progress.advance(task)
+    else:
+        results = [solve_case(c, planner) for c in cases]
+    console.print(results_table(results, f"{s.name} ({spec})"))
+    _print_notes(results)
+    if out is not None:
+        path = write_results(results, out, str(spec), plots=not no_plots)
+        console.print(f"wrote {path}/result.json, CSV, plots and summary.md", highlight=False)
+    raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
+
+
+@app.command()
+def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
+    """Check SPEC and list every problem with its field path; exit 2 if invalid."""
+    from .errors import UserError
+    from .spec.loader import load_spec
+
+    try:
+        s = load_spec(spec)
+    except UserError as exc:
+        _user_error(exc)
+    console.print(f"{spec}: valid — {len(s.cases)} case(s): {', '.join(s.case_names)}",
+                  highlight=False)
+
+
+@app.command()
+def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Write to file.")] = None) -> None:
+    """Print the JSON Schema of spec files (for editor completion/validation)."""
+    from .spec.loader import json_schema
+
+    text = json.dumps(json_schema(), indent=2)
+    if out is None:
+        sys.stdout.write(text + "\n")
+    else:
+        out.write_text(text + "\n")
+        console.print(f"wrote {out}")
+
+
+@app.command("list")
+def list_(problems: Annotated[Path, typer.Option(help="Folder of specs.")] = Path("problems")) -> None:
+    """List case kinds, planners and the bundled problem specs."""
+    from .errors import UserError
+    from .formulations import DEFAULT_PLANNER, PLANNERS
+    from .spec.loader import CASE_MODELS, load_spec
+
+    t = Table(title="case kinds", title_justify="left")
+    t.add_column("kind")
+    t.add_column("default planner")
+    t.add_column("planners")
+    t.add_column("description")
+    for kind, model in sorted(CASE_MODELS.items()):
+        names = [n for n, p in PLANNERS.items() if kind in p.kinds]
+        doc = (model.__doc__ or "").strip().splitlines()[0]
+        t.add_row(kind, DEFAULT_PLANNER.get(kind, "–"), ", ".join(names), doc)
+    console.print(t)
+    if problems.is_dir():
+        t2 = Table(title=f"problems in {problems}/", title_justify="left")
+        t2.add_column("spec")
+        t2.add_column("cases")
+        for f in sorted(problems.glob("*.yaml")):
+            try:
+                s = load_spec(f)
+                t2.add_row(f.name, ", ".join(s.case_names))
+            except UserError as exc:
+                t2.add_row(f.name, f"[red]invalid: {len(getattr(exc, 'issues', []))} problem(s)[/]")
+        console.print(t2)
+
+
+@app.command()
+def certify(
+    traj: Annotated[Path, typer.Argument(help="Trajectory CSV: t, q_<j>.. [qd_<j>.., qdd_<j>.., qddd_<j>..].")],
+    limits: Annotated[Path, typer.Option("--limits", "-l", help="Limits YAML (position/velocity/acceleration/jerk, units).")],
+    json_out: Annotated[Optional[Path], typer.Option("--json", help="Write the report as JSON.")] = None,
+) -> None:
+    """Independent limit check of a trajectory made by any tool; exit 1 if a limit is exceeded."""
+    from .certify import certify as _certify
+    from .errors import UserError
+
+    try:
+        ver = _certify(traj, limits)
+    except (UserError, ValueError) as exc:
+        _user_error(exc)
+    how = "exact (continuous time)" if ver.method == "exact" else \
+        f"sampled at {ver.resolution:.4g} s resolution (not a proof between samples)"
+    console.print(f"{traj}: {'[green]within limits[/]' if ver.certified else '[red]LIMITS EXCEEDED[/]'}"
+                  f" — check {how}; worst ratio {ver.worst_ratio:.6g}", highlight=False)
+    if ver.notes:
+        console.print("  note: " + "; ".join(ver.notes), highlight=False)
+    if ver.violations:
+        t = Table(title="violations (worst per joint and limit)", title_justify="left")
+        for col in ("limit", "joint", "time s", "value", "limit value", "ratio"):
+            t.add_column(col)
+        for v in ver.violations:
+            t.add_row(v.quantity, v.joint, f"{v.time:.6g}", f"{v.value:.6g}", f"{v.limit:.6g}",
+                      f"{v.ratio:.6g}")
+        console.print(t)
+    if json_out is not None:
+        json_out.write_text(json.dumps(ver.to_dict(), indent=2))
+    raise typer.Exit(EXIT_OK if ver.certified else EXIT_FAILED)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,17 @@
+"""Curve constructors (fitting); the representation lives in :mod:`optitraj.trajectory`."""
+
+from .piecewise import waypoint_polynomial
+from .polynomial import (
+    boundary_polynomial,
+    max_normalized_derivatives,
+    normalized_coefficients,
+    rest_to_rest_peak_factors,
+)
+
+__all__ = [
+    "boundary_polynomial",
+    "normalized_coefficients",
+    "max_normalized_derivatives",
+    "rest_to_rest_peak_factors",
+    "waypoint_polynomial",
+]

@@ -1,0 +1,85 @@
+"""Planner interface and registry: paper formulations and baselines behind one shape.
+
+A planner declares which case kinds it takes (``kinds``) and may refuse a case with a reason
+(``accepts``); ``plan`` turns a case into a :class:`PlanOutput`. It never verifies its own
+output: :func:`optitraj.solve` does that independently.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from ..status import Status
+from ..trajectory import SampledTrajectory, Trajectory
+from ..verify import Limits
+
+
+@dataclass(frozen=True)
+class PlanOutput:
+    """What a planner returns (before independent verification).
+
+    Attributes
+    ----------
+    status : Status
+    trajectory : Trajectory or SampledTrajectory or None
+    limits : Limits
+        The limits the trajectory must satisfy (checked by :func:`optitraj.verify.verify`).
+    conditions : list of (time, order, values)
+        Pass-through / boundary values the trajectory must take.
+    continuity_order : int or list of int or None
+        Continuity the representation promises at interior breakpoints.
+    fixed_timing : bool
+        True when the problem fixes the timing (interpolation): a limit violation then makes
+        the case infeasible, and the needed time stretch is suggested.
+    """
+
+    status: Status
+    trajectory: Trajectory | SampledTrajectory | None
+    limits: Limits = field(default_factory=Limits)
+    objective: float | None = None
+    solver: str = "closed-form"
+    message: str = ""
+    metrics: dict[str, Any] = field(default_factory=dict)
+    conditions: list = field(default_factory=list)
+    continuity_order: Any = None
+    fixed_timing: bool = False
+    solver_stats: dict[str, Any] = field(default_factory=dict)
+    artifacts: dict[str, Any] = field(default_factory=dict)
+
+
+class Planner:
+    """Base class. Subclasses set ``name``, ``kinds`` and implement :meth:`plan`."""
+
+    name: ClassVar[str] = ""
+    kinds: ClassVar[tuple[str, ...]] = ()
+    description: ClassVar[str] = ""
+
+    def accepts(self, case) -> str | None:
+        """``None`` if the planner can solve ``case``, else the reason it cannot."""
+        if case.kind not in self.kinds:
+            return f"planner {self.name!r} handles kinds {list(self.kinds)}, not {case.kind!r}"
+        return None
+
+    def plan(self, case) -> PlanOutput:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+PLANNERS: dict[str, Planner] = {}
+DEFAULT_PLANNER: dict[str, str] = {}
+
+
+def register_planner(cls: type[Planner], default_for: tuple[str, ...] = ()) -> type[Planner]:
+    """Register a planner instance under its name (and as default for some kinds)."""
+    PLANNERS[cls.name] = cls()
+    for kind in default_for:
+        DEFAULT_PLANNER[kind] = cls.name
+    return cls
+
+
+def planner(name: str, default_for: tuple[str, ...] = ()):
+    """Class decorator form of :func:`register_planner`."""
+    def deco(cls):
+        cls.name = name
+        return register_planner(cls, default_for)
+    return deco

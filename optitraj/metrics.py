@@ -1,0 +1,134 @@
+"""Metrics computed from a trajectory (exactly for piecewise polynomials).
+
+- ``kappa_jerk = sqrt((1/n) sum_i int j_i(t)^2 dt)`` (paper 001 eq. 18): exact polynomial
+  integration per segment for a ``Trajectory``; trapezoidal rule over the samples otherwise.
+- overshoot: per segment, travel beyond the segment's end value in the direction of motion and
+  travel back past its start value, as a percentage of the segment's displacement; and whether
+  each joint moves monotonically (no velocity sign reversal) on each segment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .trajectory import SampledTrajectory, Trajectory, _derivative_coeffs
+from .verify import extrema
+
+
+def _integrate_square(coeffs: np.ndarray, h: float) -> np.ndarray:
+    """int_0^h p(tau)^2 dtau for each row of ascending coeffs (n, K)."""
+    out = np.empty(coeffs.shape[0])
+    for j, c in enumerate(coeffs):
+        sq = np.convolve(c, c)
+        powers = np.arange(1, sq.size + 1)
+        out[j] = float(np.sum(sq * h ** powers / powers))
+    return out
+
+
+def jerk_integral(traj: Trajectory | SampledTrajectory) -> np.ndarray:
+    """Per joint ``int j(t)^2 dt`` over the whole trajectory, shape (n,)."""
+    if isinstance(traj, Trajectory):
+        c = _derivative_coeffs(traj.coeffs, 3)
+        return sum(_integrate_square(c[s], float(h)) for s, h in enumerate(traj.durations))
+    j = traj.sample(traj.t, 3)
+    return np.trapezoid(j**2, traj.t, axis=0)
+
+
+def kappa_jerk(traj: Trajectory | SampledTrajectory) -> float:
+    """Paper 001 eq. (18): sqrt of the joint-averaged integral of squared jerk."""
+    return float(np.sqrt(np.mean(jerk_integral(traj))))
+
+
+def acceleration_energy(traj: Trajectory | SampledTrajectory) -> np.ndarray:
+    """Per joint ``int a(t)^2 dt`` (energy proxy without a dynamic model)."""
+    if isinstance(traj, Trajectory):
+        c = _derivative_coeffs(traj.coeffs, 2)
+        return sum(_integrate_square(c[s], float(h)) for s, h in enumerate(traj.durations))
+    a = traj.sample(traj.t, 2)
+    return np.trapezoid(a**2, traj.t, axis=0)
+
+
+@dataclass(frozen=True)
+class Overshoot:
+    """Overshoot per joint (worst segment): percent of the displacement, and monotonicity."""
+
+    percent: np.ndarray      # (n,) travel beyond target (or behind start), % of |displacement|
+    absolute: np.ndarray     # (n,) same in joint units
+    monotone: np.ndarray     # (n,) bool, no reversal on any segment
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"overshoot_percent": self.percent.tolist(),
+                "overshoot_abs": self.absolute.tolist(),
+                "monotone": [bool(m) for m in self.monotone]}
+
+
+def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1e-9) -> Overshoot:
+    """Overshoot of each joint on each segment between consecutive ``breaks``.
+
+    For a ``Trajectory`` the segments default to its own polynomial pieces and the extrema are
+    exact; for a sampled one, ``breaks`` defaults to the start and end (one motion).
+    A joint with zero displacement on a segment counts its whole excursion as overshoot
+    (absolute only; percent is reported as inf if it moves at all).
+    """
+    if breaks is None:
+        breaks = traj.breaks if isinstance(traj, Trajectory) else np.array([traj.t0, traj.tf])
+    breaks = np.asarray(breaks, dtype=float)
+    n = traj.n_joints
+    pct = np.zeros(n)
+    ab = np.zeros(n)
+    mono = np.ones(n, dtype=bool)
+    ends = traj.sample(breaks, 0)
+    for s in range(breaks.size - 1):
+        a, b = breaks[s], breaks[s + 1]
+        if isinstance(traj, Trajectory):
+            piece = _restrict(traj, a, b)
+        else:
+            m = (traj.t >= a) & (traj.t <= b)
+            piece = SampledTrajectory(traj.t[m], traj.position[m], traj.velocity[m],
+                                      traj.acceleration[m], traj.jerk[m], traj.joint_names)
+        ex = extrema(piece, max_order=1)
+        x0, xf = ends[s], ends[s + 1]
+        d = xf - x0
+        sgn = np.where(d >= 0, 1.0, -1.0)
+        beyond = np.where(sgn > 0, ex.maximum["position"] - xf, xf - ex.minimum["position"])
+        behind = np.where(sgn > 0, x0 - ex.minimum["position"], ex.maximum["position"] - x0)
+        excess = np.maximum(0.0, np.maximum(beyond, behind))
+        scale = np.maximum(np.abs(d), 1e-300)
+        tol = rtol * np.maximum(1.0, np.abs(d))
+        excess = np.where(excess > tol, excess, 0.0)
+        p = np.where(np.abs(d) > 0, 100.0 * excess / scale, np.where(excess > 0, np.inf, 0.0))
+        ab = np.maximum(ab, excess)
+        pct = np.maximum(pct, p)
+        vmin, vmax = ex.minimum["velocity"], ex.maximum["velocity"]
+        vtol = rtol * np.maximum(1.0, ex.peak["velocity"])
+        reverse = np.where(sgn > 0, vmin < -vtol, vmax > vtol)
+        mono &= ~reverse
+    return Overshoot(pct, ab, mono)
+
+
+def _restrict(traj: Trajectory, a: float, b: float) -> Trajectory:
+    """Sub-trajectory on [a, b] when a, b are breakpoints (the common case) or inside one."""
+    i0 = int(traj.segment_index(np.array([a]))[0])
+    i1 = int(traj.segment_index(np.array([b - 1e-12 * max(1.0, abs(b))]))[0])
+    if np.isclose(traj.breaks[i0], a) and np.isclose(traj.breaks[i1 + 1], b):
+        return Trajectory(traj.breaks[i0 : i1 + 2], traj.coeffs[i0 : i1 + 1], traj.joint_names)
+    # general case: re-expand the covering segments (rare; exact by polynomial shift)
+    from numpy.polynomial import polynomial as P
+
+    new_b, new_c = [a], []
+    for s in range(i0, i1 + 1):
+        lo, hi = max(a, traj.breaks[s]), min(b, traj.breaks[s + 1])
+        shift = lo - traj.breaks[s]
+        rows = []
+        for c in traj.coeffs[s]:
+            # p(tau + shift) in powers of tau
+            q = np.zeros_like(c)
+            for k in range(c.size - 1, -1, -1):
+                q = P.polyadd(P.polymul(q, [shift, 1.0]), [c[k]])[: c.size]
+            rows.append(np.pad(q, (0, c.size - q.size)))
+        new_c.append(rows)
+        new_b.append(hi)
+    return Trajectory(np.array(new_b), np.array(new_c), traj.joint_names)

@@ -1,0 +1,65 @@
+"""Plots of trajectories (the only module that imports matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..trajectory import ORDER_NAMES, Trajectory
+
+UNITS = {"position": "", "velocity": "/s", "acceleration": "/s²", "jerk": "/s³"}
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_result(result, path: str | Path, title: str | None = None) -> Path:
+    """Position, velocity, acceleration and jerk vs time, one line per joint, limits dashed.
+
+    Exact peaks found by the verifier are marked with a dot on each curve.
+    """
+    plt = _mpl()
+    traj = result.trajectory
+    t = traj.time_grid(n=2000) if isinstance(traj, Trajectory) else traj.t
+    lim = result.limits.for_joints(traj.n_joints)
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    ver = result.verification
+    for k, (ax, name) in enumerate(zip(axes, ORDER_NAMES)):
+        y = traj.sample(t, k)
+        for j in range(traj.n_joints):
+            c = colors[j % len(colors)]
+            ax.plot(t, y[:, j], color=c, lw=1.4, label=traj.joint_names[j])
+            if ver is not None:
+                tp = ver.extrema.peak_time[name][j]
+                ax.plot([tp], traj.sample(np.array([tp]), k)[:, j], "o", color=c, ms=4)
+            bound = getattr(lim, name)
+            if bound is not None:
+                if name == "position":
+                    for b in bound[j]:
+                        ax.axhline(b, color=c, ls="--", lw=0.8, alpha=0.7)
+                else:
+                    for b in (bound[j], -bound[j]):
+                        ax.axhline(b, color=c, ls="--", lw=0.8, alpha=0.7)
+        if isinstance(traj, Trajectory) and traj.n_segments > 1:
+            for tb in traj.breaks[1:-1]:
+                ax.axvline(tb, color="0.7", lw=0.6, ls=":")
+        ax.set_ylabel(f"{name}\n[unit{UNITS[name]}]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8, ncol=min(6, traj.n_joints))
+    axes[-1].set_xlabel("time [s]")
+    cert = "certified" if result.certified else "NOT certified"
+    how = "" if ver is None else f" ({ver.method})"
+    fig.suptitle(title or f"{result.name} — {result.method} — {result.status.value}, {cert}{how}")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

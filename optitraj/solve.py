@@ -1,0 +1,243 @@
+"""One entry point: ``solve(case_or_spec, planner=...) -> SolveResult``.
+
+The data flow is one way: planner.accepts -> planner.plan -> verify (independent of the
+planner) -> metrics -> frozen :class:`SolveResult`.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .formulations.base import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
+from .metrics import kappa_jerk, overshoot
+from .spec.loader import Spec, _ensure_registered
+from .status import Status
+from .trajectory import SampledTrajectory, Trajectory
+from .verify import Limits, Verification, time_scale_to_fit, verify
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """Everything known about one solved case. The trajectory is usable directly.
+
+    Attributes
+    ----------
+    name, kind, method : str
+        Case name, case kind, planner name.
+    status : Status
+    trajectory : Trajectory or SampledTrajectory or None
+    verification : Verification or None
+        Independent check (``certified``, peaks, violations, exact or sampled).
+    metrics : dict
+        Duration, kappa_jerk, overshoot and formulation-specific values.
+    message : str
+        Why the status is what it is (binding constraint, solver message).
+    suggestion : str
+        Where cheap to compute, the smallest change that would make an infeasible case
+        feasible.
+    """
+
+    name: str
+    kind: str
+    method: str
+    status: Status
+    trajectory: Trajectory | SampledTrajectory | None
+    verification: Verification | None
+    limits: Limits
+    metrics: dict[str, Any] = field(default_factory=dict)
+    objective: float | None = None
+    solver: str = ""
+    solve_time_s: float = 0.0
+    message: str = ""
+    suggestion: str = ""
+    solver_stats: dict[str, Any] = field(default_factory=dict)
+    artifacts: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def certified(self) -> bool:
+        return bool(self.verification is not None and self.verification.certified
+                    and self.status.ok)
+
+    @property
+    def duration_s(self) -> float | None:
+        return None if self.trajectory is None else self.trajectory.duration
+
+    @property
+    def ok(self) -> bool:
+        return self.status.ok and self.certified
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``result.json`` record of this case (see docs/result-json.md)."""
+        v = self.verification
+        n = self.trajectory.n_joints if self.trajectory is not None else 0
+        peaks = ({k: val.tolist() for k, val in v.peaks.items()} if v is not None
+                 else {k: [] for k in ("position", "velocity", "acceleration", "jerk")})
+        return _jsonable({
+            "name": self.name,
+            "kind": self.kind,
+            "method": self.method,
+            "status": self.status.value,
+            "duration_s": self.duration_s,
+            "joints": list(self.trajectory.joint_names) if self.trajectory is not None else [],
+            "peaks": peaks,
+            "limits": self.limits.for_joints(n).to_dict() if n else self.limits.to_dict(),
+            "certified": self.certified,
+            "certificate": (None if v is None else
+                            {"method": v.method, "resolution_s": v.resolution,
+                             "worst_ratio": v.worst_ratio,
+                             "condition_error": v.condition_error,
+                             "violations": [x.__dict__ for x in v.violations],
+                             "notes": list(v.notes)}),
+            "max_violation": None if v is None else v.max_violation,
+            "solve_time_s": self.solve_time_s,
+            "objective": self.objective,
+            "solver": self.solver,
+            "message": self.message,
+            "suggestion": self.suggestion,
+            "metrics": self.metrics,
+        })
+
+    def __repr__(self) -> str:
+        d = "-" if self.duration_s is None else f"{self.duration_s:.6g} s"
+        return (f"SolveResult(name={self.name!r}, method={self.method!r}, "
+                f"status={self.status.value}, duration={d}, certified={self.certified})")
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return f if np.isfinite(f) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    if isinstance(obj, Status):
+        return obj.value
+    return obj
+
+
+def get_planner(name: str | Planner | None, case) -> Planner:
+    _ensure_registered()
+    if isinstance(name, Planner):
+        return name
+    if name is None:
+        name = getattr(case, "method", None) or DEFAULT_PLANNER.get(case.kind)
+        if name is None:
+            raise KeyError(f"no default planner for kind {case.kind!r}")
+    try:
+        return PLANNERS[name]
+    except KeyError:
+        raise KeyError(f"unknown planner {name!r}; known: {sorted(PLANNERS)}") from None
+
+
+def _common_metrics(traj, v: Verification) -> dict[str, Any]:
+    ov = overshoot(traj)
+    out: dict[str, Any] = {
+        "duration_s": traj.duration,
+        "kappa_jerk": kappa_jerk(traj),
+        "mean_peak_velocity": float(np.mean(v.peaks["velocity"])),
+        "mean_peak_acceleration": float(np.mean(v.peaks["acceleration"])),
+        "max_peak_velocity": float(np.max(v.peaks["velocity"])),
+        "max_peak_acceleration": float(np.max(v.peaks["acceleration"])),
+        "max_peak_jerk": float(np.max(v.peaks["jerk"])),
+    }
+    out.update(ov.to_dict())
+    return out
+
+
+def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveResult:
+    traj = out.trajectory
+    status, message, suggestion = out.status, out.message, ""
+    ver = None
+    metrics = dict(out.metrics)
+    if traj is not None:
+        ver = verify(traj, out.limits, conditions=out.conditions,
+                     continuity_order=out.continuity_order)
+        metrics = {**_common_metrics(traj, ver), **metrics}
+        if status.ok and ver.violations:
+            worst = ver.violations[0]
+            reason = worst.describe()
+            if out.fixed_timing:
+                status = Status.INFEASIBLE
+                message = f"timing is fixed by the spec and {reason}"
+                if all(x.quantity != "position" for x in ver.violations):
+                    s = time_scale_to_fit(ver)
+                    suggestion = (f"stretch every segment duration by x{s:.6g} (total "
+                                  f"{traj.duration * s:.6g} s), or raise the {worst.quantity} "
+                                  f"limit of {worst.joint} to {abs(worst.value):.6g}")
+                else:
+                    suggestion = "re-timing cannot fix a position-limit violation; move the " \
+                                 "waypoints or widen the position limits"
+            else:
+                message = (message + "; " if message else "") + f"NOT certified: {reason}"
+        elif status.ok and ver.condition_error > 1e-9:
+            message = (message + "; " if message else "") + "; ".join(ver.notes)
+    return SolveResult(
+        name=case.name, kind=case.kind, method=planner.name, status=status, trajectory=traj,
+        verification=ver, limits=out.limits, metrics=metrics, objective=out.objective,
+        solver=out.solver, solve_time_s=elapsed, message=message, suggestion=suggestion,
+        solver_stats=out.solver_stats, artifacts=out.artifacts,
+    )
+
+
+def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
+    """Solve one validated case and verify the result independently."""
+    p = get_planner(planner, case)
+    reason = p.accepts(case)
+    if reason is not None:
+        return SolveResult(case.name, case.kind, p.name, Status.UNSUPPORTED, None, None,
+                           Limits(), message=reason)
+    t0 = time.perf_counter()
+    try:
+        out = p.plan(case)
+    except ValueError as exc:
+        return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
+                           solve_time_s=time.perf_counter() - t0, message=str(exc))
+    except Exception as exc:  # an internal failure must not take the whole batch down
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return SolveResult(case.name, case.kind, p.name, Status.SOLVER_FAILED, None, None,
+                           Limits(), solve_time_s=time.perf_counter() - t0,
+                           message=f"internal error: {tb}")
+    elapsed = time.perf_counter() - t0
+    paper = getattr(case, "paper", None)
+    if paper:
+        out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})
+    return _finish(case, p, out, elapsed)
+
+
+def solve(problem, planner: str | Planner | None = None, cases: list[str] | None = None):
+    """Solve a case, or every case of a spec.
+
+    Parameters
+    ----------
+    problem : Spec, a case model, or a path to a YAML spec
+    planner : str or Planner, optional
+        Planner name (see ``optitraj.PLANNERS``); the kind's default when omitted.
+    cases : list of str, optional
+        With a spec: only these case names.
+
+    Returns
+    -------
+    SolveResult for a case; list of SolveResult for a spec.
+    """
+    from pathlib import Path
+
+    from .spec.loader import load_spec
+
+    if isinstance(problem, (str, Path)):
+        problem = load_spec(problem)
+    if isinstance(problem, Spec):
+        selected = [c for c in problem.cases if cases is None or c.name in cases]
+        return [solve_case(c, planner) for c in selected]
+    return solve_case(problem, planner)

@@ -1,0 +1,95 @@
+"""Field models shared by several case kinds (limits, units, boundary states)."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..verify import Limits
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+PositiveOrList = PositiveFloat | list[PositiveFloat]
+Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=80)]
+
+UNIT_SCALE = {"rad": 1.0, "deg": math.pi / 180.0, "m": 1.0, "mm": 1e-3}
+Unit = Literal["rad", "deg", "m", "mm"]
+
+
+class FieldProblems(ValueError):
+    """Raised by a model validator to report several problems, each at its own field path.
+
+    The spec loader expands it into one issue per entry, so cross-field checks (lengths that
+    must match, orderings) name the exact field instead of the whole case.
+    """
+
+    def __init__(self, problems: list[tuple[tuple, str]]):
+        self.problems = [(tuple(p), m) for p, m in problems]
+        super().__init__("; ".join(f"{'.'.join(map(str, p))}: {m}" for p, m in self.problems))
+
+
+def raise_problems(problems: list[tuple[tuple, str]]) -> None:
+    if problems:
+        raise FieldProblems(problems)
+
+
+class StrictModel(BaseModel):
+    """Base of every spec model: unknown keys are errors, instances are immutable."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class CaseBase(StrictModel):
+    """Fields every case has."""
+
+    name: Name = Field(description="Case name: letters, digits, '_', '-', '.'; used in file names.")
+    description: str = ""
+    paper: dict[str, float] | None = Field(
+        None, description="Numbers printed in the paper for this case, keyed by metric name. "
+        "Reported beside ours; never used in any computation.")
+
+
+class LimitsSpec(StrictModel):
+    """Per-joint limits. A scalar applies to every joint; a list gives one value per joint.
+
+    Units follow the case's ``units`` field (e.g. deg, deg/s, deg/s^2, deg/s^3 when
+    ``units: deg``); results are always reported in SI (rad, m, s).
+    """
+
+    position: list[tuple[float, float]] | tuple[float, float] | None = Field(
+        default=None, description="[lower, upper] or one [lower, upper] per joint")
+    velocity: PositiveOrList | None = Field(default=None, description="|velocity| bound")
+    acceleration: PositiveOrList | None = Field(default=None, description="|acceleration| bound")
+    jerk: PositiveOrList | None = Field(default=None, description="|jerk| bound")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        pos = self.position
+        if pos is not None:
+            pairs = [pos] if isinstance(pos, tuple) else pos
+            for i, (lo, hi) in enumerate(pairs):
+                if not lo < hi:
+                    path = ("position",) if isinstance(pos, tuple) else ("position", i)
+                    raise FieldProblems([(path, "lower bound must be < upper bound")])
+        return self
+
+    def joint_count_issues(self, n: int) -> list[tuple[tuple, str]]:
+        """(field path, message) for per-joint lists whose length is not ``n``."""
+        out = []
+        for key in ("position", "velocity", "acceleration", "jerk"):
+            v = getattr(self, key)
+            if isinstance(v, list) and len(v) != n:
+                out.append(((key,), f"{len(v)} values for {n} joints"))
+        return out
+
+    def to_limits(self, n: int, scale: float = 1.0) -> Limits:
+        """Numeric :class:`~optitraj.verify.Limits` for ``n`` joints in SI units."""
+        def arr(v):
+            return None if v is None else np.broadcast_to(np.asarray(v, float) * scale, (n,)).copy()
+
+        pos = None
+        if self.position is not None:
+            pos = np.broadcast_to(np.asarray(self.position, float) * scale, (n, 2)).copy()
+        return Limits(pos, arr(self.velocity), arr(self.acceleration), arr(self.jerk))

@@ -1,0 +1,351 @@
+"""Independent verification of trajectories, never trusting the solver that made them.
+
+Exact for piecewise polynomials: on every segment the extrema of the k-th derivative over the
+CONTINUOUS interval lie at the segment ends or at real roots of the (k+1)-th derivative, so the
+peaks are evaluated there (not on a grid). For sampled trajectories the same quantities are
+taken over the samples and the check is labelled ``sampled`` with its resolution.
+
+Why the candidate set is safe: the roots of each derivative polynomial are computed with
+batched companion-matrix eigenvalues in normalized segment time, and the REAL PART of every
+root inside the segment is kept, whatever its imaginary part. Evaluating at extra points inside
+the interval can never raise the maximum above the true one, and keeping all of them means a
+true critical point is never dropped because round-off gave it a small imaginary part.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory, _derivative_coeffs, _horner
+
+QUANTITIES = ORDER_NAMES  # position, velocity, acceleration, jerk
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per-joint kinematic limits (SI units). ``None`` means unconstrained.
+
+    Attributes
+    ----------
+    position : array, shape (n, 2) or None
+        Lower and upper position bound per joint.
+    velocity, acceleration, jerk : array, shape (n,) or None
+        Symmetric bounds on the absolute value.
+    """
+
+    position: np.ndarray | None = None
+    velocity: np.ndarray | None = None
+    acceleration: np.ndarray | None = None
+    jerk: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in QUANTITIES:
+            v = getattr(self, name)
+            if v is None:
+                continue
+            a = np.array(v, dtype=float)
+            if name == "position":
+                a = np.atleast_2d(a)
+                if a.shape[-1] != 2 or np.any(a[:, 0] >= a[:, 1]):
+                    raise ValueError("position limits must be (n, 2) with lower < upper")
+            else:
+                a = np.atleast_1d(a)
+                if np.any(~(a > 0)):
+                    raise ValueError(f"{name} limits must be > 0")
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    def for_joints(self, n: int) -> "Limits":
+        """Broadcast scalar limits to ``n`` joints."""
+        kw = {}
+        for name in QUANTITIES:
+            v = getattr(self, name)
+            if v is None:
+                kw[name] = None
+            elif name == "position":
+                kw[name] = np.broadcast_to(v, (n, 2)).copy()
+            else:
+                kw[name] = np.broadcast_to(v, (n,)).copy()
+        return Limits(**kw)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: (None if getattr(self, k) is None else getattr(self, k).tolist())
+                for k in QUANTITIES}
+
+    @property
+    def empty(self) -> bool:
+        return all(getattr(self, k) is None for k in QUANTITIES)
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The worst excess of one limit on one joint."""
+
+    quantity: str
+    joint: str
+    time: float
+    value: float
+    limit: float
+    ratio: float  # |value| / limit; position: |value - centre| / half-range
+
+    def describe(self) -> str:
+        if self.quantity == "position":
+            return (f"position of {self.joint} reaches {self.value:.6g} at t={self.time:.6g} s, "
+                    f"outside its limit {self.limit:.6g}")
+        return (f"{self.quantity} of {self.joint} reaches {abs(self.value):.6g} at "
+                f"t={self.time:.6g} s, limit {self.limit:.6g} (ratio {self.ratio:.6g})")
+
+
+@dataclass(frozen=True)
+class Extrema:
+    """Per-joint extrema of position..jerk and when they occur (arrays of shape (n,))."""
+
+    peak: dict[str, np.ndarray]          # max |x^(k)|
+    peak_time: dict[str, np.ndarray]
+    minimum: dict[str, np.ndarray]       # min x^(k)
+    minimum_time: dict[str, np.ndarray]
+    maximum: dict[str, np.ndarray]       # max x^(k)
+    maximum_time: dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Verification:
+    """Result of an independent check.
+
+    ``certified`` is True when every limit holds (within ``rtol``) and every stated condition
+    (waypoints, boundary states, continuity) is met within ``atol``. ``method`` says how the
+    extrema were found: ``exact`` (continuous time, root-based) or ``sampled`` (at
+    ``resolution`` seconds; not a proof between samples).
+    """
+
+    method: str
+    resolution: float | None
+    extrema: Extrema
+    limits: Limits
+    ratios: dict[str, np.ndarray]
+    violations: tuple[Violation, ...]
+    max_violation: float
+    worst_ratio: float
+    condition_error: float
+    certified: bool
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def peaks(self) -> dict[str, np.ndarray]:
+        return self.extrema.peak
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "resolution_s": self.resolution,
+            "certified": self.certified,
+            "max_violation": self.max_violation,
+            "worst_ratio": self.worst_ratio,
+            "condition_error": self.condition_error,
+            "peaks": {k: v.tolist() for k, v in self.extrema.peak.items()},
+            "peak_times": {k: v.tolist() for k, v in self.extrema.peak_time.items()},
+            "position_range": [self.extrema.minimum["position"].tolist(),
+                               self.extrema.maximum["position"].tolist()],
+            "ratios": {k: v.tolist() for k, v in self.ratios.items()},
+            "violations": [v.__dict__ for v in self.violations],
+            "notes": list(self.notes),
+        }
+
+
+# ---------------------------------------------------------------------------- root finding
+def real_roots_in_unit(coeffs: np.ndarray, rel_tol: float = 1e-13) -> list[np.ndarray]:
+    """Candidate critical points in [0, 1] of many polynomials at once.
+
+    Parameters
+    ----------
+    coeffs : array, shape (P, K)
+        Ascending-power coefficients in normalized time.
+
+    Returns
+    -------
+    list of P arrays: real parts of all roots lying in [0, 1].
+    """
+    P, K = coeffs.shape
+    scale = np.max(np.abs(coeffs), axis=1)
+    significant = np.abs(coeffs) > rel_tol * np.maximum(scale, 1e-300)[:, None]
+    deg = np.where(significant.any(axis=1), K - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
+    out: list[np.ndarray] = [np.empty(0)] * P
+    for d in np.unique(deg):
+        if d < 1:
+            continue
+        idx = np.nonzero(deg == d)[0]
+        c = coeffs[idx, : d + 1]
+        monic = c[:, :d] / c[:, d : d + 1]
+        comp = np.zeros((idx.size, d, d))
+        comp[:, 0, :] = -monic[:, ::-1]
+        if d > 1:
+            comp[:, np.arange(1, d), np.arange(0, d - 1)] = 1.0
+        roots = np.linalg.eigvals(comp)
+        re = roots.real
+        for row, i in enumerate(idx):
+            r = re[row]
+            out[i] = r[(r >= 0.0) & (r <= 1.0)]
+    return out
+
+
+def _poly_extrema(traj: Trajectory, order: int):
+    """Exact min/max and max-abs of the order-th derivative, per joint, with times."""
+    S, n, K = traj.coeffs.shape
+    h = traj.durations
+    c = _derivative_coeffs(traj.coeffs, order)  # local time
+    # normalized time u in [0,1]: coefficient k scales by h^k
+    cu = c * (h[:, None, None] ** np.arange(K)[None, None, :])
+    dcu = _derivative_coeffs(cu, 1).reshape(S * n, K)
+    roots = real_roots_in_unit(dcu)
+    vmax = np.full(n, -np.inf)
+    vmin = np.full(n, np.inf)
+    tmax = np.zeros(n)
+    tmin = np.zeros(n)
+    for s in range(S):
+        for j in range(n):
+            u = np.concatenate([[0.0, 1.0], roots[s * n + j]])
+            vals = _horner(cu[s, j][None, :], u)
+            imax, imin = int(np.argmax(vals)), int(np.argmin(vals))
+            if vals[imax] > vmax[j]:
+                vmax[j], tmax[j] = vals[imax], traj.breaks[s] + u[imax] * h[s]
+            if vals[imin] < vmin[j]:
+                vmin[j], tmin[j] = vals[imin], traj.breaks[s] + u[imin] * h[s]
+    peak = np.maximum(np.abs(vmax), np.abs(vmin))
+    tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+    return vmin, tmin, vmax, tmax, peak, tpeak
+
+
+def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema:
+    """Per-joint extrema of position..jerk: exact for ``Trajectory``, over samples otherwise."""
+    peak, peak_t, mn, mn_t, mx, mx_t = {}, {}, {}, {}, {}, {}
+    for k in range(max_order + 1):
+        name = ORDER_NAMES[k]
+        if isinstance(traj, Trajectory):
+            vmin, tmin, vmax, tmax, pk, tpk = _poly_extrema(traj, k)
+        else:
+            a = traj.sample(traj.t, k)
+            imin, imax = np.argmin(a, axis=0), np.argmax(a, axis=0)
+            cols = np.arange(a.shape[1])
+            vmin, vmax = a[imin, cols], a[imax, cols]
+            tmin, tmax = traj.t[imin], traj.t[imax]
+            pk = np.maximum(np.abs(vmin), np.abs(vmax))
+            tpk = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+        mn[name], mn_t[name], mx[name], mx_t[name] = vmin, tmin, vmax, tmax
+        peak[name], peak_t[name] = pk, tpk
+    return Extrema(peak, peak_t, mn, mn_t, mx, mx_t)
+
+
+def exact_peaks(traj: Trajectory, max_order: int = 3) -> dict[str, np.ndarray]:
+    """Exact max |x^(k)(t)| over the continuous time range, per joint, k = 0..max_order."""
+    return extrema(traj, max_order).peak
+
+
+# ---------------------------------------------------------------------------- verification
+def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *,
+           conditions: list[tuple[float, int, np.ndarray]] | None = None,
+           continuity_order: int | list[int] | None = None,
+           rtol: float = 1e-9, atol: float = 1e-9) -> Verification:
+    """Check a trajectory against limits and conditions, independently of how it was made.
+
+    Parameters
+    ----------
+    traj : Trajectory or SampledTrajectory
+    limits : Limits, optional
+        Scalars broadcast to every joint.
+    conditions : list of (time, order, values (n,)), optional
+        Values the trajectory must take: e.g. ``(4.0, 0, q_B)`` for pass-through of waypoint B,
+        ``(0.0, 1, v0)`` for the start velocity. NaN entries are not checked.
+    continuity_order : int or list of int, optional
+        For a ``Trajectory``: derivative order up to which it must be continuous at each
+        interior breakpoint (a list gives one order per breakpoint).
+    rtol, atol : float
+        A limit holds when ``peak <= limit * (1 + rtol)``; conditions when the error <= atol
+        (scaled by ``max(1, |value|)``).
+
+    Returns
+    -------
+    Verification
+    """
+    n = traj.n_joints
+    limits = (limits or Limits()).for_joints(n)
+    ex = extrema(traj)
+    ratios: dict[str, np.ndarray] = {}
+    violations: list[Violation] = []
+    rel_excess = [0.0]
+    names = traj.joint_names
+    for name in QUANTITIES:
+        lim = getattr(limits, name)
+        if lim is None:
+            continue
+        if name == "position":
+            # ratio: distance from the range centre over the half-range (1 = on the limit)
+            lo, hi = lim[:, 0], lim[:, 1]
+            c, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+            above = (ex.maximum[name] - c) / half
+            below = (c - ex.minimum[name]) / half
+            r = np.maximum(above, below)
+            ratios[name] = r
+            for j in np.nonzero(r > 1.0 + rtol)[0]:
+                if above[j] >= below[j]:
+                    v = Violation(name, names[j], float(ex.maximum_time[name][j]),
+                                  float(ex.maximum[name][j]), float(hi[j]), float(r[j]))
+                else:
+                    v = Violation(name, names[j], float(ex.minimum_time[name][j]),
+                                  float(ex.minimum[name][j]), float(lo[j]), float(r[j]))
+                violations.append(v)
+            rel_excess.append(float(np.max(r - 1.0)))
+        else:
+            r = ex.peak[name] / lim
+            ratios[name] = r
+            for j in np.nonzero(r > 1.0 + rtol)[0]:
+                violations.append(Violation(name, names[j], float(ex.peak_time[name][j]),
+                                            float(ex.peak[name][j]), float(lim[j]), float(r[j])))
+            rel_excess.append(float(np.max(r - 1.0)))
+    cond_err = 0.0
+    notes: list[str] = []
+    for (t, order, values) in conditions or []:
+        got = traj.sample(np.array([t]), order, clip=False)[0]
+        want = np.asarray(values, dtype=float)
+        mask = np.isfinite(want)
+        if mask.any():
+            err = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
+            cond_err = max(cond_err, float(np.max(err)))
+    if isinstance(traj, Trajectory) and continuity_order is not None and traj.n_segments > 1:
+        orders = ([continuity_order] * (traj.n_segments - 1) if np.ndim(continuity_order) == 0
+                  else list(continuity_order))
+        for i, (tb, o) in enumerate(zip(traj.breaks[1:-1], orders)):
+            for k in range(o + 1):
+                left = _horner(_derivative_coeffs(traj.coeffs[i], k), traj.durations[i])
+                right = _derivative_coeffs(traj.coeffs[i + 1], k)[:, 0]
+                err = np.abs(left - right) / np.maximum(1.0, np.abs(right))
+                cond_err = max(cond_err, float(np.max(err)))
+    if isinstance(traj, SampledTrajectory):
+        method, resolution = "sampled", traj.resolution
+        if traj.estimated:
+            notes.append("estimated by finite differences: " + ", ".join(traj.estimated))
+    else:
+        method, resolution = "exact", None
+    worst = max([float(np.max(r)) for r in ratios.values()], default=0.0)
+    certified = not violations and cond_err <= atol
+    if cond_err > atol:
+        notes.append(f"conditions/continuity not met: max relative error {cond_err:.3g}")
+    violations.sort(key=lambda v: -v.ratio)
+    return Verification(method, resolution, ex, limits, ratios, tuple(violations),
+                        max(0.0, max(rel_excess)), worst, cond_err, certified, tuple(notes))
+
+
+def time_scale_to_fit(verification: Verification) -> float:
+    """Smallest uniform time-stretch factor ``s >= 1`` that brings v/a/j within limits.
+
+    Stretching time by ``s`` divides velocity by ``s``, acceleration by ``s^2`` and jerk by
+    ``s^3`` (position limits are unaffected, so they are not considered here).
+    """
+    s = 1.0
+    for k, name in enumerate(QUANTITIES[1:], start=1):
+        r = verification.ratios.get(name)
+        if r is not None:
+            s = max(s, float(np.max(r)) ** (1.0 / k))
+    return s

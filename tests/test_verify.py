@@ -1,0 +1,92 @@
+"""Exact verification against dense sampling, brute force and scipy quadrature."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from optitraj.curves import boundary_polynomial, waypoint_polynomial
+from optitraj.metrics import kappa_jerk, overshoot
+from optitraj.trajectory import SampledTrajectory, Trajectory
+from optitraj.verify import Limits, exact_peaks, real_roots_in_unit, time_scale_to_fit, verify
+
+
+@pytest.mark.parametrize("degs", [3, 5, 7, [5, 7, 5], [5, 3, 5]])
+def test_exact_peaks_agree_with_1e5_dense_samples(degs):
+    tr = waypoint_polynomial([0, 4, 6, 10], [0, 0.87, 1.74, 2.27], degs)
+    pk = exact_peaks(tr)
+    t = np.unique(np.r_[np.linspace(0, 10, 100_001), tr.breaks])
+    for k, name in enumerate(("position", "velocity", "acceleration", "jerk")):
+        dense = np.max(np.abs(tr.sample(t, k)), axis=0)
+        # exact >= dense always; and dense converges to it
+        assert np.all(pk[name] >= dense - 1e-12)
+        np.testing.assert_allclose(pk[name], dense, rtol=1e-6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_random_piecewise_extrema_never_below_dense(seed):
+    rng = np.random.default_rng(seed)
+    S, n, K = rng.integers(1, 5), rng.integers(1, 4), rng.integers(2, 9)
+    tr = Trajectory(np.cumsum(np.r_[0.0, rng.uniform(0.1, 3, S)]), rng.normal(size=(S, n, K)))
+    pk = exact_peaks(tr)
+    # random pieces are discontinuous: include the left limits at the breakpoints
+    t = np.unique(np.r_[np.linspace(tr.t0, tr.tf, 20001), tr.breaks, tr.breaks[1:] - 1e-12])
+    for k, name in enumerate(("position", "velocity", "acceleration", "jerk")):
+        dense = np.max(np.abs(tr.sample(t, k)), axis=0)
+        assert np.all(pk[name] >= dense * (1 - 1e-12) - 1e-12)
+        np.testing.assert_allclose(pk[name], dense, rtol=1e-4, atol=1e-9)
+
+
+def test_roots_match_numpy():
+    rng = np.random.default_rng(4)
+    c = rng.normal(size=(200, 6))
+    ours = real_roots_in_unit(c)
+    for row, r in zip(c, ours):
+        ref = np.roots(row[::-1])
+        ref = ref[(np.abs(ref.imag) < 1e-9) & (ref.real >= 0) & (ref.real <= 1)].real
+        for x in ref:
+            assert np.min(np.abs(r - x)) < 1e-8
+
+
+def test_limits_violation_location_and_scale():
+    tr = waypoint_polynomial([0, 4, 6, 10], [0, 0.87, 1.74, 2.27], 5)
+    v = verify(tr, Limits(velocity=0.5, acceleration=1.0))
+    assert not v.certified
+    worst = {x.quantity: x for x in v.violations}
+    assert worst["velocity"].time == pytest.approx(5.0, abs=1e-9)  # mid of the 2-s segment
+    assert worst["velocity"].ratio == pytest.approx(0.815625 / 0.5)
+    s = time_scale_to_fit(v)
+    tr2 = waypoint_polynomial(np.array([0, 4, 6, 10]) * s, [0, 0.87, 1.74, 2.27], 5)
+    v2 = verify(tr2, Limits(velocity=0.5, acceleration=1.0))
+    assert v2.certified and v2.worst_ratio == pytest.approx(1.0, abs=1e-9)
+
+
+def test_position_limits_and_conditions():
+    tr = boundary_polynomial([[0.0, 6.0, 0.0]], [[1.0, 0.0, 0.0]], 1.0, 5)  # overshoots to 1.46
+    v = verify(tr, Limits(position=[[-1.0, 1.0]]))
+    assert not v.certified and v.violations[0].quantity == "position"
+    ov = overshoot(tr)
+    assert ov.percent[0] > 0 and not ov.monotone[0]
+    ok = verify(tr, conditions=[(0.0, 1, np.array([6.0])), (1.0, 0, np.array([1.0]))])
+    assert ok.certified and ok.condition_error < 1e-12
+    bad = verify(tr, conditions=[(1.0, 0, np.array([1.1]))])
+    assert not bad.certified
+
+
+def test_kappa_jerk_matches_quad():
+    tr = waypoint_polynomial([0, 4, 6, 10], [[0, 1], [0.87, 0.5], [1.74, 0.2], [2.27, 0.0]], [5, 7, 5])
+    def f(t, j):
+        return float(tr.sample(np.array([t]), 3)[0, j] ** 2)
+    integ = [sum(quad(f, a, b, args=(j,), epsabs=1e-12)[0] for a, b in zip(tr.breaks[:-1], tr.breaks[1:]))
+             for j in range(2)]
+    assert kappa_jerk(tr) == pytest.approx(np.sqrt(np.mean(integ)), rel=1e-9)
+
+
+def test_sampled_verification_is_labelled():
+    t = np.linspace(0, 1, 101)
+    s = SampledTrajectory(t, np.sin(3 * t), 3 * np.cos(3 * t))
+    v = verify(s, Limits(velocity=2.5))
+    assert v.method == "sampled" and v.resolution == pytest.approx(0.01)
+    assert not v.certified and v.violations[0].time == 0.0
