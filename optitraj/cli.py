@@ -64,15 +64,8 @@ def _print_notes(results) -> None:
             console.print(f"    suggestion: {r.suggestion}", highlight=False)
 
 
-@app.command()
-def solve(
-    spec: Annotated[Path, typer.Argument(help="YAML problem spec.")],
-    out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Output directory.")] = None,
-    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
-    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
-    no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
-) -> None:
-    """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md."""
+def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
+    """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
     from .errors import UserError
     from .report.writers import write_results
     from .solve import solve_case
@@ -89,12 +82,6 @@ def solve(
             _user_error(ValueError(f"--case: no case named {', '.join(unknown)} in {spec} "
                                    f"(cases: {', '.join(s.case_names)})"))
         cases = [c for c in cases if c.name in case]
-    if planner is not None:
-        from .formulations import PLANNERS
-
-        if planner not in PLANNERS:
-            _user_error(ValueError(f"--planner: unknown planner {planner!r} "
-                                   f"(known: {', '.join(sorted(PLANNERS))})"))
     results = []
     if len(cases) > 1:
         from rich.progress import Progress
@@ -102,7 +89,7 @@ def solve(
         with Progress(console=err_console, transient=True) as progress:
             task = progress.add_task(f"solving {spec.name}", total=len(cases))
             for c in cases:
-                progress.update(task, description=f"solving {c.name}")
+                progress.update(task, description=f"solving {spec.stem}: {c.name}")
                 results.append(solve_case(c, planner))
                 progress.advance(task)
     else:
@@ -112,6 +99,54 @@ def solve(
     if out is not None:
         path = write_results(results, out, str(spec), plots=not no_plots)
         console.print(f"wrote {path}/result.json, CSV, plots and summary.md", highlight=False)
+    return results, s
+
+
+@app.command()
+def solve(
+    spec: Annotated[Path, typer.Argument(help="YAML problem spec, or a folder of specs.")],
+    out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Output directory.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
+    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
+    no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
+) -> None:
+    """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md.
+
+    With a folder, every *.yaml in it is solved into OUT/<spec name>/ and OUT/summary.md
+    indexes them. Exit 0 if every case is solved and certified, 1 otherwise, 2 on bad input.
+    """
+    if planner is not None:
+        from .formulations import PLANNERS
+
+        if planner not in PLANNERS:
+            _user_error(ValueError(f"--planner: unknown planner {planner!r} "
+                                   f"(known: {', '.join(sorted(PLANNERS))})"))
+    if spec.is_dir():
+        from .errors import UserError
+        from .report.writers import index_markdown
+        from .spec.loader import load_spec
+
+        files = sorted(spec.glob("*.yaml"))
+        if not files:
+            _user_error(ValueError(f"{spec}: no *.yaml specs in this folder"))
+        bad = []
+        for f in files:  # validate everything first: nothing is written if any spec is bad
+            try:
+                load_spec(f)
+            except UserError as exc:
+                bad.append(str(exc))
+        if bad:
+            _user_error(ValueError("\n".join(bad)))
+        all_ok, index = True, []
+        for f in files:
+            results, s = _solve_one(f, None if out is None else out / f.stem, case, planner, no_plots)
+            all_ok &= all(r.ok for r in results)
+            index.append((f, s, results))
+        if out is not None:
+            (out / "summary.md").write_text(index_markdown(index))
+            console.print(f"wrote {out}/summary.md", highlight=False)
+        raise typer.Exit(EXIT_OK if all_ok else EXIT_FAILED)
+    results, _ = _solve_one(spec, out, case, planner, no_plots)
     raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
 
 

@@ -110,3 +110,16 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out
+
+
+def index_markdown(index) -> str:
+    """Top-level summary of several solved specs: [(spec_path, spec, results), ...]."""
+    lines = ["# optitraj results", "", f"optitraj {__version__}", "",
+             "| spec | cases | solved & certified | not ok |", "|---|---|---|---|"]
+    for path, spec, results in index:
+        ok = [r.name for r in results if r.ok]
+        bad = [f"{r.name} ({r.status.value})" for r in results if not r.ok]
+        lines.append(f"| [{spec.name}]({Path(path).stem}/summary.md) | {len(results)} | "
+                     f"{len(ok)} | {', '.join(bad) or '–'} |")
+    lines.append("")
+    return "\n".join(lines)

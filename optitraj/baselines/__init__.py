@@ -1,0 +1,1 @@
+"""Baselines (TOPP-RA, Ruckig) behind the same planner interface; auto-registered."""

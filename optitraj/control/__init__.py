@@ -1,0 +1,1 @@
+"""Tracking-controller simulation (computed torque, PID, mixing control, compliance)."""

@@ -1,0 +1,1 @@
+"""Executors: local process pool (default) and Dask distributed, one interface."""
