@@ -20,7 +20,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..curves.polynomial import boundary_polynomial
 from ..spec.common import CaseBase, LimitsSpec, StrictModel, raise_problems
@@ -67,13 +67,23 @@ class CartesianCase(CaseBase):
     q_seed: list[float] | None = Field(None, description="Joint configuration (rad) that selects the IK branch at the start.")
     limits: LimitsSpec | None = Field(None, description="Joint limits in rad; position defaults to the robot's ranges.")
 
+    @field_validator("degree")
+    @classmethod
+    def _odd(cls, d):
+        if d < 1 or d % 2 == 0 or d > 15:
+            raise ValueError(f"{d} is not an odd degree between 1 and 15")
+        return d
+
+    @field_validator("q_seed")
+    @classmethod
+    def _six(cls, q):
+        if q is not None and len(q) != 6:
+            raise ValueError(f"{len(q)} values for 6 joints")
+        return q
+
     @model_validator(mode="after")
     def _check(self):
         problems = []
-        if self.degree < 1 or self.degree % 2 == 0 or self.degree > 15:
-            problems.append((("degree",), f"{self.degree} is not an odd degree between 1 and 15"))
-        if self.q_seed is not None and len(self.q_seed) != 6:
-            problems.append((("q_seed",), f"{len(self.q_seed)} values for 6 joints"))
         if self.limits is not None:
             problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(6)]
         raise_problems(problems)

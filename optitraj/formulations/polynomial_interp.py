@@ -14,15 +14,14 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from ..curves.piecewise import continuity_orders, waypoint_polynomial
-from ..spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Unit, raise_problems
+from ..spec.common import UNIT_SCALE, CaseBase, FieldProblems, LimitsSpec, NumberOrList, Unit, raise_problems
 from ..spec.loader import register_case
 from ..status import Status
 from .base import Planner, PlanOutput, planner
 
-Row = list[float] | float
 
 
 def _as_matrix(v, n_rows: int | None = None) -> np.ndarray:
@@ -38,20 +37,34 @@ class WaypointsCase(CaseBase):
     units: Unit = Field("rad", description="Unit of positions (and per-second derivatives) and limits.")
     joints: list[str] | None = Field(None, description="Joint names (default q1..qn).")
     times: list[float] = Field(min_length=2, description="Waypoint times in s, strictly increasing.")
-    positions: list[Row] = Field(description="One row per waypoint: a number (1 joint) or one value per joint.")
-    velocities: list[Row] | None = Field(None, description="Prescribed waypoint velocities (default 0).")
-    accelerations: list[Row] | None = Field(None, description="Prescribed waypoint accelerations (default 0).")
-    jerks: list[Row] | None = Field(None, description="Prescribed waypoint jerks (default 0).")
+    positions: list[NumberOrList] = Field(description="One row per waypoint: a number (1 joint) or one value per joint.")
+    velocities: list[NumberOrList] | None = Field(None, description="Prescribed waypoint velocities (default 0).")
+    accelerations: list[NumberOrList] | None = Field(None, description="Prescribed waypoint accelerations (default 0).")
+    jerks: list[NumberOrList] | None = Field(None, description="Prescribed waypoint jerks (default 0).")
     degrees: int | list[int] = Field(5, description="Odd degree of every segment, or one per segment (e.g. [5, 7, 5]).")
     limits: LimitsSpec | None = None
+
+    @field_validator("times")
+    @classmethod
+    def _increasing(cls, v):
+        t = np.asarray(v, float)
+        if np.any(np.diff(t) <= 0):
+            i = int(np.argmax(np.diff(t) <= 0)) + 1
+            raise FieldProblems([((i,), f"must be greater than the previous time {t[i - 1]}")])
+        return v
+
+    @field_validator("degrees")
+    @classmethod
+    def _odd(cls, v):
+        for i, d in enumerate([v] if isinstance(v, int) else v):
+            if d < 1 or d % 2 == 0 or d > 15:
+                raise FieldProblems([(() if isinstance(v, int) else (i,),
+                                      f"{d} is not an odd degree between 1 and 15")])
+        return v
 
     @model_validator(mode="after")
     def _consistent(self):
         problems: list[tuple[tuple, str]] = []
-        t = np.asarray(self.times, float)
-        if np.any(np.diff(t) <= 0):
-            i = int(np.argmax(np.diff(t) <= 0)) + 1
-            problems.append((("times", i), f"must be greater than the previous time {t[i - 1]}"))
         M = len(self.times) - 1
         widths = [len(r) if isinstance(r, list) else 1 for r in self.positions]
         n = max(widths) if widths else 1
@@ -74,11 +87,6 @@ class WaypointsCase(CaseBase):
         degs = [self.degrees] * M if isinstance(self.degrees, int) else list(self.degrees)
         if len(degs) != M:
             problems.append((("degrees",), f"{len(degs)} degrees for {M} segments"))
-        for i, d in enumerate(degs):
-            if d < 1 or d % 2 == 0 or d > 15:
-                path = ("degrees",) if isinstance(self.degrees, int) else ("degrees", i)
-                problems.append((path, f"{d} is not an odd degree between 1 and 15"))
-                break
         if self.limits is not None:
             problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(n)]
         raise_problems(problems)
@@ -144,6 +152,7 @@ class PolynomialInterpolation(Planner):
             conditions=conditions,
             continuity_order=continuity_orders(degs) if len(degs) > 1 else None,
             fixed_timing=True,
+            artifacts={"unit": "m" if case.units in ("m", "mm") else "rad"},
             metrics={"degrees": "-".join(str(d) for d in degs),
                      "continuity_orders": continuity_orders(degs)},
         )

@@ -51,7 +51,8 @@ def plot_result(result, path: str | Path, title: str | None = None) -> Path:
         if isinstance(traj, Trajectory) and traj.n_segments > 1:
             for tb in traj.breaks[1:-1]:
                 ax.axvline(tb, color="0.7", lw=0.6, ls=":")
-        ax.set_ylabel(f"{name}\n[unit{UNITS[name]}]")
+        unit = result.artifacts.get("unit")
+        ax.set_ylabel(f"{name}\n[{unit}{UNITS[name]}]" if unit else f"{name}\n[SI]")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8, ncol=min(6, traj.n_joints))
     axes[-1].set_xlabel("time [s]")

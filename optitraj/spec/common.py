@@ -6,12 +6,46 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, WithJsonSchema, model_validator
 
 from ..verify import Limits
 
 PositiveFloat = Annotated[float, Field(gt=0)]
-PositiveOrList = PositiveFloat | list[PositiveFloat]
+
+
+def _number(x, positive: bool) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ValueError(f"must be a number, got {x!r}")
+    if not math.isfinite(x):
+        raise ValueError("must be a finite number (no NaN/inf)")
+    if positive and not x > 0:
+        raise ValueError(f"must be > 0, got {x}")
+    return float(x)
+
+
+def _scalar_or_list(positive: bool):
+    def check(v):
+        # Why: a plain ``float | list[float]`` union makes pydantic report one error per
+        # branch ("must be a number" AND "must be a list"); this gives one clear message.
+        if isinstance(v, (list, tuple)):
+            if not v:
+                raise ValueError("must not be an empty list")
+            out = []
+            for i, x in enumerate(v):
+                try:
+                    out.append(_number(x, positive))
+                except ValueError as exc:
+                    raise FieldProblems([((i,), str(exc))]) from None
+            return out
+        return _number(v, positive)
+    return check
+
+
+_NUM_OR_LIST_SCHEMA = {"anyOf": [{"type": "number"}, {"type": "array", "items": {"type": "number"}}]}
+PositiveOrList = Annotated[float | list[float], PlainValidator(_scalar_or_list(True)),
+                           WithJsonSchema({**_NUM_OR_LIST_SCHEMA, "description": "> 0; one value, or one per joint"})]
+NumberOrList = Annotated[float | list[float], PlainValidator(_scalar_or_list(False)),
+                         WithJsonSchema({**_NUM_OR_LIST_SCHEMA, "description": "one value (1 joint) or one per joint"})]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=80)]
 
 UNIT_SCALE = {"rad": 1.0, "deg": math.pi / 180.0, "m": 1.0, "mm": 1e-3}

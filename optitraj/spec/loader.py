@@ -123,6 +123,9 @@ _MESSAGES = {
     "finite_number": "must be a finite number (no NaN/inf)",
     "bool_type": "must be true or false",
     "bool_parsing": "must be true or false",
+    "string_pattern_mismatch": "use only letters, digits, '_', '-' and '.'",
+    "string_too_long": "too long",
+    "string_too_short": "must not be empty",
 }
 
 

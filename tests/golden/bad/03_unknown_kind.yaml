@@ -1,0 +1,5 @@
+name: t
+cases:
+  - name: a
+    kind: wayponts
+    times: [0, 1]

@@ -1,0 +1,7 @@
+name: t
+cases:
+  - name: a
+    kind: waypoints
+    times: [0, 4, 6, 10]
+    positions: [0, 0.87, 1.74, 2.27]
+    limits: {position: [2.0, -2.0]}

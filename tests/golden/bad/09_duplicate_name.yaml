@@ -1,0 +1,10 @@
+name: t
+cases:
+  - name: a
+    kind: waypoints
+    times: [0, 4, 6, 10]
+    positions: [0, 0.87, 1.74, 2.27]
+  - name: a
+    kind: waypoints
+    times: [0, 1]
+    positions: [0, 1]

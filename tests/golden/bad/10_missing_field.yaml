@@ -1,0 +1,5 @@
+name: t
+cases:
+  - name: a
+    kind: waypoints
+    positions: [0, 1]

@@ -1,0 +1,5 @@
+name: t
+cases:
+  - name: a
+    kind: waypoints
+    times: [0, 1

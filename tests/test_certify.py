@@ -1,0 +1,95 @@
+"""Certification of trajectories from other tools, against their own evaluators."""
+
+import numpy as np
+import pytest
+import ruckig
+from scipy.interpolate import CubicSpline
+
+from optitraj.certify import certify, ruckig_to_trajectory
+from optitraj.verify import Limits
+
+
+def _ruckig(cur, tgt, vmax, amax, jmax, cur_v=None, cur_a=None, tgt_v=None):
+    n = len(cur)
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = cur, tgt
+    if cur_v is not None:
+        inp.current_velocity = cur_v
+    if cur_a is not None:
+        inp.current_acceleration = cur_a
+    if tgt_v is not None:
+        inp.target_velocity = tgt_v
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = vmax, amax, jmax
+    tr = ruckig.Trajectory(n)
+    res = ruckig.Ruckig(n).calculate(inp, tr)
+    assert res in (ruckig.Result.Working, ruckig.Result.Finished)
+    return tr
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_ruckig_conversion_is_exact(seed):
+    rng = np.random.default_rng(seed)
+    n = 3
+    cur, tgt = rng.uniform(-1, 1, n).tolist(), rng.uniform(-1, 1, n).tolist()
+    # initial velocity beyond the limit forces Ruckig's brake pre-trajectory on some seeds
+    cur_v = rng.uniform(-1.5, 1.5, n).tolist()
+    tr = _ruckig(cur, tgt, [1.0] * n, [2.0] * n, [10.0] * n, cur_v=cur_v,
+                 cur_a=rng.uniform(-1, 1, n).tolist(), tgt_v=rng.uniform(-0.5, 0.5, n).tolist())
+    T = ruckig_to_trajectory(tr)
+    assert T.duration == pytest.approx(tr.duration, abs=1e-12)
+    ts = np.linspace(0, tr.duration, 997)
+    ref = np.array([tr.at_time(t) for t in ts])  # (N, 3 [p, v, a], n)
+    for k in range(3):
+        np.testing.assert_allclose(T.sample(ts, k), ref[:, k, :], atol=1e-9)
+
+
+def test_ruckig_within_its_limits_is_certified_exactly():
+    tr = _ruckig([0.0, 0.0], [1.0, -0.5], [1.0, 1.0], [2.0, 2.0], [10.0, 10.0])
+    v = certify(tr, Limits(velocity=[1.0, 1.0], acceleration=[2.0, 2.0], jerk=[10.0, 10.0]))
+    assert v.method == "exact" and v.certified
+    assert v.worst_ratio == pytest.approx(1.0, abs=1e-9)
+
+
+def test_ruckig_position_limits_are_not_enforced_by_it():
+    # start moving fast away from the target: Ruckig must overshoot the start-side range
+    tr = _ruckig([0.0], [0.1], [1.0], [1.0], [5.0], cur_v=[-0.9])
+    v = certify(tr, Limits(position=[[-0.2, 0.2]]))
+    assert not v.certified and v.violations[0].quantity == "position"
+    assert v.violations[0].value < -0.2
+
+
+def test_cubic_spline_overshoot_between_knots_is_found():
+    x = np.array([0.0, 1.0, 3.0, 4.0])
+    cs = CubicSpline(x, [0.0, 2.0, -1.0, 0.0], bc_type="clamped")
+    grid_max = np.max(np.abs(cs(x, 1)))
+    assert np.max(np.abs(cs(np.linspace(0, 4, 1001), 1))) > 1.1 * grid_max  # precondition
+    v = certify(cs, {"velocity": float(grid_max) * 1.0001})
+    assert v.method == "exact" and not v.certified  # the peak lies between the knots
+    t = np.linspace(0, 4, 400001)
+    assert v.peaks["velocity"][0] == pytest.approx(np.max(np.abs(cs(t, 1))), rel=1e-9)
+
+
+def test_toppra_output_is_certified_exactly():
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    way = np.array([[0, 0], [0.5, 0.3], [1.0, -0.2], [1.2, 0.4]])
+    path = ta.SplineInterpolator(np.linspace(0, 1, 4), way)
+    vlim, alim = np.array([[-1, 1], [-1, 1]]), np.array([[-2, 2], [-2, 2]])
+    inst = algo.TOPPRA([constraint.JointVelocityConstraint(vlim),
+                        constraint.JointAccelerationConstraint(alim)], path,
+                       parametrizer="ParametrizeSpline")
+    jnt = inst.compute_trajectory()
+    v = certify(jnt, Limits(velocity=1.0, acceleration=2.0))
+    assert v.method == "exact"
+    # acceleration is piecewise linear with steep jerk: include the knots in the dense grid
+    t = np.union1d(np.linspace(0, jnt.duration, 200001), jnt.cspl.x)
+    np.testing.assert_allclose(v.peaks["acceleration"], np.max(np.abs(jnt(t, 2)), axis=0), rtol=1e-6)
+    # TOPP-RA enforces its limits only at grid points: report the truth whichever way it falls
+    assert v.worst_ratio == pytest.approx(max(np.max(np.abs(jnt(t, 1))), np.max(np.abs(jnt(t, 2))) / 2), rel=1e-6)
+
+
+def test_unsupported_object_is_a_type_error():
+    with pytest.raises(TypeError, match="cannot certify"):
+        certify(object(), Limits())

@@ -1,0 +1,56 @@
+"""Golden tests: every bad spec gets one clear message per problem, with field path and line.
+
+Each ``tests/golden/bad/NN_*.yaml`` has a ``.expected`` file: one line per expected issue;
+each must be a prefix of the corresponding reported issue (prefix, so that lists of known
+kinds may grow), in order, and no other issue may be reported.
+"""
+
+import os
+from pathlib import Path
+
+import pytest
+
+from optitraj.errors import SpecError
+from optitraj.spec import json_schema, load_spec
+
+GOLDEN = Path(__file__).parent / "golden" / "bad"
+CASES = sorted(GOLDEN.glob("*.yaml"))
+
+
+def test_there_are_many_kinds_of_bad_input():
+    assert len(CASES) >= 10
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.stem for p in CASES])
+def test_golden_messages(path):
+    expected = [ln for ln in path.with_suffix(".expected").read_text().splitlines() if ln]
+    with pytest.raises(SpecError) as info:
+        load_spec(path)
+    got = [str(i) for i in info.value.issues]
+    assert len(got) == len(expected), "\n".join(got)
+    for g, e in zip(got, expected):
+        assert g.startswith(e), f"\n got: {g}\nwant: {e}"
+
+
+def test_missing_file_is_a_spec_error(tmp_path):
+    with pytest.raises(SpecError, match="file not found"):
+        load_spec(tmp_path / "nope.yaml")
+
+
+def test_every_bundled_problem_is_valid():
+    root = Path(__file__).parent.parent / "problems"
+    for f in sorted(root.glob("*.yaml")):
+        spec = load_spec(f)
+        assert spec.cases, f
+
+
+def test_schema_covers_every_kind():
+    from optitraj.spec.loader import CASE_MODELS
+
+    sch = json_schema()
+    names = {b["$ref"].rsplit("/", 1)[-1] for b in sch["properties"]["cases"]["items"]["oneOf"]}
+    assert names == {m.__name__ for m in CASE_MODELS.values()}
+    assert os.path.basename(__file__)  # schema is JSON-serializable
+    import json
+
+    json.dumps(sch)
