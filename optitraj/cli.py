@@ -151,6 +151,57 @@ def solve(
 
 
 @app.command()
+def batch(
+    spec: Annotated[Path, typer.Argument(help="YAML problem spec.")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="Output directory (records/ streamed there).")],
+    sweep: Annotated[Optional[list[str]], typer.Option("--sweep", "-s", help="'path.to.field=start:stop:num', 'path=log:a:b:n' or 'path=a,b,c'; repeat for a product.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
+    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
+    workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Skip solves whose record exists.")] = False,
+) -> None:
+    """Run many independent solves (a sweep over spec fields) locally or on Dask.
+
+    Every task is validated before anything runs; each finished solve is written at once to
+    OUT/records/<key>.json; OUT/batch.csv, batch.md (and batch.png for one swept field) at the end.
+    """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .batch import Sweep, build_tasks, run_batch, write_summary
+    from .errors import UserError
+    from .execute import make_executor
+
+    try:
+        sweeps = [Sweep.parse(x) for x in sweep or []]
+        tasks = build_tasks(spec, sweeps, case, planner)
+    except UserError as exc:
+        _user_error(exc)
+    try:
+        executor = make_executor(workers, scheduler)
+    except (RuntimeError, OSError, TimeoutError) as exc:
+        _user_error(ValueError(f"--scheduler: cannot connect ({exc})"))
+    counts = {"ok": 0, "bad": 0}
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=err_console) as progress:
+        bar = progress.add_task(f"{spec.stem} on {executor.name} ({getattr(executor, 'workers', 1)} workers)",
+                                total=len(tasks))
+
+        def on_record(rec):
+            counts["ok" if rec.get("certified") else "bad"] += 1
+            progress.advance(bar)
+
+        try:
+            records = run_batch(tasks, out, executor, resume=resume, on_record=on_record)
+        finally:
+            executor.close()
+    write_summary(records, out, str(spec))
+    console.print(f"{len(records)} solves: {counts['ok']} certified, {counts['bad']} not; "
+                  f"wrote {out}/records/, batch.csv, batch.md", highlight=False)
+    raise typer.Exit(EXIT_OK if counts["bad"] == 0 else EXIT_FAILED)
+
+
+@app.command()
 def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
     """Check SPEC and list every problem with its field path; exit 2 if invalid."""
     from .errors import UserError

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .formulations.base import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
-from .metrics import kappa_jerk, overshoot
+from .metrics import acceleration_energy, kappa_jerk, overshoot
 from .spec.loader import Spec, _ensure_registered
 from .status import Status
 from .trajectory import SampledTrajectory, Trajectory
@@ -151,6 +151,7 @@ def _common_metrics(traj, v: Verification) -> dict[str, Any]:
         "max_peak_velocity": float(np.max(v.peaks["velocity"])),
         "max_peak_acceleration": float(np.max(v.peaks["acceleration"])),
         "max_peak_jerk": float(np.max(v.peaks["jerk"])),
+        "acceleration_energy": float(np.sum(acceleration_energy(traj))),  # sum_i int a_i^2 dt
     }
     out.update(ov.to_dict())
     return out

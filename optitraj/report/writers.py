@@ -88,6 +88,8 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
             if r.trajectory is None:
                 continue
             r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt)
+            if r.trajectory.exact:  # the exact coefficients, reloadable with Trajectory.from_dict
+                r.trajectory.to_json(tmp / f"{r.name}.trajectory.json")
             if plots:
                 from .plots import plot_result
 
