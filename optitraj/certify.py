@@ -5,7 +5,8 @@ Users report that time-parameterization tools exceed their own limits between gr
 
 - exactly, over continuous time, when the input's structure is known: an optitraj
   :class:`~optitraj.trajectory.Trajectory`, a scipy ``PPoly``/``CubicSpline``, a TOPP-RA
-  parametrizer with a cubic spline in time (``.cspl``), or a Ruckig ``Trajectory`` (its
+  parametrizer (``ParametrizeSpline``: a cubic spline in time; ``ParametrizeConstAccel``: a
+  cubic path spline composed with piecewise-quadratic s(t)), or a Ruckig ``Trajectory`` (its
   piecewise-constant-jerk phases are converted to an exact piecewise cubic);
 - over the samples, at the stated resolution, for anything else (a CSV log, arrays).
 """
@@ -106,6 +107,58 @@ def _advance(piece, dt):
     return (p + v * dt + a * dt**2 / 2 + j * dt**3 / 6, v + a * dt + j * dt**2 / 2, a + j * dt, j)
 
 
+def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory:
+    """Exact piecewise polynomial of a TOPP-RA ``ParametrizeConstAccel`` output.
+
+    TOPP-RA's constant-acceleration parametrization gives ``s(t)`` piecewise quadratic between
+    its grid points; composed with a ``SplineInterpolator`` path (a cubic spline in ``s``) the
+    joint motion is piecewise polynomial of degree 6 in ``t``. Each grid interval is split
+    where ``s(t)`` crosses a knot of the path spline, and the composition is expanded exactly.
+    """
+    from numpy.polynomial import polynomial as P
+
+    path = param._path
+    pp = getattr(path, "cspl", None)
+    if pp is None:
+        raise TypeError("toppra path must be a SplineInterpolator (cubic spline in s)")
+    knots = np.asarray(pp.x, float)
+    c = np.asarray(pp.c, float)  # (4, K-1, n) descending
+    if c.ndim == 2:
+        c = c[:, :, None]
+    ss, vs, ts, us = (np.asarray(a, float) for a in (param._ss, param._velocities, param._ts, param._us))
+    breaks, coeffs = [ts[0]], []
+    for i in range(ss.size - 1):
+        s0, v0, u, T = ss[i], vs[i], us[i], ts[i + 1] - ts[i]
+        if T <= 0:
+            continue
+        # cut times where s(t) = knot inside (s_i, s_{i+1})
+        inner = knots[(knots > s0 + 1e-15) & (knots < ss[i + 1] - 1e-15)]
+        cuts = [0.0]
+        for k in inner:
+            r = np.roots([u / 2, v0, s0 - k]) if abs(u) > 1e-300 else np.array([(k - s0) / v0])
+            r = r.real[(np.abs(r.imag) < 1e-9) & (r.real > 0) & (r.real < T)]
+            if r.size:
+                cuts.append(float(np.min(r)))
+        cuts = sorted(set(cuts)) + [T]
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            if b - a <= 1e-15:
+                continue
+            sa = s0 + v0 * a + u * a * a / 2
+            va = v0 + u * a
+            mid = sa + (va + u * (b - a) / 2) * (b - a) / 2
+            seg = int(np.clip(np.searchsorted(knots, mid, side="right") - 1, 0, knots.size - 2))
+            sigma = np.array([sa - knots[seg], va, u / 2])  # s(tau) - knot, tau from a
+            rows = []
+            for j in range(c.shape[2]):
+                q = np.zeros(1)
+                for m in range(4):  # Horner in sigma with descending coefficients
+                    q = P.polyadd(P.polymul(q, sigma), [c[m, seg, j]])
+                rows.append(np.pad(q, (0, 7 - q.size)))
+            coeffs.append(rows)
+            breaks.append(ts[i] + b)
+    return Trajectory(np.array(breaks), np.array(coeffs), joint_names)
+
+
 def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | SampledTrajectory:
     """Convert a supported object (or CSV path) to an optitraj trajectory."""
     if isinstance(obj, (Trajectory, SampledTrajectory)):
@@ -114,6 +167,8 @@ def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | S
         return read_csv(obj)
     if hasattr(obj, "c") and hasattr(obj, "x"):  # scipy PPoly / CubicSpline
         return Trajectory.from_ppoly(obj, joint_names)
+    if hasattr(obj, "_us") and hasattr(obj, "_path"):  # toppra ParametrizeConstAccel
+        return toppra_to_trajectory(obj, joint_names)
     if hasattr(obj, "cspl"):  # toppra ParametrizeSpline
         return Trajectory.from_ppoly(obj.cspl, joint_names)
     if hasattr(obj, "profiles") and hasattr(obj, "at_time"):  # ruckig.Trajectory

@@ -202,6 +202,60 @@ def batch(
 
 
 @app.command()
+def bench(
+    suite: Annotated[Path, typer.Argument(help="Suite YAML.")] = Path("benchmarks/suite.yaml"),
+    out: Annotated[Path, typer.Option("-o", "--out", help="Output directory.")] = Path("results/bench"),
+    quick: Annotated[bool, typer.Option("--quick", help="Small subset (README main job, CI).")] = False,
+    workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
+) -> None:
+    """Every applicable method on the same problems; results.csv, report.md, report.html."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .bench.run import run_suite, suite_problems
+    from .bench.suite import load_suite
+    from .bench.writer import write_bench
+    from .errors import UserError
+    from .execute import make_executor
+
+    try:
+        s = load_suite(suite)
+    except UserError as exc:
+        _user_error(exc)
+    if quick:
+        s = s.quick_version()
+    root = Path.cwd()
+    try:
+        n_problems = len(suite_problems(s, root)[0])
+    except (OSError, KeyError) as exc:
+        _user_error(ValueError(f"{suite}: {exc}"))
+    try:
+        executor = make_executor(workers, scheduler)
+    except (RuntimeError, OSError, TimeoutError) as exc:
+        _user_error(ValueError(f"--scheduler: cannot connect ({exc})"))
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=err_console) as progress:
+        bar = progress.add_task(f"bench {s.name}{' --quick' if quick else ''}", total=n_problems)
+        try:
+            records, notes = run_suite(s, root, executor, on_done=lambda _r: progress.advance(bar))
+        finally:
+            executor.close()
+    path = write_bench(s, records, notes, out, quick, root)
+    from .bench.report import headline
+
+    t = Table(title=f"benchmark headline ({len(records)} runs)", title_justify="left")
+    for col in ("family", "method", "vs", "problems", "median duration ratio", "median solve-time ratio"):
+        t.add_column(col)
+    for h in headline(records):
+        t.add_row(h["family"], h["method"], h["baseline"], str(h["problems"]),
+                  _fmt(h["median_duration_ratio"], 4), _fmt(h["median_solve_time_ratio"], 4))
+    console.print(t)
+    for n in notes:
+        console.print(f"  {n}", highlight=False)
+    console.print(f"wrote {path}/results.csv, report.md, report.html", highlight=False)
+
+
+@app.command()
 def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
     """Check SPEC and list every problem with its field path; exit 2 if invalid."""
     from .errors import UserError

@@ -366,6 +366,27 @@ class SampledTrajectory:
 AnyTrajectory = Trajectory | SampledTrajectory
 
 
+def concatenate(trajs: list[Trajectory]) -> Trajectory:
+    """Join exact trajectories end to start (each one is shifted to start where the last ends).
+
+    Coefficient arrays are zero-padded to the highest degree; joint names come from the first.
+    """
+    if not trajs:
+        raise ValueError("nothing to concatenate")
+    K = max(t.coeffs.shape[2] for t in trajs)
+    n = trajs[0].n_joints
+    breaks, coeffs, t0 = [trajs[0].t0], [], trajs[0].t0
+    for tr in trajs:
+        if tr.n_joints != n:
+            raise ValueError("all trajectories must have the same number of joints")
+        c = np.zeros((tr.n_segments, n, K))
+        c[:, :, : tr.coeffs.shape[2]] = tr.coeffs
+        coeffs.append(c)
+        breaks.extend((tr.breaks[1:] - tr.t0 + t0).tolist())
+        t0 = breaks[-1]
+    return Trajectory(np.array(breaks), np.concatenate(coeffs), trajs[0].joint_names)
+
+
 def csv_header(joint_names: tuple[str, ...]) -> list[str]:
     """Column names ``t, q_<name>.., qd_<name>.., qdd_<name>.., qddd_<name>..``."""
     return ["t"] + [f"{p}_{name}" for p in CSV_PREFIXES for name in joint_names]

@@ -4,6 +4,7 @@ from .piecewise import waypoint_polynomial
 from .polynomial import (
     boundary_polynomial,
     max_normalized_derivatives,
+    min_time_rest_to_rest,
     normalized_coefficients,
     rest_to_rest_peak_factors,
 )
@@ -12,6 +13,7 @@ __all__ = [
     "boundary_polynomial",
     "normalized_coefficients",
     "max_normalized_derivatives",
+    "min_time_rest_to_rest",
     "rest_to_rest_peak_factors",
     "waypoint_polynomial",
 ]

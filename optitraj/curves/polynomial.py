@@ -144,3 +144,31 @@ def rest_to_rest_peak_factors(degree: int) -> tuple[float, float, float]:
     """
     f = max_normalized_derivatives(degree, (1, 2, 3))
     return f[1], f[2], f[3]
+
+
+def min_time_rest_to_rest(displacement, vmax=None, amax=None, jmax=None, degree: int = 5) -> np.ndarray:
+    """Smallest motion time of the rest-to-rest law of ``degree`` under |v|, |a|, |j| limits.
+
+    The law's peaks are ``f_k |D| / T^k`` (see :func:`rest_to_rest_peak_factors`), so the
+    smallest feasible ``T`` for one joint is ``max(f1|D|/v, sqrt(f2|D|/a), cbrt(f3|D|/j))``;
+    the binding limit is then touched exactly.
+
+    Parameters
+    ----------
+    displacement : array, shape (n,) or (N, n)
+    vmax, amax, jmax : array broadcastable to ``displacement``, or None (unconstrained)
+
+    Returns
+    -------
+    array of the same shape as ``displacement``: per-joint minimum times (0 for D = 0).
+    """
+    D = np.abs(np.asarray(displacement, dtype=float))
+    fv, fa, fj = rest_to_rest_peak_factors(degree)
+    T = np.zeros_like(D)
+    if vmax is not None:
+        T = np.maximum(T, fv * D / np.asarray(vmax, float))
+    if amax is not None:
+        T = np.maximum(T, np.sqrt(fa * D / np.asarray(amax, float)))
+    if jmax is not None:
+        T = np.maximum(T, np.cbrt(fj * D / np.asarray(jmax, float)))
+    return T

@@ -1,0 +1,118 @@
+"""Baselines for ``waypoints_min_time`` cases, run on the same inputs as optitraj's planners.
+
+- ``ruckig_chain``: community Ruckig has no intermediate waypoints, so the motion is chained
+  state-to-state through them with rest at each waypoint (always feasible). Each piece is
+  Ruckig's time-optimal jerk-limited profile, converted exactly to a piecewise cubic. Ruckig
+  does not enforce position limits; the certificate shows where that matters.
+- ``toppra_path``: TOPP-RA along a cubic spline through the waypoints (parameterized by
+  accumulated chord length), with the same velocity/acceleration limits and rest at both ends.
+  TOPP-RA has no jerk limit and enforces its limits only at its grid points; its
+  constant-acceleration output is converted exactly (degree-6 pieces) and certified against the
+  case's limits like everything else.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..certify import ruckig_to_trajectory, toppra_to_trajectory
+from ..formulations.base import Planner, PlanOutput, planner
+from ..status import Status
+from ..trajectory import concatenate
+
+
+def _rest_only(case) -> str | None:
+    if not case.at_rest:
+        return "supports rest at the start and end only (zero velocity and acceleration)"
+    return None
+
+
+@planner("ruckig_chain")
+class RuckigChain(Planner):
+    kinds = ("waypoints_min_time",)
+    description = "Ruckig (community) chained through the waypoints, rest at each."
+
+    def accepts(self, case) -> str | None:
+        r = super().accepts(case) or _rest_only(case)
+        if r:
+            return r
+        if case.limits.jerk is None:
+            return "Ruckig needs a jerk limit"
+        return None
+
+    def plan(self, case) -> PlanOutput:
+        import ruckig
+
+        lim = case.numeric_limits()
+        q = case.q()
+        n = q.shape[1]
+        otg = ruckig.Ruckig(n)
+        pieces, calc_s = [], 0.0
+        for k in range(q.shape[0] - 1):
+            inp = ruckig.InputParameter(n)
+            inp.current_position = q[k].tolist()
+            inp.target_position = q[k + 1].tolist()
+            inp.max_velocity = lim.velocity.tolist()
+            inp.max_acceleration = lim.acceleration.tolist()
+            inp.max_jerk = lim.jerk.tolist()
+            tr = ruckig.Trajectory(n)
+            res = otg.calculate(inp, tr)
+            if res not in (ruckig.Result.Working, ruckig.Result.Finished):
+                return PlanOutput(Status.SOLVER_FAILED, None, limits=lim,
+                                  message=f"Ruckig returned {res} on segment {k}")
+            calc_s += float(getattr(tr, "calculation_duration", 0.0) or 0.0)
+            if tr.duration > 0:
+                pieces.append(ruckig_to_trajectory(tr, case.joint_names))
+        traj = concatenate(pieces)
+        times = np.concatenate([[0.0], np.cumsum([p.duration for p in pieces])])
+        return PlanOutput(
+            Status.FEASIBLE, traj, limits=lim, objective=traj.duration, solver="ruckig",
+            message="rest at every waypoint (community Ruckig has no intermediate waypoints); "
+                    "position limits are not enforced by Ruckig",
+            conditions=case.waypoint_conditions(times),
+            metrics={"segment_durations_s": np.diff(times)},
+        )
+
+
+@planner("toppra_path")
+class ToppraPath(Planner):
+    kinds = ("waypoints_min_time",)
+    description = "TOPP-RA along a cubic spline through the waypoints (no jerk limit)."
+
+    def accepts(self, case) -> str | None:
+        return super().accepts(case) or _rest_only(case)
+
+    def plan(self, case) -> PlanOutput:
+        import toppra as ta
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
+
+        ta.setup_logging("WARNING")
+        lim = case.numeric_limits()
+        q = case.q()
+        chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+        if np.any(np.diff(chord) <= 0):
+            return PlanOutput(Status.INVALID, None, limits=lim, message="repeated waypoint")
+        ss = chord / chord[-1]
+        path = ta.SplineInterpolator(ss, q)
+        vlim = np.stack([-lim.velocity, lim.velocity], axis=1)
+        alim = np.stack([-lim.acceleration, lim.acceleration], axis=1)
+        # Why: ~100 grid points per segment keeps the between-grid violations small (they are
+        # measured, not assumed away) at a modest cost.
+        grid = np.unique(np.concatenate([np.linspace(a, b, 101) for a, b in zip(ss[:-1], ss[1:])]))
+        inst = algo.TOPPRA([constraint.JointVelocityConstraint(vlim),
+                            constraint.JointAccelerationConstraint(alim)], path,
+                           gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        out = inst.compute_trajectory(0.0, 0.0)
+        if out is None:
+            return PlanOutput(Status.SOLVER_FAILED, None, limits=lim,
+                              message="TOPP-RA found no parameterization")
+        traj = toppra_to_trajectory(out, case.joint_names)
+        t_way = np.interp(ss, out._ss, out._ts)  # when the path passes each waypoint
+        note = "no jerk limit in TOPP-RA" if lim.jerk is not None else ""
+        return PlanOutput(
+            Status.FEASIBLE, traj, limits=lim, objective=traj.duration, solver="toppra",
+            message="; ".join(x for x in (note, "limits enforced at grid points only") if x),
+            conditions=case.waypoint_conditions(t_way),
+            metrics={"gridpoints": int(grid.size)},
+        )

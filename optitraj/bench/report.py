@@ -1,0 +1,266 @@
+"""Benchmark outputs: results.csv (+ parquet), report.md and a self-contained report.html."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import platform
+import statistics
+from collections import defaultdict
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FIELDS = ("family", "problem", "size", "method", "status", "duration_s", "duration_ratio",
+          "certified", "certificate", "worst_ratio", "position_ratio", "velocity_ratio",
+          "acceleration_ratio", "jerk_ratio", "kappa_jerk", "overshoot_percent",
+          "path_deviation", "solve_time_s", "message")
+
+
+def method_group(name: str) -> str:
+    if name.startswith("ruckig"):
+        return "Ruckig"
+    if name.startswith("toppra"):
+        return "TOPP-RA"
+    return "optitraj"
+
+
+def _med(xs):
+    xs = [x for x in xs if x is not None and np.isfinite(x)]
+    return statistics.median(xs) if xs else None
+
+
+def _f(x, nd=3):
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        return f"{x:.{nd}g}"
+    return str(x)
+
+
+def write_csv(records: list[dict], path: Path) -> None:
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for r in records:
+            w.writerow(r)
+
+
+def write_parquet(records: list[dict], path: Path) -> bool:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return False
+    cols = {k: [r.get(k) for r in records] for k in FIELDS}
+    pq.write_table(pa.table(cols), path)
+    return True
+
+
+def family_summary(records: list[dict]) -> dict[str, list[dict]]:
+    out: dict[str, list[dict]] = {}
+    by_fam: dict[str, list[dict]] = defaultdict(list)
+    for r in records:
+        by_fam[r["family"]].append(r)
+    for fam, rs in by_fam.items():
+        rows = []
+        for m in sorted({r["method"] for r in rs}):
+            mr = [r for r in rs if r["method"] == m]
+            rows.append({
+                "method": m, "problems": len(mr),
+                "certified_pct": 100.0 * sum(r["certified"] for r in mr) / len(mr),
+                "median_duration_ratio": _med([r.get("duration_ratio") for r in mr]),
+                "median_solve_ms": None if _med([r["solve_time_s"] for r in mr]) is None
+                else 1000 * _med([r["solve_time_s"] for r in mr]),
+                "worst_ratio": max((r.get("worst_ratio") or 0.0) for r in mr),
+                "median_kappa_jerk": _med([r.get("kappa_jerk") for r in mr]),
+                "median_path_deviation": _med([r.get("path_deviation") for r in mr]),
+            })
+        out[fam] = rows
+    return out
+
+
+def headline(records: list[dict]) -> list[dict]:
+    """Per family and optitraj method: median duration and solve-time ratios vs each baseline."""
+    rows = []
+    by_problem: dict[tuple, dict[str, dict]] = defaultdict(dict)
+    for r in records:
+        by_problem[(r["family"], r["problem"])][r["method"]] = r
+    fams = sorted({r["family"] for r in records})
+    for fam in fams:
+        probs = [v for (f, _), v in by_problem.items() if f == fam]
+        methods = sorted({m for p in probs for m in p})
+        ours = [m for m in methods if method_group(m) == "optitraj"]
+        for m in ours:
+            for base_group in ("TOPP-RA", "Ruckig"):
+                bases = [b for b in methods if method_group(b) == base_group]
+                for b in bases:
+                    d, s = [], []
+                    for p in probs:
+                        if m in p and b in p and p[m]["duration_s"] and p[b]["duration_s"]:
+                            d.append(p[m]["duration_s"] / p[b]["duration_s"])
+                            s.append(p[m]["solve_time_s"] / max(p[b]["solve_time_s"], 1e-12))
+                    if d:
+                        rows.append({"family": fam, "method": m, "baseline": b, "problems": len(d),
+                                     "median_duration_ratio": _med(d), "median_solve_time_ratio": _med(s)})
+    return rows
+
+
+def machine_info() -> dict[str, str]:
+    pk = {}
+    for name in ("optitraj", "numpy", "scipy", "casadi", "cvxpy", "clarabel", "toppra", "ruckig"):
+        try:
+            pk[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pk[name] = "–"
+    import os
+
+    return {"python": platform.python_version(), "platform": platform.platform(),
+            "cpu": platform.processor() or platform.machine(), "cores": str(os.cpu_count()),
+            **pk}
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
+
+
+def plots(records: list[dict], examples: dict[str, dict[str, Any]]) -> dict[str, bytes]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = {}
+    fams = [f for f in sorted({r["family"] for r in records})
+            if len({r["size"] for r in records if r["family"] == f}) > 1]
+    if fams:
+        for key, label, log in (("duration_ratio", "duration / fastest on the problem", False),
+                                ("solve_time_s", "solve time [s]", True)):
+            fig, axes = plt.subplots(1, len(fams), figsize=(5 * len(fams), 3.8), squeeze=False)
+            for ax, fam in zip(axes[0], fams):
+                rs = [r for r in records if r["family"] == fam]
+                for m in sorted({r["method"] for r in rs}):
+                    sizes = sorted({r["size"] for r in rs})
+                    ys = [_med([r.get(key) for r in rs if r["method"] == m and r["size"] == s]) for s in sizes]
+                    ax.plot(sizes, ys, "o-", label=m)
+                ax.set_title(fam)
+                ax.set_xlabel("problem size (joints or waypoints)")
+                ax.set_ylabel(label)
+                if log:
+                    ax.set_yscale("log")
+                ax.grid(alpha=0.3)
+                ax.legend(fontsize=7)
+            fig.tight_layout()
+            out[f"{key}_vs_size.png"] = _png(fig)
+            plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for m in sorted({r["method"] for r in records}):
+        rs = [r for r in records if r["method"] == m and r.get("kappa_jerk") and r.get("duration_ratio")]
+        ax.scatter([r["duration_ratio"] for r in rs], [r["kappa_jerk"] for r in rs], s=14, label=m)
+    ax.set_xlabel("duration / fastest")
+    ax.set_ylabel("κ_jerk (lower is smoother)")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("time vs smoothness")
+    fig.tight_layout()
+    out["jerk_vs_time.png"] = _png(fig)
+    plt.close(fig)
+    for fam, trajs in examples.items():
+        fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+        for m, tr in trajs.items():
+            t = tr.time_grid(n=1500) if tr.exact else tr.t
+            axes[0].plot(t, tr.sample(t, 0)[:, 0], label=m)
+            axes[1].plot(t, tr.sample(t, 1)[:, 0], label=m)
+        axes[0].set_ylabel(f"{tr.joint_names[0]} position")
+        axes[1].set_ylabel("velocity")
+        axes[1].set_xlabel("time [s]")
+        axes[0].legend(fontsize=7)
+        axes[0].set_title(f"{fam}: one problem, every method (joint 1)")
+        for ax in axes:
+            ax.grid(alpha=0.3)
+        fig.tight_layout()
+        out[f"example_{fam}.png"] = _png(fig)
+        plt.close(fig)
+    return out
+
+
+def _table_md(rows: list[dict], cols: list[str]) -> list[str]:
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(_f(r.get(c)) for c in cols) + " |")
+    return lines
+
+
+def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], quick: bool) -> str:
+    lines = [f"# optitraj benchmark: {suite_name}{' (quick)' if quick else ''}", "",
+             f"{len({(r['family'], r['problem']) for r in records})} problems, {len(records)} runs. "
+             "Every method's output is certified by the same independent check (exact where the "
+             "structure allows, otherwise sampled at the stated resolution). Solve times are medians "
+             "of repeats measured in one process with the methods interleaved.", ""]
+    hl = headline(records)
+    if hl:
+        lines += ["## Headline: optitraj vs the baselines (medians per family)", ""]
+        lines += _table_md(hl, ["family", "method", "baseline", "problems", "median_duration_ratio",
+                                "median_solve_time_ratio"])
+        lines.append("")
+    for fam, rows in family_summary(records).items():
+        lines += [f"## {fam}", ""]
+        lines += _table_md(rows, ["method", "problems", "certified_pct", "median_duration_ratio",
+                                  "median_solve_ms", "worst_ratio", "median_kappa_jerk",
+                                  "median_path_deviation"])
+        lines.append("")
+    lines += ["Notes: `worst_ratio` is the largest peak/limit the certificate found (1 = a limit is "
+              "touched; > 1 = exceeded). Ruckig is chained state-to-state through intermediate "
+              "waypoints with rest at each (the community version has no intermediate waypoints). "
+              "TOPP-RA has no jerk limit and enforces limits only at its grid points.", ""]
+    for n in notes:
+        lines.append(f"- {n}")
+    for name in images:
+        lines += [f"![{name}]({name})", ""]
+    lines += ["## Machine", ""] + [f"- {k}: {v}" for k, v in machine_info().items()]
+    return "\n".join(lines) + "\n"
+
+
+def report_html(markdown_text: str, images: dict[str, bytes]) -> str:
+    """A small Markdown subset (headings, tables, lists, images) to self-contained HTML."""
+    out = ["<!doctype html><html><head><meta charset='utf-8'><title>optitraj benchmark</title>",
+           "<style>body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+           "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;"
+           "text-align:right}td:first-child,th:first-child{text-align:left}tr:nth-child(even){background:#f6f6f6}"
+           "img{max-width:100%}</style></head><body>"]
+    rows: list[list[str]] = []
+
+    def flush():
+        if rows:
+            out.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in rows[0]) + "</tr>")
+            for r in rows[2:]:
+                out.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>")
+            out.append("</table>")
+            rows.clear()
+
+    for line in markdown_text.splitlines():
+        if line.startswith("|"):
+            rows.append([c.strip() for c in line.strip("|").split("|")])
+            continue
+        flush()
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+        elif line.startswith("!["):
+            name = line[line.index("(") + 1 : line.rindex(")")]
+            data = base64.b64encode(images.get(name, b"")).decode()
+            out.append(f"<p><img alt='{html.escape(name)}' src='data:image/png;base64,{data}'></p>")
+        elif line.startswith("- "):
+            out.append(f"<li>{html.escape(line[2:])}</li>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line)}</p>")
+    flush()
+    out.append("</body></html>")
+    return "\n".join(out)

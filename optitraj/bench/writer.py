@@ -1,0 +1,61 @@
+"""Write a benchmark run's outputs atomically (temp dir, then rename)."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+from .report import plots, report_html, report_markdown, write_csv, write_parquet
+from .run import suite_problems
+
+
+def _examples(suite, root: Path) -> dict:
+    """First problem of each family, solved by every applicable method (for the overlay plot)."""
+    from ..formulations import PLANNERS
+    from ..solve import solve_case
+    from ..spec.loader import parse_spec
+
+    problems, _ = suite_problems(suite, root)
+    seen, out = set(), {}
+    for p in problems:
+        if p.family in seen or p.size == 0:
+            continue
+        seen.add(p.family)
+        case = parse_spec({"name": "example", "cases": [p.case]}).cases[0]
+        names = p.methods or sorted(n for n, pl in PLANNERS.items() if case.kind in pl.kinds)
+        trajs = {}
+        for n in names:
+            r = solve_case(case, n)
+            if r.trajectory is not None:
+                trajs[n] = r.trajectory
+        out[p.family] = trajs
+    return out
+
+
+def write_bench(suite, records, notes, out_dir, quick: bool, root: Path) -> Path:
+    out = Path(out_dir).resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        write_csv(records, tmp / "results.csv")
+        if not write_parquet(records, tmp / "results.parquet"):
+            notes = [*notes, "results.parquet not written (pyarrow not installed)"]
+        images = plots(records, _examples(suite, root))
+        for name, data in images.items():
+            (tmp / name).write_bytes(data)
+        md = report_markdown(suite.name, records, notes, images, quick)
+        (tmp / "report.md").write_text(md)
+        (tmp / "report.html").write_text(report_html(md, images))
+        if out.exists():
+            old = out.with_name(f".{out.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            out.rename(old)
+            tmp.rename(out)
+            shutil.rmtree(old)
+        else:
+            tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
