@@ -18,6 +18,7 @@ setup: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/optitraj solve problems -o results
+	$(BIN)/optitraj bench benchmarks/suite.yaml -o results/bench --quick
 
 test: $(STAMP)
 	$(BIN)/python -m pytest tests
