@@ -159,7 +159,7 @@ def _common_metrics(traj, v: Verification) -> dict[str, Any]:
 
 def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveResult:
     traj = out.trajectory
-    status, message, suggestion = out.status, out.message, ""
+    status, message, suggestion = out.status, out.message, out.suggestion
     ver = None
     metrics = dict(out.metrics)
     if traj is not None:

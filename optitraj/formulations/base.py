@@ -40,6 +40,7 @@ class PlanOutput:
     objective: float | None = None
     solver: str = "closed-form"
     message: str = ""
+    suggestion: str = ""
     metrics: dict[str, Any] = field(default_factory=dict)
     conditions: list = field(default_factory=list)
     continuity_order: Any = None

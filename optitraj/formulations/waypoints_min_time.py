@@ -5,6 +5,8 @@ same inputs: pass exactly through ``positions`` (M+1 waypoints, n joints), start
 given states, respect position/velocity/acceleration(/jerk) limits at every instant, as fast as
 possible. Planners differ in what they can represent:
 
+- ``waypoints_ipopt`` (default, :mod:`.waypoints_min_time_ipopt`): free segment durations and
+  interior waypoint velocities/accelerations, jerk limits, exact certification (issue 8).
 - ``min_time_rest_chain`` (here): one synchronized rest-to-rest polynomial (odd degree, quintic
   by default) per segment, each of the smallest duration its limits allow (closed form: the
   limiting joint touches its limit exactly). Always feasible when the waypoints are within the
@@ -41,14 +43,20 @@ class WaypointsMinTimeCase(CaseBase):
     start_acceleration: NumberOrList | None = Field(None, description="Start acceleration per joint (default 0).")
     end_velocity: NumberOrList | None = Field(None, description="End velocity per joint (default 0).")
     end_acceleration: NumberOrList | None = Field(None, description="End acceleration per joint (default 0).")
-    degree: int = Field(5, description="Odd polynomial degree for polynomial planners.")
+    degree: int = Field(5, description="Odd polynomial degree per segment: 5 (C2 at waypoints) or 7 (C3).")
     limits: LimitsSpec = Field(description="velocity and acceleration are required; jerk and position optional.")
+    objective: Literal["min_time", "time_jerk"] = Field(
+        "min_time", description="waypoints_ipopt: minimum total time, or time + jerk_weight * kappa_jerk^2.")
+    jerk_weight: float = Field(0.0, ge=0, description="w in T + w * kappa_jerk^2 (s per rad^2/s^5).")
+    grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per segment inside IPOPT.")
+    refine_slots: int = Field(4, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
+    max_refinements: int = Field(8, ge=0, le=50, description="waypoints_ipopt: refine-and-resolve rounds.")
 
     @field_validator("degree")
     @classmethod
     def _odd(cls, d):
-        if d < 3 or d % 2 == 0 or d > 15:
-            raise ValueError(f"{d} is not an odd degree between 3 and 15")
+        if d not in (5, 7):
+            raise ValueError(f"{d}: use 5 (quintic, C2) or 7 (septic, C3)")
         return d
 
     @model_validator(mode="after")
@@ -119,7 +127,7 @@ class WaypointsMinTimeCase(CaseBase):
         return None
 
 
-@planner("min_time_rest_chain", default_for=("waypoints_min_time",))
+@planner("min_time_rest_chain")
 class MinTimeRestChain(Planner):
     kinds = ("waypoints_min_time",)
     description = "Synchronized rest-to-rest polynomial per segment, each of minimal duration (closed form)."

@@ -1,0 +1,57 @@
+"""Solver backends: one map from each backend's status codes onto :class:`Status`.
+
+Formulations build programs (``casadi.Opti``, ``cvxpy.Problem``) and know nothing about how a
+backend reports its outcome; this module is the single place that translates (CVXPY's
+``solvers/defines.py`` pattern).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .status import Status
+
+IPOPT_STATUS: dict[str, Status] = {
+    "Solve_Succeeded": Status.OPTIMAL,
+    "Solved_To_Acceptable_Level": Status.FEASIBLE,
+    "Feasible_Point_Found": Status.FEASIBLE,
+    "Infeasible_Problem_Detected": Status.INFEASIBLE,
+    "Maximum_Iterations_Exceeded": Status.TIME_LIMIT,
+    "Maximum_CpuTime_Exceeded": Status.TIME_LIMIT,
+    "Maximum_WallTime_Exceeded": Status.TIME_LIMIT,
+    "Restoration_Failed": Status.SOLVER_FAILED,
+    "Error_In_Step_Computation": Status.SOLVER_FAILED,
+    "Search_Direction_Becomes_Too_Small": Status.SOLVER_FAILED,
+    "Diverging_Iterates": Status.SOLVER_FAILED,
+    "Invalid_Number_Detected": Status.SOLVER_FAILED,
+    "User_Requested_Stop": Status.SOLVER_FAILED,
+}
+
+CVXPY_STATUS: dict[str, Status] = {
+    "optimal": Status.OPTIMAL,
+    "optimal_inaccurate": Status.FEASIBLE,
+    "infeasible": Status.INFEASIBLE,
+    "infeasible_inaccurate": Status.INFEASIBLE,
+    "unbounded": Status.SOLVER_FAILED,
+    "unbounded_inaccurate": Status.SOLVER_FAILED,
+    "user_limit": Status.TIME_LIMIT,
+    "solver_error": Status.SOLVER_FAILED,
+}
+
+IPOPT_DEFAULTS: dict[str, Any] = {
+    "ipopt.print_level": 0,
+    "print_time": False,
+    "ipopt.sb": "yes",
+    "ipopt.tol": 1e-9,
+    "ipopt.acceptable_tol": 1e-6,
+    "ipopt.max_iter": 3000,
+}
+
+
+def ipopt_status(return_status: str) -> Status:
+    """Map IPOPT's ``return_status`` string onto :class:`Status` (unknown -> solver_failed)."""
+    return IPOPT_STATUS.get(return_status, Status.SOLVER_FAILED)
+
+
+def cvxpy_status(status: str) -> Status:
+    return CVXPY_STATUS.get(str(status), Status.SOLVER_FAILED)
