@@ -1,1 +1,32 @@
-"""Tracking-controller simulation (computed torque, PID, mixing control, compliance)."""
+"""Tracking-controller simulation (computed torque, PID, mixing control, compliance).
+
+Public API::
+
+    RigidBodyModel, RigidBody, RTBModel            plant / controller models (models.py)
+    inverse_dynamics, forward_dynamics, nonlinear_torque, inverse_dynamics_along
+    Controller, RefState, PID, TorqueFunction      torque-level laws (controllers.py)
+    ComputedTorque, OuterLoop, PDLaw               model-based law + acceleration-level hook
+    pid_gains, computed_torque_gains, pid_closed_loop_poles
+    simulate, SimulationResult                     closed loop on solve_ivp (sim.py)
+    plot_tracking                                  desired vs actual, error, torque (plots.py)
+"""
+
+from .controllers import (PID, ComputedTorque, Controller, OuterLoop, PDLaw, RefState,
+                          TorqueFunction, computed_torque_gains, pid_closed_loop_poles, pid_gains)
+from .models import (RigidBody, RigidBodyModel, RTBModel, forward_dynamics, inverse_dynamics,
+                     inverse_dynamics_along, nonlinear_torque)
+from .sim import SimulationResult, simulate
+
+
+def plot_tracking(*args, **kwargs):
+    """See :func:`optitraj.control.plots.plot_tracking` (imports matplotlib lazily)."""
+    from .plots import plot_tracking as _plot
+
+    return _plot(*args, **kwargs)
+
+
+__all__ = ["PID", "ComputedTorque", "Controller", "OuterLoop", "PDLaw", "RefState",
+           "TorqueFunction", "computed_torque_gains", "pid_closed_loop_poles", "pid_gains",
+           "RigidBody", "RigidBodyModel", "RTBModel", "forward_dynamics", "inverse_dynamics",
+           "inverse_dynamics_along", "nonlinear_torque", "SimulationResult", "simulate",
+           "plot_tracking"]
