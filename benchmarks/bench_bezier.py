@@ -1,0 +1,191 @@
+"""Paper 004 real-time claim: Bezier replanning latency vs Ruckig, in one process.
+
+Prints, for the same random start/target states (position + orientation, 6-D):
+
+* latency of one closed-form replanning (k of eq. 3/5, control points, inner orientations of
+  eq. 8, path rates, natural synchronized duration) -- ``min_bending_bezier_fast.replan``;
+* latency of the CVXPY/Clarabel QP for k (parametrized problem built once, solve per call);
+* latency of Ruckig ``calculate()`` for 6 DoF (x, y, z and the rotation vector of
+  ``o_{i+1} o_i^-1``) with comparable limits (1 m/s, 2 m/s^2, 10 m/s^3; 1 rad/s, 2 rad/s^2,
+  10 rad/s^3);
+* batched (vectorized numpy) replanning of 10,000 targets, per target;
+* ratios (targets: closed form <= 3x Ruckig; batched per target <= Ruckig per call);
+* motion comparison on a subset: duration and peak jerk of the complete verified Bezier plan
+  (``plan_segment``: limits, TOPP-RA where needed, synchronization) vs Ruckig.
+
+Usage: ``.venv/bin/python benchmarks/bench_bezier.py [--quick]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from optitraj.curves import quaternion as qt
+from optitraj.formulations.min_bending_bezier_fast import replan, replan_batch
+
+LIM = dict(k_min=0.35, alpha=5.0, dec=2.0, jerk=10.0, vmax=1.0, amax=2.0, w_max=1.0)
+
+
+def random_states(n: int, seed: int = 1) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+
+    def vec(scale, zero_frac):
+        v = rng.normal(size=(n, 3))
+        v *= scale * rng.uniform(0.2, 1.0, (n, 1)) / np.linalg.norm(v, axis=1, keepdims=True)
+        v[rng.uniform(size=n) < zero_frac] = 0.0
+        return v
+
+    q0 = qt.normalize(rng.normal(size=(n, 4)))
+    axis = rng.normal(size=(n, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    q1 = qt.mul(qt.from_rotvec(axis * rng.uniform(0.1, 1.0, (n, 1))), q0)
+    return {"p0": rng.uniform(-0.3, 0.3, (n, 3)), "v0": vec(0.2, 0.2), "q0": q0,
+            "w0": vec(0.2, 0.2), "p1": rng.uniform(-0.3, 0.3, (n, 3)), "v1": vec(0.2, 0.2),
+            "q1": q1, "w1": vec(0.2, 0.2)}
+
+
+def per_call(fn, n_calls: int, repeats: int = 5) -> float:
+    best = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for i in range(n_calls):
+            fn(i)
+        best.append((time.perf_counter() - t0) / n_calls)
+    return float(np.median(best))
+
+
+def ruckig_setup():
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+    otg, inp, traj = Ruckig(6), InputParameter(6), Trajectory(6)
+    inp.max_velocity = [1.0] * 3 + [1.0] * 3
+    inp.max_acceleration = [2.0] * 3 + [2.0] * 3
+    inp.max_jerk = [10.0] * 3 + [10.0] * 3
+    return otg, inp, traj, Result
+
+
+def ruckig_inputs(S, i):
+    rv = qt.to_rotvec(qt.mul(S["q1"][i], qt.conj(S["q0"][i])))
+    return ([*S["p0"][i], 0, 0, 0], [*S["v0"][i], *S["w0"][i]],
+            [*S["p1"][i], *rv], [*S["v1"][i], *S["w1"][i]])
+
+
+def main(quick: bool = False) -> None:
+    n_lat = 300 if quick else 2000
+    S = random_states(max(n_lat, 200))
+    L = {k: [tuple(map(float, r)) for r in S[k]] for k in S}  # plain tuples: what a loop holds
+
+    t_cf = per_call(lambda i: replan(L["p0"][i], L["v0"][i], L["q0"][i], L["w0"][i], L["p1"][i],
+                                     L["v1"][i], L["q1"][i], L["w1"][i], **LIM), n_lat)
+
+    from optitraj.formulations.min_bending_bezier_qp import solve_k_qp
+
+    solve_k_qp(S["p0"][0], S["p1"][0], S["v0"][0], S["v1"][0], 0.35)  # build + compile once
+    n_qp = 50 if quick else 300
+    t_qp = per_call(lambda i: solve_k_qp(S["p0"][i], S["p1"][i], S["v0"][i], S["v1"][i], 0.35),
+                    n_qp, repeats=3)
+
+    otg, inp, traj, Result = ruckig_setup()
+    R = [ruckig_inputs(S, i) for i in range(n_lat)]
+
+    def rk(i):
+        inp.current_position, inp.current_velocity, inp.target_position, inp.target_velocity = R[i]
+        inp.current_acceleration = [0.0] * 6
+        inp.target_acceleration = [0.0] * 6
+        return otg.calculate(inp, traj)
+
+    bad = sum(rk(i) not in (Result.Working, Result.Finished) for i in range(n_lat))
+    t_rk = per_call(rk, n_lat)
+
+    N = 10_000
+    B = random_states(N, seed=2)
+    replan_batch(**{k: B[k][:10] for k in B}, **LIM)
+    reps = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        out = replan_batch(**B, **LIM)
+        reps.append((time.perf_counter() - t0) / N)
+    t_b = float(np.median(reps))
+    # agreement of scalar and batched k (same formulas, two implementations)
+    kk = np.array([replan(*(S[k][i] for k in ("p0", "v0", "q0", "w0", "p1", "v1", "q1", "w1")),
+                          **LIM).k for i in range(50)])
+    kb = replan_batch(**{k: S[k][:50] for k in S}, **LIM)["k"]
+
+    print("paper 004 replanning latency (same process, same random targets)")
+    print(f"  closed form (scalar)        : {t_cf * 1e6:9.2f} us / replanning")
+    print(f"  CVXPY + Clarabel QP (k only): {t_qp * 1e6:9.2f} us / call")
+    print(f"  Ruckig calculate(), 6 DoF   : {t_rk * 1e6:9.2f} us / call   ({bad} non-working)")
+    print(f"  batched numpy, N = {N}  : {t_b * 1e6:9.3f} us / target  (total {t_b * N * 1e3:.2f} ms)")
+    print(f"  ratio closed form / Ruckig  : {t_cf / t_rk:7.3f}   (target <= 3)   "
+          f"{'OK' if t_cf <= 3 * t_rk else 'MISSED'}")
+    print(f"  ratio batched / Ruckig      : {t_b / t_rk:7.4f}   (target <= 1)   "
+          f"{'OK' if t_b <= t_rk else 'MISSED'}")
+    print(f"  ratio CVXPY / Ruckig        : {t_qp / t_rk:7.1f}")
+    print(f"  ratio CVXPY / closed form   : {t_qp / t_cf:7.1f}")
+    print(f"  scalar vs batched k, max |diff| over 50: {np.max(np.abs(kk - kb)):.2e}")
+    n_j = 30 if quick else 200
+    js = np.array([(solve_k_qp(S["p0"][i], S["p1"][i], S["v0"][i], S["v1"][i], 0.35).J,
+                    solve_k_qp(S["p0"][i], S["p1"][i], S["v0"][i], S["v1"][i], 0.35, two=True).J)
+                   for i in range(n_j)])
+    gain = 1 - js[:, 1] / js[:, 0]
+    print(f"\nbending energy J, single k vs kA/kB (k >= 0.35 s) on {n_j} targets: two-k lower by "
+          f"median {100 * np.median(gain):.1f} %, max {100 * gain.max():.1f} %, "
+          f"strictly lower on {np.mean(gain > 1e-9) * 100:.0f} % (never higher: "
+          f"{bool(np.all(js[:, 1] <= js[:, 0] + 1e-9))})")
+    motions(S, 8 if quick else 40, "fixed", 5.0)
+    motions(S, 8 if quick else 40, "limits", 20.0)
+
+
+def motions(S, n: int, k_floor: str, alpha: float) -> None:
+    """Duration and peak jerk: complete verified Bezier plan vs Ruckig (time-optimal)."""
+    from optitraj.certify import ruckig_to_trajectory
+    from optitraj.formulations.min_bending_bezier import (BezierReplanCase, SegmentInfeasible,
+                                                          plan_segment)
+    from optitraj.verify import exact_peaks
+
+    otg, inp, traj, Result = ruckig_setup()
+    rows, skipped = [], 0
+    for i in range(n):
+        wp = []
+        for e in ("0", "1"):
+            wp.append({"xyz": S["p" + e][i].tolist(), "quaternion": S["q" + e][i].tolist(),
+                       "velocity": S["v" + e][i].tolist(), "omega": S["w" + e][i].tolist()})
+        case = BezierReplanCase.model_validate({
+            "name": f"t{i}", "waypoints": wp, "k_min": 0.35, "k_floor": k_floor,
+            "limits": {"velocity": 1.0, "acceleration": 2.0},
+            "angular": {"max_speed": 1.0, "max_acceleration": 2.0, "max_deceleration": 2.0,
+                        "max_jerk": 10.0, "alpha": alpha}})
+        a = {"p": S["p0"][i], "v": S["v0"][i], "q": S["q0"][i], "w": S["w0"][i], "first": True}
+        b = {"p": S["p1"][i], "v": S["v1"][i], "q": S["q1"][i], "w": S["w1"][i]}
+        try:
+            seg = plan_segment(a, b, case, name=f"t{i}")
+        except SegmentInfeasible:
+            skipped += 1
+            continue
+        (inp.current_position, inp.current_velocity, inp.target_position,
+         inp.target_velocity) = ruckig_inputs(S, i)
+        inp.current_acceleration = [0.0] * 6
+        inp.target_acceleration = [0.0] * 6
+        if otg.calculate(inp, traj) not in (Result.Working, Result.Finished):
+            skipped += 1
+            continue
+        rt = ruckig_to_trajectory(traj)
+        jb = float(np.max(exact_peaks(seg.position, 3)["jerk"]))
+        jr = float(np.max(exact_peaks(rt, 3)["jerk"][:3]))
+        rows.append((seg.duration, traj.duration, jb, jr))
+    r = np.array(rows)
+    print(f"\nmotions, k_floor={k_floor}, alpha={alpha}: {len(rows)} of {n} targets planned "
+          f"({skipped} with no Bezier time law within the limits)")
+    print(f"  duration  Bezier / Ruckig : median {np.median(r[:, 0] / r[:, 1]):.3f}, "
+          f"min {np.min(r[:, 0] / r[:, 1]):.3f}, max {np.max(r[:, 0] / r[:, 1]):.3f}")
+    print(f"  peak position jerk [m/s^3]: Bezier median {np.median(r[:, 2]):.3g} "
+          f"(max {np.max(r[:, 2]):.3g}); Ruckig median {np.median(r[:, 3]):.3g} (limit 10)")
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    main(ap.parse_args().quick)
