@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 from functools import lru_cache
-from math import factorial
+from math import factorial, sqrt
 
 import numpy as np
 
@@ -141,7 +141,13 @@ def rest_to_rest_peak_factors(degree: int) -> tuple[float, float, float]:
     """(velocity, acceleration, jerk) peak factors of the rest-to-rest law of ``degree``.
 
     Cubic: (3/2, 6, 12); quintic: (15/8, 10/sqrt(3), 60); septic: (35/16, 7.513..., 52.5...).
+    Why exact constants for 3 and 5: a limiting joint is certified to touch its limit to 1e-9,
+    so the factors should not carry the round-off of a numerical root.
     """
+    if degree == 3:
+        return 1.5, 6.0, 12.0
+    if degree == 5:
+        return 15.0 / 8.0, 10.0 / sqrt(3.0), 60.0
     f = max_normalized_derivatives(degree, (1, 2, 3))
     return f[1], f[2], f[3]
 

@@ -72,6 +72,8 @@ DEFAULT_PLANNER: dict[str, str] = {}
 
 def register_planner(cls: type[Planner], default_for: tuple[str, ...] = ()) -> type[Planner]:
     """Register a planner instance under its name (and as default for some kinds)."""
+    if cls.name in PLANNERS and type(PLANNERS[cls.name]).__qualname__ != cls.__qualname__:
+        raise TypeError(f"planner {cls.name!r} registered twice")
     PLANNERS[cls.name] = cls()
     for kind in default_for:
         DEFAULT_PLANNER[kind] = cls.name

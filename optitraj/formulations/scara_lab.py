@@ -22,7 +22,6 @@ the tracking cases in ``scara_lab_tracking.py``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -41,17 +40,8 @@ AngleUnit = Literal["rad", "deg"]
 QUANTITY = {1: "velocity", 2: "acceleration", 3: "jerk"}
 
 
-def peak_factors(degree: int) -> tuple[float, float, float]:
-    """(f_v, f_a, f_j) of the rest-to-rest law; exact constants for degrees 3 and 5.
-
-    Why exact constants: the limiting joint is certified to touch its limit to 1e-9, so the
-    factors must not carry the round-off of a numerical root.
-    """
-    if degree == 3:
-        return 1.5, 6.0, 12.0
-    if degree == 5:
-        return 15.0 / 8.0, 10.0 / math.sqrt(3.0), 60.0
-    return rest_to_rest_peak_factors(degree)
+# the rest-to-rest factors (exact constants for degrees 3 and 5) live in optitraj.curves
+peak_factors = rest_to_rest_peak_factors
 
 
 @dataclass(frozen=True)

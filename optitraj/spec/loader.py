@@ -26,6 +26,9 @@ def register_case(model: type[BaseModel]) -> type[BaseModel]:
     kind = model.model_fields["kind"].default
     if not isinstance(kind, str):
         raise TypeError(f"{model.__name__}.kind needs a string default")
+    if kind in CASE_MODELS and CASE_MODELS[kind].__qualname__ != model.__qualname__:
+        raise TypeError(f"case kind {kind!r} registered twice ({CASE_MODELS[kind].__name__} "
+                        f"and {model.__name__})")
     CASE_MODELS[kind] = model
     return model
 
