@@ -24,11 +24,34 @@ from pydantic import Field, field_validator, model_validator
 
 from ..curves.piecewise import waypoint_polynomial
 from ..curves.polynomial import min_time_rest_to_rest
-from ..spec.common import UNIT_SCALE, CaseBase, LimitsSpec, NumberOrList, Unit, raise_problems
+from ..spec.common import UNIT_SCALE, CaseBase, LimitsSpec, NumberOrList, StrictModel, Unit, raise_problems
+from .cartesian_interp import PoseSpec
 from ..spec.loader import register_case
 from ..status import Status
 from ..verify import Limits
 from .base import Planner, PlanOutput, planner
+
+
+class PosePath(StrictModel):
+    """Cartesian waypoints for a robot; joint waypoints come from numeric IK, warm-started
+    from ``q_seed`` and then from the previous waypoint (so the branch is kept)."""
+
+    robot: Literal["puma560"] = "puma560"
+    poses: list[PoseSpec] = Field(min_length=2)
+    q_seed: list[float] = Field(description="Joint configuration (rad) selecting the IK branch.")
+
+    def joint_waypoints(self) -> np.ndarray:
+        from ..robots.puma560 import puma560
+
+        robot = puma560(joint_limits="corke")
+        q, out = np.asarray(self.q_seed, float), []
+        for i, pose in enumerate(self.poses):
+            res = robot.ik(pose.matrix(), q)
+            if not res.success:
+                raise ValueError(f"from_poses.poses[{i}]: inverse kinematics failed ({res.message})")
+            q = res.q
+            out.append(q)
+        return np.array(out)
 
 
 @register_case
@@ -38,18 +61,22 @@ class WaypointsMinTimeCase(CaseBase):
     kind: Literal["waypoints_min_time"] = "waypoints_min_time"
     units: Unit = "rad"
     joints: list[str] | None = None
-    positions: list[NumberOrList] = Field(min_length=2, description="M+1 waypoints (rows), one value per joint.")
+    positions: list[NumberOrList] | None = Field(None, description="M+1 waypoints (rows), one value per joint.")
+    from_poses: PosePath | None = Field(None, description="Instead of positions: end-effector poses mapped to joint waypoints by numeric IK.")
     start_velocity: NumberOrList | None = Field(None, description="Start velocity per joint (default 0).")
     start_acceleration: NumberOrList | None = Field(None, description="Start acceleration per joint (default 0).")
     end_velocity: NumberOrList | None = Field(None, description="End velocity per joint (default 0).")
     end_acceleration: NumberOrList | None = Field(None, description="End acceleration per joint (default 0).")
     degree: int = Field(5, description="Odd polynomial degree per segment: 5 (C2 at waypoints) or 7 (C3).")
     limits: LimitsSpec = Field(description="velocity and acceleration are required; jerk and position optional.")
+    method: Literal["waypoints_ipopt", "min_time_rest_chain", "ruckig_chain", "toppra_path"] | None = Field(
+        None, description="Planner for this case (default waypoints_ipopt).")
     objective: Literal["min_time", "time_jerk"] = Field(
         "min_time", description="waypoints_ipopt: minimum total time, or time + jerk_weight * kappa_jerk^2.")
     jerk_weight: float = Field(0.0, ge=0, description="w in T + w * kappa_jerk^2 (s per rad^2/s^5).")
-    grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per segment inside IPOPT.")
-    refine_slots: int = Field(4, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
+    pieces_per_segment: int = Field(2, ge=1, le=8, description="waypoints_ipopt: polynomial pieces between consecutive waypoints (free knots in between).")
+    grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per piece inside IPOPT.")
+    refine_slots: int = Field(6, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
     max_refinements: int = Field(8, ge=0, le=50, description="waypoints_ipopt: refine-and-resolve rounds.")
 
     @field_validator("degree")
@@ -62,6 +89,15 @@ class WaypointsMinTimeCase(CaseBase):
     @model_validator(mode="after")
     def _check(self):
         problems: list[tuple[tuple, str]] = []
+        if (self.positions is None) == (self.from_poses is None):
+            raise_problems([(("positions",), "give either positions or from_poses (exactly one)")])
+        if self.from_poses is not None:
+            if len(self.from_poses.q_seed) != 6:
+                problems.append((("from_poses", "q_seed"), f"{len(self.from_poses.q_seed)} values for 6 joints"))
+            raise_problems(problems)
+            return self
+        if len(self.positions) < 2:
+            raise_problems([(("positions",), "at least 2 waypoints")])
         widths = [len(r) if isinstance(r, list) else 1 for r in self.positions]
         n = max(widths)
         for i, w in enumerate(widths):
@@ -83,6 +119,8 @@ class WaypointsMinTimeCase(CaseBase):
 
     @property
     def n_joints(self) -> int:
+        if self.from_poses is not None:
+            return 6
         return max(len(r) if isinstance(r, list) else 1 for r in self.positions)
 
     @property
@@ -90,6 +128,14 @@ class WaypointsMinTimeCase(CaseBase):
         return tuple(self.joints) if self.joints else tuple(f"q{i + 1}" for i in range(self.n_joints))
 
     def q(self) -> np.ndarray:
+        """Joint waypoints (M+1, n) in SI units."""
+        if self.from_poses is not None:
+            cached = self.__dict__.get("_q_cache")
+            if cached is None:
+                cached = self.from_poses.joint_waypoints()
+                cached.setflags(write=False)
+                self.__dict__["_q_cache"] = cached  # Why: IK once per (frozen) case
+            return cached.copy()
         a = np.asarray(self.positions, float)
         return (a[:, None] if a.ndim == 1 else a) * UNIT_SCALE[self.units]
 
