@@ -141,7 +141,7 @@ def main(quick: bool = False) -> None:
 
 def motions(S, n: int, k_floor: str, alpha: float) -> None:
     """Duration and peak jerk: complete verified Bezier plan vs Ruckig (time-optimal)."""
-    from optitraj.certify import ruckig_to_trajectory
+    from optitraj.certification import ruckig_to_trajectory
     from optitraj.formulations.min_bending_bezier import (BezierReplanCase, SegmentInfeasible,
                                                           plan_segment)
     from optitraj.verify import exact_peaks

@@ -68,7 +68,7 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
     """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
     from .errors import UserError
     from .report.writers import write_results
-    from .solve import solve_case
+    from .solving import solve_case
     from .spec.loader import load_spec
 
     try:
@@ -319,7 +319,7 @@ def certify(
     json_out: Annotated[Optional[Path], typer.Option("--json", help="Write the report as JSON.")] = None,
 ) -> None:
     """Independent limit check of a trajectory made by any tool; exit 1 if a limit is exceeded."""
-    from .certify import certify as _certify
+    from .certification import certify as _certify
     from .errors import UserError
 
     try:

@@ -2,9 +2,10 @@
 
 - ``kappa_jerk = sqrt((1/n) sum_i int j_i(t)^2 dt)`` (paper 001 eq. 18): exact polynomial
   integration per segment for a ``Trajectory``; trapezoidal rule over the samples otherwise.
-- overshoot: per segment, travel beyond the segment's end value in the direction of motion and
-  travel back past its start value, as a percentage of the segment's displacement; and whether
-  each joint moves monotonically (no velocity sign reversal) on each segment.
+- overshoot: per motion segment (between consecutive ``breaks``: the waypoints), travel beyond
+  the segment's end value in the direction of motion and travel back past its start value, as
+  a percentage of the segment's displacement; and whether each joint moves monotonically (no
+  velocity sign reversal) on each segment. Segments may span many polynomial pieces.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from optitraj.curves.bspline import interpolate
-from optitraj.solve import solve_case
+from optitraj.solving import solve_case
 from optitraj.status import Status
 
 

@@ -5,7 +5,7 @@ import pytest
 import ruckig
 from scipy.interpolate import CubicSpline
 
-from optitraj.certify import certify, ruckig_to_trajectory
+from optitraj.certification import certify, ruckig_to_trajectory
 from optitraj.verify import Limits
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import optitraj as ot
-from optitraj.certify import toppra_to_trajectory
+from optitraj.certification import toppra_to_trajectory
 from optitraj.curves import min_time_rest_to_rest, rest_to_rest_peak_factors
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..certify import ruckig_to_trajectory, toppra_to_trajectory
+from ..certification import ruckig_to_trajectory, toppra_to_trajectory
 from ..formulations.base import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import concatenate

@@ -48,7 +48,7 @@ def _waypoints_of(case) -> np.ndarray | None:
 def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
     """All methods on one problem; returns one record per method."""
     from ..formulations import PLANNERS
-    from ..solve import solve_case
+    from ..solving import solve_case
     from ..spec.loader import parse_spec
 
     case = parse_spec({"name": p.spec_name, "cases": [p.case]}).cases[0]

@@ -13,7 +13,7 @@ from .run import suite_problems
 def _examples(suite, root: Path) -> dict:
     """First problem of each family, solved by every applicable method (for the overlay plot)."""
     from ..formulations import PLANNERS
-    from ..solve import solve_case
+    from ..solving import solve_case
     from ..spec.loader import parse_spec
 
     problems, _ = suite_problems(suite, root)

@@ -50,7 +50,7 @@ def task_key(case_name: str, params: dict, planner: str | None = None) -> str:
 def run_task(task: Task) -> dict[str, Any]:
     """Validate and solve one task; return its JSON-able record (never raises for bad data)."""
     from ..errors import SpecError
-    from ..solve import solve_case
+    from ..solving import solve_case
     from ..spec.loader import parse_spec
 
     t0 = time.perf_counter()

@@ -2,7 +2,7 @@
 
 A planner declares which case kinds it takes (``kinds``) and may refuse a case with a reason
 (``accepts``); ``plan`` turns a case into a :class:`PlanOutput`. It never verifies its own
-output: :func:`optitraj.solve` does that independently.
+output: :func:`optitraj.solving` does that independently.
 """
 
 from __future__ import annotations

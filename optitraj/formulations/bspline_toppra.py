@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..certify import as_trajectory
+from ..certification import as_trajectory
 from ..curves.bspline import interpolate
 from ..status import Status
 from ..verify import Limits

@@ -17,7 +17,7 @@ from .. import __version__
 
 
 def results_document(results: Sequence, spec_path: str) -> dict[str, Any]:
-    """The ``result.json`` document for a list of :class:`~optitraj.solve.SolveResult`."""
+    """The ``result.json`` document for a list of :class:`~optitraj.solving.SolveResult`."""
     return {"spec": str(spec_path), "optitraj_version": __version__,
             "cases": [r.to_dict() for r in results]}
 

@@ -141,8 +141,23 @@ def get_planner(name: str | Planner | None, case) -> Planner:
         raise KeyError(f"unknown planner {name!r}; known: {sorted(PLANNERS)}") from None
 
 
-def _common_metrics(traj, v: Verification) -> dict[str, Any]:
-    ov = overshoot(traj)
+def _motion_breaks(traj, conditions) -> np.ndarray:
+    """Times that split the motion into user-level segments: the waypoint (position-condition)
+    times when the planner states them, else just start and end.
+
+    Why: overshoot per polynomial PIECE means nothing for trajectories made of many small
+    pieces (TOPP-RA grid intervals, B-spline spans); per waypoint-to-waypoint motion it is what
+    a user means by overshoot.
+    """
+    times = sorted({float(t) for (t, order, _v) in conditions or [] if order == 0})
+    times = [t for t in times if traj.t0 - 1e-12 <= t <= traj.tf + 1e-12]
+    if len(times) < 2 or times[0] > traj.t0 + 1e-9 or times[-1] < traj.tf - 1e-9:
+        return np.array([traj.t0, traj.tf])
+    return np.array(times)
+
+
+def _common_metrics(traj, v: Verification, conditions=None) -> dict[str, Any]:
+    ov = overshoot(traj, breaks=_motion_breaks(traj, conditions))
     out: dict[str, Any] = {
         "duration_s": traj.duration,
         "kappa_jerk": kappa_jerk(traj),
@@ -165,7 +180,7 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
     if traj is not None:
         ver = verify(traj, out.limits, conditions=out.conditions,
                      continuity_order=out.continuity_order)
-        metrics = {**_common_metrics(traj, ver), **metrics}
+        metrics = {**_common_metrics(traj, ver, out.conditions), **metrics}
         if status.ok and ver.violations:
             worst = ver.violations[0]
             reason = worst.describe()
