@@ -159,19 +159,26 @@ def plots(records: list[dict], examples: dict[str, dict[str, Any]]) -> dict[str,
             fig.tight_layout()
             out[f"{key}_vs_size.png"] = _png(fig)
             plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    for m in sorted({r["method"] for r in records}):
-        rs = [r for r in records if r["method"] == m and r.get("kappa_jerk") and r.get("duration_ratio")]
-        ax.scatter([r["duration_ratio"] for r in rs], [r["kappa_jerk"] for r in rs], s=14, label=m)
-    ax.set_xlabel("duration / fastest")
-    ax.set_ylabel("κ_jerk (lower is smoother)")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title("time vs smoothness")
-    fig.tight_layout()
-    out["jerk_vs_time.png"] = _png(fig)
-    plt.close(fig)
+    multi = [f for f in sorted({r["family"] for r in records})
+             if len({r["method"] for r in records if r["family"] == f}) > 1]
+    if multi:
+        fig, axes = plt.subplots(1, len(multi), figsize=(4.8 * len(multi), 4.2), squeeze=False)
+        markers = "osD^vP*X"
+        for ax, fam in zip(axes[0], multi):
+            rs_f = [r for r in records if r["family"] == fam]
+            for i, m in enumerate(sorted({r["method"] for r in rs_f})):
+                rs = [r for r in rs_f if r["method"] == m and r.get("kappa_jerk") and r.get("duration_ratio")]
+                ax.scatter([r["duration_ratio"] for r in rs], [r["kappa_jerk"] for r in rs], s=22,
+                           marker=markers[i % len(markers)], label=m, alpha=0.8)
+            ax.set_xlabel("duration / fastest on the problem")
+            ax.set_ylabel("κ_jerk (lower is smoother)")
+            ax.set_yscale("log")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+            ax.set_title(f"{fam}: time vs smoothness")
+        fig.tight_layout()
+        out["jerk_vs_time.png"] = _png(fig)
+        plt.close(fig)
     for fam, trajs in examples.items():
         fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
         for m, tr in trajs.items():
@@ -219,7 +226,10 @@ def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], q
     lines += ["Notes: `worst_ratio` is the largest peak/limit the certificate found (1 = a limit is "
               "touched; > 1 = exceeded). Ruckig is chained state-to-state through intermediate "
               "waypoints with rest at each (the community version has no intermediate waypoints). "
-              "TOPP-RA has no jerk limit and enforces limits only at its grid points.", ""]
+              "TOPP-RA has no jerk limit and enforces limits only at its grid points. Where a "
+              "point-to-point case gives no jerk limit, the Ruckig baseline uses the optimized "
+              "polynomial's own peak jerk, and its solve time includes computing that reference "
+              "(raw Ruckig latency: benchmarks/bench_min_time.py).", ""]
     for n in notes:
         lines.append(f"- {n}")
     for name in images:

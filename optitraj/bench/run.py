@@ -112,7 +112,8 @@ def suite_problems(suite: Suite, root: Path) -> tuple[list[BenchProblem], list[s
             continue
         for size, c in cases:
             problems.append(BenchProblem(fam.name, size, c,
-                                         tuple(fam.methods) if fam.methods else None, suite.repeats))
+                                         tuple(fam.methods) if fam.methods else None,
+                                         fam.repeats or suite.repeats))
     return problems, notes
 
 

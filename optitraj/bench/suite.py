@@ -26,6 +26,7 @@ class FamilySpec(StrictModel):
     joints: int = Field(7, ge=1, le=12, description="joints for the waypoints family")
     per_size: int = Field(3, ge=1, le=1000)
     seed: int = 0
+    repeats: int | None = Field(None, ge=1, le=50, description="timed repeats for this family (default: the suite's)")
     methods: list[str] | None = Field(None, description="planners to run (default: every planner that accepts the case)")
 
 
@@ -78,6 +79,25 @@ def gen_waypoints(n_waypoints: int, rng: np.random.Generator, joints: int = 7) -
                        "position": [-2.6, 2.6]}}
 
 
+def gen_bezier(rng: np.random.Generator) -> dict:
+    """A random replanning target near the paper-004 workspace: start pose and velocity to a
+    new pose and velocity (kind bezier_replan, k_floor from the limits so a time law exists)."""
+    base = np.array([0.35, 0.0, 0.28])
+
+    def wp(name, moving):
+        v = rng.uniform(-0.2, 0.2, 3) if moving else np.zeros(3)
+        w = rng.uniform(-0.2, 0.2, 3) if moving else np.zeros(3)
+        return {"name": name, "xyz": (base + rng.uniform(-0.15, 0.15, 3)).round(4).tolist(),
+                "rpy": rng.uniform(-0.6, 0.6, 3).round(4).tolist(),
+                "velocity": v.round(4).tolist(), "omega": w.round(4).tolist()}
+
+    return {"kind": "bezier_replan", "k_min": 0.35, "k_floor": "limits",
+            "limits": {"velocity": 1.0, "acceleration": 2.0},
+            "angular": {"max_speed": 1.0, "max_acceleration": 2.0, "max_deceleration": 2.0,
+                        "max_jerk": 10.0, "alpha": 5.0},
+            "waypoints": [wp("start", True), wp("target", bool(rng.integers(0, 2)))]}
+
+
 def gen_point_to_point(n_joints: int, rng: np.random.Generator) -> dict | None:
     """Random boundary states for a point-to-point minimum-time case (kind min_time_p2p)."""
     from ..spec.loader import CASE_MODELS, _ensure_registered
@@ -88,18 +108,19 @@ def gen_point_to_point(n_joints: int, rng: np.random.Generator) -> dict | None:
     x0 = rng.uniform(-1, 1, n_joints)
     xf = x0 + rng.choice([-1, 1], n_joints) * rng.uniform(0.3, 1.5, n_joints)
     vmax = rng.uniform(0.8, 2.0, n_joints)
-    v0 = rng.uniform(-0.3, 0.3, n_joints) * np.sign(xf - x0) + 0.2 * np.sign(xf - x0)
+    v0 = np.sign(xf - x0) * rng.uniform(0.0, 0.4, n_joints) * vmax  # moving toward the target
+    # no jerk limit: TOPP-RA cannot take one, and the Ruckig baseline then uses the optimized
+    # polynomial's own peak jerk (equal peak jerk, a fair smoothness-vs-time comparison)
     return {"kind": "min_time_p2p",
             "start": np.c_[x0, v0, np.zeros(n_joints)].round(4).tolist(),
             "end": np.c_[xf, np.zeros(n_joints), np.zeros(n_joints)].round(4).tolist(),
-            "limits": {"velocity": vmax.round(3).tolist(), "acceleration": (2.5 * vmax).round(3).tolist(),
-                       "jerk": (15 * vmax).round(3).tolist()}}
+            "limits": {"velocity": vmax.round(3).tolist(), "acceleration": (2.5 * vmax).round(3).tolist()}}
 
 
 GENERATORS: dict[str, Callable[..., dict | None]] = {
     "waypoints": lambda size, rng, fam: gen_waypoints(size, rng, fam.joints),
     "point_to_point": lambda size, rng, fam: gen_point_to_point(size, rng),
-    "bezier_replan": lambda size, rng, fam: None,
+    "bezier_replan": lambda size, rng, fam: gen_bezier(rng),
 }
 
 
