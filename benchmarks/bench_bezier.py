@@ -142,8 +142,11 @@ def main(quick: bool = False) -> None:
 def motions(S, n: int, k_floor: str, alpha: float) -> None:
     """Duration and peak jerk: complete verified Bezier plan vs Ruckig (time-optimal)."""
     from optitraj.certification import ruckig_to_trajectory
-    from optitraj.formulations.min_bending_bezier import (BezierReplanCase, SegmentInfeasible,
-                                                          plan_segment)
+    from optitraj.formulations.min_bending_bezier import (
+        BezierReplanCase,
+        SegmentInfeasible,
+        plan_segment,
+    )
     from optitraj.verify import exact_peaks
 
     otg, inp, traj, Result = ruckig_setup()

@@ -30,11 +30,9 @@ def _user_error(exc: Exception) -> None:
 
 
 def _fmt(x, nd=5) -> str:
-    if x is None:
-        return "–"
-    if isinstance(x, float):
-        return f"{x:.{nd}g}"
-    return str(x)
+    from .report.writers import fmt
+
+    return fmt(x, nd)
 
 
 def results_table(results, title: str) -> Table:

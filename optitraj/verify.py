@@ -316,7 +316,7 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
     if isinstance(traj, Trajectory) and continuity_order is not None and traj.n_segments > 1:
         orders = ([continuity_order] * (traj.n_segments - 1) if np.ndim(continuity_order) == 0
                   else list(continuity_order))
-        for i, (tb, o) in enumerate(zip(traj.breaks[1:-1], orders)):
+        for i, o in enumerate(orders):
             for k in range(o + 1):
                 left = _horner(_derivative_coeffs(traj.coeffs[i], k), traj.durations[i])
                 right = _derivative_coeffs(traj.coeffs[i + 1], k)[:, 0]

@@ -14,9 +14,16 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial.transform import Rotation
 
 from optitraj.curves import quaternion as qt
-from optitraj.curves.bezier import (CubicBezier, SphericalBezier, bending_energy_k, compose,
-                                    deceleration_angle, inner_orientations, optimal_k,
-                                    position_bezier)
+from optitraj.curves.bezier import (
+    CubicBezier,
+    SphericalBezier,
+    bending_energy_k,
+    compose,
+    deceleration_angle,
+    inner_orientations,
+    optimal_k,
+    position_bezier,
+)
 from optitraj.formulations import min_bending_bezier_timing as timing
 from optitraj.formulations.min_bending_bezier_qp import solve_k_qp
 

@@ -7,8 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BSpline, make_interp_spline
 
-from optitraj.curves.bspline import (chord_parameters, collocation_matrix, collocation_rows,
-                                     interpolate, n_end_conditions)
+from optitraj.curves.bspline import (
+    chord_parameters,
+    collocation_matrix,
+    collocation_rows,
+    interpolate,
+    n_end_conditions,
+)
 
 PTS = np.array([[0, 0, 1.0], [0.1, 0.5, 0.2], [0.5, 0.7, -0.3], [0.9, 0.4, 0.1], [1, 0.0, 0.4]])
 TIMES = np.array([0, 0.06, 0.125, 0.19, 0.25])

@@ -62,8 +62,8 @@ def test_spec_errors_name_fields():
 
 def _scan(degree, T1s, rotations=None):
     """Numeric indices over a T1 grid (independent of IPOPT)."""
-    from optitraj.formulations.bspline_door import door_key_poses, deformation_indices, joint_jet
-    from optitraj.formulations.bspline_jerk_deformation import TABLE4, kappa_jerk_gauss
+    from optitraj.formulations.bspline_door import deformation_indices, door_key_poses, joint_jet
+    from optitraj.formulations.bspline_jerk_deformation import TABLE4
     from optitraj.robots.rss_parallel import RSSParallel
 
     jet = joint_jet(RSSParallel())

@@ -12,8 +12,14 @@ import numpy as np
 import pytest
 
 from optitraj import solve
-from optitraj.control.compliance import (AdmittanceParams, PlantParams, Push, Wall, line_plan,
-                                         simulate)
+from optitraj.control.compliance import (
+    AdmittanceParams,
+    PlantParams,
+    Push,
+    Wall,
+    line_plan,
+    simulate,
+)
 from optitraj.spec.loader import load_spec
 
 ADM = AdmittanceParams(f_min=2.5, k_hi=150.0, k_lo=50.0, f_sat=20.0, tau_b=0.5, v_max=0.3, a_max=1.5)

@@ -11,8 +11,15 @@ import numpy as np
 import pytest
 
 import optitraj
-from optitraj.control import (PID, ComputedTorque, PDLaw, computed_torque_gains,
-                              pid_closed_loop_poles, pid_gains, simulate)
+from optitraj.control import (
+    PID,
+    ComputedTorque,
+    PDLaw,
+    computed_torque_gains,
+    pid_closed_loop_poles,
+    pid_gains,
+    simulate,
+)
 from optitraj.errors import SpecError
 from optitraj.formulations.scara_lab import rest_to_rest
 from optitraj.robots.scara import Scara

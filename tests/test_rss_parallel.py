@@ -2,10 +2,8 @@
 jerk vs differentiation of IK, and power balance of the virtual-work dynamics."""
 
 import numpy as np
-import pytest
 
-from optitraj.robots.rss_parallel import JointJet
-from optitraj.robots.rss_parallel import RSSParallel
+from optitraj.robots.rss_parallel import JointJet, RSSParallel
 
 ROB = RSSParallel()
 RNG = np.random.default_rng(1)

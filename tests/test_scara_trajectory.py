@@ -18,7 +18,7 @@ from scipy.optimize import brentq, minimize_scalar
 import optitraj
 from optitraj.errors import SpecError
 from optitraj.formulations.scara_lab import min_time_sizing, rest_to_rest
-from optitraj.formulations.scara_lab_nostop import B6, R5, degree6_trajectory, degree6_weights
+from optitraj.formulations.scara_lab_nostop import B6, R5, degree6_trajectory
 from optitraj.spec import load_spec
 from optitraj.verify import Limits, exact_peaks, verify
 

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from pathlib import Path
 
+from ..report.writers import atomic_dir
 from .report import plots, report_html, report_markdown, write_csv, write_parquet
 from .run import suite_problems
 
@@ -34,10 +33,7 @@ def _examples(suite, root: Path) -> dict:
 
 
 def write_bench(suite, records, notes, out_dir, quick: bool, root: Path) -> Path:
-    out = Path(out_dir).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with atomic_dir(out_dir) as tmp:
         write_csv(records, tmp / "results.csv")
         if not write_parquet(records, tmp / "results.parquet"):
             notes = [*notes, "results.parquet not written (pyarrow not installed)"]
@@ -47,15 +43,4 @@ def write_bench(suite, records, notes, out_dir, quick: bool, root: Path) -> Path
         md = report_markdown(suite.name, records, notes, images, quick)
         (tmp / "report.md").write_text(md)
         (tmp / "report.html").write_text(report_html(md, images))
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+    return Path(out_dir).resolve()

@@ -11,10 +11,27 @@ Public API::
     plot_tracking                                  desired vs actual, error, torque (plots.py)
 """
 
-from .controllers import (PID, ComputedTorque, Controller, OuterLoop, PDLaw, RefState,
-                          TorqueFunction, computed_torque_gains, pid_closed_loop_poles, pid_gains)
-from .models import (RigidBody, RigidBodyModel, RTBModel, forward_dynamics, inverse_dynamics,
-                     inverse_dynamics_along, nonlinear_torque)
+from .controllers import (
+    PID,
+    ComputedTorque,
+    Controller,
+    OuterLoop,
+    PDLaw,
+    RefState,
+    TorqueFunction,
+    computed_torque_gains,
+    pid_closed_loop_poles,
+    pid_gains,
+)
+from .models import (
+    RigidBody,
+    RigidBodyModel,
+    RTBModel,
+    forward_dynamics,
+    inverse_dynamics,
+    inverse_dynamics_along,
+    nonlinear_torque,
+)
 from .sim import SimulationResult, simulate
 
 

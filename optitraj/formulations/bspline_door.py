@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..curves.bspline import basis_derivatives, collocation_rows, clamped_knots, n_end_conditions
+from ..curves.bspline import basis_derivatives, clamped_knots, collocation_rows, n_end_conditions
 from ..robots.rss_parallel import JointJet, joint_jet  # noqa: F401  (re-exported)
 
 DEG = 180.0 / np.pi

@@ -29,8 +29,14 @@ from ..status import Status
 from ..trajectory import SampledTrajectory
 from ..verify import Limits, extrema
 from .base import Planner, PlanOutput, planner
-from .bspline_door import (DEG, JointJet, allocation_program, deformation_indices,
-                           door_key_poses, joint_jet)
+from .bspline_door import (
+    DEG,
+    JointJet,
+    allocation_program,
+    deformation_indices,
+    door_key_poses,
+    joint_jet,
+)
 
 TABLE4 = [[-20.0, 5.0, -10.0, -20.0, 10.0], [25.0, -10.0, -20.0, -15.0, 5.0],
           [-5.0, -25.0, 10.0, -10.0, 20.0]]

@@ -29,9 +29,17 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..curves import quaternion as qt
-from ..curves.bezier import (CubicBezier, SphericalBezier, bending_energy_k, boundary_feasible_k,
-                             compose, deceleration_angle, inner_orientations, optimal_k,
-                             position_bezier)
+from ..curves.bezier import (
+    CubicBezier,
+    SphericalBezier,
+    bending_energy_k,
+    boundary_feasible_k,
+    compose,
+    deceleration_angle,
+    inner_orientations,
+    optimal_k,
+    position_bezier,
+)
 from ..spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
 from ..spec.loader import register_case
 from ..status import Status

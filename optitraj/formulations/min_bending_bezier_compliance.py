@@ -91,8 +91,7 @@ class ComplianceCase(CaseBase):
 
 
 def run(case: ComplianceCase):
-    from ..control.compliance import (AdmittanceParams, PlantParams, Push, Wall, line_plan,
-                                      simulate)
+    from ..control.compliance import AdmittanceParams, PlantParams, Push, Wall, line_plan, simulate
 
     a, p = case.admittance, case.plant
     adm = AdmittanceParams(np.broadcast_to(np.asarray(a.f_min, float), (3,)), a.k_hi, a.k_lo,

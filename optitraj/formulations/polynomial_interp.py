@@ -17,11 +17,18 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from ..curves.piecewise import continuity_orders, waypoint_polynomial
-from ..spec.common import UNIT_SCALE, CaseBase, FieldProblems, LimitsSpec, NumberOrList, Unit, raise_problems
+from ..spec.common import (
+    UNIT_SCALE,
+    CaseBase,
+    FieldProblems,
+    LimitsSpec,
+    NumberOrList,
+    Unit,
+    raise_problems,
+)
 from ..spec.loader import register_case
 from ..status import Status
 from .base import Planner, PlanOutput, planner
-
 
 
 def _as_matrix(v, n_rows: int | None = None) -> np.ndarray:

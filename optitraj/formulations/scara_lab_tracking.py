@@ -25,8 +25,15 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from ..control import (PID, ComputedTorque, PDLaw, computed_torque_gains,
-                       pid_closed_loop_poles, pid_gains, simulate)
+from ..control import (
+    PID,
+    ComputedTorque,
+    PDLaw,
+    computed_torque_gains,
+    pid_closed_loop_poles,
+    pid_gains,
+    simulate,
+)
 from ..robots.scara import Scara, ScaraParams
 from ..spec.common import PositiveFloat, raise_problems
 from ..spec.loader import register_case

@@ -24,12 +24,20 @@ from pydantic import Field, field_validator, model_validator
 
 from ..curves.piecewise import waypoint_polynomial
 from ..curves.polynomial import min_time_rest_to_rest
-from ..spec.common import UNIT_SCALE, CaseBase, LimitsSpec, NumberOrList, StrictModel, Unit, raise_problems
-from .cartesian_interp import PoseSpec
+from ..spec.common import (
+    UNIT_SCALE,
+    CaseBase,
+    LimitsSpec,
+    NumberOrList,
+    StrictModel,
+    Unit,
+    raise_problems,
+)
 from ..spec.loader import register_case
 from ..status import Status
 from ..verify import Limits
 from .base import Planner, PlanOutput, planner
+from .cartesian_interp import PoseSpec
 
 
 class PosePath(StrictModel):

@@ -9,11 +9,37 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
+
+
+@contextmanager
+def atomic_dir(out_dir: str | Path) -> Iterator[Path]:
+    """Yield a temporary sibling directory that replaces ``out_dir`` only on success.
+
+    Why: a failed or interrupted run must never leave a half-written output directory; an
+    existing one is swapped out only once the new one is complete.
+    """
+    out = Path(out_dir).resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        yield tmp
+        if out.exists():
+            old = out.with_name(f".{out.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            out.rename(old)
+            tmp.rename(out)
+            shutil.rmtree(old)
+        else:
+            tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
 
 
 def results_document(results: Sequence, spec_path: str) -> dict[str, Any]:
@@ -22,7 +48,8 @@ def results_document(results: Sequence, spec_path: str) -> dict[str, Any]:
             "cases": [r.to_dict() for r in results]}
 
 
-def _fmt(x, nd=4) -> str:
+def fmt(x, nd=4) -> str:
+    """Compact number for tables ('–' for missing)."""
     if x is None:
         return "–"
     if isinstance(x, float):
@@ -41,9 +68,9 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
         check = "–" if v is None else (v.method if v.resolution is None
                                        else f"{v.method} @ {v.resolution:.3g} s")
         lines.append(
-            f"| {r.name} | {r.method} | {r.status.value} | {_fmt(r.duration_s)} | "
-            f"{_fmt(m.get('max_peak_velocity'))} | {_fmt(m.get('max_peak_acceleration'))} | "
-            f"{_fmt(m.get('max_peak_jerk'))} | {_fmt(m.get('kappa_jerk'))} | "
+            f"| {r.name} | {r.method} | {r.status.value} | {fmt(r.duration_s)} | "
+            f"{fmt(m.get('max_peak_velocity'))} | {fmt(m.get('max_peak_acceleration'))} | "
+            f"{fmt(m.get('max_peak_jerk'))} | {fmt(m.get('kappa_jerk'))} | "
             f"{'yes' if r.certified else 'NO'} | {check} |")
     refs = [r for r in results if r.artifacts.get("paper")]
     if refs:
@@ -56,7 +83,7 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
                     diff = f"{100.0 * (ours - val) / abs(val):+.3g} %"
                 else:
                     diff = "n/a"
-                lines.append(f"| {r.name} | {key} | {_fmt(val, 6)} | {_fmt(ours, 6)} | {diff} |")
+                lines.append(f"| {r.name} | {key} | {fmt(val, 6)} | {fmt(ours, 6)} | {diff} |")
     notes = [r for r in results if r.message or r.suggestion]
     if notes:
         lines += ["", "## Notes", ""]
@@ -78,10 +105,7 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
 
     An existing ``out_dir`` is replaced only once the new one is complete.
     """
-    out = Path(out_dir).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with atomic_dir(out_dir) as tmp:
         doc = results_document(results, spec_path)
         (tmp / "result.json").write_text(json.dumps(doc, indent=2, allow_nan=False))
         for r in results:
@@ -99,19 +123,7 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         (tmp / "summary.md").write_text(summary_markdown(results, spec_path))
         for fname, text in (extra_files or {}).items():
             (tmp / fname).write_text(text)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            if old.exists():
-                shutil.rmtree(old)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+    return Path(out_dir).resolve()
 
 
 def index_markdown(index) -> str:

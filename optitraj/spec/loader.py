@@ -297,7 +297,7 @@ def json_schema() -> dict[str, Any]:
     _ensure_registered()
     defs: dict[str, Any] = {}
     branches = []
-    for kind, model in sorted(CASE_MODELS.items()):
+    for _kind, model in sorted(CASE_MODELS.items()):
         sch = model.model_json_schema(ref_template="#/$defs/{model}")
         defs.update(sch.pop("$defs", {}))
         defs[model.__name__] = sch
