@@ -3,8 +3,9 @@
 Run: .venv/bin/python benchmarks/bench_throughput.py [--n 240] [--scheduler tcp://HOST:PORT]
 
 Measured in one process, back to back, on the same tasks: wall time per configuration and the
-speed-up ratio (2 workers vs 1). Each task is an IPOPT minimum-time solve (paper 000 kind
-min_time_p2p) with a different velocity limit, so the work per task is real (~10-50 ms).
+speed-up ratio (2 workers vs 1). Each task is a
+Cartesian PUMA560 planning with numeric IK on 101 points (paper 002 kind cartesian) with a
+different motion time, so the work per task is real (~0.1 s).
 """
 
 from __future__ import annotations
@@ -25,9 +26,10 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=240, help="number of solves (>= 200 for the issue)")
     ap.add_argument("--scheduler", default=None, help="also run on this Dask scheduler")
     args = ap.parse_args()
-    spec = ROOT / "problems" / "power_cable_min_time.yaml"
-    tasks = build_tasks(spec, [Sweep.parse(f"limits.velocity=1.0:4.0:{args.n}")], cases=["paper_case"])
-    print(f"{len(tasks)} solves of {spec.name}:paper_case (velocity limit swept)")
+    spec = ROOT / "problems" / "puma560_polynomial_cartesian.yaml"
+    tasks = build_tasks(spec, [Sweep.parse(f"duration=8:12:{args.n}"), Sweep.parse("samples=101")],
+                        cases=["quintic"])
+    print(f"{len(tasks)} solves of {spec.name}:quintic (motion time swept)")
     configs = [("local, 1 worker", LocalExecutor(1)), ("local, 2 workers", LocalExecutor(2))]
     if args.scheduler:
         configs.append((f"dask {args.scheduler}", make_executor(scheduler=args.scheduler)))

@@ -116,6 +116,20 @@ def within_limits(traj: Trajectory, vmax: np.ndarray, amax: np.ndarray, tol: flo
                 np.all(pk["acceleration"] <= amax * (1 + tol)))
 
 
+def _const_accel_law(inst, grid: np.ndarray, s0: float, s1: float) -> Trajectory | None:
+    """TOPP-RA's grid velocities as an exact piecewise-quadratic ``mu(t)`` (constant path
+    acceleration between grid points, as toppra's ParametrizeConstAccel); None if infeasible."""
+    _, sd, _ = inst.compute_parameterization(s0, s1)
+    if sd is None or not np.all(np.isfinite(sd)):
+        return None
+    sd = np.maximum(sd, 0.0)
+    ds = np.diff(grid)
+    dt = 2 * ds / np.maximum(sd[:-1] + sd[1:], 1e-300)
+    acc = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
+    return Trajectory(np.concatenate([[0.0], np.cumsum(dt)]),
+                      np.stack([grid[:-1], sd[:-1], acc / 2], axis=1)[:, None, :], ("mu",))
+
+
 def toppra_law(curve: CubicBezier, s0: float, s1: float, vmax: np.ndarray, amax: np.ndarray,
                n_grid: int = 200) -> Trajectory | None:
     """Time-optimal ``mu(t)`` from TOPP-RA; None when TOPP-RA finds no parameterization.
@@ -134,15 +148,9 @@ def toppra_law(curve: CubicBezier, s0: float, s1: float, vmax: np.ndarray, amax:
         al = np.stack([-amax * margin, amax * margin], axis=1)
         inst = algo.TOPPRA([constraint.JointVelocityConstraint(vl),
                             constraint.JointAccelerationConstraint(al)], path, gridpoints=grid)
-        sdd, sd, _ = inst.compute_parameterization(s0, s1)
-        if sd is None or not np.all(np.isfinite(sd)):
+        law = _const_accel_law(inst, grid, s0, s1)
+        if law is None:
             return None
-        sd = np.maximum(sd, 0.0)
-        ds = np.diff(grid)
-        dt = 2 * ds / np.maximum(sd[:-1] + sd[1:], 1e-300)
-        acc = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
-        coeffs = np.stack([grid[:-1], sd[:-1], acc / 2], axis=1)[:, None, :]
-        law = Trajectory(np.concatenate([[0.0], np.cumsum(dt)]), coeffs, ("mu",))
         if within_limits(compose(curve, law), vmax, amax):
             return law
     return law
@@ -196,15 +204,9 @@ def orientation_toppra(sb: SphericalBezier, s0: float, s1: float, w_max: float, 
         inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.array([[-w_max, w_max]]) * margin),
                             constraint.JointAccelerationConstraint(np.array([[-dw_max, dw_max]]) * margin)],
                            path, gridpoints=grid)
-        _, sd, _ = inst.compute_parameterization(s0, s1)
-        if sd is None or not np.all(np.isfinite(sd)):
+        law = _const_accel_law(inst, grid, s0, s1)
+        if law is None:
             return None
-        sd = np.maximum(sd, 0.0)
-        ds = np.diff(grid)
-        dt = 2 * ds / np.maximum(sd[:-1] + sd[1:], 1e-300)
-        acc = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
-        law = Trajectory(np.concatenate([[0.0], np.cumsum(dt)]),
-                         np.stack([grid[:-1], sd[:-1], acc / 2], axis=1)[:, None, :], ("mu",))
         t = np.linspace(0.0, law.tf, 2001)
         mu = np.clip(law.sample(t)[:, 0], 0, 1)
         if np.max(np.linalg.norm(sb.rate(mu), axis=1) * law.sample(t, 1)[:, 0]) <= w_max:
