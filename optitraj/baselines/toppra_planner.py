@@ -1,0 +1,168 @@
+"""TOPP-RA baseline: time-optimal re-parameterization of the optimized polynomial's path.
+
+The geometric path is the optimized boundary polynomial itself, ``q(s) = y(s; tm)`` with the
+path parameter ``s`` = its normalized time in [0, 1] (exact, via a custom
+``AbstractGeometricPath``). TOPP-RA then finds the fastest ``s(t)`` under the same joint
+velocity/acceleration limits, enforced at its grid points only.
+
+Boundary states: TOPP-RA takes only a scalar path speed at the ends. Because ``q'(0) = tm * v0``
+for EVERY joint, ``sd = 1/tm`` at both ends reproduces the boundary velocity vectors exactly;
+the boundary ACCELERATIONS ``q'' sd^2 + q' sdd`` are not controlled (TOPP-RA picks ``sdd``), so
+nonzero ``a0``/``af`` are generally not met. ``accepts()`` therefore refuses cases with a jerk
+limit (none in TOPP-RA), an energy weight, or nonzero boundary accelerations; the baseline
+runner still runs it on the latter (``relaxable``) and reports the acceleration mismatch as
+the certificate's condition error.
+
+Output: the ``ParametrizeSpline`` cubic spline in time (``.cspl``) converted exactly with
+``Trajectory.from_ppoly`` -- that spline is what a controller would execute -- plus a dense
+sampled check of the exact path composed with TOPP-RA's piecewise-constant-``sdd`` profile
+(``ParametrizeConstAccel``), at the stated resolution.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..formulations.base import Planner, PlanOutput, planner
+from ..status import Status
+from ..trajectory import SampledTrajectory, Trajectory
+from .ruckig_planner import merge_groups, reference_polynomial
+
+GRID = 400      # TOPP-RA grid points along s
+SAMPLES = 20001  # dense check of the const-accel composition
+
+
+def _poly_path(c: np.ndarray):
+    """Exact toppra path from ascending coefficients c (n, K) in s on [0, 1]."""
+    from toppra.interpolator import AbstractGeometricPath
+
+    from ..fastpath import deriv
+
+    class PolyPath(AbstractGeometricPath):
+        def __call__(self, s, order: int = 0):
+            scalar = np.ndim(s) == 0
+            s = np.atleast_1d(np.asarray(s, float))
+            cc = deriv(c, order) if order else c
+            V = s[:, None] ** np.arange(cc.shape[1])[None, :]
+            out = V @ cc.T
+            return out[0] if scalar else out
+
+        @property
+        def dof(self):
+            return c.shape[0]
+
+        @property
+        def path_interval(self):
+            return np.array([0.0, 1.0])
+
+    return PolyPath()
+
+
+@planner("toppra")
+class ToppraPlanner(Planner):
+    kinds = ("min_time_p2p",)
+    description = "TOPP-RA time-optimal re-parameterization of the optimized polynomial's path."
+
+    def _hard_reason(self, case) -> str | None:
+        r = super().accepts(case)
+        if r:
+            return r
+        lim = case.limits
+        if lim.jerk is not None:
+            return "TOPP-RA cannot enforce a jerk limit"
+        if case.energy_weight > 0:
+            return "TOPP-RA is time-optimal only; it cannot minimize tm + w * energy"
+        if lim.velocity is None and lim.acceleration is None:
+            return "TOPP-RA needs velocity or acceleration limits"
+        return None
+
+    def accepts(self, case) -> str | None:
+        r = self._hard_reason(case)
+        if r:
+            return r
+        s0, s1 = case.states()
+        if s0.shape[1] > 2 and (np.any(s0[:, 2] != 0) or np.any(s1[:, 2] != 0)):
+            return ("TOPP-RA sets only a scalar path speed at the ends: nonzero boundary "
+                    "accelerations cannot be imposed")
+        return None
+
+    def relaxable(self, case) -> bool:
+        """True when only the boundary accelerations are unsupported (run, and measure)."""
+        return self._hard_reason(case) is None
+
+    def plan(self, case, reference: Trajectory | None = None) -> PlanOutput:
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
+        from toppra.parametrizer import ParametrizeConstAccel
+
+        s0, s1 = case.states()
+        lim = case.numeric_limits().for_joints(case.n_joints)
+        ref = reference if reference is not None else reference_polynomial(case)
+        trajs, sampled, groups, t_comp = [], [], case.group_index(), 0.0
+        for idx in groups:
+            # the group's own motion time: where its end state is reached in the reference
+            Tg = _group_time(ref, idx)
+            c = _to_normalized(ref, idx, Tg)
+            path = _poly_path(c)
+            cons = []
+            if lim.velocity is not None:
+                v = lim.velocity[idx]
+                cons.append(constraint.JointVelocityConstraint(np.stack([-v, v], 1)))
+            if lim.acceleration is not None:
+                a = lim.acceleration[idx]
+                cons.append(constraint.JointAccelerationConstraint(np.stack([-a, a], 1)))
+            grid = np.linspace(0.0, 1.0, GRID + 1)
+            inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeSpline")
+            t = time.perf_counter()
+            jnt = inst.compute_trajectory(1.0 / Tg, 1.0 / Tg)
+            t_comp += time.perf_counter() - t
+            if jnt is None:
+                return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra",
+                                  message="TOPP-RA found no parameterization (infeasible at the boundary speeds)")
+            names = tuple(case.joint_names[i] for i in idx)
+            trajs.append(Trajectory.from_ppoly(jnt.cspl, names))
+            sd = inst.problem_data.sd_vec
+            ca = ParametrizeConstAccel(path, inst.problem_data.gridpoints, sd)
+            ts = np.linspace(0.0, float(ca.duration), SAMPLES)
+            sampled.append(SampledTrajectory(ts, ca(ts, 0), ca(ts, 1), ca(ts, 2), None, names))
+        traj = trajs[0] if len(trajs) == 1 else merge_groups(trajs, groups, case.n_joints, case.joint_names)
+        conds = [(0.0, k, s0[:, k]) for k in range(min(3, s0.shape[1]))]
+        for tr_g, idx in zip(trajs, groups):
+            for k in range(min(3, s1.shape[1])):
+                v = np.full(case.n_joints, np.nan)
+                v[idx] = s1[idx, k]
+                conds.append((tr_g.tf, k, v))
+        metrics = {"toppra_grid_points": GRID + 1}
+        from ..verify import Limits, verify
+
+        checks = []
+        for smp, idx in zip(sampled, groups):
+            sub = lim.for_joints(case.n_joints)
+            sl = Limits(None if sub.position is None else sub.position[idx],
+                        *(None if getattr(sub, k) is None else getattr(sub, k)[idx] for k in ("velocity", "acceleration", "jerk")))
+            vs = verify(smp, sl)
+            checks.append({"resolution_s": vs.resolution, "worst_ratio": vs.worst_ratio,
+                           "certified": bool(vs.certified), "duration_s": smp.duration,
+                           "violations": [x.describe() for x in vs.violations],
+                           "note": "exact path composed with TOPP-RA's piecewise-constant sdd, sampled"})
+        metrics["const_accel_sampled_check"] = checks
+        return PlanOutput(Status.OPTIMAL, traj, lim, objective=traj.duration, solver="toppra",
+                          conditions=conds, metrics=metrics, solver_stats={"compute_s": t_comp},
+                          message="limits enforced at TOPP-RA grid points only; boundary speed sd = 1/tm "
+                          "matches v0, vf exactly; boundary accelerations are not imposed")
+
+
+def _group_time(ref: Trajectory, idx) -> float:
+    """Motion time of a group inside an assembled reference (the last break where it moves)."""
+    for s in range(ref.n_segments - 1, -1, -1):
+        if np.any(ref.coeffs[s, idx, 1:] != 0):
+            return float(ref.breaks[s + 1] - ref.breaks[0])
+    return float(ref.duration)
+
+
+def _to_normalized(ref: Trajectory, idx, Tg: float) -> np.ndarray:
+    """Coefficients in u = t/Tg of the group's first polynomial piece, re-expanded over [0, Tg]."""
+    c = ref.coeffs[0, idx]  # the first segment's polynomial is the whole group polynomial
+    return c * Tg ** np.arange(c.shape[1])[None, :]

@@ -1,0 +1,311 @@
+"""Minimum-time no-overshoot polynomials (paper 000): IPOPT vs exact fast path, limit activity,
+the spec, bad input. Oracles: two independent formulations, optitraj.verify, dense sampling."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+
+from optitraj import fastpath as fp
+from optitraj.curves.polynomial import boundary_polynomial
+from optitraj.formulations.min_time_overshoot import MinTimeCase
+from optitraj.solving import solve, solve_case
+from optitraj.spec.loader import load_spec, parse_spec
+from optitraj.errors import SpecError
+from optitraj.metrics import acceleration_energy
+from optitraj.status import Status
+from optitraj.verify import Limits, verify
+
+SPEC = "problems/power_cable_min_time.yaml"
+PAPER = dict(start=[[1.0, 0.5, 0.52]], end=[[6.4, 2.3, 1.22]])
+
+
+def rand_case(rng, n=1, degree=5, jerk=False, pos=False, name="r"):
+    start, end, vm, am = [], [], [], []
+    for _ in range(n):
+        D = rng.choice([-1, 1]) * rng.uniform(0.5, 5)
+        s = np.sign(D)
+        x0 = rng.uniform(-1, 1)
+        v0, vf = s * rng.uniform(0, 2), s * rng.uniform(0, 2)
+        a0, af = rng.uniform(-2, 2), rng.uniform(-2, 2)
+        start.append([x0, v0, a0])
+        end.append([x0 + D, vf, af])
+        vm.append(max(abs(v0), abs(vf)) * 1.1 + rng.uniform(0.5, 3))
+        am.append(max(abs(a0), abs(af)) * 1.1 + rng.uniform(0.5, 5))
+    lim = {"velocity": vm, "acceleration": am}
+    if jerk:
+        lim["jerk"] = [float(rng.uniform(5, 50))] * n
+    if pos:
+        lim["position"] = [[min(a[0], b[0]) - 0.3, max(a[0], b[0]) + 0.3] for a, b in zip(start, end)]
+    return MinTimeCase(name=name, start=start, end=end, limits=lim, degree=degree)
+
+
+@pytest.fixture(scope="module")
+def spec_results():
+    return solve(load_spec(SPEC))
+
+
+def test_every_spec_case_solves_and_is_certified(spec_results):
+    for r in spec_results:
+        assert r.ok, (r.name, r.status, r.message)
+
+
+def test_spec_min_time_cases_ipopt_agrees_with_fast_path(spec_results):
+    spec = load_spec(SPEC)
+    for r in spec_results:
+        if r.kind != "min_time_p2p":
+            continue
+        other = "min_time_fast" if r.method == "min_time_ipopt" else "min_time_ipopt"
+        o = solve_case(spec.case(r.name), other)
+        assert o.ok
+        np.testing.assert_allclose(np.atleast_1d(o.metrics["min_time_s"]),
+                                   np.atleast_1d(r.metrics["min_time_s"]), atol=1e-6, rtol=0)
+        # and both agree with the exact window's lower end
+        w = r.metrics["feasible_window_s"]
+        lows = [w[0][0]] if r.metrics.get("groups") is None else [g[0][0] for g in w]
+        np.testing.assert_allclose(np.atleast_1d(r.metrics["min_time_s"]), lows, atol=1e-6)
+
+
+def test_randomized_ipopt_fast_agreement():
+    rng = np.random.default_rng(7)
+    solved = 0
+    for i in range(14):
+        c = rand_case(rng, n=int(rng.integers(1, 4)), degree=int(rng.choice([5, 7])),
+                      jerk=bool(i % 2), pos=bool(i % 3 == 0))
+        a, b = solve_case(c, "min_time_fast"), solve_case(c, "min_time_ipopt")
+        assert a.status == b.status, (i, a.message, b.message)
+        if a.ok:
+            solved += 1
+            assert b.ok and abs(a.duration_s - b.duration_s) < 1e-6, (i, a.duration_s, b.duration_s)
+    assert solved >= 8
+
+
+def test_limit_is_active_at_the_optimum():
+    rng = np.random.default_rng(3)
+    for i in range(6):
+        c = rand_case(rng, n=2, jerk=bool(i % 2))
+        r = solve_case(c, "min_time_fast")
+        if not r.ok:
+            continue
+        v = r.verification
+        worst = max(float(np.max(x)) for x in v.ratios.values())
+        # some rate or position limit is exactly active: peak / limit = 1
+        # (or the optimum sits at the no-overshoot window's end: then velocity touches 0)
+        if r.metrics["binding"]["constraint"] == "overshoot":
+            assert r.metrics["binding"]["margin"] < 1e-9
+        else:
+            assert abs(worst - 1.0) < 1e-6, (i, worst)
+        # 0.1 % faster is infeasible (exact check): the optimum is a true minimum
+        s0, s1 = c.states()
+        faster = boundary_polynomial(s0, s1, r.duration_s * 0.999, c.degree)
+        lim = c.numeric_limits()
+        bad = (not verify(faster, lim).certified) or r.metrics["binding"]["constraint"] == "overshoot"
+        assert bad
+
+
+def test_batched_fast_path_matches_single_problems_and_windows():
+    rng = np.random.default_rng(11)
+    cases = [rand_case(rng, n=1) for _ in range(30)]
+    s0 = np.stack([c.states()[0] for c in cases])
+    s1 = np.stack([c.states()[1] for c in cases])
+    lims = [c.numeric_limits().for_joints(1) for c in cases]
+    jl = fp.JointLimits(np.full((30, 1), np.nan), np.full((30, 1), np.nan),
+                        np.array([l.velocity for l in lims]), np.array([l.acceleration for l in lims]),
+                        np.full((30, 1), np.inf))
+    batch = fp.min_time_batch(s0, s1, jl, no_overshoot=True)
+    for i in range(30):
+        w = fp.feasible_window(s0[i], s1[i], fp.JointLimits(*(getattr(jl, k)[i] for k in ("lo", "hi", "vmax", "amax", "jmax"))),
+                               np.sign(s1[i, :, 0] - s0[i, :, 0]))
+        if not w:
+            assert not batch.found[i] or batch.margin[i] < 0
+            continue
+        assert batch.found[i]
+        assert abs(batch.T[i] - w[0][0]) < 1e-9 * max(1, w[0][0])
+        assert batch.margin[i] >= 0
+
+
+def test_paper_case_window_and_min_time(spec_results):
+    r = next(x for x in spec_results if x.name == "paper_case")
+    lo, hi = r.metrics["no_overshoot_window_s"]
+    assert lo == 0.0 and 9.40 < hi < 9.41
+    # brute force: monotone just inside, not just outside (dense sampling)
+    s0, s1 = np.array(PAPER["start"]), np.array(PAPER["end"])
+    for T, mono in ((hi * (1 - 1e-4), True), (hi * (1 + 1e-4), False), (1.0, True), (0.5, True)):
+        tr = boundary_polynomial(s0, s1, T)
+        v = tr.sample(np.linspace(0, T, 200_001), 1)
+        assert (v.min() >= -1e-12) == mono
+    assert r.metrics["binding"]["constraint"] == "velocity"
+    assert abs(r.verification.ratios["velocity"][0] - 1.0) < 1e-6
+
+
+def test_endpoint_shift_is_identical_in_normalized_time(spec_results):
+    r = next(x for x in spec_results if x.name == "endpoint_shift")
+    assert r.metrics["shift_max_abs_difference"] < 1e-9
+    assert r.trajectory.t0 == 0.0
+
+
+def test_sweep_agrees_with_exact_window(spec_results):
+    r = next(x for x in spec_results if x.name == "overshoot_sweep")
+    assert r.metrics["sweep_window_agreement"] == 1.0
+    pct = np.array(r.metrics["sweep_overshoot_percent"])
+    assert pct[0] == 0.0 and pct[-1] > 100.0
+
+
+def test_plain_quintic_overshoots_where_the_optimized_one_does_not(spec_results):
+    plain = next(x for x in spec_results if x.name == "dual_manipulator_plain_quintic")
+    opt = next(x for x in spec_results if x.name == "dual_manipulator")
+    assert max(plain.metrics["overshoot_percent"]) > 1.0
+    assert max(opt.metrics["overshoot_percent"]) == 0.0 and all(opt.metrics["monotone"])
+    # per manipulator: each group has its own tm; the first to finish holds at rest
+    t1, t2 = opt.metrics["min_time_s"]
+    assert t1 < t2 and abs(opt.duration_s - t2) < 1e-12
+
+
+def test_energy_weight_trades_time_for_energy():
+    base = dict(PAPER, name="e", limits={"velocity": 3.0, "acceleration": 4.0})
+    r0 = solve_case(MinTimeCase(**base), "min_time_ipopt")
+    r1 = solve_case(MinTimeCase(**base, energy_weight=0.2), "min_time_ipopt")
+    assert r0.ok and r1.ok
+    assert r1.duration_s > r0.duration_s + 1e-3
+    e0, e1 = (float(np.sum(acceleration_energy(r.trajectory))) for r in (r0, r1))
+    assert e1 < e0
+    # the optimum of tm + w*E is stationary: compare with the exact objective on a T grid
+    s0, s1 = np.array(PAPER["start"]), np.array(PAPER["end"])
+    Ts = r1.duration_s * np.array([0.99, 1.0, 1.01])
+    J = [T + 0.2 * float(np.sum(acceleration_energy(boundary_polynomial(s0, s1, T)))) for T in Ts]
+    assert J[1] <= min(J[0], J[2])
+    assert solve_case(MinTimeCase(**base, energy_weight=0.2), "min_time_fast").status == Status.UNSUPPORTED
+
+
+def test_independent_sync_and_non_rest_early_group():
+    c = MinTimeCase(name="i", start=[[0, 0, 0], [0, 0, 0]], end=[[1, 0, 0], [3, 0, 0]],
+                    limits={"velocity": 1.0, "acceleration": 2.0}, sync="independent")
+    r = solve_case(c, "min_time_fast")
+    assert r.ok and len(r.metrics["min_time_s"]) == 2
+    t1, t2 = r.metrics["min_time_s"]
+    assert t1 < t2
+    # rest-to-rest quintic, velocity bound: T = 1.875 D / v_max if accel not binding
+    c2 = MinTimeCase(name="i2", start=[[0, 0, 0], [0, 0.5, 0]], end=[[1, 0.5, 0], [3, 0, 0]],
+                     limits={"velocity": 1.0, "acceleration": 2.0}, sync="independent")
+    r2 = solve_case(c2, "min_time_fast")
+    assert r2.status == Status.INVALID and "rest" in r2.message
+
+
+# ------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("planner", ["min_time_fast", "min_time_ipopt", "ruckig", "toppra"])
+@pytest.mark.parametrize("kw, word", [
+    (dict(start=[[0, -1.0, 0]], end=[[2, 0, 0]]), "away from the target"),
+    (dict(start=[[0, 0.5, 0]], end=[[0, 0.5, 0]]), "zero displacement"),
+    (dict(start=[[0, 5.0, 0]], end=[[2, 0, 0]]), "exceeds its limit"),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.5}), "do not intersect"),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.05}), "even allowing overshoot"),
+])
+def test_infeasible_inputs_give_a_reason_not_a_crash(planner, kw, word):
+    kw = {"limits": {"velocity": 3.0, "acceleration": 4.0}, **kw}
+    r = solve_case(MinTimeCase(name="bad", **kw), planner)
+    if planner in ("ruckig", "toppra"):
+        assert r.status in (Status.UNSUPPORTED, Status.INFEASIBLE, Status.INVALID, Status.OPTIMAL,
+                            Status.SOLVER_FAILED)
+        return
+    assert r.status == Status.INFEASIBLE, r.message
+    assert word in r.message
+
+
+@pytest.mark.parametrize("yaml_case, field", [
+    ({"start": [[0, float("nan"), 0]]}, "start"),
+    ({"end": [[float("inf"), 0, 0]]}, "end"),
+    ({"limits": {"velocity": -1.0}}, "limits.velocity"),
+    ({"limits": {"position": [0, 1]}}, "limits"),
+    ({"degree": 4}, "degree"),
+    ({"start": [[0, 0, 0, 0]]}, "start"),
+    ({"groups": [["q9"]]}, "groups"),
+])
+def test_spec_errors_name_the_field(yaml_case, field):
+    case = {"name": "x", "kind": "min_time_p2p", "start": [[0, 0, 0]], "end": [[1, 0, 0]],
+            "limits": {"velocity": 1.0}, **yaml_case}
+    with pytest.raises(SpecError) as e:
+        parse_spec({"name": "s", "cases": [case]})
+    assert field in str(e.value)
+
+
+def test_python_api_rejects_nan_with_the_field():
+    with pytest.raises(ValidationError) as e:
+        MinTimeCase(name="x", start=[[0, float("nan"), 0]], end=[[1, 0, 0]], limits={"velocity": 1})
+    assert "start" in str(e.value)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-10, 10), min_size=6, max_size=6), st.floats(0.1, 10), st.floats(0.1, 10),
+       st.booleans())
+def test_random_states_never_crash(vals, vm, am, no_ov):
+    c = MinTimeCase(name="h", start=[vals[:3]], end=[vals[3:]], no_overshoot=no_ov,
+                    limits={"velocity": vm, "acceleration": am})
+    r = solve_case(c, "min_time_fast")
+    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID)
+    if r.ok:
+        assert r.certified and (not no_ov or all(r.metrics["monotone"]))
+
+
+def test_stationary_joint_and_unattained_infimum():
+    c = MinTimeCase(name="s", start=[[0, 0, 0], [1, 0, 0]], end=[[0, 0, 0], [2, 0, 0]],
+                    limits={"velocity": 1.0, "acceleration": 1.0}, sync="independent")
+    for p in ("min_time_fast", "min_time_ipopt"):
+        r = solve_case(c, p)
+        assert r.ok and r.metrics["min_time_s"][0] == 0.0
+    # D = 0 with v0 = vf = 1 and only a velocity bound: tm -> 0 is feasible, never attained
+    c2 = MinTimeCase(name="s2", start=[[0, 1, 0]], end=[[0, 1, 0]], limits={"velocity": 2.0},
+                     no_overshoot=False)
+    r2 = solve_case(c2, "min_time_fast")
+    assert r2.status == Status.INFEASIBLE and "not attained" in r2.message
+    r3 = solve_case(MinTimeCase(name="s3", start=[[0, 0, 0]], end=[[0, 0, 0]], limits={"velocity": 2.0}))
+    assert r3.status == Status.INVALID and "nothing to plan" in r3.message
+
+
+def test_reusable_functions_agree():
+    from optitraj.formulations.min_time_overshoot import min_time_fast, min_time_ipopt
+
+    L = Limits(velocity=[3.0], acceleration=[4.0])
+    Ti, si, _ = min_time_ipopt(PAPER["start"], PAPER["end"], L)
+    Tf, sf, info = min_time_fast(PAPER["start"], PAPER["end"], L)
+    assert si.ok and sf.ok and abs(Ti - Tf) < 1e-6
+    assert info["feasible_window_s"][0][0] == pytest.approx(Tf, abs=1e-9)
+
+
+def test_scalar_fast_path_matches_batched_and_passes_the_exact_check():
+    # min_time_one (plain floats) vs min_time_batch (numpy) on random groups: degrees 5 and 7,
+    # jerk and position limits, 1-3 synchronized joints; the batched exact margin at the scalar
+    # answer must be >= 0 (same certificate)
+    rng = np.random.default_rng(5)
+    compared = 0
+    for i in range(24):
+        c = rand_case(rng, n=int(rng.integers(1, 4)), degree=int(rng.choice([5, 7])),
+                      jerk=bool(i % 2), pos=bool(i % 3 == 0))
+        s0, s1 = c.states()
+        jl = fp.JointLimits.from_limits(c.numeric_limits().for_joints(c.n_joints), (c.n_joints,))
+        sgn = np.sign(s1[:, 0] - s0[:, 0])
+        T1 = fp.min_time_one(s0, s1, jl, sgn, c.degree)[0]
+        lim1 = fp.JointLimits(*(getattr(jl, k)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
+        B = fp.min_time_batch(s0[None], s1[None], lim1, degree=c.degree)
+        assert np.isfinite(T1) == bool(B.found[0]), i
+        if np.isfinite(T1):
+            compared += 1
+            assert abs(T1 - B.T[0]) <= 1e-9 * T1, (i, T1, B.T[0])
+            m = fp.group_margin(fp.state_tensor(s0, s1, c.degree)[None], np.array([T1]), lim1, sgn[None],
+                                Yr=fp.reverse_tensor(s0, s1, c.degree)[None])[0][0]
+            assert m >= 0, (i, m)
+    assert compared >= 12
+
+
+@pytest.mark.filterwarnings("ignore:divide by zero:RuntimeWarning")  # T ~ 1e-256 in curves/
+def test_degenerate_scale_does_not_crash_the_scalar_path():
+    # regression (hypothesis): |D| = 3e-256 makes T^2 underflow in plain floats; the scalar
+    # search hands such problems to the numpy path instead of raising ZeroDivisionError
+    c = MinTimeCase(name="h", start=[[3.002655009473941e-256, 0, 0]], end=[[0.0, 0, 0]],
+                    no_overshoot=False, limits={"velocity": 1.0, "acceleration": 1.0})
+    r = solve_case(c, "min_time_fast")
+    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID), r.message
+    jl = fp.JointLimits.from_limits(c.numeric_limits().for_joints(1), (1,))
+    s0, s1 = c.states()
+    T = fp.min_time_one(s0, s1, jl, np.zeros(1))[0]
+    assert np.isnan(T) or T >= 0
