@@ -224,7 +224,8 @@ def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], q
                                   "median_path_deviation"])
         lines.append("")
     lines += ["Notes: `worst_ratio` is the largest peak/limit the certificate found (1 = a limit is "
-              "touched; > 1 = exceeded). Ruckig is chained state-to-state through intermediate "
+              "touched; > 1 = exceeded). `duration_ratio` is relative to the fastest method that "
+              "returned a trajectory on that problem, certified or not. Ruckig is chained state-to-state through intermediate "
               "waypoints with rest at each (the community version has no intermediate waypoints). "
               "TOPP-RA has no jerk limit and enforces limits only at its grid points. Where a "
               "point-to-point case gives no jerk limit, the Ruckig baseline uses the optimized "
