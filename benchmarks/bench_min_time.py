@@ -9,11 +9,20 @@ floats; and ``min_time_batch`` with a batch of 1), batched
 fast-path time per problem for 10,000 problems, and Ruckig ``calculate()`` latency for the same
 states and v/a limits with the jerk limit set to the fast-path polynomial's exact peak jerk.
 Prints the ratios against Ruckig (targets: fast <= 10x Ruckig; batched <= 1x Ruckig).
+
+When numba is installed, the compiled fast path (:mod:`optitraj.fastpath.jit`, the scalar
+search compiled) is measured beside the numpy / plain-Python one, after a warm-up call; its
+compile time is measured separately in a subprocess with an empty numba cache. All timings
+are single-threaded.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -48,7 +57,8 @@ def peak_jerk(s0, s1, T):
 
 
 def main(quick: bool) -> None:
-    from ruckig import InputParameter, Result, Ruckig, Trajectory as RTraj
+    from ruckig import InputParameter, Result, Ruckig
+    from ruckig import Trajectory as RTraj
 
     from optitraj.formulations import min_time_overshoot as mto
 
@@ -56,7 +66,7 @@ def main(quick: bool) -> None:
     s0, s1, lim = problems(n_batch)
     # --- batched fast path -----------------------------------------------------------------
     t = time.perf_counter()
-    B = fp.min_time_batch(s0, s1, lim)
+    B = fp.min_time_batch(s0, s1, lim, jit=False)
     t_batch = (time.perf_counter() - t) / n_batch
     ok = np.nonzero(B.found)[0]
     # --- fast path, one problem at a time --------------------------------------------------
@@ -64,11 +74,11 @@ def main(quick: bool) -> None:
     idx = ok[:n_single]
     args = [(s0[i, :, :], s1[i, :, :], sub(i).reshape((1,)), np.sign(s1[i, :, 0] - s0[i, :, 0])) for i in idx]
     t = time.perf_counter()
-    single = [fp.min_time_one(*a)[0] for a in args]
+    single = [fp.min_time_one(*a, jit=False)[0] for a in args]
     t_single = (time.perf_counter() - t) / idx.size
     t = time.perf_counter()
     for i in idx[:max(idx.size // 5, 1)]:
-        fp.min_time_batch(s0[i:i + 1], s1[i:i + 1], sub(i))
+        fp.min_time_batch(s0[i:i + 1], s1[i:i + 1], sub(i), jit=False)
     t_batch1 = (time.perf_counter() - t) / max(idx.size // 5, 1)
     # every returned tm passes the exact (batched, root-based) check
     cert = fp.group_margin(fp.state_tensor(s0[idx], s1[idx]), np.array(single), sub_many(lim, idx),
@@ -76,6 +86,7 @@ def main(quick: bool) -> None:
     cert_b = fp.group_margin(fp.state_tensor(s0[ok], s1[ok]), B.T[ok], sub_many(lim, ok),
                              np.sign(s1[ok, :, 0] - s0[ok, :, 0]), Yr=fp.reverse_tensor(s0[ok], s1[ok]))[0]
     agree = float(np.max(np.abs(np.array(single) - B.T[idx])))
+    jit = jit_numbers(s0, s1, lim, args, idx, B) if fp.jit.AVAILABLE else None
     # --- IPOPT (build once, then re-solve with parameters) --------------------------------
     mto._NLP_CACHE.clear()
     t = time.perf_counter()
@@ -97,16 +108,19 @@ def main(quick: bool) -> None:
     jerk = peak_jerk(s0[ok], s1[ok], B.T[ok])
     otg, inp, tr = Ruckig(1), InputParameter(1), RTraj(1)
     n_r = 2000 if quick else ok.size
-    res_ok, t_r = 0, 0.0
-    for k, i in enumerate(ok[:n_r]):
-        inp.current_position, inp.current_velocity, inp.current_acceleration = [s0[i, 0, 0]], [s0[i, 0, 1]], [s0[i, 0, 2]]
-        inp.target_position, inp.target_velocity, inp.target_acceleration = [s1[i, 0, 0]], [s1[i, 0, 1]], [s1[i, 0, 2]]
-        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim.vmax[i, 0]], [lim.amax[i, 0]], [jerk[k]]
-        t = time.perf_counter()
-        r = otg.calculate(inp, tr)
-        t_r += time.perf_counter() - t
-        res_ok += r in (Result.Working, Result.Finished)
-    t_ruckig = t_r / n_r
+    # Why the best of 3 passes: the machine is shared; the JIT numbers are best-of too
+    t_ruckig = np.inf
+    for _ in range(3):
+        res_ok, t_r = 0, 0.0
+        for k, i in enumerate(ok[:n_r]):
+            inp.current_position, inp.current_velocity, inp.current_acceleration = [s0[i, 0, 0]], [s0[i, 0, 1]], [s0[i, 0, 2]]
+            inp.target_position, inp.target_velocity, inp.target_acceleration = [s1[i, 0, 0]], [s1[i, 0, 1]], [s1[i, 0, 2]]
+            inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim.vmax[i, 0]], [lim.amax[i, 0]], [jerk[k]]
+            t = time.perf_counter()
+            r = otg.calculate(inp, tr)
+            t_r += time.perf_counter() - t
+            res_ok += r in (Result.Working, Result.Finished)
+        t_ruckig = min(t_ruckig, t_r / n_r)
     us = 1e6
     print(f"problems: {n_batch} random single-joint quintic, feasible {ok.size}; "
           f"single-problem sample {idx.size}, IPOPT sample {len(solve_times)}, Ruckig sample {n_r} ({res_ok} ok)")
@@ -117,12 +131,75 @@ def main(quick: bool) -> None:
     print(f"fast path, one problem per call (min_time_one) : {t_single * us:9.1f} us")
     print(f"fast path, min_time_batch with a batch of 1    : {t_batch1 * us:9.1f} us")
     print(f"fast path, batched {n_batch} problems, per problem : {t_batch * us:9.2f} us")
-    print(f"Ruckig calculate(), per problem                : {t_ruckig * us:9.2f} us")
+    print(f"Ruckig calculate(), per problem (best of 3)    : {t_ruckig * us:9.2f} us")
     print(f"ratio fast/Ruckig    = {t_single / t_ruckig:8.1f}   (target <= 10)")
     print(f"ratio batched/Ruckig = {t_batch / t_ruckig:8.2f}   (target <= 1)")
     print(f"ratio IPOPT/Ruckig   = {t_ipopt / t_ruckig:8.0f}")
+    if jit is not None:
+        print(f"JIT compile, empty cache (subprocess)          : {jit['compile']:9.2f} s   "
+              f"(first call in this process, cache load: {jit['first'] * 1e3:.1f} ms)")
+        print(f"JIT fast path, one problem per call            : {jit['single'] * us:9.2f} us  "
+              f"(compiled kernel alone: {jit['kernel'] * us:.2f} us)")
+        print(f"JIT fast path, batched {n_batch} problems, per problem: {jit['batch'] * us:7.2f} us")
+        print(f"ratio JIT fast/Ruckig    = {jit['single'] / t_ruckig:8.1f}   (target <= 10)")
+        print(f"ratio JIT batched/Ruckig = {jit['batch'] / t_ruckig:8.2f}   (target <= 1)")
+        print(f"JIT exact check: min margin single {jit['cert_single']:.1e}, batched {jit['cert_batch']:.1e} (>= 0); "
+              f"agreement with numpy batched (both found, {jit['n_both']}): max |dT| = {jit['agree']:.2e} s; "
+              f"found only by JIT {jit['only_jit']}, only by numpy {jit['only_np']}")
+    else:
+        print("JIT fast path: numba not installed (pip install numba)")
     print(f"exact check of every returned tm: min margin single {cert.min():.1e}, batched {cert_b.min():.1e} (>= 0)")
     print(f"agreement: single vs batched max |dT| = {agree:.2e} s; IPOPT vs batched max |dT| = {max(ip_err):.2e} s")
+
+
+def jit_numbers(s0, s1, lim, args, idx, B) -> dict:
+    """Compiled fast path: compile time (fresh cache, subprocess), warm single / batched times."""
+    with tempfile.TemporaryDirectory() as d:
+        code = ("import time, numpy as np; t = time.perf_counter(); from optitraj.fastpath import jit, JointLimits;"
+                "o = np.ones(1); n = np.full(1, np.nan); i = np.full(1, np.inf);"
+                "jit.min_time_one(np.array([[0, 0, 0.]]), np.array([[1, 0, 0.]]), JointLimits(n, n, o, o, i), o);"
+                "jit.min_time_batch(np.zeros((1, 1, 3)), np.ones((1, 1, 3)), JointLimits(n[None], n[None], o[None], o[None], i[None]));"
+                "print(time.perf_counter() - t)")
+        out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "NUMBA_CACHE_DIR": d},
+                             capture_output=True, text=True, check=True)
+        compile_s = float(out.stdout.split()[-1])
+    t = time.perf_counter()
+    fp.min_time_one(*args[0], jit=True)
+    fp.min_time_batch(s0[:2], s1[:2], sub_many(lim, slice(0, 2)), jit=True)
+    first = time.perf_counter() - t
+    best = np.inf
+    for _ in range(5):  # Why best of 5: the machine is shared; the minimum is the least disturbed
+        t = time.perf_counter()
+        single = [fp.min_time_one(*a, jit=True)[0] for a in args]
+        best = min(best, (time.perf_counter() - t) / len(args))
+    # the compiled kernel alone (no Python wrapper: argument conversion, result unpacking)
+    from optitraj.curves.polynomial import _normalized_inverse
+
+    inv = _normalized_inverse(5)
+    kargs = [(np.ascontiguousarray(a[0]), np.ascontiguousarray(a[1]), inv, 2, np.asarray(a[3], float),
+              *(np.ascontiguousarray(getattr(a[2], k), float) for k in ("lo", "hi", "vmax", "amax", "jmax")),
+              -1.0, 1e4, 64, 1e-13) for a in args]
+    kern = np.inf
+    for _ in range(5):
+        t = time.perf_counter()
+        for ka in kargs:
+            fp.jit._one(*ka)
+        kern = min(kern, (time.perf_counter() - t) / len(kargs))
+    tb = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        J = fp.min_time_batch(s0, s1, lim, jit=True)
+        tb = min(tb, (time.perf_counter() - t) / s0.shape[0])
+    sgn = np.sign(s1[..., 0] - s0[..., 0])
+    ok = np.nonzero(J.found)[0]
+    cert_b = fp.group_margin(fp.state_tensor(s0[ok], s1[ok]), J.T[ok], sub_many(lim, ok), sgn[ok],
+                             Yr=fp.reverse_tensor(s0[ok], s1[ok]))[0]
+    cert_s = fp.group_margin(fp.state_tensor(s0[idx], s1[idx]), np.array(single), sub_many(lim, idx), sgn[idx],
+                             Yr=fp.reverse_tensor(s0[idx], s1[idx]))[0]
+    both = J.found & B.found
+    return dict(compile=compile_s, first=first, single=best, kernel=kern, batch=tb, cert_batch=cert_b.min(),
+                cert_single=cert_s.min(), agree=float(np.max(np.abs(J.T[both] - B.T[both]))), n_both=int(both.sum()),
+                only_jit=int((J.found & ~B.found).sum()), only_np=int((B.found & ~J.found).sum()))
 
 
 if __name__ == "__main__":

@@ -9,11 +9,11 @@ from pydantic import ValidationError
 
 from optitraj import fastpath as fp
 from optitraj.curves.polynomial import boundary_polynomial
+from optitraj.errors import SpecError
 from optitraj.formulations.min_time_overshoot import MinTimeCase
+from optitraj.metrics import acceleration_energy
 from optitraj.solving import solve, solve_case
 from optitraj.spec.loader import load_spec, parse_spec
-from optitraj.errors import SpecError
-from optitraj.metrics import acceleration_energy
 from optitraj.status import Status
 from optitraj.verify import Limits, verify
 
@@ -284,9 +284,9 @@ def test_scalar_fast_path_matches_batched_and_passes_the_exact_check():
         s0, s1 = c.states()
         jl = fp.JointLimits.from_limits(c.numeric_limits().for_joints(c.n_joints), (c.n_joints,))
         sgn = np.sign(s1[:, 0] - s0[:, 0])
-        T1 = fp.min_time_one(s0, s1, jl, sgn, c.degree)[0]
+        T1 = fp.min_time_one(s0, s1, jl, sgn, c.degree, jit=False)[0]
         lim1 = fp.JointLimits(*(getattr(jl, k)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
-        B = fp.min_time_batch(s0[None], s1[None], lim1, degree=c.degree)
+        B = fp.min_time_batch(s0[None], s1[None], lim1, degree=c.degree, jit=False)
         assert np.isfinite(T1) == bool(B.found[0]), i
         if np.isfinite(T1):
             compared += 1

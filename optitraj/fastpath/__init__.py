@@ -34,19 +34,35 @@ cross-check the two.
 
 Layout: :mod:`.poly` (state tensors, extrema, limits, scales), :mod:`.margins` (exact and
 pre-screen margins), :mod:`.search` (vectorized minimum search),
-:mod:`.scalar` (the same search for one problem in plain floats), :mod:`.window` (exact window).
+:mod:`.scalar` (the same search for one problem in plain floats), :mod:`.window` (exact window),
+:mod:`.jit` + :mod:`.jit_margin` (optional: the scalar search compiled with numba; :func:`min_time_one` and
+:func:`min_time_batch` use it by default when numba imports, ``jit=False`` or the environment
+variable ``OPTITRAJ_NO_JIT=1`` selects the numpy / plain-Python code).
 """
 
-from .margins import (NAMES, OVERSHOOT_TOL, end_multiplicity, end_signs_ok, group_margin,
-                      margins)
-from .poly import (JointLimits, _pad, _rep, _sub, char_scales, char_time, coeffs_at, deriv,
-                   horner, lower_bound, reverse_tensor, state_tensor, unit_extrema)
+from . import jit
+from .margins import NAMES, OVERSHOOT_TOL, end_multiplicity, end_signs_ok, group_margin, margins
+from .poly import (
+                      JointLimits,
+                      _pad,
+                      _rep,
+                      _sub,
+                      char_scales,
+                      char_time,
+                      coeffs_at,
+                      deriv,
+                      horner,
+                      lower_bound,
+                      reverse_tensor,
+                      state_tensor,
+                      unit_extrema,
+)
 from .scalar import min_time_one
 from .search import MinTimeBatch, min_time_batch
 from .window import constraint_polys, feasible_window, scale_radii, window_candidates
 
 __all__ = ["NAMES", "OVERSHOOT_TOL", "JointLimits", "MinTimeBatch", "char_scales", "char_time",
            "coeffs_at", "constraint_polys", "deriv", "end_multiplicity", "end_signs_ok",
-           "feasible_window", "group_margin", "horner", "lower_bound", "margins",
+           "feasible_window", "group_margin", "horner", "jit", "lower_bound", "margins",
            "min_time_batch", "min_time_one", "reverse_tensor", "scale_radii", "state_tensor", "unit_extrema",
            "window_candidates", "_pad", "_rep", "_sub"]

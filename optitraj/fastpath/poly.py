@@ -8,6 +8,7 @@ import numpy as np
 
 from ..curves.polynomial import _check_degree, _normalized_inverse
 
+
 # ------------------------------------------------------------------------- polynomial data
 def state_tensor(start, end, degree: int = 5) -> np.ndarray:
     """Coefficients ``Y[..., i, k]`` of ``u^i T^k`` in ``y(u; T)``.

@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
+from . import jit as _jit
 from .margins import OVERSHOOT_TOL, end_multiplicity, end_signs_ok
 from .poly import JointLimits, char_time, lower_bound, reverse_tensor, state_tensor
-
 
 # Why a small positive acceptance threshold: this module's arithmetic differs from the batched
 # check's in round-off (seen: 4e-15), and every returned T must pass THAT check too; the
@@ -186,13 +186,16 @@ class _Group:
 
 
 def min_time_one(start, end, lim: JointLimits, sgn, degree: int = 5, base: float | None = None,
-                 span: float = 1e4, n_scan: int = 64, rtol: float = 1e-13):
+                 span: float = 1e4, n_scan: int = 64, rtol: float = 1e-13, *, jit: bool | None = None):
     """Minimum feasible T of one group (n joints): ``(T or nan, margin, worst, joint)``.
 
     ``start, end`` (n, r); ``lim`` arrays (n,); ``sgn`` (n,); ``base``: the scan start
     (default as :func:`.search.min_time_batch`: the necessary lower bound L, or 1e-3 times
-    the characteristic time when L = 0).
+    the characteristic time when L = 0). ``jit``: use the numba-compiled twin
+    (:mod:`.jit`, same search); default: when numba is available.
     """
+    if _jit.AVAILABLE if jit is None else jit:
+        return _jit.min_time_one(start, end, lim, sgn, degree, base, span, n_scan, rtol)
     if base is None:
         L = float(np.max(lower_bound(start, end, lim)))
         base = L if L > 0 else 1e-3 * float(np.max(char_time(start, end, lim)))
@@ -201,14 +204,18 @@ def min_time_one(start, end, lim: JointLimits, sgn, degree: int = 5, base: float
             raise OverflowError
         return _min_time_one(start, end, lim, sgn, degree, base, span, n_scan, rtol)
     except (ZeroDivisionError, OverflowError, ValueError):
-        # degenerate scales (e.g. |D| = 3e-256): numpy's inf/nan semantics handle them
-        from .search import min_time_batch
+        return _numpy_one(start, end, lim, sgn, degree, span, n_scan, rtol)
 
-        lim1 = JointLimits(*(np.asarray(getattr(lim, k), float)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
-        r = min_time_batch(np.asarray(start, float)[None], np.asarray(end, float)[None], lim1,
-                           no_overshoot=(np.asarray(sgn) != 0)[None], degree=degree, span=span,
-                           n_scan=n_scan, rtol=rtol)
-        return float(r.T[0]), float(r.margin[0]), int(r.worst[0]), int(r.joint[0])
+
+def _numpy_one(start, end, lim, sgn, degree, span, n_scan, rtol):
+    """Degenerate scales (e.g. |D| = 3e-256): numpy's inf/nan semantics handle them."""
+    from .search import _numpy_batch
+
+    lim1 = JointLimits(*(np.asarray(getattr(lim, k), float)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
+    r = _numpy_batch(np.asarray(start, float)[None], np.asarray(end, float)[None], lim1,
+                     no_overshoot=(np.asarray(sgn) != 0)[None], degree=degree, span=span,
+                     n_scan=n_scan, rtol=rtol)
+    return float(r.T[0]), float(r.margin[0]), int(r.worst[0]), int(r.joint[0])
 
 
 def _min_time_one(start, end, lim, sgn, degree, base, span, n_scan, rtol):

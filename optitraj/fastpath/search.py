@@ -6,8 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import jit as _jit
 from .margins import group_end_data, group_margin, take_ends
 from .poly import JointLimits, _sub, char_time, lower_bound, reverse_tensor, state_tensor
+
 
 @dataclass(frozen=True)
 class MinTimeBatch:
@@ -27,8 +29,13 @@ class MinTimeBatch:
 
 
 def min_time_batch(start, end, lim: JointLimits, no_overshoot=True, degree: int = 5,
-                   span: float = 1e4, n_scan: int = 64, rtol: float = 1e-13) -> MinTimeBatch:
+                   span: float = 1e4, n_scan: int = 64, rtol: float = 1e-13, *,
+                   jit: bool | None = None) -> MinTimeBatch:
     """Minimum feasible motion time of P synchronized groups of n joints, all at once.
+
+    ``jit``: search each group with the numba-compiled :func:`.jit.min_time_batch` (the
+    scalar search, compiled; default: when numba is available) instead of the vectorized
+    numpy search below (:func:`_numpy_batch`). Both return the minimum to ``rtol``.
 
     Parameters
     ----------
@@ -41,6 +48,14 @@ def min_time_batch(start, end, lim: JointLimits, no_overshoot=True, degree: int 
     rtol : float
         Relative width of the final bracket; the FEASIBLE end is returned.
     """
+    if _jit.AVAILABLE if jit is None else jit:
+        return _jit.min_time_batch(start, end, lim, no_overshoot, degree, span, n_scan, rtol)
+    return _numpy_batch(start, end, lim, no_overshoot, degree, span, n_scan, rtol)
+
+
+def _numpy_batch(start, end, lim: JointLimits, no_overshoot=True, degree: int = 5,
+                 span: float = 1e4, n_scan: int = 64, rtol: float = 1e-13) -> MinTimeBatch:
+    """The vectorized numpy search of :func:`min_time_batch`."""
     s0, s1 = np.asarray(start, float), np.asarray(end, float)
     P, n = s0.shape[:2]
     Y, Yr = state_tensor(s0, s1, degree), reverse_tensor(s0, s1, degree)

@@ -7,6 +7,7 @@ import numpy as np
 from .margins import group_margin
 from .poly import JointLimits, _rep, char_scales, reverse_tensor, state_tensor
 
+
 # ------------------------------------------------------------------------- exact window
 def constraint_polys(Y: np.ndarray, lim_j: dict, s: float) -> list[np.ndarray]:
     """Bivariate constraint polynomials ``g[i, k]`` (u^i T^k), each required ``>= 0`` on [0, 1].
