@@ -106,7 +106,7 @@ def main(quick: bool = False) -> None:
     reps = []
     for _ in range(5):
         t0 = time.perf_counter()
-        out = replan_batch(**B, **LIM)
+        replan_batch(**B, **LIM)
         reps.append((time.perf_counter() - t0) / N)
     t_b = float(np.median(reps))
     # agreement of scalar and batched k (same formulas, two implementations)

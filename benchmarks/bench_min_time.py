@@ -96,7 +96,7 @@ def main(quick: bool) -> None:
     case = mto.MinTimeCase(name="bench", start=[[0, 0, 0]], end=[[1, 0, 0]], limits={"velocity": 1.0})
     planner = mto.MinTimeIpopt()
     solve_times, raw, ip_err = [], [], []
-    for k, i in enumerate(ok[:n_ipopt]):
+    for i in ok[:n_ipopt]:
         t = time.perf_counter()
         T, st, stats = planner.solve_group(s0[i], s1[i], sub(i).reshape((1,)), np.sign(s1[i, :, 0] - s0[i, :, 0]),
                                            5, case, None)

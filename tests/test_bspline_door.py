@@ -62,11 +62,9 @@ def test_spec_errors_name_fields():
 
 def _scan(degree, T1s, rotations=None):
     """Numeric indices over a T1 grid (independent of IPOPT)."""
-    from optitraj.formulations.bspline_door import deformation_indices, door_key_poses, joint_jet
+    from optitraj.formulations.bspline_door import deformation_indices, door_key_poses
     from optitraj.formulations.bspline_jerk_deformation import TABLE4
-    from optitraj.robots.rss_parallel import RSSParallel
 
-    jet = joint_jet(RSSParallel())
     P = door_key_poses(0.7, 0.025, 0.01, -1.0, np.array(rotations or TABLE4))
     out = []
     for T1 in T1s:

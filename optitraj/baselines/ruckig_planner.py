@@ -77,7 +77,8 @@ class RuckigPlanner(Planner):
         return None
 
     def plan(self, case, reference: Trajectory | None = None) -> PlanOutput:
-        from ruckig import InputParameter, Result, Ruckig, Trajectory as RTraj
+        from ruckig import InputParameter, Result, Ruckig
+        from ruckig import Trajectory as RTraj
 
         s0, s1 = case.states()
         lim = case.numeric_limits().for_joints(case.n_joints)

@@ -36,8 +36,7 @@ from ..status import Status
 from ..trajectory import SampledTrajectory, Trajectory
 from ..verify import Limits, verify
 from .base import Planner, PlanOutput, planner
-from .min_time_overshoot import (P2PFields, assemble, min_time_fast, min_time_ipopt,
-                                 precheck)
+from .min_time_overshoot import P2PFields, assemble, min_time_fast, min_time_ipopt, precheck
 
 SCENARIOS = ("nominal", "initial_error", "mismatch")
 Variant = Literal["pv", "pa", "pva"]

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+
 import numpy as np
 
 from ..backends import IPOPT_DEFAULTS, ipopt_status
