@@ -140,9 +140,12 @@ def main(quick: bool) -> None:
               f"(first call in this process, cache load: {jit['first'] * 1e3:.1f} ms)")
         print(f"JIT fast path, one problem per call            : {jit['single'] * us:9.2f} us  "
               f"(compiled kernel alone: {jit['kernel'] * us:.2f} us)")
-        print(f"JIT fast path, batched {n_batch} problems, per problem: {jit['batch'] * us:7.2f} us")
+        print(f"JIT fast path, batched {n_batch} problems, per problem, 1 thread : {jit['batch'] * us:7.2f} us")
+        print(f"JIT fast path, batched {n_batch} problems, per problem, {jit['threads']} threads: {jit['par'] * us:7.2f} us"
+              f"  (same times as 1 thread: {jit['same']})")
         print(f"ratio JIT fast/Ruckig    = {jit['single'] / t_ruckig:8.1f}   (target <= 10)")
-        print(f"ratio JIT batched/Ruckig = {jit['batch'] / t_ruckig:8.2f}   (target <= 1)")
+        print(f"ratio JIT batched/Ruckig = {jit['par'] / t_ruckig:8.2f}   (target <= 1; the default batch, "
+              f"{jit['threads']} threads; 1 thread: {jit['batch'] / t_ruckig:.2f})")
         print(f"JIT exact check: min margin single {jit['cert_single']:.1e}, batched {jit['cert_batch']:.1e} (>= 0); "
               f"agreement with numpy batched (both found, {jit['n_both']}): max |dT| = {jit['agree']:.2e} s; "
               f"found only by JIT {jit['only_jit']}, only by numpy {jit['only_np']}")
@@ -176,20 +179,25 @@ def jit_numbers(s0, s1, lim, args, idx, B) -> dict:
     from optitraj.curves.polynomial import _normalized_inverse
 
     inv = _normalized_inverse(5)
+    W = fp.jit._work(1, 6, 3)
     kargs = [(np.ascontiguousarray(a[0]), np.ascontiguousarray(a[1]), inv, 2, np.asarray(a[3], float),
               *(np.ascontiguousarray(getattr(a[2], k), float) for k in ("lo", "hi", "vmax", "amax", "jmax")),
-              -1.0, 1e4, 64, 1e-13) for a in args]
+              -1.0, 1e4, 64, 1e-13, W) for a in args]
     kern = np.inf
     for _ in range(5):
         t = time.perf_counter()
         for ka in kargs:
             fp.jit._one(*ka)
         kern = min(kern, (time.perf_counter() - t) / len(kargs))
-    tb = np.inf
-    for _ in range(3):
+    tb, tp = np.inf, np.inf
+    for _ in range(3):  # one thread, then numba's threads (prange over chunks of groups)
         t = time.perf_counter()
-        J = fp.min_time_batch(s0, s1, lim, jit=True)
+        J = fp.jit.min_time_batch(s0, s1, lim, parallel=False)
         tb = min(tb, (time.perf_counter() - t) / s0.shape[0])
+        t = time.perf_counter()
+        Jp = fp.jit.min_time_batch(s0, s1, lim, parallel=True)
+        tp = min(tp, (time.perf_counter() - t) / s0.shape[0])
+    same = bool(np.array_equal(J.T, Jp.T, equal_nan=True))
     sgn = np.sign(s1[..., 0] - s0[..., 0])
     ok = np.nonzero(J.found)[0]
     cert_b = fp.group_margin(fp.state_tensor(s0[ok], s1[ok]), J.T[ok], sub_many(lim, ok), sgn[ok],
@@ -197,7 +205,8 @@ def jit_numbers(s0, s1, lim, args, idx, B) -> dict:
     cert_s = fp.group_margin(fp.state_tensor(s0[idx], s1[idx]), np.array(single), sub_many(lim, idx), sgn[idx],
                              Yr=fp.reverse_tensor(s0[idx], s1[idx]))[0]
     both = J.found & B.found
-    return dict(compile=compile_s, first=first, single=best, kernel=kern, batch=tb, cert_batch=cert_b.min(),
+    return dict(compile=compile_s, first=first, single=best, kernel=kern, batch=tb, par=tp, same=same,
+                threads=int(fp.jit._nb.get_num_threads()), cert_batch=cert_b.min(),
                 cert_single=cert_s.min(), agree=float(np.max(np.abs(J.T[both] - B.T[both]))), n_both=int(both.sum()),
                 only_jit=int((J.found & ~B.found).sum()), only_np=int((B.found & ~J.found).sum()))
 

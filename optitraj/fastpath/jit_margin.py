@@ -167,24 +167,27 @@ def _pmin(a, b):  # Python's min(a, b): b only if b < a (NaN in a is kept)
 
 # ----------------------------------------------------------------------- one group
 @_njit(error_model="numpy")
-def _prep(s0, s1, inv, m, sgn, vmax, amax, jmax):
-    """State tensors, end data and scan base of one group: s0, s1 (n, r)."""
-    n, r = s0.shape
+def _prep_into(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, Y, Yr, k0, k1, PK):
+    """State tensors, end data and scan base of group p: S0[p], S1[p] (n, r), written into the
+    preallocated ``Y, Yr`` (n, D+1, m+1), ``k0, k1`` (n,) and ``PK`` (n, 8) = the joint's
+    (k0, k1, lo, hi, vmax, amax, jmax, sgn) packed for :func:`.jit_quintic._margin5`.
+    Returns (bad, base, L). Why no allocation and the batch arrays indexed here (not sliced
+    by the caller): in a batch, array views and allocations cost as much as a margin."""
+    n, r = S0.shape[1], S0.shape[2]
     D1 = inv.shape[0]
-    Y, Yr = np.zeros((n, D1, m + 1)), np.zeros((n, D1, m + 1))
-    k0, k1 = np.zeros(n, np.int64), np.zeros(n, np.int64)
     bad = False
     L, Tc = 0.0, -np.inf
     for j in range(n):
-        a0, a1 = np.zeros(m + 1), np.zeros(m + 1)
-        for k in range(min(m + 1, r)):
-            a0[k], a1[k] = s0[j, k], s1[j, k]
         for i in range(D1):
+            f = -1.0
             for k in range(m + 1):
-                f = (-1.0) ** k
-                Y[j, i, k] = inv[i, k] * a0[k] + inv[i, m + 1 + k] * a1[k]
-                Yr[j, i, k] = inv[i, k] * (a1[k] * f) + inv[i, m + 1 + k] * (a0[k] * f)
+                f = -f  # (-1)^k
+                a0 = S0[p, j, k] if k < r else 0.0
+                a1 = S1[p, j, k] if k < r else 0.0
+                Y[j, i, k] = inv[i, k] * a0 + inv[i, m + 1 + k] * a1
+                Yr[j, i, k] = inv[i, k] * (a1 * f) + inv[i, m + 1 + k] * (a0 * f)
         g0, g1 = True, True
+        k0[j], k1[j] = 0, 0
         for k in range(1, m + 1):
             z0, z1 = True, True
             for q in range(m + 1):
@@ -193,25 +196,27 @@ def _prep(s0, s1, inv, m, sgn, vmax, amax, jmax):
             g0, g1 = g0 and z0, g1 and z1
             k0[j] += g0
             k1[j] += g1
-        if sgn[j] != 0:
+        if SGN[p, j] != 0:
             a, b = min(k0[j] + 1, m), min(k1[j] + 1, m)
-            ok = (k0[j] + 1 >= m + 1) or (sgn[j] * Y[j, a, a] >= 0)
-            ok = ok and ((k1[j] + 1 >= m + 1) or (-sgn[j] * Yr[j, b, b] >= 0))
+            ok = (k0[j] + 1 >= m + 1) or (SGN[p, j] * Y[j, a, a] >= 0)
+            ok = ok and ((k1[j] + 1 >= m + 1) or (-SGN[p, j] * Yr[j, b, b] >= 0))
             bad = bad or not ok
+        for q, x in enumerate((float(k0[j]), float(k1[j]), LO[p, j], HI[p, j], VM[p, j], AM[p, j], JM[p, j], SGN[p, j])):
+            PK[j, q] = x
         # lower bound (poly.lower_bound) and characteristic time (poly.char_time)
-        x = np.zeros(3)
-        y = np.zeros(3)
-        for k in range(min(3, r)):
-            x[k], y[k] = s0[j, k], s1[j, k]
-        b1, b2, b3 = abs(y[0] - x[0]) / vmax[j], abs(y[1] - x[1]) / amax[j], abs(y[2] - x[2]) / jmax[j]
+        x0, x1, x2 = S0[p, j, 0], (S0[p, j, 1] if r > 1 else 0.0), (S0[p, j, 2] if r > 2 else 0.0)
+        y0, y1, y2 = S1[p, j, 0], (S1[p, j, 1] if r > 1 else 0.0), (S1[p, j, 2] if r > 2 else 0.0)
+        b1, b2, b3 = abs(y0 - x0) / VM[p, j], abs(y1 - x1) / AM[p, j], abs(y2 - x2) / JM[p, j]
         lb = 0.0 if (b1 != b1 or b2 != b2 or b3 != b3) else max(b1, b2, b3)
         L = max(L, lb)
-        D = abs(y[0] - x[0])
-        v, ac = max(abs(x[1]), abs(y[1])), max(abs(x[2]), abs(y[2]))
+        if L > 0:  # Why: the characteristic time only serves as the scan base when L = 0
+            continue
+        D = abs(y0 - x0)
+        v, ac = max(abs(x1), abs(y1)), max(abs(x2), abs(y2))
         tiny = 1e-12 * max(1.0, D)
         v = v if v > tiny else 0.0
         ac = ac if ac > tiny else 0.0
-        cs = (D / vmax[j], math.sqrt(D / amax[j]), np.cbrt(D / jmax[j]), v / amax[j],
+        cs = (D / VM[p, j], math.sqrt(D / AM[p, j]), np.cbrt(D / JM[p, j]), v / AM[p, j],
               D / v if v > 0 else 0.0, math.sqrt(D / ac) if ac > 0 else 0.0, v / ac if ac > 0 else 0.0)
         best = -1.0
         for c in cs:
@@ -219,14 +224,13 @@ def _prep(s0, s1, inv, m, sgn, vmax, amax, jmax):
                 best = max(best, c)
         Tc = max(Tc, best if best > 0 else 1.0)
     base = L if L > 0 else 1e-3 * Tc
-    return Y, Yr, k0, k1, bad, base, L
+    return bad, base, L
 
 
 @_njit(error_model="numpy")
-def _overshoot(Yr, j, S, oc, D1, m1, peak, low_v, k0, k1, s, ow):
+def _overshoot(Yr, j, S, oc, D1, m1, peak, low_v, a, b, s, ow):
     """As :meth:`.scalar._Group._overshoot` for c = S[oc: oc + D1] (powers of T at S[:m1]);
-    workspace S[ow:] (>= 6 D1 + 8 entries)."""
-    a, b = k0[j], k1[j]
+    workspace S[ow:] (>= 6 D1 + 8 entries); a, b: the end multiplicities k0, k1 of joint j."""
     if a == 0 and b == 0 and low_v > 1e-6 * peak:
         return low_v / max(peak, 1e-300) + OVERSHOOT_TOL
     _der(S, oc, D1, S, ow)  # y'/u^a: S[ow + a: ow + D1 - 1]
@@ -261,11 +265,13 @@ def _overshoot(Yr, j, S, oc, D1, m1, peak, low_v, k0, k1, s, ow):
 
 
 @_njit(error_model="numpy")
-def _margin(Y, Yr, k0, k1, lo, hi, vm, am, jm, sgn, S, infos, T):
+def _margin(Y, Yr, PK, S, T):
     """(margin, worst, joint, info) at T as :meth:`.scalar._Group.margin`;
     info = (joint or -1, r, u, sig, peak, L) feeds :func:`_slope`. ``S`` (workspace, size
-    >= 16 (D+1) + 16) and ``infos`` (5, 6) are scratch: no allocation per call."""
+    >= 16 (D+1) + 48; its last 30 entries hold the (5, 6) slope infos) is scratch: no allocation
+    per call. ``PK`` (n, 8): the joints' (k0, k1, lo, hi, vmax, amax, jmax, sgn)."""
     n, D1, m1 = Y.shape
+    io = S.shape[0] - 30  # infos[q, c] = S[io + 6 q + c]
     oc, orr, ocol = m1, m1 + D1, m1 + 2 * D1
     ow = ocol + 5
     S[0] = 1.0
@@ -274,6 +280,7 @@ def _margin(Y, Yr, k0, k1, lo, hi, vm, am, jm, sgn, S, infos, T):
     best_m, best_w, best_j = np.inf, 0, 0
     best_i = (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for j in range(n):
+        lo, hi, vm, am, jm, sg = PK[j, 2], PK[j, 3], PK[j, 4], PK[j, 5], PK[j, 6], PK[j, 7]
         for i in range(D1):
             t = 0.0
             for k in range(m1):
@@ -282,16 +289,16 @@ def _margin(Y, Yr, k0, k1, lo, hi, vm, am, jm, sgn, S, infos, T):
             S[orr + i] = t
         for q in range(5):
             S[ocol + q] = np.inf
-            infos[q, 0] = -1.0
-        if np.isfinite(lo[j]) or np.isfinite(hi[j]):
+            S[io + 6 * q] = -1.0
+        if np.isfinite(lo) or np.isfinite(hi):
             mn, _, mx, _ = _extrema(S, oc, D1, ow)
-            span = hi[j] - lo[j] if np.isfinite(hi[j] - lo[j]) else 1.0
-            pos = _pmin((mn - lo[j]) / span, (hi[j] - mx) / span)
+            span = hi - lo if np.isfinite(hi - lo) else 1.0
+            pos = _pmin((mn - lo) / span, (hi - mx) / span)
             S[ocol] = np.inf if pos != pos else pos
         nq = D1
         peak_v, low_v = 1e-300, 0.0
         for r in range(1, 4):
-            L = vm[j] if r == 1 else (am[j] if r == 2 else jm[j])
+            L = vm if r == 1 else (am if r == 2 else jm)
             _der(S, orr, nq, S, orr)
             nq = max(nq - 1, 0)
             if r > 1 and not np.isfinite(L):
@@ -302,21 +309,22 @@ def _margin(Y, Yr, k0, k1, lo, hi, vm, am, jm, sgn, S, infos, T):
             mn, un, mx, ux = _extrema(S, orr, nq, ow)
             peak = abs(mx) if abs(mx) > abs(mn) else abs(mn)
             if r == 1:
-                peak_v, low_v = peak, (mn if sgn[j] > 0 else -mx)
+                peak_v, low_v = peak, (mn if sg > 0 else -mx)
             if np.isfinite(L):
                 S[ocol + r] = 1.0 - peak / (L * S[r] if r < m1 else L * T ** r)
                 neg = abs(mn) > abs(mx)
-                infos[r, 0], infos[r, 1], infos[r, 4], infos[r, 5] = j, r, peak, L
-                infos[r, 2], infos[r, 3] = (un, -1.0) if neg else (ux, 1.0)
-        if sgn[j] != 0:
-            S[ocol + 4] = _overshoot(Yr, j, S, oc, D1, m1, peak_v, low_v, k0, k1, sgn[j], ow)
+                S[io + 6 * r], S[io + 6 * r + 1], S[io + 6 * r + 4], S[io + 6 * r + 5] = j, r, peak, L
+                S[io + 6 * r + 2], S[io + 6 * r + 3] = (un, -1.0) if neg else (ux, 1.0)
+        if sg != 0:
+            S[ocol + 4] = _overshoot(Yr, j, S, oc, D1, m1, peak_v, low_v, int(PK[j, 0]), int(PK[j, 1]), sg, ow)
         w = 0
         for z in range(1, 5):
             if S[ocol + z] < S[ocol + w]:
                 w = z
         if S[ocol + w] < best_m:
             best_m, best_w, best_j = S[ocol + w], w, j
-            best_i = (infos[w, 0], infos[w, 1], infos[w, 2], infos[w, 3], infos[w, 4], infos[w, 5])
+            q = io + 6 * w
+            best_i = (S[q], S[q + 1], S[q + 2], S[q + 3], S[q + 4], S[q + 5])
     return best_m, best_w, best_j, best_i
 
 

@@ -1,0 +1,463 @@
+"""Compiled exact margin specialized to the quintic (numba), used by :mod:`.jit`.
+
+The same mathematics as :func:`.jit_margin._margin` for degree 5, with the same floating-point
+operations in the same order, but every polynomial held in scalar locals instead of a
+workspace array: coefficients ``c_i(T) = Y[i, 0] + Y[i, 1] T + Y[i, 2] T^2``; velocity extrema
+from the closed-form cubic roots of ``y''``, acceleration from the quadratic roots of ``y'''``,
+jerk from the linear root of ``y''''`` (each root Newton-polished once, as there). Position
+limits: where no overshoot is required and ``s y' >= 0`` holds on [0, 1] (the velocity extrema
+show it exactly), the joint is monotone and its extremes are its end values; otherwise the
+quintic's extrema come from the general kernel (quartic roots).
+
+Why: one evaluation costs ~5x less than the general kernel's (measured in
+``benchmarks/bench_min_time.py``), and the search makes ~16 of them per problem.
+``tests/test_fastpath_jit.py`` checks that both kernels return the same margins.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit_margin import _extrema, _njit, _pmin
+from .margins import OVERSHOOT_TOL
+
+_NO_INFO = (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # no slope information (position, overshoot)
+
+
+# ----------------------------------------------------------------------- scalar root helpers
+@_njit(error_model="numpy", inline="always")
+def _quad_s(a, b, c):
+    """Real roots of a u^2 + b u + c as ``jit_margin._quad``: (count, r0, r1)."""
+    disc = b * b - 4 * a * c
+    if disc < 0:
+        return 1, -b / (2 * a), 0.0
+    sq = math.sqrt(disc)
+    q = -0.5 * (b + (sq if b >= 0 else -sq))
+    if q != 0:
+        return 2, q / a, c / q
+    return 1, q / a, 0.0
+
+
+@_njit(error_model="numpy", inline="always")
+def _cubic_s(a, b, c, d):
+    """Real roots of a u^3 + b u^2 + c u + d as ``jit_margin._cubic``: (count, r0, r1, r2)."""
+    B, C, D = b / a, c / a, d / a
+    p = C - B * B / 3.0
+    q = (2.0 * B * B / 27.0 - C / 3.0) * B + D
+    disc = 0.25 * q * q + p * p * p / 27.0
+    if disc > 0:
+        A = -math.copysign(1.0, q) * np.cbrt(0.5 * abs(q) + math.sqrt(disc))
+        t = A + (-p / (3.0 * A) if A != 0 else 0.0)
+        return 2, t - B / 3.0, -0.5 * t - B / 3.0, 0.0
+    if p >= 0:
+        return 1, -B / 3.0, 0.0, 0.0
+    m = 2.0 * math.sqrt(-p / 3.0)
+    phi = math.acos(max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))) / 3.0
+    cp, sp = m * math.cos(phi), m * (0.8660254037844386 * math.sin(phi))
+    return 3, cp - B / 3.0, -0.5 * cp + sp - B / 3.0, -0.5 * cp - sp - B / 3.0
+
+
+@_njit(error_model="numpy", inline="always")
+def _upd(v, u, mn, un, mx, ux):
+    if v < mn:
+        mn, un = v, u
+    if v > mx:
+        mx, ux = v, u
+    return mn, un, mx, ux
+
+
+@_njit(error_model="numpy", inline="always")
+def _inr(x):
+    return -1e-9 <= x <= 1 + 1e-9  # (False for NaN)
+
+
+# ----------------------------------------------------------------------- extrema on [0, 1]
+# Each: (min, u_min, max, u_max) of q0 + q1 u + ... on [0, 1], candidates in the order of
+# ``jit_margin._extrema`` (u = 0, u = 1, then the roots of q' in [0, 1], polished once).
+@_njit(error_model="numpy")
+def _ext2(q0, q1, q2):
+    mn, un, mx, ux = _upd(q0 + q1 + q2, 1.0, q0, 0.0, q0, 0.0)
+    d0, d1 = q1, 2 * q2
+    scale = max(max(1e-300, abs(d0)), abs(d1))
+    lead = d1 if abs(d1) >= 1e-14 * scale else 1e-14 * scale
+    x = -d0 / lead
+    if _inr(x):
+        if abs(d1) > 1e-300:
+            x = x - (d1 * x + d0) / d1
+        x = min(max(x, 0.0), 1.0)
+        mn, un, mx, ux = _upd((q2 * x + q1) * x + q0, x, mn, un, mx, ux)
+    return mn, un, mx, ux
+
+
+@_njit(error_model="numpy")
+def _ext3(q0, q1, q2, q3):
+    mn, un, mx, ux = _upd(q0 + q1 + q2 + q3, 1.0, q0, 0.0, q0, 0.0)
+    d0, d1, d2 = q1, 2 * q2, 3 * q3
+    scale = max(max(max(1e-300, abs(d0)), abs(d1)), abs(d2))
+    lead = d2 if abs(d2) >= 1e-14 * scale else 1e-14 * scale
+    n, r0, r1 = _quad_s(lead, d1, d0)
+    for k in range(n):
+        x = r0 if k == 0 else r1
+        if not _inr(x):
+            continue
+        g = 2 * d2 * x + d1
+        if abs(g) > 1e-300:
+            x = x - ((d2 * x + d1) * x + d0) / g
+        x = min(max(x, 0.0), 1.0)
+        mn, un, mx, ux = _upd(((q3 * x + q2) * x + q1) * x + q0, x, mn, un, mx, ux)
+    return mn, un, mx, ux
+
+
+@_njit(error_model="numpy")
+def _ext4(q0, q1, q2, q3, q4):
+    mn, un, mx, ux = _upd(q0 + q1 + q2 + q3 + q4, 1.0, q0, 0.0, q0, 0.0)
+    d0, d1, d2, d3 = q1, 2 * q2, 3 * q3, 4 * q4
+    scale = max(max(max(max(1e-300, abs(d0)), abs(d1)), abs(d2)), abs(d3))
+    lead = d3 if abs(d3) >= 1e-14 * scale else 1e-14 * scale
+    n, r0, r1, r2 = _cubic_s(lead, d2, d1, d0)
+    nq, r3, r4 = 0, 0.0, 0.0
+    if abs(d3) < 1e-6 * scale and d2 != 0:  # near-quadratic: its roots as well
+        nq, r3, r4 = _quad_s(d2, d1, d0)
+    for k in range(5):
+        if k < 3:
+            if k >= n:
+                continue
+            x = r0 if k == 0 else (r1 if k == 1 else r2)
+        else:
+            if k - 3 >= nq:
+                continue
+            x = r3 if k == 3 else r4
+        if not _inr(x):
+            continue
+        g = (3 * d3 * x + 2 * d2) * x + d1
+        if abs(g) > 1e-300:
+            x = x - (((d3 * x + d2) * x + d1) * x + d0) / g
+        x = min(max(x, 0.0), 1.0)
+        mn, un, mx, ux = _upd((((q4 * x + q3) * x + q2) * x + q1) * x + q0, x, mn, un, mx, ux)
+    return mn, un, mx, ux
+
+
+@_njit(error_model="numpy", inline="always")
+def _ext_n(n, q0, q1, q2, q3, q4):
+    """Extrema of the first n (1..5) of q0..q4."""
+    if n >= 5:
+        return _ext4(q0, q1, q2, q3, q4)
+    if n == 4:
+        return _ext3(q0, q1, q2, q3)
+    if n == 3:
+        return _ext2(q0, q1, q2)
+    return q0, 0.0, q0, 0.0
+
+
+@_njit(error_model="numpy", inline="always")
+def _drop_half(a, q0, q1, q2, q3, q4):
+    """q / u^a (the first a coefficients dropped), then u -> u / 2 (exact powers of 2), zero-padded."""
+    if a == 0:
+        return q0, q1 * 0.5, q2 * 0.25, q3 * 0.125, q4 * 0.0625
+    if a == 1:
+        return q1, q2 * 0.5, q3 * 0.25, q4 * 0.125, 0.0
+    return q2, q3 * 0.5, q4 * 0.25, 0.0, 0.0
+
+
+@_njit(error_model="numpy", inline="always")
+def _row(Y, j, i, T, T2):
+    return 0.0 + Y[j, i, 0] + Y[j, i, 1] * T + Y[j, i, 2] * T2
+
+
+# ----------------------------------------------------------------------- one group
+@_njit(error_model="numpy")
+def _margin5(Y, Yr, PK, S, T, stop):
+    """As :func:`.jit_margin._margin` for degree 5 (``Y, Yr`` of shape (n, 6, 3); ``PK`` (n, 8)
+    the packed joint data of :func:`.jit_margin._prep_into`): (margin, worst, joint, info).
+
+    ``stop``: as soon as one constraint's margin is below it, that margin is returned (an
+    upper bound of the true margin, itself < ``stop``; info is then empty). Why: the scan only
+    needs the exact value of margins above -0.25 (narrow-window test), and far below the
+    minimum time one cheap constraint usually decides. ``S`` is the general kernel's
+    workspace, used only for the position extrema of a non-monotone joint.
+    """
+    n = Y.shape[0]
+    T2 = 1.0 * T * T
+    best_m, best_w, best_j = np.inf, 0, 0
+    best_i = _NO_INFO
+    for j in range(n):
+        c0, c1, c2 = _row(Y, j, 0, T, T2), _row(Y, j, 1, T, T2), _row(Y, j, 2, T, T2)
+        c3, c4, c5 = _row(Y, j, 3, T, T2), _row(Y, j, 4, T, T2), _row(Y, j, 5, T, T2)
+        q0, q1, q2, q3, q4 = c1, 2 * c2, 3 * c3, 4 * c4, 5 * c5  # y'
+        a0, a1, a2, a3 = q1, 2 * q2, 3 * q3, 4 * q4  # y''
+        k0, k1, lo, hi, vm, am, jm, s = PK[j, 0], PK[j, 1], PK[j, 2], PK[j, 3], PK[j, 4], PK[j, 5], PK[j, 6], PK[j, 7]
+        fj = float(j)
+        c_pos, c_v, c_a, c_j, c_o = np.inf, np.inf, np.inf, np.inf, np.inf
+        i_v = i_a = i_j = i_o = _NO_INFO
+        if np.isfinite(am):  # first: the cheapest rate constraint (early exit)
+            mn, un, mx, ux = _ext3(a0, a1, a2, a3)
+            peak = abs(mx) if abs(mx) > abs(mn) else abs(mn)
+            c_a = 1.0 - peak / (am * T2)
+            if c_a < stop:
+                return c_a, 2, j, _NO_INFO
+            i_a = (fj, 2.0, un, -1.0, peak, am) if abs(mn) > abs(mx) else (fj, 2.0, ux, 1.0, peak, am)
+        # velocity (always: its extrema feed the overshoot margin)
+        mn, un, mx, ux = _ext4(q0, q1, q2, q3, q4)
+        peak = abs(mx) if abs(mx) > abs(mn) else abs(mn)
+        peak_v, low_v = peak, (mn if s > 0 else -mx)
+        u_low = un if s > 0 else ux  # where s y' is lowest
+        if np.isfinite(vm):
+            c_v = 1.0 - peak / (vm * T)
+            if c_v < stop:
+                return c_v, 1, j, _NO_INFO
+            i_v = (fj, 1.0, un, -1.0, peak, vm) if abs(mn) > abs(mx) else (fj, 1.0, ux, 1.0, peak, vm)
+        if np.isfinite(jm):
+            mn, un, mx, ux = _ext2(a1, 2 * a2, 3 * a3)
+            peak = abs(mx) if abs(mx) > abs(mn) else abs(mn)
+            c_j = 1.0 - peak / (jm * T ** 3)
+            if c_j < stop:
+                return c_j, 3, j, _NO_INFO
+            i_j = (fj, 3.0, un, -1.0, peak, jm) if abs(mn) > abs(mx) else (fj, 3.0, ux, 1.0, peak, jm)
+        if s != 0:
+            a, b = int(k0), int(k1)
+            # Why also a clearly NEGATIVE low_v (the general kernel: only a positive one): with
+            # no end root divided out, the two halves' minimum IS min s y' = low_v; the halves
+            # only add accuracy where low_v is within round-off of zero
+            if a == 0 and b == 0 and abs(low_v) > 1e-6 * peak_v:
+                c_o = low_v / max(peak_v, 1e-300) + OVERSHOOT_TOL
+                i_o = (fj, 4.0, u_low, s, peak_v, vm)
+            else:
+                e0, e1, e2 = _row(Yr, j, 1, T, T2), 2 * _row(Yr, j, 2, T, T2), 3 * _row(Yr, j, 3, T, T2)
+                e3, e4 = 4 * _row(Yr, j, 4, T, T2), 5 * _row(Yr, j, 5, T, T2)
+                f0, f1, f2, f3, f4 = _drop_half(a, q0, q1, q2, q3, q4)
+                g0, g1, g2, g3, g4 = _drop_half(b, e0, e1, e2, e3, e4)
+                mn0, un0, mx0, ux0 = _ext_n(5 - a, f0, f1, f2, f3, f4)
+                mn1, un1, mx1, ux1 = _ext_n(5 - b, g0, g1, g2, g3, g4)
+                if s > 0:
+                    low, uw = (mn0, 0.5 * un0) if not -mx1 < mn0 else (-mx1, 1 - 0.5 * ux1)
+                else:
+                    low, uw = (-mx0, 0.5 * ux0) if not mn1 < -mx0 else (mn1, 1 - 0.5 * un1)
+                c_o = low / max(peak_v, 1e-300) + OVERSHOOT_TOL
+                i_o = (fj, 4.0, uw, s, peak_v, vm)
+            if c_o < stop:
+                return c_o, 4, j, _NO_INFO
+        if np.isfinite(lo) or np.isfinite(hi):
+            if s != 0 and low_v >= 0:  # monotone: the extremes are the end values
+                e = c0 + c1 + c2 + c3 + c4 + c5
+                pmn, pmx = _pmin(c0, e), (e if e > c0 else c0)
+            else:
+                S[3], S[4], S[5], S[6], S[7], S[8] = c0, c1, c2, c3, c4, c5
+                pmn, _, pmx, _ = _extrema(S, 3, 6, 9)
+            span = hi - lo if np.isfinite(hi - lo) else 1.0
+            pos = _pmin((pmn - lo) / span, (hi - pmx) / span)
+            c_pos = np.inf if pos != pos else pos
+        w, cw, iw = 0, c_pos, _NO_INFO
+        if c_v < cw:
+            w, cw, iw = 1, c_v, i_v
+        if c_a < cw:
+            w, cw, iw = 2, c_a, i_a
+        if c_j < cw:
+            w, cw, iw = 3, c_j, i_j
+        if c_o < cw:
+            w, cw, iw = 4, c_o, i_o
+        if cw < best_m:
+            best_m, best_w, best_j, best_i = cw, w, j, iw
+    return best_m, best_w, best_j, best_i
+
+
+@_njit(error_model="numpy")
+def _slope5(Y, T, info):
+    """As :func:`.jit_margin._slope` for degree 5: dm/dT of the binding rate constraint
+    (NaN for the overshoot, whose info only carries its worst instant)."""
+    if info[0] < 0 or info[1] > 3.5:
+        return np.nan
+    j, r, u, sig, P, L = int(info[0]), int(info[1]), info[2], info[3], info[4], info[5]
+    dP = 0.0
+    for i in range(5 - r, -1, -1):  # Horner over u of d/dT of the r-th u-derivative's rows
+        k = i + r
+        f = 1.0
+        for q in range(r):
+            f *= k - q
+        dP = dP * u + f * (Y[j, k, 1] + 2.0 * Y[j, k, 2] * T)
+    Tr = T if r == 1 else (T * T if r == 2 else T * T * T)
+    return -sig * dP / (L * Tr) + r * P / (L * Tr * T)
+
+
+# ----------------------------------------------------------------------- sampled lower bound
+# Why: the scan of the search starts at the mean-value bound L, typically half the minimum
+# time, and spends most of its exact evaluations proving what a handful of samples proves.
+N_FIXED = 5  # fixed sample instants per joint (normalized time, ends included)
+N_EXTRA = 24  # room for the exchange method's added instants (see jit._exchange)
+_US = np.linspace(0.0, 1.0, N_FIXED)
+_TOL = 1e-14  # relative: a sampled constraint counts as violated only beyond round-off
+SAFE = 1e-13  # as .jit.SAFE (the exact check's acceptance threshold)
+
+
+@_njit(error_model="numpy", inline="always")
+def _coeffs_at(Y, j, u):
+    """(A, B, C, Aa, Ba, Ca): y'(u; T) = A + B T + C T^2, y''(u; T) = Aa + Ba T + Ca T^2."""
+    A = B = C = Aa = Ba = Ca = 0.0
+    for i in range(5, 0, -1):  # Horner in u of sum_i i Y[i, k] u^(i-1)
+        A = A * u + i * Y[j, i, 0]
+        B = B * u + i * Y[j, i, 1]
+        C = C * u + i * Y[j, i, 2]
+    for i in range(5, 1, -1):
+        Aa = Aa * u + i * (i - 1) * Y[j, i, 0]
+        Ba = Ba * u + i * (i - 1) * Y[j, i, 1]
+        Ca = Ca * u + i * (i - 1) * Y[j, i, 2]
+    return A, B, C, Aa, Ba, Ca
+
+
+@_njit(error_model="numpy", inline="always")
+def _constraint(PK, j, z, A, B, C, Aa, Ba, Ca):
+    """Sampled constraint z of joint j as h(T) = a T^2 + b T + c >= 0: (a, b, c).
+
+    z = 0, 1: ``vm' T -+ y' >= 0``; z = 2, 3: ``am' T^2 -+ y'' >= 0`` (vm' = vm (1 - SAFE):
+    the exact check needs a margin >= SAFE, i.e. peaks <= (1 - SAFE) L T^r, so the bound
+    converges onto the check's own threshold); z = 4: ``s y' + 1e-9 vm T >= 0`` where no
+    overshoot is required (the check allows ``s y' >= -1e-12 max|y'|``). Each is NECESSARY
+    for the exact check; an absent limit gives h = 0 (never violated).
+    """
+    vm, am, s = PK[j, 4], PK[j, 5], PK[j, 7]
+    fv, fa = np.isfinite(vm), np.isfinite(am)
+    if z == 0 and fv:
+        return -C, vm * (1 - SAFE) - B, -A
+    if z == 1 and fv:
+        return C, vm * (1 - SAFE) + B, A
+    if z == 2 and fa:
+        return am * (1 - SAFE) - Ca, -Ba, -Aa
+    if z == 3 and fa:
+        return am * (1 - SAFE) + Ca, Ba, Aa
+    if z == 4 and fv and s != 0:
+        return s * C, s * B + 1e-9 * vm, s * A
+    return 0.0, 0.0, 0.0
+
+
+@_njit(error_model="numpy")
+def _add_row(Y, PK, SB, Q, row, j, u):
+    """Sample ``row``: joint j at instant u. SB[row] := (j, A, B, C, Aa, Ba, Ca, u)
+    (:func:`_coeffs_at`); Q[5 row + z] := (a, b, c, |a|, |b|, |c|) of its constraints z < 5
+    (:func:`_constraint`). Returns row + 1."""
+    A, B, C, Aa, Ba, Ca = _coeffs_at(Y, j, u)
+    SB[row, 0], SB[row, 1], SB[row, 2], SB[row, 3] = j, A, B, C
+    SB[row, 4], SB[row, 5], SB[row, 6], SB[row, 7] = Aa, Ba, Ca, u
+    for z in range(5):
+        a, b, c = _constraint(PK, j, z, A, B, C, Aa, Ba, Ca)
+        k = 5 * row + z
+        Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3], Q[k, 4], Q[k, 5] = a, b, c, abs(a), abs(b), abs(c)
+    return row + 1
+
+
+@_njit(error_model="numpy")
+def _peak_bound(Y, PK, j, u, z, T, tol):
+    """Newton on one sampled constraint: alternately its peak instant at T (:func:`_refine`)
+    and the next root above T of the constraint at that instant. Every root is a proven bound
+    (the constraint, necessary, is violated on [T, root)); stops after a step below ``tol``
+    (relative). Returns (T, u, never)."""
+    for _ in range(8):
+        u = _refine(Y, j, u, z, T)
+        A, B, C, Aa, Ba, Ca = _coeffs_at(Y, j, u)
+        a, b, c = _constraint(PK, j, z, A, B, C, Aa, Ba, Ca)
+        h = (a * T + b) * T + c
+        if not h < -_TOL * ((abs(a) * T + abs(b)) * T + abs(c)):
+            break
+        r = _next_ok(a, b, c, T)
+        if not r < np.inf:
+            return T, u, True
+        r = r * (1 - 4e-16)
+        if not r > T:
+            break
+        step, T = r - T, r
+        if step <= tol * T:
+            break
+    return T, u, False
+
+
+@_njit(error_model="numpy")
+def _fixed_rows(Y, PK, SB, Q):
+    """The fixed sample rows of every joint; returns their number."""
+    row = 0
+    for j in range(Y.shape[0]):
+        for q in range(N_FIXED):
+            row = _add_row(Y, PK, SB, Q, row, j, _US[q])
+    return row
+
+
+@_njit(error_model="numpy", inline="always")
+def _next_ok(a, b, c, T):
+    """For h(t) = a t^2 + b t + c with h(T) < 0: the smallest root of h above T (h < 0 on
+    [T, root)), or inf when h stays negative for all t > T."""
+    if a == 0.0:
+        if b > 0.0:
+            return -c / b
+        return np.inf
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return np.inf  # (h < 0 everywhere: a < 0)
+    sq = math.sqrt(disc)
+    q = -0.5 * (b + (sq if b >= 0 else -sq))
+    r1, r2 = q / a, (c / q if q != 0.0 else q / a)
+    lo_r, hi_r = min(r1, r2), max(r1, r2)
+    if lo_r > T:
+        return lo_r
+    if hi_r > T:
+        return hi_r
+    return np.inf
+
+
+@_njit(error_model="numpy")
+def _refine(Y, j, u, z, T):
+    """The instant near u where constraint ``z`` of joint j peaks at T: Newton on the
+    u-derivative of y' (z = 0, 1, 4) or of y'' (z = 2, 3), kept in [0, 1]. Any instant gives
+    a valid constraint; a good one makes the bound converge fast."""
+    T2 = T * T
+    c2 = Y[j, 2, 0] + Y[j, 2, 1] * T + Y[j, 2, 2] * T2
+    c3 = Y[j, 3, 0] + Y[j, 3, 1] * T + Y[j, 3, 2] * T2
+    c4 = Y[j, 4, 0] + Y[j, 4, 1] * T + Y[j, 4, 2] * T2
+    c5 = Y[j, 5, 0] + Y[j, 5, 1] * T + Y[j, 5, 2] * T2
+    for _ in range(6):
+        if z <= 1 or z == 4:  # second and third u-derivatives of y
+            d1 = ((20 * c5 * u + 12 * c4) * u + 6 * c3) * u + 2 * c2
+            d2 = (60 * c5 * u + 24 * c4) * u + 6 * c3
+        else:  # third and fourth
+            d1 = (60 * c5 * u + 24 * c4) * u + 6 * c3
+            d2 = 120 * c5 * u + 24 * c4
+        if d2 == 0:
+            break
+        un = min(max(u - d1 / d2, 0.0), 1.0)
+        if abs(un - u) <= 1e-10:  # (the constraint is stationary there: error ~ du^2)
+            u = un
+            break
+        u = un
+    return u
+
+
+@_njit(error_model="numpy")
+def _jump(Q, nrow, T0, br, bz):
+    """A lower bound of the minimum feasible time of one quintic group, from T0 upwards.
+
+    Every sampled constraint of Q (rows < nrow, see :func:`_add_row`) is necessary for the
+    exact check, so every T at which one is violated is infeasible. From T0, T jumps to the
+    next root of each violated one, cyclically from the last sample row (the newest: the
+    others hold at T0 when T0 is a previous bound), until a full cycle moves nothing: then
+    nothing in [T0, T_s) is feasible (a jump never passes the least T >= T0 where all hold,
+    whatever the order). Returns (T_s, never, row, z): ``never`` when some
+    constraint fails for every T >= T_s (no feasible time above T0); (row, z) the sampled
+    constraint that moved T last (``br, bz`` when nothing moved), i.e. the binding one.
+    Position and jerk limits are not sampled (a relaxation stays a bound).
+    """
+    T = T0
+    nq = 5 * nrow
+    k = 5 * (nrow - 1)
+    since = 0
+    for _ in range(100 * nq):
+        if since >= nq:
+            break
+        h = (Q[k, 0] * T + Q[k, 1]) * T + Q[k, 2]
+        since += 1
+        if h < -_TOL * ((Q[k, 3] * T + Q[k, 4]) * T + Q[k, 5]):
+            r = _next_ok(Q[k, 0], Q[k, 1], Q[k, 2], T)
+            if not r < np.inf:
+                return T, True, k // 5, k % 5
+            r = r * (1 - 4e-16)  # Why below the root: its round-off must not skip a window
+            if r > T:
+                T, br, bz, since = r, k // 5, k % 5, 1
+        k = k + 1 if k + 1 < nq else 0
+    return T, False, br, bz
