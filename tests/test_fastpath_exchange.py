@@ -94,22 +94,23 @@ def test_early_exit_margin_is_an_upper_bound_below_the_stop():
 
 def sampled_bound(s0, s1, lim, sgn, extra_u=()):
     (Y, Yr, k0, k1, PK, S, SB, Q), bad, base = prepared(s0, s1, lim, sgn)
-    nrow = _fixed_rows(Y, PK, SB, Q)
+    nrow, nq = _fixed_rows(Y, PK, SB, Q)
     for j, u in extra_u:
-        nrow = _add_row(Y, PK, SB, Q, nrow, j, u)
-    Ts, never, _, _ = _jump(Q, nrow, base, -1, 0)
+        nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, j, u)
+    Ts, never, _, _ = _jump(Q, nq, base, -1, 0)
     return base, Ts, never
 
 
 @settings(max_examples=150, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 3), zeros=st.floats(0.0, 1.0),
+       pos=st.booleans(), jerk=st.booleans(), no_ov=st.booleans(),
        extra=st.lists(st.tuples(st.integers(0, 2), st.floats(0.0, 1.0)), max_size=6))
-def test_sampled_bound_never_skips_a_feasible_time(seed, n, zeros, extra):
+def test_sampled_bound_never_skips_a_feasible_time(seed, n, zeros, pos, jerk, no_ov, extra):
     # the bound's claim: nothing in [base, Ts) is feasible (brute force: 600 exact checks),
     # and when it says "never", nothing above base is feasible either (up to 1e4 base)
     rng = np.random.default_rng(seed)
-    s0, s1, lim = groups(rng, 1, n, zero_frac=zeros, toward=seed % 2 == 0)
-    sgn = np.sign(s1[..., 0] - s0[..., 0])
+    s0, s1, lim = groups(rng, 1, n, zero_frac=zeros, toward=seed % 2 == 0, pos=pos, jerk=jerk)
+    sgn = np.sign(s1[..., 0] - s0[..., 0]) * no_ov
     base, Ts, never = sampled_bound(s0, s1, lim, sgn, [(j % n, u) for j, u in extra])
     assert Ts >= base
     hi = base * 1e4 if never else Ts
@@ -119,15 +120,17 @@ def test_sampled_bound_never_skips_a_feasible_time(seed, n, zeros, extra):
     assert np.all(m < 1e-9), (base, Ts, never, grid[np.argmax(m)], m.max())
 
 
-def test_minimum_is_global_by_dense_brute_force_and_never_above_the_numpy_search():
-    # windows (nonzero boundary v, a) and rest ends mixed; 1-2 synchronized joints
-    rng = np.random.default_rng(8)
-    s0, s1, lim = groups(rng, 160, 2, zero_frac=0.3, toward=True)
-    sgn = np.sign(s1[..., 0] - s0[..., 0])
-    J = jit.min_time_batch(s0, s1, lim, parallel=False)
-    N = fp.min_time_batch(s0, s1, lim, jit=False)
+@pytest.mark.parametrize("pos, jerk, no_ov", [(False, False, True), (True, True, True), (True, False, False)])
+def test_minimum_is_global_by_dense_brute_force_and_never_above_the_numpy_search(pos, jerk, no_ov):
+    # windows (nonzero boundary v, a) and rest ends mixed; 2 synchronized joints; position and
+    # jerk limits (sampled too), overshoot allowed (position limits then bind inside)
+    rng = np.random.default_rng(8 + 2 * pos + jerk)
+    s0, s1, lim = groups(rng, 160, 2, zero_frac=0.3, toward=True, pos=pos, jerk=jerk)
+    sgn = np.sign(s1[..., 0] - s0[..., 0]) * no_ov
+    J = jit.min_time_batch(s0, s1, lim, no_overshoot=no_ov, parallel=False)
+    N = fp.min_time_batch(s0, s1, lim, no_overshoot=no_ov, jit=False)
     both = J.found & N.found
-    assert both.sum() >= 60
+    assert both.sum() >= 40, both.sum()
     assert np.all(J.T[both] <= N.T[both] * (1 + 1e-9))  # the exchange never does worse
     ok = np.nonzero(J.found)[0]
     assert np.all(exact(s0[ok], s1[ok], fp._sub(lim, ok), sgn[ok], J.T[ok]) >= 0)

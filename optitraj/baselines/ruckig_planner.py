@@ -94,7 +94,7 @@ class RuckigPlanner(Planner):
         for idx in groups:
             n = len(idx)
             otg, inp, tr = Ruckig(n), InputParameter(n), RTraj(n)
-            get = lambda a, k: [float(a[i, k]) if a.shape[1] > k else 0.0 for i in idx]  # noqa: E731
+            get = lambda a, k, idx=idx: [float(a[i, k]) if a.shape[1] > k else 0.0 for i in idx]  # noqa: E731
             inp.current_position, inp.current_velocity, inp.current_acceleration = get(s0, 0), get(s0, 1), get(s0, 2)
             inp.target_position, inp.target_velocity, inp.target_acceleration = get(s1, 0), get(s1, 1), get(s1, 2)
             inp.max_velocity = [float(lim.velocity[i]) if lim.velocity is not None else big for i in idx]

@@ -4,15 +4,15 @@ Two searches for the minimum feasible motion time of a synchronized group, both 
 the same exact root-based margin (every returned T passes it; the numpy check agrees):
 
 - **quintics** (the default degree): an exchange method on sampled constraints
-  (:func:`_exchange`). At any instant u the velocity, acceleration and no-overshoot
-  constraints are quadratic inequalities in T, each NECESSARY for feasibility; jumping T to
-  the next root of whichever is violated gives a proven lower bound (nothing below it is
-  feasible, so no feasible window can be skipped). Newton on the binding constraint's peak
-  instant (:mod:`.jit_quintic`) raises the bound about quadratically, and ONE exact
-  evaluation just above it (``T (1 + rtol / 2)``) certifies the minimum. Typically 1 exact
-  evaluation and ~2 bound updates per problem instead of ~16 evaluations; where the binding
-  constraint is not sampled (position or jerk limits) it hands over to the scan below from
-  its proven bound.
+  (:func:`_exchange`). At any instant u the position, velocity, acceleration and
+  no-overshoot constraints are quadratic inequalities in T (jerk: cubic), each NECESSARY for
+  feasibility; jumping T to the next root of whichever is violated gives a proven lower
+  bound (nothing below it is feasible, so no feasible window can be skipped). Newton on the
+  binding constraint's peak instant (:mod:`.jit_quintic`) raises the bound about
+  quadratically, and ONE exact evaluation just above it (``T (1 + rtol / 2)``) certifies the
+  minimum. Typically 1-2 exact evaluations and ~2 bound updates per problem instead of ~16
+  evaluations; in the rare case the samples cannot decide (round-off) it hands over to the
+  scan below from its proven bound.
 - **any odd degree**: the search of :mod:`.scalar`, compiled (geometric scan from the
   necessary lower bound, narrow-window golden search, safeguarded secant / exact-slope Newton
   with a closing probe pair).
@@ -41,6 +41,7 @@ import numpy as np
 from ..curves.polynomial import _check_degree, _normalized_inverse
 from .jit_margin import _margin, _nb, _njit, _prep_into, _slope
 from .jit_quintic import (
+    N_CON,
     N_EXTRA,
     N_FIXED,
     _add_row,
@@ -204,7 +205,8 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
     """Minimum time of one quintic group by an exchange method on sampled constraints.
 
     :func:`.jit_quintic._jump` gives Ts, a proven lower bound (nothing in [base, Ts) is
-    feasible) from a few fixed samples. Newton on the binding sampled constraint
+    feasible) from a few fixed samples (:func:`.jit_quintic._constraint` lists the sampled
+    constraints). Newton on the binding sampled constraint
     (:func:`.jit_quintic._peak_bound`: its peak instant, then its next root) raises the bound
     about quadratically; that instant joins the samples, which must all hold (else the one
     that binds next is refined). Then one exact evaluation at ``Ts (1 + rtol / 2)`` certifies
@@ -214,11 +216,11 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
     the safeguarded secant (:func:`_secant`) close the bracket [Ts, T].
 
     Returns (status, T, (margin, worst, joint, info) at T, Ts): status 0 = solved,
-    2 = proven infeasible above base, 1 = undecided (the binding constraint is not sampled:
-    position or jerk); the scan then takes over from Ts.
+    2 = proven infeasible above base, 1 = undecided (no instant to add, or round-off); the
+    scan then takes over from Ts.
     """
-    nrow = _fixed_rows(Y, PK, SB, Q)
-    Ts, never, br, bz = _jump(Q, nrow, base, -1, 0)
+    nrow, nq = _fixed_rows(Y, PK, SB, Q)
+    Ts, never, br, bz = _jump(Q, nq, base, -1, 0)
     if never:
         return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
     g = (np.nan, 0, 0, (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0))
@@ -226,12 +228,12 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
         if br >= 0 and nrow < SB.shape[0]:
             j = int(SB[br, 0])
             # Why stop at steps of 1e-8: convergence is quadratic, the next would be ~1e-16
-            Tn, u, never = _peak_bound(Y, PK, j, SB[br, 7], bz, Ts, 1e-8)
+            Tn, u, never = _peak_bound(Y, PK, j, SB[br, 1], bz, Ts, 1e-8)
             if never:
                 return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
             Ts = max(Ts, Tn)
-            nrow = _add_row(Y, PK, SB, Q, nrow, j, u)
-            Tn, never, br, bz = _jump(Q, nrow, Ts, -1, 0)  # all samples must hold too
+            nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, j, u)
+            Tn, never, br, bz = _jump(Q, nq, Ts, -1, 0)  # all samples must hold too
             if never:
                 return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
             if Tn > Ts * (1 + 0.1 * rtol):  # another sampled constraint binds above: refine it
@@ -242,10 +244,10 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
         if g[0] >= SAFE:
             return 0, hi, g, Ts
         info = g[3]
-        if info[0] < 0 or info[1] == 3 or nrow >= SB.shape[0]:  # not a sampled constraint
+        if info[0] < 0 or nrow >= SB.shape[0]:  # no instant to add
             return 1, np.nan, g, Ts
-        nrow = _add_row(Y, PK, SB, Q, nrow, int(info[0]), info[2])  # the exact check's worst instant
-        Tn, never, br, bz = _jump(Q, nrow, Ts, -1, 0)
+        nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, int(info[0]), info[2])  # the exact check's worst instant
+        Tn, never, br, bz = _jump(Q, nq, Ts, -1, 0)
         if never:
             return 2, np.nan, g, Ts
         if not Tn > Ts * (1 + 0.1 * rtol):  # it adds nothing: converged within round-off
@@ -266,8 +268,8 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
 def _work(n, D1, m1):
     """Workspace of one group of n joints: (Y, Yr, k0, k1, PK, S, SB, Q)."""
     return (np.empty((n, D1, m1)), np.empty((n, D1, m1)), np.zeros(n, np.int64), np.zeros(n, np.int64),
-            np.empty((n, 8)), np.empty(16 * D1 + 48), np.empty((n * N_FIXED + N_EXTRA, 8)),
-            np.empty((5 * (n * N_FIXED + N_EXTRA), 6)))
+            np.empty((n, 8)), np.empty(16 * D1 + 48), np.empty((n * N_FIXED + N_EXTRA, 2)),
+            np.empty((N_CON * (n * N_FIXED + N_EXTRA), 10)))
 
 
 @_njit(error_model="numpy")

@@ -190,7 +190,7 @@ def _margin5(Y, Yr, PK, S, T, stop):
         k0, k1, lo, hi, vm, am, jm, s = PK[j, 0], PK[j, 1], PK[j, 2], PK[j, 3], PK[j, 4], PK[j, 5], PK[j, 6], PK[j, 7]
         fj = float(j)
         c_pos, c_v, c_a, c_j, c_o = np.inf, np.inf, np.inf, np.inf, np.inf
-        i_v = i_a = i_j = i_o = _NO_INFO
+        i_v = i_a = i_j = i_o = i_p = _NO_INFO
         if np.isfinite(am):  # first: the cheapest rate constraint (early exit)
             mn, un, mx, ux = _ext3(a0, a1, a2, a3)
             peak = abs(mx) if abs(mx) > abs(mn) else abs(mn)
@@ -242,13 +242,15 @@ def _margin5(Y, Yr, PK, S, T, stop):
             if s != 0 and low_v >= 0:  # monotone: the extremes are the end values
                 e = c0 + c1 + c2 + c3 + c4 + c5
                 pmn, pmx = _pmin(c0, e), (e if e > c0 else c0)
+                upn, upx = (1.0 if e < c0 else 0.0), (1.0 if e > c0 else 0.0)
             else:
                 S[3], S[4], S[5], S[6], S[7], S[8] = c0, c1, c2, c3, c4, c5
-                pmn, _, pmx, _ = _extrema(S, 3, 6, 9)
+                pmn, upn, pmx, upx = _extrema(S, 3, 6, 9)
             span = hi - lo if np.isfinite(hi - lo) else 1.0
             pos = _pmin((pmn - lo) / span, (hi - pmx) / span)
             c_pos = np.inf if pos != pos else pos
-        w, cw, iw = 0, c_pos, _NO_INFO
+            i_p = (fj, 0.0, upx if (hi - pmx) / span < (pmn - lo) / span else upn, 0.0, 0.0, 0.0)
+        w, cw, iw = 0, c_pos, i_p
         if c_v < cw:
             w, cw, iw = 1, c_v, i_v
         if c_a < cw:
@@ -265,8 +267,8 @@ def _margin5(Y, Yr, PK, S, T, stop):
 @_njit(error_model="numpy")
 def _slope5(Y, T, info):
     """As :func:`.jit_margin._slope` for degree 5: dm/dT of the binding rate constraint
-    (NaN for the overshoot, whose info only carries its worst instant)."""
-    if info[0] < 0 or info[1] > 3.5:
+    (NaN for position and overshoot, whose info only carries the worst instant)."""
+    if info[0] < 0 or info[1] < 0.5 or info[1] > 3.5:
         return np.nan
     j, r, u, sig, P, L = int(info[0]), int(info[1]), info[2], info[3], info[4], info[5]
     dP = 0.0
@@ -285,105 +287,119 @@ def _slope5(Y, T, info):
 # time, and spends most of its exact evaluations proving what a handful of samples proves.
 N_FIXED = 5  # fixed sample instants per joint (normalized time, ends included)
 N_EXTRA = 24  # room for the exchange method's added instants (see jit._exchange)
+N_CON = 9  # sampled constraints per instant (see _constraint)
+_ORDER = (1, 1, 2, 2, 1, 0, 0, 3, 3)  # the u-derivative each constraint z bounds
 _US = np.linspace(0.0, 1.0, N_FIXED)
 _TOL = 1e-14  # relative: a sampled constraint counts as violated only beyond round-off
 SAFE = 1e-13  # as .jit.SAFE (the exact check's acceptance threshold)
 
 
 @_njit(error_model="numpy", inline="always")
-def _coeffs_at(Y, j, u):
-    """(A, B, C, Aa, Ba, Ca): y'(u; T) = A + B T + C T^2, y''(u; T) = Aa + Ba T + Ca T^2."""
-    A = B = C = Aa = Ba = Ca = 0.0
-    for i in range(5, 0, -1):  # Horner in u of sum_i i Y[i, k] u^(i-1)
-        A = A * u + i * Y[j, i, 0]
-        B = B * u + i * Y[j, i, 1]
-        C = C * u + i * Y[j, i, 2]
-    for i in range(5, 1, -1):
-        Aa = Aa * u + i * (i - 1) * Y[j, i, 0]
-        Ba = Ba * u + i * (i - 1) * Y[j, i, 1]
-        Ca = Ca * u + i * (i - 1) * Y[j, i, 2]
-    return A, B, C, Aa, Ba, Ca
+def _coeffs_at(Y, j, u, r):
+    """(A, B, C): the r-th u-derivative of joint j's polynomial at u is A + B T + C T^2."""
+    A = B = C = 0.0
+    for i in range(5, r - 1, -1):  # Horner in u of sum_i i!/(i-r)! Y[i, k] u^(i-r)
+        f = 1.0
+        for q in range(r):
+            f *= i - q
+        A = A * u + f * Y[j, i, 0]
+        B = B * u + f * Y[j, i, 1]
+        C = C * u + f * Y[j, i, 2]
+    return A, B, C
 
 
 @_njit(error_model="numpy", inline="always")
-def _constraint(PK, j, z, A, B, C, Aa, Ba, Ca):
-    """Sampled constraint z of joint j as h(T) = a T^2 + b T + c >= 0: (a, b, c).
+def _constraint(PK, j, z, P, V, Ac, Jk):
+    """Sampled constraint z of joint j at one instant as h(T) = d T^3 + a T^2 + b T + c >= 0:
+    (active, d, a, b, c). ``P, V, Ac, Jk``: the (A, B, C) of y, y', y'', y''' there.
 
-    z = 0, 1: ``vm' T -+ y' >= 0``; z = 2, 3: ``am' T^2 -+ y'' >= 0`` (vm' = vm (1 - SAFE):
-    the exact check needs a margin >= SAFE, i.e. peaks <= (1 - SAFE) L T^r, so the bound
-    converges onto the check's own threshold); z = 4: ``s y' + 1e-9 vm T >= 0`` where no
-    overshoot is required (the check allows ``s y' >= -1e-12 max|y'|``). Each is NECESSARY
-    for the exact check; an absent limit gives h = 0 (never violated).
+    z = 0, 1: ``vm' T -+ y' >= 0``; z = 2, 3: ``am' T^2 -+ y'' >= 0``; z = 4:
+    ``s y' + 1e-9 vm T >= 0`` where no overshoot is required (the check allows
+    ``s y' >= -1e-12 max|y'|``); z = 5, 6: ``hi' - y >= 0``, ``y - lo' >= 0``; z = 7, 8:
+    ``jm' T^3 -+ y''' >= 0``. Primes: the limits moved inward by the exact check's acceptance
+    threshold (``L (1 - SAFE)``, ``hi - SAFE span``), so the bound converges onto that
+    threshold. Each is NECESSARY for the exact check; absent limits are inactive.
     """
-    vm, am, s = PK[j, 4], PK[j, 5], PK[j, 7]
-    fv, fa = np.isfinite(vm), np.isfinite(am)
-    if z == 0 and fv:
-        return -C, vm * (1 - SAFE) - B, -A
-    if z == 1 and fv:
-        return C, vm * (1 - SAFE) + B, A
-    if z == 2 and fa:
-        return am * (1 - SAFE) - Ca, -Ba, -Aa
-    if z == 3 and fa:
-        return am * (1 - SAFE) + Ca, Ba, Aa
-    if z == 4 and fv and s != 0:
-        return s * C, s * B + 1e-9 * vm, s * A
-    return 0.0, 0.0, 0.0
+    vm, am, jm, s, lo, hi = PK[j, 4], PK[j, 5], PK[j, 6], PK[j, 7], PK[j, 2], PK[j, 3]
+    if z <= 1:
+        if not np.isfinite(vm):
+            return False, 0.0, 0.0, 0.0, 0.0
+        g = 1.0 if z == 0 else -1.0
+        return True, 0.0, -g * V[2], vm * (1 - SAFE) - g * V[1], -g * V[0]
+    if z <= 3:
+        if not np.isfinite(am):
+            return False, 0.0, 0.0, 0.0, 0.0
+        g = 1.0 if z == 2 else -1.0
+        return True, 0.0, am * (1 - SAFE) - g * Ac[2], -g * Ac[1], -g * Ac[0]
+    if z == 4:
+        if s == 0 or not np.isfinite(vm):
+            return False, 0.0, 0.0, 0.0, 0.0
+        return True, 0.0, s * V[2], s * V[1] + 1e-9 * vm, s * V[0]
+    if z <= 6:
+        span = hi - lo if np.isfinite(hi - lo) else 1.0
+        if z == 5:
+            if not np.isfinite(hi):
+                return False, 0.0, 0.0, 0.0, 0.0
+            return True, 0.0, -P[2], -P[1], hi - SAFE * span - P[0]
+        if not np.isfinite(lo):
+            return False, 0.0, 0.0, 0.0, 0.0
+        return True, 0.0, P[2], P[1], P[0] - (lo + SAFE * span)
+    if not np.isfinite(jm):
+        return False, 0.0, 0.0, 0.0, 0.0
+    g = 1.0 if z == 7 else -1.0
+    return True, jm * (1 - SAFE), -g * Jk[2], -g * Jk[1], -g * Jk[0]
 
 
 @_njit(error_model="numpy")
-def _add_row(Y, PK, SB, Q, row, j, u):
-    """Sample ``row``: joint j at instant u. SB[row] := (j, A, B, C, Aa, Ba, Ca, u)
-    (:func:`_coeffs_at`); Q[5 row + z] := (a, b, c, |a|, |b|, |c|) of its constraints z < 5
-    (:func:`_constraint`). Returns row + 1."""
-    A, B, C, Aa, Ba, Ca = _coeffs_at(Y, j, u)
-    SB[row, 0], SB[row, 1], SB[row, 2], SB[row, 3] = j, A, B, C
-    SB[row, 4], SB[row, 5], SB[row, 6], SB[row, 7] = Aa, Ba, Ca, u
-    for z in range(5):
-        a, b, c = _constraint(PK, j, z, A, B, C, Aa, Ba, Ca)
-        k = 5 * row + z
-        Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3], Q[k, 4], Q[k, 5] = a, b, c, abs(a), abs(b), abs(c)
-    return row + 1
-
-
-@_njit(error_model="numpy")
-def _peak_bound(Y, PK, j, u, z, T, tol):
-    """Newton on one sampled constraint: alternately its peak instant at T (:func:`_refine`)
-    and the next root above T of the constraint at that instant. Every root is a proven bound
-    (the constraint, necessary, is violated on [T, root)); stops after a step below ``tol``
-    (relative). Returns (T, u, never)."""
-    for _ in range(8):
-        u = _refine(Y, j, u, z, T)
-        A, B, C, Aa, Ba, Ca = _coeffs_at(Y, j, u)
-        a, b, c = _constraint(PK, j, z, A, B, C, Aa, Ba, Ca)
-        h = (a * T + b) * T + c
-        if not h < -_TOL * ((abs(a) * T + abs(b)) * T + abs(c)):
-            break
-        r = _next_ok(a, b, c, T)
-        if not r < np.inf:
-            return T, u, True
-        r = r * (1 - 4e-16)
-        if not r > T:
-            break
-        step, T = r - T, r
-        if step <= tol * T:
-            break
-    return T, u, False
+def _add_row(Y, PK, SB, Q, row, nq, j, u):
+    """Sample ``row``: joint j at instant u. SB[row] := (j, u); its active constraints are
+    appended to Q as (d, a, b, c, |d|, |a|, |b|, |c|, row, z) (:func:`_constraint`).
+    Returns (row + 1, nq)."""
+    SB[row, 0], SB[row, 1] = j, u
+    P, V = _coeffs_at(Y, j, u, 0), _coeffs_at(Y, j, u, 1)
+    Ac, Jk = _coeffs_at(Y, j, u, 2), _coeffs_at(Y, j, u, 3)
+    for z in range(N_CON):
+        on, d, a, b, c = _constraint(PK, j, z, P, V, Ac, Jk)
+        if on:
+            Q[nq, 0], Q[nq, 1], Q[nq, 2], Q[nq, 3] = d, a, b, c
+            Q[nq, 4], Q[nq, 5], Q[nq, 6], Q[nq, 7] = abs(d), abs(a), abs(b), abs(c)
+            Q[nq, 8], Q[nq, 9] = row, z
+            nq += 1
+    return row + 1, nq
 
 
 @_njit(error_model="numpy")
 def _fixed_rows(Y, PK, SB, Q):
-    """The fixed sample rows of every joint; returns their number."""
-    row = 0
+    """The fixed sample rows of every joint: (rows, constraints)."""
+    row = nq = 0
     for j in range(Y.shape[0]):
         for q in range(N_FIXED):
-            row = _add_row(Y, PK, SB, Q, row, j, _US[q])
-    return row
+            row, nq = _add_row(Y, PK, SB, Q, row, nq, j, _US[q])
+    return row, nq
 
 
 @_njit(error_model="numpy", inline="always")
-def _next_ok(a, b, c, T):
-    """For h(t) = a t^2 + b t + c with h(T) < 0: the smallest root of h above T (h < 0 on
-    [T, root)), or inf when h stays negative for all t > T."""
+def _next_ok(d, a, b, c, T):
+    """For h(t) = d t^3 + a t^2 + b t + c with h(T) < 0: the smallest root of h above T
+    (h < 0 on [T, root)), or inf when h stays negative for all t > T. Cubic roots (d > 0,
+    jerk) are Newton-polished and taken slightly low."""
+    if d != 0.0:
+        n, r0, r1, r2 = _cubic_s(d, a, b, c)
+        best = np.inf
+        for k in range(3):
+            if k >= n:
+                break
+            x = r0 if k == 0 else (r1 if k == 1 else r2)
+            for _ in range(3):
+                g = (3 * d * x + 2 * a) * x + b
+                if g == 0:
+                    break
+                x = x - (((d * x + a) * x + b) * x + c) / g
+            if x > T and x < best:
+                best = x
+        # Why T (no move, no claim) when none is found: h -> +inf (d = jerk limit > 0), so a
+        # root above T exists; missing it to round-off must not read as "never feasible"
+        return best * (1 - 1e-13) if best < np.inf else T
     if a == 0.0:
         if b > 0.0:
             return -c / b
@@ -405,9 +421,11 @@ def _next_ok(a, b, c, T):
 @_njit(error_model="numpy")
 def _refine(Y, j, u, z, T):
     """The instant near u where constraint ``z`` of joint j peaks at T: Newton on the
-    u-derivative of y' (z = 0, 1, 4) or of y'' (z = 2, 3), kept in [0, 1]. Any instant gives
-    a valid constraint; a good one makes the bound converge fast."""
+    u-derivative of the constrained quantity (y for z = 5, 6; y' for 0, 1, 4; y'' for 2, 3;
+    y''' for 7, 8), kept in [0, 1]. Any instant gives a valid constraint; a good one makes
+    the bound converge fast."""
     T2 = T * T
+    c1 = Y[j, 1, 0] + Y[j, 1, 1] * T + Y[j, 1, 2] * T2
     c2 = Y[j, 2, 0] + Y[j, 2, 1] * T + Y[j, 2, 2] * T2
     c3 = Y[j, 3, 0] + Y[j, 3, 1] * T + Y[j, 3, 2] * T2
     c4 = Y[j, 4, 0] + Y[j, 4, 1] * T + Y[j, 4, 2] * T2
@@ -416,9 +434,15 @@ def _refine(Y, j, u, z, T):
         if z <= 1 or z == 4:  # second and third u-derivatives of y
             d1 = ((20 * c5 * u + 12 * c4) * u + 6 * c3) * u + 2 * c2
             d2 = (60 * c5 * u + 24 * c4) * u + 6 * c3
-        else:  # third and fourth
+        elif z <= 3:  # third and fourth
             d1 = (60 * c5 * u + 24 * c4) * u + 6 * c3
             d2 = 120 * c5 * u + 24 * c4
+        elif z <= 6:  # first and second
+            d1 = (((5 * c5 * u + 4 * c4) * u + 3 * c3) * u + 2 * c2) * u + c1
+            d2 = ((20 * c5 * u + 12 * c4) * u + 6 * c3) * u + 2 * c2
+        else:  # fourth and fifth
+            d1 = 120 * c5 * u + 24 * c4
+            d2 = 120 * c5
         if d2 == 0:
             break
         un = min(max(u - d1 / d2, 0.0), 1.0)
@@ -430,34 +454,58 @@ def _refine(Y, j, u, z, T):
 
 
 @_njit(error_model="numpy")
-def _jump(Q, nrow, T0, br, bz):
+def _peak_bound(Y, PK, j, u, z, T, tol):
+    """Newton on one sampled constraint: alternately its peak instant at T (:func:`_refine`)
+    and the next root above T of the constraint at that instant. Every root is a proven bound
+    (the constraint, necessary, is violated on [T, root)); stops after a step below ``tol``
+    (relative). Returns (T, u, never)."""
+    for _ in range(8):
+        u = _refine(Y, j, u, z, T)
+        X = _coeffs_at(Y, j, u, _ORDER[z])  # (only the quantity z constrains is needed)
+        on, d, a, b, c = _constraint(PK, j, z, X, X, X, X)
+        h = ((d * T + a) * T + b) * T + c
+        if not on or not h < -_TOL * (((abs(d) * T + abs(a)) * T + abs(b)) * T + abs(c)):
+            break
+        r = _next_ok(d, a, b, c, T)
+        if not r < np.inf:
+            return T, u, True
+        r = r * (1 - 4e-16)
+        if not r > T:
+            break
+        step, T = r - T, r
+        if step <= tol * T:
+            break
+    return T, u, False
+
+
+@_njit(error_model="numpy")
+def _jump(Q, nq, T0, br, bz):
     """A lower bound of the minimum feasible time of one quintic group, from T0 upwards.
 
-    Every sampled constraint of Q (rows < nrow, see :func:`_add_row`) is necessary for the
+    Every sampled constraint of Q (the first nq, see :func:`_add_row`) is necessary for the
     exact check, so every T at which one is violated is infeasible. From T0, T jumps to the
-    next root of each violated one, cyclically from the last sample row (the newest: the
-    others hold at T0 when T0 is a previous bound), until a full cycle moves nothing: then
-    nothing in [T0, T_s) is feasible (a jump never passes the least T >= T0 where all hold,
-    whatever the order). Returns (T_s, never, row, z): ``never`` when some
-    constraint fails for every T >= T_s (no feasible time above T0); (row, z) the sampled
-    constraint that moved T last (``br, bz`` when nothing moved), i.e. the binding one.
-    Position and jerk limits are not sampled (a relaxation stays a bound).
+    next root of each violated one, cyclically from the newest (the others hold at T0 when
+    T0 is a previous bound), until a full cycle moves nothing: then nothing in [T0, T_s) is
+    feasible (a jump never passes the least T >= T0 where all hold, whatever the order).
+    Returns (T_s, never, row, z): ``never`` when some constraint fails for every T >= T_s
+    (no feasible time above T0); (row, z) the sampled constraint that moved T last (``br,
+    bz`` when nothing moved), i.e. the binding one.
     """
     T = T0
-    nq = 5 * nrow
-    k = 5 * (nrow - 1)
+    k = nq - 1
     since = 0
     for _ in range(100 * nq):
         if since >= nq:
             break
-        h = (Q[k, 0] * T + Q[k, 1]) * T + Q[k, 2]
+        d, a, b, c = Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3]
+        h = ((d * T + a) * T + b) * T + c
         since += 1
-        if h < -_TOL * ((Q[k, 3] * T + Q[k, 4]) * T + Q[k, 5]):
-            r = _next_ok(Q[k, 0], Q[k, 1], Q[k, 2], T)
+        if h < -_TOL * (((Q[k, 4] * T + Q[k, 5]) * T + Q[k, 6]) * T + Q[k, 7]):
+            r = _next_ok(d, a, b, c, T)
             if not r < np.inf:
-                return T, True, k // 5, k % 5
+                return T, True, int(Q[k, 8]), int(Q[k, 9])
             r = r * (1 - 4e-16)  # Why below the root: its round-off must not skip a window
             if r > T:
-                T, br, bz, since = r, k // 5, k % 5, 1
+                T, br, bz, since = r, int(Q[k, 8]), int(Q[k, 9]), 1
         k = k + 1 if k + 1 < nq else 0
     return T, False, br, bz
