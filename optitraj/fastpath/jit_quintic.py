@@ -289,6 +289,7 @@ N_FIXED = 5  # fixed sample instants per joint (normalized time, ends included)
 N_EXTRA = 24  # room for the exchange method's added instants (see jit._exchange)
 N_CON = 9  # sampled constraints per instant (see _constraint)
 _ORDER = (1, 1, 2, 2, 1, 0, 0, 3, 3)  # the u-derivative each constraint z bounds
+_FALL = np.array([[float(math.perm(i, r)) for i in range(6)] for r in range(4)])  # i!/(i-r)!
 _US = np.linspace(0.0, 1.0, N_FIXED)
 _TOL = 1e-14  # relative: a sampled constraint counts as violated only beyond round-off
 SAFE = 1e-13  # as .jit.SAFE (the exact check's acceptance threshold)
@@ -299,9 +300,7 @@ def _coeffs_at(Y, j, u, r):
     """(A, B, C): the r-th u-derivative of joint j's polynomial at u is A + B T + C T^2."""
     A = B = C = 0.0
     for i in range(5, r - 1, -1):  # Horner in u of sum_i i!/(i-r)! Y[i, k] u^(i-r)
-        f = 1.0
-        for q in range(r):
-            f *= i - q
+        f = _FALL[r, i]
         A = A * u + f * Y[j, i, 0]
         B = B * u + f * Y[j, i, 1]
         C = C * u + f * Y[j, i, 2]
@@ -356,8 +355,10 @@ def _add_row(Y, PK, SB, Q, row, nq, j, u):
     appended to Q as (d, a, b, c, |d|, |a|, |b|, |c|, row, z) (:func:`_constraint`).
     Returns (row + 1, nq)."""
     SB[row, 0], SB[row, 1] = j, u
-    P, V = _coeffs_at(Y, j, u, 0), _coeffs_at(Y, j, u, 1)
-    Ac, Jk = _coeffs_at(Y, j, u, 2), _coeffs_at(Y, j, u, 3)
+    V, Ac = _coeffs_at(Y, j, u, 1), _coeffs_at(Y, j, u, 2)
+    # (position and jerk coefficients only where those limits exist)
+    P = _coeffs_at(Y, j, u, 0) if np.isfinite(PK[j, 2]) or np.isfinite(PK[j, 3]) else V
+    Jk = _coeffs_at(Y, j, u, 3) if np.isfinite(PK[j, 6]) else V
     for z in range(N_CON):
         on, d, a, b, c = _constraint(PK, j, z, P, V, Ac, Jk)
         if on:
