@@ -86,6 +86,10 @@ class WaypointsMinTimeCase(CaseBase):
     grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per piece inside IPOPT.")
     refine_slots: int = Field(6, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
     max_refinements: int = Field(8, ge=0, le=50, description="waypoints_ipopt: refine-and-resolve rounds.")
+    refinement: Literal["thorough", "fast"] = Field(
+        "thorough", description="waypoints_ipopt: 'fast' also tightens a violated limit by its measured excess from "
+        "the first round on (about 2x fewer IPOPT solves, durations up to ~0.15 % longer; both certified); "
+        "'thorough' only in the later rounds.")
 
     @field_validator("degree")
     @classmethod

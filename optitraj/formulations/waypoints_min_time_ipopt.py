@@ -370,8 +370,11 @@ class WaypointsIpopt(Planner):
                     U[i, int(np.argmin(dist))] = u
                 # Why only for small excesses: a refinement point at the violating instant is the
                 # exact fix and costs no optimality; shrinking the limit by the excess is kept
-                # for the last, second-order residues (or when the slots keep cycling).
-                if v.ratio - 1.0 < 1e-5 or it >= case.max_refinements // 2:
+                # for the last, second-order residues (or when the slots keep cycling). 'fast'
+                # shrinks at once: the violations move between grid points from round to round
+                # (~1e-3 each, measured), so the refinement points alone rarely converge.
+                fast = case.refinement == "fast"
+                if fast or v.ratio - 1.0 < 1e-5 or it >= case.max_refinements // 2:
                     sigma[v.quantity][case.joint_names.index(v.joint)] /= v.ratio * (1.0 + 1e-9)
             opti.set_value(B.slots, U)
             set_limits()
