@@ -45,23 +45,25 @@ def _der(a, o, n, b, ob):
         b[ob + i - 1] = i * a[o + i]
 
 
+# ----------------------------------------------------------------------- scalar root helpers
 @_njit(error_model="numpy", inline="always")
-def _quad(a, b, c, out, n):
+def _quad_s(a, b, c):
+    """Real roots of a u^2 + b u + c (numerically stable form; a complex pair gives its real
+    part): (count, r0, r1)."""
     disc = b * b - 4 * a * c
     if disc < 0:
-        out[n] = -b / (2 * a)
-        return n + 1
+        return 1, -b / (2 * a), 0.0
     sq = math.sqrt(disc)
     q = -0.5 * (b + (sq if b >= 0 else -sq))
-    out[n] = q / a
     if q != 0:
-        out[n + 1] = c / q
-        return n + 2
-    return n + 1
+        return 2, q / a, c / q
+    return 1, q / a, 0.0
 
 
 @_njit(error_model="numpy", inline="always")
-def _cubic(a, b, c, d, out, n):
+def _cubic_s(a, b, c, d):
+    """Real roots of a u^3 + b u^2 + c u + d (closed form; two for a positive discriminant:
+    the real root and the complex pair's real part): (count, r0, r1, r2)."""
     B, C, D = b / a, c / a, d / a
     p = C - B * B / 3.0
     q = (2.0 * B * B / 27.0 - C / 3.0) * B + D
@@ -69,18 +71,46 @@ def _cubic(a, b, c, d, out, n):
     if disc > 0:
         A = -math.copysign(1.0, q) * np.cbrt(0.5 * abs(q) + math.sqrt(disc))
         t = A + (-p / (3.0 * A) if A != 0 else 0.0)
-        out[n], out[n + 1] = t - B / 3.0, -0.5 * t - B / 3.0
-        return n + 2
+        return 2, t - B / 3.0, -0.5 * t - B / 3.0, 0.0
     if p >= 0:
-        out[n] = -B / 3.0
-        return n + 1
+        return 1, -B / 3.0, 0.0, 0.0
     m = 2.0 * math.sqrt(-p / 3.0)
     phi = math.acos(max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))) / 3.0
     # Why cos/sin and the rotation by 2 pi / 3 instead of three cosines: two trig calls fewer
     # (the cubic was the costliest step of a margin); the Newton polish absorbs the round-off
     cp, sp = m * math.cos(phi), m * (0.8660254037844386 * math.sin(phi))
-    out[n], out[n + 1], out[n + 2] = cp - B / 3.0, -0.5 * cp + sp - B / 3.0, -0.5 * cp - sp - B / 3.0
-    return n + 3
+    return 3, cp - B / 3.0, -0.5 * cp + sp - B / 3.0, -0.5 * cp - sp - B / 3.0
+
+
+@_njit(error_model="numpy", inline="always")
+def _quad(a, b, c, out, n):
+    """:func:`_quad_s`, the roots written to out[n:]; returns n + count."""
+    k, r0, r1 = _quad_s(a, b, c)
+    out[n] = r0
+    if k > 1:
+        out[n + 1] = r1
+    return n + k
+
+
+@_njit(error_model="numpy", inline="always")
+def _cubic(a, b, c, d, out, n):
+    """:func:`_cubic_s`, the roots written to out[n:]; returns n + count."""
+    k, r0, r1, r2 = _cubic_s(a, b, c, d)
+    out[n] = r0
+    if k > 1:
+        out[n + 1] = r1
+    if k > 2:
+        out[n + 2] = r2
+    return n + k
+
+
+@_njit(error_model="numpy", inline="always")
+def _upd(v, u, mn, un, mx, ux):
+    if v < mn:
+        mn, un = v, u
+    if v > mx:
+        mx, ux = v, u
+    return mn, un, mx, ux
 
 
 @_njit(error_model="numpy")
@@ -141,22 +171,14 @@ def _extrema(a, o, n, to):
     for i in range(n):
         s += a[o + i]
     c0 = a[o]
-    mn, un, mx, ux = c0, 0.0, c0, 0.0
-    if s < mn:
-        mn, un = s, 1.0
-    if s > mx:
-        mx, ux = s, 1.0
+    mn, un, mx, ux = _upd(s, 1.0, c0, 0.0, c0, 0.0)
     if n > 2:
         _der(a, o, n, a, to)
         nr = _crit(a, to, n - 1, to + n - 1)
         ro = to + n - 1 + n - 2
         for q in range(nr):
             u = a[ro + q]
-            v = _ev(a, o, n, u)
-            if v < mn:
-                mn, un = v, u
-            if v > mx:
-                mx, ux = v, u
+            mn, un, mx, ux = _upd(_ev(a, o, n, u), u, mn, un, mx, ux)
     return mn, un, mx, ux
 
 

@@ -20,52 +20,10 @@ import math
 
 import numpy as np
 
-from .jit_margin import _extrema, _njit, _pmin
+from .jit_margin import _cubic_s, _extrema, _njit, _pmin, _quad_s, _upd
 from .margins import OVERSHOOT_TOL
 
 _NO_INFO = (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # no slope information (position, overshoot)
-
-
-# ----------------------------------------------------------------------- scalar root helpers
-@_njit(error_model="numpy", inline="always")
-def _quad_s(a, b, c):
-    """Real roots of a u^2 + b u + c as ``jit_margin._quad``: (count, r0, r1)."""
-    disc = b * b - 4 * a * c
-    if disc < 0:
-        return 1, -b / (2 * a), 0.0
-    sq = math.sqrt(disc)
-    q = -0.5 * (b + (sq if b >= 0 else -sq))
-    if q != 0:
-        return 2, q / a, c / q
-    return 1, q / a, 0.0
-
-
-@_njit(error_model="numpy", inline="always")
-def _cubic_s(a, b, c, d):
-    """Real roots of a u^3 + b u^2 + c u + d as ``jit_margin._cubic``: (count, r0, r1, r2)."""
-    B, C, D = b / a, c / a, d / a
-    p = C - B * B / 3.0
-    q = (2.0 * B * B / 27.0 - C / 3.0) * B + D
-    disc = 0.25 * q * q + p * p * p / 27.0
-    if disc > 0:
-        A = -math.copysign(1.0, q) * np.cbrt(0.5 * abs(q) + math.sqrt(disc))
-        t = A + (-p / (3.0 * A) if A != 0 else 0.0)
-        return 2, t - B / 3.0, -0.5 * t - B / 3.0, 0.0
-    if p >= 0:
-        return 1, -B / 3.0, 0.0, 0.0
-    m = 2.0 * math.sqrt(-p / 3.0)
-    phi = math.acos(max(-1.0, min(1.0, 1.5 * q / p * math.sqrt(-3.0 / p)))) / 3.0
-    cp, sp = m * math.cos(phi), m * (0.8660254037844386 * math.sin(phi))
-    return 3, cp - B / 3.0, -0.5 * cp + sp - B / 3.0, -0.5 * cp - sp - B / 3.0
-
-
-@_njit(error_model="numpy", inline="always")
-def _upd(v, u, mn, un, mx, ux):
-    if v < mn:
-        mn, un = v, u
-    if v > mx:
-        mx, ux = v, u
-    return mn, un, mx, ux
 
 
 @_njit(error_model="numpy", inline="always")
