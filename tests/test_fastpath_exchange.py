@@ -1,4 +1,4 @@
-"""The compiled quintic search (optitraj.fastpath.jit_quintic + jit._exchange) against oracles.
+"""The compiled quintic search (fastpath.jit_quintic, jit_sampled, jit._exchange) against oracles.
 
 Oracles: the general compiled margin kernel (:func:`optitraj.fastpath.jit_margin._margin`),
 the vectorized numpy exact margin (:func:`optitraj.fastpath.group_margin`, an independent
@@ -17,7 +17,8 @@ from optitraj import fastpath as fp  # noqa: E402
 from optitraj.curves.polynomial import _normalized_inverse  # noqa: E402
 from optitraj.fastpath import jit  # noqa: E402
 from optitraj.fastpath.jit_margin import _margin, _prep_into, _slope  # noqa: E402
-from optitraj.fastpath.jit_quintic import _add_row, _fixed_rows, _jump, _margin5, _slope5  # noqa: E402
+from optitraj.fastpath.jit_quintic import _margin5, _slope5  # noqa: E402
+from optitraj.fastpath.jit_sampled import _add_row, _fixed_rows, _jump  # noqa: E402
 
 INV = _normalized_inverse(5)
 

@@ -8,7 +8,7 @@ the same exact root-based margin (every returned T passes it; the numpy check ag
   no-overshoot constraints are quadratic inequalities in T (jerk: cubic), each NECESSARY for
   feasibility; jumping T to the next root of whichever is violated gives a proven lower
   bound (nothing below it is feasible, so no feasible window can be skipped). Newton on the
-  binding constraint's peak instant (:mod:`.jit_quintic`) raises the bound about
+  binding constraint's peak instant (:mod:`.jit_sampled`) raises the bound about
   quadratically, and ONE exact evaluation just above it (``T (1 + rtol / 2)``) certifies the
   minimum. Typically 1-2 exact evaluations and ~2 bound updates per problem instead of ~16
   evaluations; in the rare case the samples cannot decide (round-off) it hands over to the
@@ -40,17 +40,8 @@ import numpy as np
 
 from ..curves.polynomial import _check_degree, _normalized_inverse
 from .jit_margin import _margin, _nb, _njit, _prep_into, _slope
-from .jit_quintic import (
-    N_CON,
-    N_EXTRA,
-    N_FIXED,
-    _add_row,
-    _fixed_rows,
-    _jump,
-    _margin5,
-    _peak_bound,
-    _slope5,
-)
+from .jit_quintic import _margin5, _slope5
+from .jit_sampled import N_CON, N_EXTRA, N_FIXED, _add_row, _fixed_rows, _jump, _peak_bound
 
 AVAILABLE = _nb is not None and os.environ.get("OPTITRAJ_NO_JIT", "") in ("", "0")
 SAFE = 1e-13  # as .scalar.SAFE: every returned T must also pass the batched exact check
@@ -204,10 +195,10 @@ def _search(Y, Yr, PK, S, base, span, n_scan, rtol, proven=False):
 def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
     """Minimum time of one quintic group by an exchange method on sampled constraints.
 
-    :func:`.jit_quintic._jump` gives Ts, a proven lower bound (nothing in [base, Ts) is
-    feasible) from a few fixed samples (:func:`.jit_quintic._constraint` lists the sampled
+    :func:`.jit_sampled._jump` gives Ts, a proven lower bound (nothing in [base, Ts) is
+    feasible) from a few fixed samples (:func:`.jit_sampled._constraint` lists the sampled
     constraints). Newton on the binding sampled constraint
-    (:func:`.jit_quintic._peak_bound`: its peak instant, then its next root) raises the bound
+    (:func:`.jit_sampled._peak_bound`: its peak instant, then its next root) raises the bound
     about quadratically; that instant joins the samples, which must all hold (else the one
     that binds next is refined). Then one exact evaluation at ``Ts (1 + rtol / 2)`` certifies
     it: feasible there and nothing below Ts is, so that time is minimal to rtol, with no scan
