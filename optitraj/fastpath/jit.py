@@ -390,8 +390,11 @@ def min_time_batch(start, end, lim, no_overshoot=True, degree: int = 5, span: fl
     Same arguments and result type (``iterations`` is the largest number of bracket rounds of
     any group; ``margin`` of a group without a feasible time is the one at the last scanned T,
     an upper bound when it is below :data:`SCAN_STOP`). ``parallel``: spread the groups over
-    numba's threads (``numba.set_num_threads``; default: for 256 groups or more when numba has
-    more than one thread). The result does not depend on it.
+    numba's threads (``numba.set_num_threads`` / ``NUMBA_NUM_THREADS``; default: for 256 groups
+    or more when numba has more than one thread). The result does not depend on it. Caveat of
+    numba's OpenMP threading layer (measured here): a process that has run a parallel batch
+    must not ``fork()`` and go on computing in the child (the child is terminated); start
+    worker processes with ``spawn`` (optitraj's own executors do) or pass ``parallel=False``.
     """
     from .poly import JointLimits
     from .search import MinTimeBatch, _numpy_batch
