@@ -214,6 +214,7 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     if reason is not None:
         return SolveResult(case.name, case.kind, p.name, Status.UNSUPPORTED, None, None,
                            Limits(), message=reason)
+    p.warm_up()
     t0 = time.perf_counter()
     try:
         out = p.plan(case)
@@ -225,7 +226,9 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
         return SolveResult(case.name, case.kind, p.name, Status.SOLVER_FAILED, None, None,
                            Limits(), solve_time_s=time.perf_counter() - t0,
                            message=f"internal error: {tb}")
-    elapsed = time.perf_counter() - t0
+    # Why minus baselines_s: a planner may run the baselines for its report (paper 000); the
+    # table's solve time is the method's own
+    elapsed = time.perf_counter() - t0 - float((out.solver_stats or {}).get("baselines_s", 0.0))
     paper = getattr(case, "paper", None)
     if paper:
         out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})

@@ -149,3 +149,37 @@ def test_wrong_way_start_is_infeasible_for_every_T():
     assert np.isnan(T) and fp.NAMES[w] == "overshoot"
     T2 = fp.min_time_one(s0, s1, lim, np.zeros(1), jit=True)[0]  # overshoot allowed: feasible
     assert np.isfinite(T2) and T2 > 0
+
+
+def test_compiled_window_bisection_matches_the_numpy_one(monkeypatch):
+    # feasible_window polishes its boundaries with jit.bisect_edges; the numpy loop is the oracle
+    rng = np.random.default_rng(21)
+    compared = 0
+    for i in range(40):
+        s0, s1, lim = random_batch(rng, 1, 1 + i % 2, 5, i % 3 == 0, i % 4 == 0)
+        n = s0.shape[1]
+        lim1 = lim.reshape((n,))
+        sgn = np.sign(s1[0, :, 0] - s0[0, :, 0])
+        w_jit = fp.feasible_window(s0[0], s1[0], lim1, sgn)
+        monkeypatch.setattr(jit, "AVAILABLE", False)
+        w_np = fp.feasible_window(s0[0], s1[0], lim1, sgn)
+        monkeypatch.setattr(jit, "AVAILABLE", True)
+        assert len(w_jit) == len(w_np), (i, w_jit, w_np)
+        for (a, b), (c, d) in zip(w_jit, w_np):
+            assert a == pytest.approx(c, rel=1e-12, abs=1e-300) and b == pytest.approx(d, rel=1e-12)
+            compared += 1
+    assert compared >= 30
+
+
+def test_solve_time_excludes_the_baselines_and_one_time_loading():
+    import time
+
+    import optitraj as ot
+
+    case = [c for c in load_spec(SPEC).cases if c.name == "paper_case"][0]  # (runs the baselines)
+    t = time.perf_counter()
+    r = ot.solve(case)
+    wall = time.perf_counter() - t
+    base = r.solver_stats["baselines_s"]
+    assert base > 0 and r.metrics["baselines"]
+    assert 0 < r.solve_time_s <= wall - base

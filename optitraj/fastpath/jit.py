@@ -342,6 +342,39 @@ def _batch_par(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol):
     return T, M, W, J, L, st, its.max() if nc else 0
 
 
+@_njit(error_model="numpy")
+def _bisect(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, a, b, left, rtol, W):
+    """Feasibility boundaries of group 0 (arrays as :func:`_solve`): each bracket [a[e], b[e]]
+    (``left[e]``: a's side is feasible, i.e. margin >= 0) is bisected in place to rtol."""
+    Y, Yr, k0, k1, PK, S, SB, Q = W
+    _prep_into(S0, S1, 0, inv, m, SGN, LO, HI, VM, AM, JM, Y, Yr, k0, k1, PK)
+    for e in range(a.size):
+        lo, hi = a[e], b[e]
+        for _ in range(200):
+            if hi - lo <= rtol * hi:
+                break
+            c = math.sqrt(lo * hi) if hi > 4 * lo else 0.5 * (lo + hi)
+            if (_mg(Y, Yr, PK, S, c)[0] >= 0) == left[e]:
+                lo = c
+            else:
+                hi = c
+        a[e], b[e] = lo, hi
+
+
+def bisect_edges(start, end, lim, sgn, degree, a, b, left, rtol):
+    """Compiled bisection of feasibility boundaries of ONE group (used by
+    :func:`.window.feasible_window`): ``a, b`` (E,) brackets, ``left`` (E,) bool (feasible at
+    a); returns the polished (a, b). Exact margin >= 0 as in the numpy check."""
+    m, inv = _inv(degree)
+    s0 = _f(start)
+    n = s0.shape[0]
+    row = lambda x: _f(np.broadcast_to(np.asarray(x, float), (n,)))[None]  # noqa: E731
+    a, b = _f(a).copy(), _f(b).copy()
+    _bisect(s0[None], _f(end)[None], inv, m, row(sgn), row(lim.lo), row(lim.hi), row(lim.vmax), row(lim.amax),
+            row(lim.jmax), a, b, np.asarray(left, np.bool_), float(rtol), _work(n, inv.shape[0], m + 1))
+    return a, b
+
+
 # ----------------------------------------------------------------------- Python entry points
 def _f(a):
     return np.ascontiguousarray(a, dtype=np.float64)

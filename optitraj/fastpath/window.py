@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import jit
 from .margins import group_margin
 from .poly import JointLimits, _rep, char_scales, reverse_tensor, state_tensor
 
@@ -171,7 +172,9 @@ def _feasible_window(start, end, lim, sgn, degree, rtol):
     a, b = tests[edges].copy(), tests[edges + 1].copy()
     feas_left = ok[edges]
     E = edges.size
-    if E:
+    if E and jit.AVAILABLE:  # the same bisection, compiled (Why: it was most of a fast solve)
+        a, b = jit.bisect_edges(s0, s1, lim, sgn, degree, a, b, feas_left, rtol)
+    elif E:
         Ye, Yre, lr, sr = (np.repeat(Y, E, 0), np.repeat(Yb, E, 0), _rep(lim1, E),
                            np.repeat(np.asarray(sgn, float)[None], E, 0))
         for _ in range(200):

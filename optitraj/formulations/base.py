@@ -65,6 +65,11 @@ class Planner:
     def plan(self, case) -> PlanOutput:  # pragma: no cover - interface
         raise NotImplementedError
 
+    def warm_up(self) -> None:
+        """One-time per-process preparation, run by ``solve_case`` outside the timed solve
+        (e.g. loading compiled code). Why outside: the solve time in the tables is the
+        method's own per-problem cost; one-time costs are reported by the benchmarks."""
+
 
 PLANNERS: dict[str, Planner] = {}
 DEFAULT_PLANNER: dict[str, str] = {}

@@ -272,6 +272,9 @@ def _lim1(jl):
     return fp.JointLimits(*(getattr(jl, k)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
 
 
+_WARM: list = []  # (the compiled code is loaded: MinTimeBase.warm_up)
+
+
 class MinTimeBase(Planner):
     """Shared plan(): per group solve T, windows, metrics, assembly, optional baselines."""
 
@@ -279,6 +282,16 @@ class MinTimeBase(Planner):
 
     def solve_group(self, s0, s1, jl, sgn, degree, case, w_all):  # -> (T, status, stats)
         raise NotImplementedError
+
+    def warm_up(self) -> None:
+        # loads the numba-compiled search and window code from its cache (~0.3 s, once per
+        # process); compile and load times are measured in benchmarks/bench_min_time.py
+        if fp.jit.AVAILABLE and not _WARM:
+            o, nan, inf = np.ones(1), np.full(1, np.nan), np.full(1, np.inf)
+            s0, s1, lim = np.array([[0.0, 0, 0]]), np.array([[1.0, 0, 0]]), fp.JointLimits(nan, nan, o, o, inf)
+            fp.min_time_one(s0, s1, lim, o)
+            fp.jit.bisect_edges(s0, s1, lim, o, 5, np.ones(1), 2 * o, np.ones(1, bool), 1e-3)
+            _WARM.append(True)
 
     def plan(self, case: MinTimeCase) -> PlanOutput:
         s0, s1 = case.states()
@@ -332,7 +345,11 @@ class MinTimeBase(Planner):
         if case.baselines:
             from ..baselines.ruckig_planner import run_baselines
 
+            tb = time.perf_counter()
             metrics["baselines"] = run_baselines(case, traj, lim)
+            # Why recorded: the baselines run here for the report, but the method's own solve
+            # time (solving.solve_case) must not include them
+            stats["baselines_s"] = time.perf_counter() - tb
         return out
 
     solver_name = ""
