@@ -169,3 +169,23 @@ def test_start_faster_than_the_limit_is_proven_infeasible():
     J = jit.min_time_batch(s0, s1, lim)
     N = fp.min_time_batch(s0, s1, lim, jit=False)
     assert not J.found[0] and not N.found[0]
+
+
+def test_exchange_agrees_with_the_compiled_scan_on_quintics():
+    # _solve(sampled=False) runs the scan + secant search (the one other degrees use) on the
+    # same quintic: two algorithms, one answer wherever both find one
+    rng = np.random.default_rng(17)
+    s0, s1, lim = groups(rng, 300, 1, zero_frac=0.3, toward=True, pos=True, jerk=True)
+    sgn = np.sign(s1[..., 0] - s0[..., 0])
+    W = jit._work(1, 6, 3)
+    both = same = 0
+    for p in range(300):
+        args = (s0, s1, p, INV, 2, sgn, lim.lo, lim.hi, lim.vmax, lim.amax, lim.jmax, -1.0, 1e4, 64, 1e-13, W)
+        a = jit._solve(*args)
+        b = jit._solve(*args, False)
+        assert np.isfinite(a[1]) or not np.isfinite(b[1]), (p, a, b)  # the scan never finds more
+        if np.isfinite(a[1]) and np.isfinite(b[1]):
+            both += 1
+            assert a[1] <= b[1] * (1 + 1e-9), (p, a, b)  # ... nor a shorter time
+            same += a[1] == pytest.approx(b[1], rel=1e-9)
+    assert both >= 100 and same >= 0.95 * both, (both, same)
