@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from optitraj.curves import quaternion as qt
-from optitraj.formulations.min_bending_bezier_fast import replan, replan_batch
+from optitraj.methods.bezier.fast import replan, replan_batch
 
 LIM = dict(k_min=0.35, alpha=5.0, dec=2.0, jerk=10.0, vmax=1.0, amax=2.0, w_max=1.0)
 
@@ -81,7 +81,7 @@ def main(quick: bool = False) -> None:
     t_cf = per_call(lambda i: replan(L["p0"][i], L["v0"][i], L["q0"][i], L["w0"][i], L["p1"][i],
                                      L["v1"][i], L["q1"][i], L["w1"][i], **LIM), n_lat)
 
-    from optitraj.formulations.min_bending_bezier_qp import solve_k_qp
+    from optitraj.methods.bezier.qp import solve_k_qp
 
     solve_k_qp(S["p0"][0], S["p1"][0], S["v0"][0], S["v1"][0], 0.35)  # build + compile once
     n_qp = 50 if quick else 300
@@ -142,7 +142,7 @@ def main(quick: bool = False) -> None:
 def motions(S, n: int, k_floor: str, alpha: float) -> None:
     """Duration and peak jerk: complete verified Bezier plan vs Ruckig (time-optimal)."""
     from optitraj.certification import ruckig_to_trajectory
-    from optitraj.formulations.min_bending_bezier import (
+    from optitraj.methods.bezier.planner import (
         BezierReplanCase,
         SegmentInfeasible,
         plan_segment,

@@ -10,7 +10,7 @@ fast-path time per problem for 10,000 problems, and Ruckig ``calculate()`` laten
 states and v/a limits with the jerk limit set to the fast-path polynomial's exact peak jerk.
 Prints the ratios against Ruckig (targets: fast <= 10x Ruckig; batched <= 1x Ruckig).
 
-When numba is installed, the compiled fast path (:mod:`optitraj.fastpath.jit`, the scalar
+When numba is installed, the compiled fast path (:mod:`optitraj.methods.min_time.fastpath.jit`, the scalar
 search compiled) is measured beside the numpy / plain-Python one, after a warm-up call; its
 compile time is measured separately in a subprocess with an empty numba cache. All timings
 are single-threaded.
@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from optitraj import fastpath as fp
+from optitraj.methods.min_time import fastpath as fp
 
 
 def problems(P: int, seed: int = 0):
@@ -60,7 +60,8 @@ def main(quick: bool) -> None:
     from ruckig import InputParameter, Result, Ruckig
     from ruckig import Trajectory as RTraj
 
-    from optitraj.formulations import min_time_overshoot as mto
+    from optitraj.methods.min_time import cases as mtc
+    from optitraj.methods.min_time import ipopt as mto
 
     n_single, n_ipopt, n_batch = (100, 5, 10_000) if quick else (500, 20, 10_000)
     s0, s1, lim = problems(n_batch)
@@ -93,7 +94,7 @@ def main(quick: bool) -> None:
     nlp = mto._MinTimeNlp(1, 5, 48 + mto.SLOTS)
     t_build = time.perf_counter() - t
     mto._NLP_CACHE[(1, 5, 48 + mto.SLOTS)] = nlp
-    case = mto.MinTimeCase(name="bench", start=[[0, 0, 0]], end=[[1, 0, 0]], limits={"velocity": 1.0})
+    case = mtc.MinTimeCase(name="bench", start=[[0, 0, 0]], end=[[1, 0, 0]], limits={"velocity": 1.0})
     planner = mto.MinTimeIpopt()
     solve_times, raw, ip_err = [], [], []
     for i in ok[:n_ipopt]:
@@ -158,7 +159,7 @@ def main(quick: bool) -> None:
 def jit_numbers(s0, s1, lim, args, idx, B) -> dict:
     """Compiled fast path: compile time (fresh cache, subprocess), warm single / batched times."""
     with tempfile.TemporaryDirectory() as d:
-        code = ("import time, numpy as np; t = time.perf_counter(); from optitraj.fastpath import jit, JointLimits;"
+        code = ("import time, numpy as np; t = time.perf_counter(); from optitraj.methods.min_time.fastpath import jit, JointLimits;"
                 "o = np.ones(1); n = np.full(1, np.nan); i = np.full(1, np.inf);"
                 "jit.min_time_one(np.array([[0, 0, 0.]]), np.array([[1, 0, 0.]]), JointLimits(n, n, o, o, i), o);"
                 "jit.min_time_batch(np.zeros((1, 1, 3)), np.ones((1, 1, 3)), JointLimits(n[None], n[None], o[None], o[None], i[None]));"
@@ -192,10 +193,10 @@ def jit_numbers(s0, s1, lim, args, idx, B) -> dict:
     tb, tp = np.inf, np.inf
     for _ in range(3):  # one thread, then numba's threads (prange over chunks of groups)
         t = time.perf_counter()
-        J = fp.jit.min_time_batch(s0, s1, lim, parallel=False)
+        J = fp.min_time_batch(s0, s1, lim, jit=True, parallel=False)
         tb = min(tb, (time.perf_counter() - t) / s0.shape[0])
         t = time.perf_counter()
-        Jp = fp.jit.min_time_batch(s0, s1, lim, parallel=True)
+        Jp = fp.min_time_batch(s0, s1, lim, jit=True, parallel=True)
         tp = min(tp, (time.perf_counter() - t) / s0.shape[0])
     same = bool(np.array_equal(J.T, Jp.T, equal_nan=True))
     sgn = np.sign(s1[..., 0] - s0[..., 0])

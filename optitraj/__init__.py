@@ -23,7 +23,7 @@ _LAZY = {
     "solve": ("optitraj.solving", "solve"),
     "SolveResult": ("optitraj.solving", "SolveResult"),
     "certify": ("optitraj.certification", "certify"),
-    "PLANNERS": ("optitraj.formulations", "PLANNERS"),
+    "PLANNERS": ("optitraj.planners", "load_planners"),
     "boundary_polynomial": ("optitraj.curves.polynomial", "boundary_polynomial"),
     "waypoint_polynomial": ("optitraj.curves.piecewise", "waypoint_polynomial"),
     "kappa_jerk": ("optitraj.metrics", "kappa_jerk"),
@@ -38,6 +38,8 @@ def __getattr__(name):
 
         mod, attr = _LAZY[name]
         value = getattr(importlib.import_module(mod), attr)
+        if name == "PLANNERS":  # the registry, with every method and baseline loaded
+            value = value()
         globals()[name] = value
         return value
     raise AttributeError(f"module 'optitraj' has no attribute {name!r}")

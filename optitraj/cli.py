@@ -114,7 +114,9 @@ def solve(
     indexes them. Exit 0 if every case is solved and certified, 1 otherwise, 2 on bad input.
     """
     if planner is not None:
-        from .formulations import PLANNERS
+        from .planners import load_planners
+
+        PLANNERS = load_planners()
 
         if planner not in PLANNERS:
             _user_error(ValueError(f"--planner: unknown planner {planner!r} "
@@ -284,9 +286,10 @@ def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Writ
 def list_(problems: Annotated[Path, typer.Option(help="Folder of specs.")] = Path("problems")) -> None:
     """List case kinds, planners and the bundled problem specs."""
     from .errors import UserError
-    from .formulations import DEFAULT_PLANNER, PLANNERS
+    from .planners import DEFAULT_PLANNER, load_planners
     from .spec.loader import CASE_MODELS, load_spec
 
+    PLANNERS = load_planners()
     t = Table(title="case kinds", title_justify="left")
     t.add_column("kind")
     t.add_column("default planner")

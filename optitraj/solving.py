@@ -13,8 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from .formulations.base import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
+from .comparison import reference_trajectory, run_baselines
 from .metrics import acceleration_energy, kappa_jerk, overshoot
+from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
 from .spec.loader import Spec, _ensure_registered
 from .status import Status
 from .trajectory import SampledTrajectory, Trajectory
@@ -215,9 +216,20 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
         return SolveResult(case.name, case.kind, p.name, Status.UNSUPPORTED, None, None,
                            Limits(), message=reason)
     p.warm_up()
+    kwargs, prep_s = {}, 0.0
+    try:
+        if p.needs_reference(case):
+            # Why untimed: the reference is another method's result (the optimized polynomial);
+            # the planner's solve time is its own computation only
+            tr = time.perf_counter()
+            kwargs["reference"] = reference_trajectory(case)
+            prep_s = time.perf_counter() - tr
+    except ValueError as exc:
+        return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
+                           message=f"reference for {p.name}: {exc}")
     t0 = time.perf_counter()
     try:
-        out = p.plan(case)
+        out = p.plan(case, **kwargs)
     except ValueError as exc:
         return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
                            solve_time_s=time.perf_counter() - t0, message=str(exc))
@@ -226,9 +238,16 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
         return SolveResult(case.name, case.kind, p.name, Status.SOLVER_FAILED, None, None,
                            Limits(), solve_time_s=time.perf_counter() - t0,
                            message=f"internal error: {tb}")
-    # Why minus baselines_s: a planner may run the baselines for its report (paper 000); the
-    # table's solve time is the method's own
-    elapsed = time.perf_counter() - t0 - float((out.solver_stats or {}).get("baselines_s", 0.0))
+    elapsed = time.perf_counter() - t0
+    if prep_s:
+        out = replace(out, solver_stats={**out.solver_stats, "reference_s": prep_s})
+    if getattr(case, "baselines", None) and out.trajectory is not None:
+        # the comparison the case asks for, composed here and not in the method; recorded
+        # apart (baselines_s) and not part of the method's solve time
+        tb = time.perf_counter()
+        base = run_baselines(case, out.trajectory, out.limits)
+        out = replace(out, metrics={**out.metrics, "baselines": base},
+                      solver_stats={**out.solver_stats, "baselines_s": time.perf_counter() - tb})
     paper = getattr(case, "paper", None)
     if paper:
         out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})

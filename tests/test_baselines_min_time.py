@@ -3,7 +3,7 @@ time-optimality oracles (each baseline is at least as fast as the polynomial it 
 
 import numpy as np
 
-from optitraj.formulations.min_time_overshoot import MinTimeCase
+from optitraj.methods.min_time import MinTimeCase
 from optitraj.solving import solve_case
 from optitraj.status import Status
 from optitraj.verify import exact_peaks

@@ -24,8 +24,8 @@ from optitraj.curves.bezier import (
     optimal_k,
     position_bezier,
 )
-from optitraj.formulations import min_bending_bezier_timing as timing
-from optitraj.formulations.min_bending_bezier_qp import solve_k_qp
+from optitraj.methods.bezier import timing
+from optitraj.methods.bezier.qp import solve_k_qp
 
 vec = st.lists(st.floats(-1, 1, allow_nan=False), min_size=3, max_size=3).map(np.array)
 

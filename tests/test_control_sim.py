@@ -21,7 +21,7 @@ from optitraj.control import (
     simulate,
 )
 from optitraj.errors import SpecError
-from optitraj.formulations.scara_lab import rest_to_rest
+from optitraj.methods.scara.sync import rest_to_rest
 from optitraj.robots.scara import Scara
 from optitraj.spec import load_spec
 from optitraj.verify import Limits, verify

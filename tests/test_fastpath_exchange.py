@@ -1,7 +1,7 @@
 """The compiled quintic search (fastpath.jit_quintic, jit_sampled, jit._exchange) against oracles.
 
-Oracles: the general compiled margin kernel (:func:`optitraj.fastpath.jit_margin._margin`),
-the vectorized numpy exact margin (:func:`optitraj.fastpath.group_margin`, an independent
+Oracles: the general compiled margin kernel (:func:`optitraj.methods.min_time.fastpath.jit_margin._margin`),
+the vectorized numpy exact margin (:func:`optitraj.methods.min_time.fastpath.group_margin`, an independent
 implementation) evaluated by brute force on dense grids of motion times, and the numpy search
 (``min_time_batch(jit=False)``). Skipped when numba is not installed.
 """
@@ -13,12 +13,12 @@ from hypothesis import strategies as st
 
 pytest.importorskip("numba")
 
-from optitraj import fastpath as fp  # noqa: E402
 from optitraj.curves.polynomial import _normalized_inverse  # noqa: E402
-from optitraj.fastpath import jit  # noqa: E402
-from optitraj.fastpath.jit_margin import _margin, _prep_into, _slope  # noqa: E402
-from optitraj.fastpath.jit_quintic import _margin5, _slope5  # noqa: E402
-from optitraj.fastpath.jit_sampled import _add_row, _fixed_rows, _jump  # noqa: E402
+from optitraj.methods.min_time import fastpath as fp  # noqa: E402
+from optitraj.methods.min_time.fastpath import jit  # noqa: E402
+from optitraj.methods.min_time.fastpath.jit_margin import _margin, _prep_into, _slope  # noqa: E402
+from optitraj.methods.min_time.fastpath.jit_quintic import _margin5, _slope5  # noqa: E402
+from optitraj.methods.min_time.fastpath.jit_sampled import _add_row, _fixed_rows, _jump  # noqa: E402
 
 INV = _normalized_inverse(5)
 
@@ -128,7 +128,7 @@ def test_minimum_is_global_by_dense_brute_force_and_never_above_the_numpy_search
     rng = np.random.default_rng(8 + 2 * pos + jerk)
     s0, s1, lim = groups(rng, 160, 2, zero_frac=0.3, toward=True, pos=pos, jerk=jerk)
     sgn = np.sign(s1[..., 0] - s0[..., 0]) * no_ov
-    J = jit.min_time_batch(s0, s1, lim, no_overshoot=no_ov, parallel=False)
+    J = fp.min_time_batch(s0, s1, lim, no_overshoot=no_ov, jit=True, parallel=False)
     N = fp.min_time_batch(s0, s1, lim, no_overshoot=no_ov, jit=False)
     both = J.found & N.found
     assert both.sum() >= 40, both.sum()
@@ -153,8 +153,8 @@ def test_minimum_is_global_by_dense_brute_force_and_never_above_the_numpy_search
 def test_parallel_batch_equals_the_serial_batch():
     rng = np.random.default_rng(13)
     s0, s1, lim = groups(rng, 700, 1, pos=True)
-    a = jit.min_time_batch(s0, s1, lim, parallel=False)
-    b = jit.min_time_batch(s0, s1, lim, parallel=True)
+    a = fp.min_time_batch(s0, s1, lim, jit=True, parallel=False)
+    b = fp.min_time_batch(s0, s1, lim, jit=True, parallel=True)
     assert np.array_equal(a.T, b.T, equal_nan=True)
     assert np.array_equal(a.worst, b.worst) and np.array_equal(a.joint, b.joint)
 
@@ -166,7 +166,7 @@ def test_start_faster_than_the_limit_is_proven_infeasible():
                          np.full((1, 1), np.inf))
     base, Ts, never = sampled_bound(s0, s1, lim, np.ones((1, 1)))
     assert never
-    J = jit.min_time_batch(s0, s1, lim)
+    J = fp.min_time_batch(s0, s1, lim, jit=True)
     N = fp.min_time_batch(s0, s1, lim, jit=False)
     assert not J.found[0] and not N.found[0]
 

@@ -1,8 +1,8 @@
-"""numba-compiled fast path (optitraj.fastpath.jit) vs the numpy / plain-Python paths.
+"""numba-compiled fast path (optitraj.methods.min_time.fastpath.jit) vs the numpy / plain-Python paths.
 
 Oracles: the vectorized numpy search (``min_time_batch(jit=False)``), the plain-Python scalar
 search (``min_time_one(jit=False)``), the batched exact root-based margin
-(:func:`optitraj.fastpath.group_margin`) and the independent :func:`optitraj.verify.verify`
+(:func:`optitraj.methods.min_time.fastpath.group_margin`) and the independent :func:`optitraj.verify.verify`
 of the resulting polynomial. Skipped when numba is not installed.
 """
 
@@ -11,10 +11,10 @@ import pytest
 
 pytest.importorskip("numba")
 
-from optitraj import fastpath as fp  # noqa: E402
 from optitraj.curves.polynomial import boundary_polynomial  # noqa: E402
-from optitraj.fastpath import jit  # noqa: E402
-from optitraj.formulations.min_time_overshoot import MinTimeCase  # noqa: E402
+from optitraj.methods.min_time import MinTimeCase  # noqa: E402
+from optitraj.methods.min_time import fastpath as fp  # noqa: E402
+from optitraj.methods.min_time.fastpath import jit  # noqa: E402
 from optitraj.spec.loader import load_spec  # noqa: E402
 from optitraj.verify import Limits, verify  # noqa: E402
 

@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from optitraj import fastpath as fp
 from optitraj.curves.polynomial import boundary_polynomial
 from optitraj.errors import SpecError
-from optitraj.formulations.min_time_overshoot import MinTimeCase
+from optitraj.methods.min_time import MinTimeCase
+from optitraj.methods.min_time import fastpath as fp
 from optitraj.metrics import acceleration_energy
 from optitraj.solving import solve, solve_case
 from optitraj.spec.loader import load_spec, parse_spec
@@ -263,7 +263,7 @@ def test_stationary_joint_and_unattained_infimum():
 
 
 def test_reusable_functions_agree():
-    from optitraj.formulations.min_time_overshoot import min_time_fast, min_time_ipopt
+    from optitraj.methods.min_time import min_time_fast, min_time_ipopt
 
     L = Limits(velocity=[3.0], acceleration=[4.0])
     Ti, si, _ = min_time_ipopt(PAPER["start"], PAPER["end"], L)

@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from optitraj import fastpath as fp
 from optitraj.curves.polynomial import boundary_polynomial
+from optitraj.methods.min_time import fastpath as fp
 
 # uniform plus geometric refinement at both ends: a wrong-way start (v0 = 0, s*a0 < 0) only
 # shows in a region of width ~T^2 near u = 0
@@ -145,7 +145,7 @@ def test_window_found_when_scales_differ_by_decades():
 ])
 def test_round_off_sized_boundary_data(v, degree):
     # regressions found by hypothesis with more examples (see the module docstring of
-    # optitraj.fastpath.margins): checked exactly like the property test
+    # optitraj.methods.min_time.fastpath.margins): checked exactly like the property test
     test_no_overshoot_window_matches_dense_brute_force.hypothesis.inner_test(v, degree)
 
 

@@ -182,7 +182,7 @@ def test_bad_fields_are_named(over, field):
 
 
 def test_reference_planners_agree_and_margin_scales_the_reference(solved):
-    from optitraj.formulations.mixing_control import plan_reference
+    from optitraj.methods.mixing.planner import plan_reference
 
     case, res = solved
     fast = case.model_copy(update={"reference_planner": "min_time_fast"})

@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from optitraj.control import TorqueFunction, inverse_dynamics, simulate
-from optitraj.formulations.scara_lab import rest_to_rest
+from optitraj.methods.scara.sync import rest_to_rest
 from optitraj.robots.scara import Scara, ScaraParams
 
 D2R = np.pi / 180

@@ -17,8 +17,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 import optitraj
 from optitraj.errors import SpecError
-from optitraj.formulations.scara_lab import min_time_sizing, rest_to_rest
-from optitraj.formulations.scara_lab_nostop import B6, R5, degree6_trajectory
+from optitraj.methods.scara.nostop import B6, R5, degree6_trajectory
+from optitraj.methods.scara.sync import min_time_sizing, rest_to_rest
 from optitraj.spec import load_spec
 from optitraj.verify import Limits, exact_peaks, verify
 
@@ -205,7 +205,7 @@ def test_bad_input_names_the_field(tmp_path, body, loc):
 @pytest.mark.parametrize("seed,kv,ka", [(1, [0.8, 0.7], [1.5, 1.0]), (2, [2.0, 2.0], [0.3, 0.2]),
                                         (3, [2.0, 2.0], [0.3, 0.2])])
 def test_no_stop_ipopt_agrees_with_an_exact_scalar_search_on_random_points(seed, kv, ka):
-    from optitraj.formulations.scara_lab_nostop import min_time_degree6
+    from optitraj.methods.scara.nostop import min_time_degree6
 
     kv, ka = np.array(kv), np.array(ka)
     q1, q2, q3 = np.random.default_rng(seed).uniform(-1.5, 1.5, size=(3, 2))

@@ -73,7 +73,7 @@ def test_infeasible_start_is_diagnosed_with_the_smallest_fix():
     assert r.status == ot.Status.INFEASIBLE and r.trajectory is None
     assert "position limit (upper) of q1" in r.message and "binding near t = 0 + 0.45 s" in r.message
     assert "raise the acceleration limit of q1 to 8.1" in r.suggestion
-    from optitraj.formulations.waypoints_min_time_ipopt import precheck
+    from optitraj.methods.waypoints.ipopt import precheck
 
     fixed = {**LIM, "acceleration": [8.1 * (1 + 1e-6), 2.5, 1.5]}
     assert precheck(_case(positions=q, start_velocity=[0.9, 0.0, 0.0], limits=fixed)) is None

@@ -1,4 +1,4 @@
-"""Ruckig baseline on ``min_time_p2p`` cases, and the runner that fills ``metrics.baselines``.
+"""Ruckig baseline on ``min_time_p2p`` cases.
 
 Ruckig (community version) computes the time-optimal jerk-limited trajectory between the same
 boundary states under the same v/a limits. The jerk limit is the case's when it has one; else
@@ -20,20 +20,10 @@ import time
 import numpy as np
 
 from ..certification import ruckig_to_trajectory
-from ..formulations.base import Planner, PlanOutput, planner
+from ..curves.polynomial import taylor_shift
+from ..planners import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import Trajectory
-from ..verify import Limits
-
-
-def reference_polynomial(case) -> Trajectory:
-    """The optimized polynomial (fast path) the baselines are compared with."""
-    from ..formulations.min_time_overshoot import MinTimeFast
-
-    out = MinTimeFast().plan(case.model_copy(update={"baselines": []}))
-    if out.trajectory is None:
-        raise ValueError(f"the optimized polynomial does not exist: {out.message}")
-    return out.trajectory
 
 
 def merge_groups(trajs: list[Trajectory], groups, n: int, names) -> Trajectory:
@@ -43,15 +33,13 @@ def merge_groups(trajs: list[Trajectory], groups, n: int, names) -> Trajectory:
     cuts = cuts[np.concatenate([[True], np.diff(cuts) > 1e-12 * max(Tf, 1.0)])]
     K = max(t.coeffs.shape[2] for t in trajs)
     coeffs = np.zeros((cuts.size - 1, n, K))
-    from ..formulations.min_time_overshoot import _taylor_shift
-
     for tr, idx in zip(trajs, groups):
         for s, a in enumerate(cuts[:-1]):
             if a < tr.tf - 1e-12 * max(Tf, 1.0):
                 i = int(tr.segment_index(np.array([a]))[0])
                 c = np.zeros((len(idx), K))
                 c[:, : tr.coeffs.shape[2]] = tr.coeffs[i]
-                coeffs[s, idx] = _taylor_shift(c, a - tr.breaks[i])
+                coeffs[s, idx] = taylor_shift(c, a - tr.breaks[i])
             else:
                 coeffs[s, idx, 0] = tr.sample(np.array([tr.tf]), 0)[0]
     return Trajectory(cuts, coeffs, names)
@@ -76,6 +64,11 @@ class RuckigPlanner(Planner):
                 return f"a boundary {key} exceeds its limit; Ruckig rejects such inputs"
         return None
 
+    def needs_reference(self, case) -> bool:
+        """True when the case gives no jerk limit: Ruckig then runs at the per-joint peak jerk
+        of the optimized polynomial (``reference``, supplied by :func:`optitraj.solve`)."""
+        return case.numeric_limits().jerk is None
+
     def plan(self, case, reference: Trajectory | None = None) -> PlanOutput:
         from ruckig import InputParameter, Result, Ruckig
         from ruckig import Trajectory as RTraj
@@ -87,8 +80,10 @@ class RuckigPlanner(Planner):
         if lim.jerk is not None:
             jerk = lim.jerk
         else:  # equal peak jerk: the optimized polynomial's own, per joint
-            ref = reference if reference is not None else reference_polynomial(case)
-            jerk = np.maximum(exact_peaks(ref)["jerk"], 1e-9)
+            if reference is None:
+                raise ValueError("ruckig on a case without a jerk limit needs the optimized "
+                                 "polynomial as reference (solve it through optitraj.solve)")
+            jerk = np.maximum(exact_peaks(reference)["jerk"], 1e-9)
         big = 1e12  # Why: Ruckig needs every limit; an absent one is effectively unbounded
         trajs, groups, t_calc = [], case.group_index(), 0.0
         for idx in groups:
@@ -123,47 +118,3 @@ class RuckigPlanner(Planner):
                           metrics={"jerk_limit_used": [float(x) for x in jerk],
                                    "jerk_limit_source": "case" if lim.jerk is not None else "peak jerk of the optimized polynomial"},
                           solver_stats={"calculate_s": t_calc})
-
-
-def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
-    """Run the case's baselines against the optimized polynomial ``ref``; certify each.
-
-    Returns ``{name: {status, duration_s, peaks, overshoot_percent, monotone, certified,
-    certificate, violations, ...}}`` -- everything measured by optitraj, not taken from the tool.
-    """
-    from ..formulations import PLANNERS
-    from ..metrics import overshoot
-    from ..verify import verify
-
-    out = {}
-    for name in case.baselines:
-        p = PLANNERS[name]
-        reason = p.accepts(case)
-        relaxed = getattr(p, "relaxable", lambda c: False)(case)
-        if reason is not None and not relaxed:
-            out[name] = {"status": Status.UNSUPPORTED.value, "reason": reason}
-            continue
-        t = time.perf_counter()
-        try:
-            po = p.plan(case, reference=ref)
-        except Exception as exc:  # a baseline failure must not sink the case
-            out[name] = {"status": Status.SOLVER_FAILED.value, "reason": f"{type(exc).__name__}: {exc}"}
-            continue
-        el = time.perf_counter() - t
-        entry = {"status": po.status.value, "solve_time_s": el, "message": po.message,
-                 "refused_by_accepts": reason, **po.metrics, **po.solver_stats}
-        if po.trajectory is not None:
-            v = verify(po.trajectory, lim, conditions=po.conditions)
-            ov = overshoot(po.trajectory, breaks=[po.trajectory.t0, po.trajectory.tf])
-            entry.update({
-                "duration_s": po.trajectory.duration,
-                "duration_vs_polynomial": po.trajectory.duration / ref.duration,
-                "peaks": {k: val.tolist() for k, val in v.peaks.items()},
-                "position_range": [v.extrema.minimum["position"].tolist(), v.extrema.maximum["position"].tolist()],
-                "overshoot_percent": ov.percent.tolist(), "monotone": [bool(x) for x in ov.monotone],
-                "certified": bool(v.certified), "check": v.method, "resolution_s": v.resolution,
-                "worst_ratio": v.worst_ratio, "condition_error": v.condition_error,
-                "violations": [x.describe() for x in v.violations],
-            })
-        out[name] = entry
-    return out

@@ -25,10 +25,10 @@ import time
 
 import numpy as np
 
-from ..formulations.base import Planner, PlanOutput, planner
+from ..planners import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import SampledTrajectory, Trajectory
-from .ruckig_planner import merge_groups, reference_polynomial
+from .ruckig_planner import merge_groups
 
 GRID = 400      # TOPP-RA grid points along s
 SAMPLES = 20001  # dense check of the const-accel composition
@@ -36,15 +36,14 @@ SAMPLES = 20001  # dense check of the const-accel composition
 
 def _poly_path(c: np.ndarray):
     """Exact toppra path from ascending coefficients c (n, K) in s on [0, 1]."""
+    from numpy.polynomial import polynomial as npoly
     from toppra.interpolator import AbstractGeometricPath
-
-    from ..fastpath import deriv
 
     class PolyPath(AbstractGeometricPath):
         def __call__(self, s, order: int = 0):
             scalar = np.ndim(s) == 0
             s = np.atleast_1d(np.asarray(s, float))
-            cc = deriv(c, order) if order else c
+            cc = npoly.polyder(c, order, axis=1) if order else c
             V = s[:, None] ** np.arange(cc.shape[1])[None, :]
             out = V @ cc.T
             return out[0] if scalar else out
@@ -92,6 +91,10 @@ class ToppraPlanner(Planner):
         """True when only the boundary accelerations are unsupported (run, and measure)."""
         return self._hard_reason(case) is None
 
+    def needs_reference(self, case) -> bool:
+        """Always: the path TOPP-RA re-times is the optimized polynomial's geometry."""
+        return True
+
     def plan(self, case, reference: Trajectory | None = None) -> PlanOutput:
         import toppra.algorithm as algo
         import toppra.constraint as constraint
@@ -99,7 +102,10 @@ class ToppraPlanner(Planner):
 
         s0, s1 = case.states()
         lim = case.numeric_limits().for_joints(case.n_joints)
-        ref = reference if reference is not None else reference_polynomial(case)
+        if reference is None:
+            raise ValueError("toppra re-times the optimized polynomial's path: it needs that "
+                             "polynomial as reference (solve it through optitraj.solve)")
+        ref = reference
         trajs, sampled, groups, t_comp = [], [], case.group_index(), 0.0
         for idx in groups:
             # the group's own motion time: where its end state is reached in the reference

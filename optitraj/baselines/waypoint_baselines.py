@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..certification import ruckig_to_trajectory, toppra_to_trajectory
-from ..formulations.base import Planner, PlanOutput, planner
+from ..planners import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import concatenate
 

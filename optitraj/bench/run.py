@@ -47,13 +47,13 @@ def _waypoints_of(case) -> np.ndarray | None:
 
 def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
     """All methods on one problem; returns one record per method."""
-    from ..formulations import PLANNERS
+    from ..planners import load_planners
     from ..solving import solve_case
     from ..spec.loader import parse_spec
 
     case = parse_spec({"name": p.spec_name, "cases": [p.case]}).cases[0]
     names = list(p.methods) if p.methods else sorted(
-        n for n, pl in PLANNERS.items() if case.kind in pl.kinds)
+        n for n, pl in load_planners().items() if case.kind in pl.kinds)
     results: dict[str, Any] = {}
     times: dict[str, list[float]] = {n: [] for n in names}
     for _ in range(p.repeats):

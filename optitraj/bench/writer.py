@@ -11,7 +11,7 @@ from .run import suite_problems
 
 def _examples(suite, root: Path) -> dict:
     """First problem of each family, solved by every applicable method (for the overlay plot)."""
-    from ..formulations import PLANNERS
+    from ..planners import load_planners
     from ..solving import solve_case
     from ..spec.loader import parse_spec
 
@@ -22,7 +22,7 @@ def _examples(suite, root: Path) -> dict:
             continue
         seen.add(p.family)
         case = parse_spec({"name": "example", "cases": [p.case]}).cases[0]
-        names = p.methods or sorted(n for n, pl in PLANNERS.items() if case.kind in pl.kinds)
+        names = p.methods or sorted(n for n, pl in load_planners().items() if case.kind in pl.kinds)
         trajs = {}
         for n in names:
             r = solve_case(case, n)

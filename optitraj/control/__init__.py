@@ -36,8 +36,8 @@ from .sim import SimulationResult, simulate
 
 
 def plot_tracking(*args, **kwargs):
-    """See :func:`optitraj.control.plots.plot_tracking` (imports matplotlib lazily)."""
-    from .plots import plot_tracking as _plot
+    """See :func:`optitraj.report.control.plot_tracking` (imports matplotlib lazily)."""
+    from ..report.control import plot_tracking as _plot
 
     return _plot(*args, **kwargs)
 

@@ -13,6 +13,7 @@ Why normalized time: solving in ``u`` keeps the system matrix independent of ``T
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from functools import lru_cache
 from math import factorial, sqrt
@@ -178,3 +179,23 @@ def min_time_rest_to_rest(displacement, vmax=None, amax=None, jmax=None, degree:
     if jmax is not None:
         T = np.maximum(T, np.cbrt(fj * D / np.asarray(jmax, float)))
     return T
+
+
+def taylor_shift(c: np.ndarray, a: float) -> np.ndarray:
+    """Coefficients of ``p(tau + a)`` from those of ``p(tau)`` (ascending powers, rows = joints).
+
+    Parameters
+    ----------
+    c : (n, K) array
+    a : float
+
+    Returns
+    -------
+    (n, K) array
+    """
+    K = c.shape[1]
+    out = np.zeros_like(c, dtype=float)
+    for i in range(K):
+        for k in range(i, K):
+            out[:, i] += c[:, k] * math.comb(k, i) * a ** (k - i)
+    return out

@@ -34,9 +34,12 @@ def register_case(model: type[BaseModel]) -> type[BaseModel]:
 
 
 def _ensure_registered() -> None:
-    # Why: importing the formulations registers their case models; done lazily so that
-    # ``import optitraj.spec`` stays cheap and free of import cycles.
-    from .. import formulations  # noqa: F401
+    # Why: the method modules register their case models when imported; done lazily (and by
+    # discovery, see optitraj.planners.load_planners) so that ``import optitraj.spec`` stays
+    # cheap and the core never imports the layers above it.
+    from ..planners import load_planners
+
+    load_planners()
 
 
 class Spec(BaseModel):

@@ -1,0 +1,76 @@
+"""Comparisons composed above the methods: baselines run on a method's own result.
+
+A method never calls a baseline (the layers go down: solving -> methods/baselines -> core).
+What a comparison needs is composed here and called by :func:`optitraj.solving.solve_case`:
+
+- :func:`reference_trajectory`: the optimized polynomial that some baselines need as input
+  (Ruckig's equal-peak-jerk limit when the case gives none, TOPP-RA's path);
+- :func:`run_baselines`: the case's ``baselines`` run against the method's trajectory, each
+  certified by the same independent check (``metrics.baselines``).
+"""
+
+from __future__ import annotations
+
+import time
+
+from .metrics import overshoot
+from .planners import load_planners
+from .status import Status
+from .trajectory import Trajectory
+from .verify import Limits, verify
+
+#: planner whose result is the reference of a baseline, per case kind
+REFERENCE_PLANNER = {"min_time_p2p": "min_time_fast"}
+
+
+def reference_trajectory(case) -> Trajectory:
+    """The optimized polynomial of ``case`` (its kind's reference planner, baselines off)."""
+    name = REFERENCE_PLANNER.get(case.kind)
+    if name is None:
+        raise ValueError(f"no reference planner for case kind {case.kind!r}")
+    plain = case.model_copy(update={"baselines": []}) if hasattr(case, "baselines") else case
+    out = load_planners()[name].plan(plain)
+    if out.trajectory is None:
+        raise ValueError(f"the optimized polynomial does not exist: {out.message}")
+    return out.trajectory
+
+
+def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
+    """Run the case's baselines against the optimized polynomial ``ref``; certify each.
+
+    Returns ``{name: {status, duration_s, peaks, overshoot_percent, monotone, certified,
+    certificate, violations, ...}}`` -- everything measured by optitraj, not taken from the tool.
+    """
+    planners = load_planners()
+    out = {}
+    for name in case.baselines:
+        p = planners[name]
+        reason = p.accepts(case)
+        relaxed = getattr(p, "relaxable", lambda c: False)(case)
+        if reason is not None and not relaxed:
+            out[name] = {"status": Status.UNSUPPORTED.value, "reason": reason}
+            continue
+        t = time.perf_counter()
+        try:
+            po = p.plan(case, reference=ref)
+        except Exception as exc:  # a baseline failure must not sink the case
+            out[name] = {"status": Status.SOLVER_FAILED.value, "reason": f"{type(exc).__name__}: {exc}"}
+            continue
+        el = time.perf_counter() - t
+        entry = {"status": po.status.value, "solve_time_s": el, "message": po.message,
+                 "refused_by_accepts": reason, **po.metrics, **po.solver_stats}
+        if po.trajectory is not None:
+            v = verify(po.trajectory, lim, conditions=po.conditions)
+            ov = overshoot(po.trajectory, breaks=[po.trajectory.t0, po.trajectory.tf])
+            entry.update({
+                "duration_s": po.trajectory.duration,
+                "duration_vs_polynomial": po.trajectory.duration / ref.duration,
+                "peaks": {k: val.tolist() for k, val in v.peaks.items()},
+                "position_range": [v.extrema.minimum["position"].tolist(), v.extrema.maximum["position"].tolist()],
+                "overshoot_percent": ov.percent.tolist(), "monotone": [bool(x) for x in ov.monotone],
+                "certified": bool(v.certified), "check": v.method, "resolution_s": v.resolution,
+                "worst_ratio": v.worst_ratio, "condition_error": v.condition_error,
+                "violations": [x.describe() for x in v.violations],
+            })
+        out[name] = entry
+    return out

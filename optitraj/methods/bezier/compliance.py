@@ -1,0 +1,181 @@
+"""Active-compliance experiments of paper 004 §5.2 as cases (kind ``compliance_sim``).
+
+The simulation itself is :func:`optitraj.control.compliance.simulate`; this module declares
+the case, runs it and reports the numbers (max contact force, when the threshold is reached,
+how far the arm yields, when it rejoins the plan). The returned trajectory is the simulated
+end-effector position (x, y, z in m) -- a ``SampledTrajectory`` at the control rate, so its
+certificate is ``sampled`` at that resolution.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ...planners import Planner, PlanOutput, planner
+from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
+from ...spec.loader import register_case
+from ...status import Status
+from ...trajectory import SampledTrajectory
+from ...verify import Limits
+
+Vec3 = tuple[float, float, float]
+AXIS = {"x": 0, "y": 1, "z": 2}
+
+
+class WallSpec(StrictModel):
+    axis: Literal["x", "y", "z"]
+    position: float = Field(description="Wall surface coordinate along axis, m.")
+    side: Literal["above", "below"] = Field("above", description="Inside is coordinate > position (above).")
+    stiffness: PositiveFloat = Field(1000.0, description="N/m (foam).")
+    damping: float = Field(5.0, ge=0, description="N s/m.")
+
+
+class PushSpec(StrictModel):
+    axis: Literal["x", "y", "z"]
+    force: float = Field(description="Operator force along axis, N (signed).")
+    t_on: float = Field(ge=0)
+    t_off: float = Field(gt=0)
+    ramp: PositiveFloat = 0.1
+
+
+class AdmittanceSpec(StrictModel):
+    f_min: PositiveFloat | Vec3 = Field(2.5, description="Threshold F_min,i in N.")
+    k_hi: PositiveFloat = Field(150.0, description="K_p at the threshold, N/m.")
+    k_lo: PositiveFloat = Field(50.0, description="K_p at f_sat and above, N/m.")
+    f_sat: PositiveFloat = Field(20.0, description="Force where K_p reaches k_lo, N.")
+    tau_b: PositiveFloat = Field(0.1, description="K_b / K_p in s.")
+    v_max: PositiveFloat = Field(0.3, description="Reference catch-up speed limit, m/s.")
+    a_max: PositiveFloat = Field(1.5, description="Reference acceleration limit, m/s^2.")
+
+
+class PlantSpec(StrictModel):
+    mass: PositiveFloat = 2.0
+    k_c: PositiveFloat = Field(3000.0, description="Position-controller stiffness, N/m.")
+    d_c: PositiveFloat = Field(150.0, description="Position-controller damping, N s/m.")
+    dt: PositiveFloat = Field(1e-3, description="Control period, s.")
+    substeps: int = Field(10, ge=1, le=100)
+    noise: float = Field(0.3, ge=0, description="Std of the force-estimate noise, N.")
+    seed: int = 0
+
+
+@register_case
+class ComplianceCase(CaseBase):
+    """Line following with active compliance against an obstacle or an operator's push."""
+
+    kind: Literal["compliance_sim"] = "compliance_sim"
+    line_from: Vec3
+    line_to: Vec3
+    t_start: float = Field(0.5, ge=0)
+    move_time: PositiveFloat = Field(3.0, description="Duration of the planned line, s.")
+    duration: PositiveFloat = Field(6.0, description="Simulated time, s.")
+    wall: WallSpec | None = None
+    push: PushSpec | None = None
+    admittance: AdmittanceSpec = AdmittanceSpec()
+    plant: PlantSpec = PlantSpec()
+    velocity_limit: PositiveFloat = Field(1.0, description="Per-axis |v| the arm must respect, m/s.")
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems = []
+        if self.wall is None and self.push is None:
+            problems.append((("wall",), "give a wall (obstacle) or a push (operator)"))
+        if self.push is not None and self.push.t_off <= self.push.t_on:
+            problems.append((("push", "t_off"), "must be after t_on"))
+        if self.plant.dt * 10 > self.duration:
+            problems.append((("plant", "dt"), "must be much smaller than duration"))
+        raise_problems(problems)
+        return self
+
+
+def run(case: ComplianceCase):
+    from ...control.compliance import AdmittanceParams, PlantParams, Push, Wall, line_plan, simulate
+
+    a, p = case.admittance, case.plant
+    adm = AdmittanceParams(np.broadcast_to(np.asarray(a.f_min, float), (3,)), a.k_hi, a.k_lo,
+                           a.f_sat, a.tau_b, 0.0, a.v_max, a.a_max)
+    plant = PlantParams(p.mass, p.k_c, p.d_c, p.dt, p.substeps, p.noise, p.seed)
+    env = []
+    if case.wall is not None:
+        w = case.wall
+        env.append(Wall(AXIS[w.axis], w.position, w.stiffness, w.damping,
+                        1.0 if w.side == "above" else -1.0))
+    if case.push is not None:
+        env.append(Push(AXIS[case.push.axis], case.push.force, case.push.t_on, case.push.t_off,
+                        case.push.ramp))
+    plan = line_plan(case.line_from, case.line_to, case.t_start, case.move_time)
+    return simulate(plan, case.duration, env, adm, plant), adm
+
+
+def _metrics(case: ComplianceCase, log, adm) -> dict:
+    fmin = np.broadcast_to(np.asarray(adm.f_min, float), (3,))
+    m = {"max_contact_force_N": float(np.max(np.linalg.norm(log.f_true, axis=1))),
+         "max_contact_force_per_axis_N": np.max(np.abs(log.f_true), axis=0).tolist(),
+         "max_deviation_from_plan_m": np.max(np.abs(log.x - log.plan), axis=0).tolist(),
+         "eq14_holds": log.eq14_holds(fmin), "control_period_s": log.params["dt"]}
+    over = np.abs(log.f_meas) > fmin
+    if over.any():
+        i = int(np.argmax(over.any(axis=1)))
+        m["t_threshold_s"] = float(log.t[i])
+        m["threshold_axes"] = [n for n, j in AXIS.items() if over[:, j].any()]
+    if case.wall is not None:
+        j = AXIS[case.wall.axis]
+        k = int(np.argmax(log.x[:, j] * (1 if case.wall.side == "above" else -1)))
+        m["wall_axis_peak_s"] = float(log.t[k])
+        m["wall_axis_backoff_m"] = float(abs(log.x[k, j] - log.x[-1, j]))
+        m["wall_axis_final_gap_to_plan_m"] = float(abs(log.plan[-1, j] - log.x[-1, j]))
+        others = [i for i in range(3) if i != j]
+        m["other_axes_max_tracking_error_m"] = float(np.max(np.abs(log.x - log.plan)[:, others]))
+    if case.push is not None:
+        rj = log.rejoin_time(case.push.t_off)
+        m["t_release_s"] = case.push.t_off
+        m["t_rejoin_s"] = rj
+        m["rejoin_after_release_s"] = None if rj is None else rj - case.push.t_off
+        j = AXIS[case.push.axis]
+        dev = (log.x[:, j] - log.plan[:, j]) * np.sign(case.push.force)
+        m["max_yield_along_push_m"] = float(dev.max())
+    return m
+
+
+def _writer(name: str, log, adm):
+    def write(path):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+        for j, n in enumerate("xyz"):
+            (line,) = ax[0].plot(log.t, log.x[:, j], label=f"P{n}")
+            ax[0].plot(log.t, log.plan[:, j], "--", color=line.get_color(), lw=0.9, label=f"plan {n}")
+            ax[1].plot(log.t, log.f_meas[:, j], color=line.get_color(), lw=0.7, label=f"F{n} (estimate)")
+            ax[2].plot(log.t, 1e3 * log.x_e[:, j], color=line.get_color(), label=f"Xe {n}")
+        fmin = np.max(np.broadcast_to(adm.f_min, (3,)))
+        for s in (1, -1):
+            ax[1].axhline(s * fmin, color="k", ls=":", lw=0.8)
+        ax[0].set_ylabel("position [m]"), ax[1].set_ylabel("force [N]\n(dotted: ±F_min)")
+        ax[2].set_ylabel("compliance X_e [mm]"), ax[2].set_xlabel("time [s]")
+        for a in ax:
+            a.grid(alpha=0.3), a.legend(fontsize=7, ncol=6)
+        fig.suptitle(f"{name}: active compliance (paper 004 fig. 13/14 style)")
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+
+    return write
+
+
+@planner("active_compliance", default_for=("compliance_sim",))
+class ActiveCompliance(Planner):
+    kinds = ("compliance_sim",)
+    description = "Trajectory following with threshold admittance (paper 004 §4), point-mass sim."
+
+    def plan(self, case: ComplianceCase) -> PlanOutput:
+        log, adm = run(case)
+        traj = SampledTrajectory(log.t, log.x, log.v, log.a, joint_names=("x", "y", "z"))
+        return PlanOutput(Status.FEASIBLE, traj, limits=Limits(velocity=np.full(3, case.velocity_limit)),
+                          solver="fixed-step simulation", metrics=_metrics(case, log, adm),
+                          artifacts={"log": log, "writers": {f"{case.name}_compliance.png":
+                                                             _writer(case.name, log, adm)}})

@@ -1,0 +1,413 @@
+"""Real-time replanning with minimum-bending cubic Bezier curves (paper 004 §3, §5.1).
+
+Each segment goes from waypoint i (pose, linear velocity V_i, angular velocity w_i) to
+waypoint i+1, as it would be replanned at the moment waypoint i+1 becomes the target:
+
+* position: cubic Bezier of eq. (1) with the bending-minimal k of eq. (3), clamped to
+  ``k >= k_min`` (eq. 5) -- closed form (``bezier_closed_form``) or a CVXPY/Clarabel QP
+  (``bezier_qp``, also with separate kA, kB and bounds);
+* orientation: spherical Bezier (eq. 7, de Casteljau with slerp) with inner orientations of
+  eq. (8) (deceleration angles, ``inner_orientation: deceleration``) or eq. (6) (same k,
+  ``inner_orientation: k``);
+* time: see :mod:`.min_bending_bezier_timing`; position and orientation are timed separately
+  and the shorter one is re-timed to the longer one (§5.1).
+
+What the returned trajectory holds: its joints are the Cartesian axes ``x, y, z`` in m (exact
+piecewise polynomial, verified exactly against per-axis velocity/acceleration limits). The
+orientation is not polynomial; it is in ``artifacts["orientation"]`` (a callable
+``t -> (quaternions (N, 4), angular velocity (N, 3))``), written to ``<case>_orientation.csv``
+(quaternion, rotation vector, world angular velocity), and its sampled peak angular speed is
+in the metrics with its resolution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ...curves import quaternion as qt
+from ...curves.bezier import (
+    CubicBezier,
+    SphericalBezier,
+    bending_energy_k,
+    boundary_feasible_k,
+    compose,
+    deceleration_angle,
+    inner_orientations,
+    optimal_k,
+    position_bezier,
+)
+from ...planners import Planner, PlanOutput, planner
+from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
+from ...spec.loader import register_case
+from ...status import Status
+from ...trajectory import Trajectory
+from ...verify import Limits, exact_peaks
+from . import timing
+
+Vec3 = tuple[float, float, float]
+AXES = ("x", "y", "z")
+
+
+class BezierWaypoint(StrictModel):
+    """A pose with its linear and angular velocity (paper Tables 2 and 3)."""
+
+    name: str = ""
+    xyz: Vec3 = Field(description="Position in m.")
+    rpy: Vec3 | None = Field(None, description="Roll, pitch, yaw in rad, R = Rz(y) Ry(p) Rx(r).")
+    quaternion: tuple[float, float, float, float] | None = Field(
+        None, description="Orientation [w, x, y, z] instead of rpy (normalized if not unit).")
+    velocity: Vec3 = Field((0.0, 0.0, 0.0), description="Linear velocity in m/s.")
+    omega: Vec3 = Field((0.0, 0.0, 0.0), description="Angular velocity (world frame) in rad/s.")
+
+    @model_validator(mode="after")
+    def _one_orientation(self):
+        if (self.rpy is None) == (self.quaternion is None):
+            raise_problems([(("rpy",), "give exactly one of rpy or quaternion")])
+        if self.quaternion is not None and np.linalg.norm(self.quaternion) < 1e-9:
+            raise_problems([(("quaternion",), "must be non-zero")])
+        return self
+
+    def quat(self) -> np.ndarray:
+        return (qt.from_rpy(self.rpy) if self.rpy is not None
+                else np.asarray(self.quaternion, float))
+
+
+class AngularSpec(StrictModel):
+    max_speed: PositiveFloat = Field(1.0, description="Angular speed limit in rad/s.")
+    max_deceleration: PositiveFloat = Field(2.0, description="For the deceleration angles of eq. (8), rad/s^2.")
+    max_acceleration: PositiveFloat = Field(2.0, description="Tangential angular acceleration limit of the orientation time law, rad/s^2.")
+    max_jerk: PositiveFloat = Field(10.0, description="For the deceleration angles of eq. (8), rad/s^3.")
+    alpha: PositiveFloat = Field(1.0, description="alpha of eq. (8).")
+
+
+class CartesianLimits(StrictModel):
+    velocity: PositiveFloat | Vec3 = Field(description="Per-axis |v| bound in m/s.")
+    acceleration: PositiveFloat | Vec3 = Field(description="Per-axis |a| bound in m/s^2.")
+
+
+@register_case
+class BezierReplanCase(CaseBase):
+    """Cartesian replanning through poses with velocities (paper 004 §3, §5.1)."""
+
+    kind: Literal["bezier_replan"] = "bezier_replan"
+    method: str | None = Field(None, description="Planner (default bezier_closed_form).")
+    waypoints: list[BezierWaypoint] = Field(min_length=2)
+    k_min: PositiveFloat = Field(0.1, description="Lower bound on k in s (eq. 5).")
+    handles: Literal["single", "two"] = Field("single", description="One k (paper) or kA, kB.")
+    k_max: PositiveFloat | None = Field(None, description="Optional upper bound on k (QP only).")
+    k_floor: Literal["fixed", "limits"] = Field(
+        "fixed", description="'fixed': k >= k_min (eq. 5, the paper); 'limits': also raise the "
+        "floor per segment to the smallest k whose end curvature the acceleration limit allows "
+        "at the boundary speeds (extension).")
+    inner_orientation: Literal["deceleration", "k"] = Field(
+        "deceleration", description="eq. (8) (deceleration angles) or eq. (6) (same k).")
+    angular: AngularSpec = AngularSpec()
+    limits: CartesianLimits
+    time_law: Literal["auto", "closed_form", "toppra"] = "auto"
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems = []
+        vmax = np.broadcast_to(np.asarray(self.limits.velocity, float), (3,))
+        for i, w in enumerate(self.waypoints):
+            if np.any(np.abs(w.velocity) > vmax * (1 + 1e-12)):
+                problems.append((("waypoints", i, "velocity"), f"exceeds the velocity limit {vmax.tolist()}"))
+            if np.linalg.norm(w.omega) > self.angular.max_speed * (1 + 1e-12):
+                problems.append((("waypoints", i, "omega"), "exceeds angular.max_speed"))
+        for i in range(1, len(self.waypoints)):
+            a, b = self.waypoints[i - 1], self.waypoints[i]
+            same_q = qt.angle_between(qt.normalize(a.quat()), qt.normalize(b.quat())) < 1e-12
+            still = not any(np.any(np.asarray(x)) for x in (a.velocity, b.velocity, a.omega, b.omega))
+            if np.allclose(a.xyz, b.xyz, atol=1e-12) and same_q and still:
+                problems.append((("waypoints", i), f"zero-length segment: same pose as waypoints[{i - 1}] "
+                                 "with zero velocities (nothing to plan; remove one)"))
+        if self.k_max is not None and self.k_max < self.k_min:
+            problems.append((("k_max",), "must be >= k_min"))
+        raise_problems(problems)
+        return self
+
+    def vmax(self) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.limits.velocity, float), (3,)).copy()
+
+    def amax(self) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.limits.acceleration, float), (3,)).copy()
+
+
+@dataclass(frozen=True)
+class SegmentPlan:
+    """One replanned segment (times local, from 0)."""
+
+    name: str
+    k: tuple[float, ...]
+    k_raw: float | None
+    clamped: bool
+    J: float
+    curve: CubicBezier
+    spherical: SphericalBezier
+    pos_law: Trajectory
+    ori_law: "timing.WarpedLaw"
+    position: Trajectory
+    time_law: str
+    notes: tuple[str, ...] = ()
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        return self.position.duration
+
+    def orientation(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Quaternions (N, 4) and world angular velocity (N, 3) at local times t."""
+        t = np.clip(np.atleast_1d(np.asarray(t, float)), 0.0, self.ori_law.tf)
+        mu = np.clip(self.ori_law.sample(t)[:, 0], 0.0, 1.0)
+        return self.spherical.evaluate(mu), self.spherical.rate(mu) * self.ori_law.sample(t, 1)
+
+
+class SegmentInfeasible(Exception):
+    """No time law satisfies the limits on a segment (-> Status.INFEASIBLE)."""
+
+
+def _guarded(fn):
+    try:
+        return fn()
+    except SegmentInfeasible as exc:
+        return PlanOutput(Status.INFEASIBLE, None, message=str(exc))
+
+
+def _rate(v, k):
+    return 1.0 / (3.0 * k) if np.linalg.norm(v) > 0 else 0.0
+
+
+def k_floor_for(a: dict, b: dict, case: BezierReplanCase) -> tuple[float, str]:
+    """Lower bound on k for one segment: k_min, or (``k_floor: limits``) the smallest k whose
+    boundary curvature the acceleration limit allows (:func:`boundary_feasible_k`)."""
+    if case.k_floor == "limits":
+        p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
+        kf = boundary_feasible_k(p0, p1, v0, v1, case.amax(), case.k_min) or case.k_min
+        # Why the scan: the interior may be too curved for the boundary speeds too; the first
+        # k (x1.25 steps) for which TOPP-RA finds a time law is the floor
+        for _ in range(16):
+            k = optimal_k(p0, p1, v0, v1, kf).k
+            curve = position_bezier(p0, p1, v0, v1, k)
+            if timing.toppra_law(curve, _rate(v0, k), _rate(v1, k), case.vmax(), case.amax()):
+                break
+            kf = k * 1.25
+        if kf > case.k_min * (1 + 1e-12):
+            return kf, (f"k floor raised to {kf:.4g} s (curvature vs acceleration limit at "
+                        "the boundary speeds; k_floor: limits)")
+    return case.k_min, ""
+
+
+def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name: str = "") -> SegmentPlan:
+    """Plan one segment from state ``a`` to state ``b`` (dicts with p, v, q, w)."""
+    notes: list[str] = []
+    p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
+    k_lo, note = k_floor_for(a, b, case)
+    notes += [f"{name}: {note}"] if note else []
+    kc = optimal_k(p0, p1, v0, v1, k_lo)
+    if k_override is None:
+        ks = (kc.k,)
+        if kc.note:
+            notes.append(f"{name}: {kc.note}")
+    else:
+        ks = tuple(float(x) for x in k_override)
+        if any(abs(k - k_lo) <= 1e-7 * max(1.0, k_lo) for k in ks):
+            notes.append(f"{name}: QP handle parameter on its lower bound {k_lo:.4g}")
+    ka, kb = ks[0], ks[-1]
+    curve = position_bezier(p0, p1, v0, v1, ka, kb)
+    J = curve.bending_energy()
+    vmax, amax = case.vmax(), case.amax()
+    s0, s1 = _rate(v0, ka), _rate(v1, kb)
+    # ---- position time law
+    law, used = None, case.time_law
+    if case.time_law in ("auto", "closed_form"):
+        Tn = timing.natural_duration(s0, s1)
+        if Tn is None:
+            law, used = timing.rate_profile(0.0, 0.0, timing.rest_to_rest_duration(curve, vmax, amax)), "closed_form"
+        else:
+            cand = timing.rate_profile(s0, s1, Tn)
+            if timing.within_limits(compose(curve, cand), vmax, amax):
+                law, used = cand, "closed_form"
+            elif case.time_law == "closed_form":
+                law, used = cand, "closed_form"
+                notes.append("natural timing violates a Cartesian limit (use time_law: auto/toppra)")
+    if law is None:
+        law, used = timing.toppra_law(curve, s0, s1, vmax, amax), "toppra"
+        if law is None:
+            raise SegmentInfeasible(f"segment {name}: TOPP-RA found no time law within the Cartesian "
+                                    f"limits from path rate {s0:.4g} to {s1:.4g} 1/s (the end "
+                                    "curvature needs more acceleration; raise k_min or the "
+                                    "acceleration limit)")
+    # ---- orientation
+    o0 = qt.checked(a["q"])
+    o1 = qt.checked(b["q"], reference=o0.q)
+    notes += o0.notes(f"{name} start") if a.get("first") else []
+    notes += o1.notes(f"{name} end")
+    w0, w1 = np.asarray(a["w"], float), np.asarray(b["w"], float)
+    ang = case.angular
+    if case.inner_orientation == "k":
+        phi0, phi1 = ka * np.linalg.norm(w0), kb * np.linalg.norm(w1)
+    else:
+        phi0 = ang.alpha * deceleration_angle(np.linalg.norm(w0), ang.max_deceleration, ang.max_jerk)
+        phi1 = ang.alpha * deceleration_angle(np.linalg.norm(w1), ang.max_deceleration, ang.max_jerk)
+    oa, ob = inner_orientations(o0.q, o1.q, w0, w1, phi0, phi1)
+    sb = SphericalBezier(np.stack([o0.q, oa, ob, o1.q]))
+    r0 = np.linalg.norm(w0) / (3 * phi0) if phi0 > 0 else 0.0
+    r1 = np.linalg.norm(w1) / (3 * phi1) if phi1 > 0 else 0.0
+    ori = timing.orientation_toppra(sb, r0, r1, ang.max_speed, ang.max_acceleration)
+    if ori is None:
+        raise SegmentInfeasible(
+            f"segment {name}: no orientation time law within angular.max_speed/max_acceleration "
+            f"from path rate {r0:.4g} to {r1:.4g} 1/s (inner orientations too close to the ends "
+            "for the path's turn; raise angular.alpha)")
+    Tp, To = law.tf, ori.tf
+    sync = "none"
+    if To > Tp * (1 + 1e-9):
+        law, how, ok = timing.retime_position(curve, law, s0, s1, To, vmax, amax)
+        sync = f"position re-timed to orientation ({how})"
+        if not ok:
+            raise SegmentInfeasible(
+                f"segment {name}: no re-timing of the position path ({Tp:.4g} s) to the "
+                f"orientation's {To:.4g} s within the Cartesian limits was found (tried warps, "
+                "rate profiles, TOPP-RA with a lowered velocity limit); raise angular.max_speed "
+                "or the acceleration limit")
+    elif Tp > To:
+        sync = "orientation re-timed to position"
+    ori_law = timing.WarpedLaw(ori, law.tf)
+    pos = compose(curve, law, AXES)
+    return SegmentPlan(name, ks, kc.k_raw, kc.clamped if k_override is None else
+                       bool(np.any(np.isclose(ks, case.k_min))), J, curve, sb, law, ori_law, pos,
+                       used, tuple(notes),
+                       {"T_position": Tp, "T_orientation": To, "sync": sync,
+                        "phi": (float(phi0), float(phi1))})
+
+
+def waypoint_states(case: BezierReplanCase) -> list[dict]:
+    out = []
+    for i, w in enumerate(case.waypoints):
+        out.append({"p": np.asarray(w.xyz, float), "v": np.asarray(w.velocity, float),
+                    "q": w.quat(), "w": np.asarray(w.omega, float), "first": i == 0,
+                    "name": w.name or f"P{i}"})
+    return out
+
+
+def concatenate(parts: list[Trajectory]) -> Trajectory:
+    K = max(p.coeffs.shape[2] for p in parts)
+    breaks, coeffs, t0 = [0.0], [], 0.0
+    for p in parts:
+        c = np.zeros((p.n_segments, p.n_joints, K))
+        c[:, :, : p.coeffs.shape[2]] = p.coeffs
+        coeffs.append(c)
+        breaks += list(t0 + p.breaks[1:] - p.breaks[0])
+        t0 = breaks[-1]
+    return Trajectory(np.array(breaks), np.concatenate(coeffs), parts[0].joint_names)
+
+
+def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], PlanOutput]:
+    """Plan every segment; ``k_for(i, a, b)`` may supply the k's (QP planners)."""
+    st = waypoint_states(case)
+    segs, qp_info = [], []
+    for i in range(len(st) - 1):
+        a, b = st[i], st[i + 1]
+        name = f"{a['name']}->{b['name']}"
+        ko = None
+        if k_for is not None:
+            ko, info = k_for(i, a, b)
+            qp_info.append(info)
+        segs.append(plan_segment(a, b, case, ko, name))
+    traj = concatenate([s.position for s in segs])
+    t_wp = np.concatenate([[0.0], np.cumsum([s.duration for s in segs])])
+    conditions = []
+    for ti, s in zip(t_wp, st):
+        conditions += [(float(ti), 0, s["p"]), (float(ti), 1, s["v"])]
+    from ...report.bezier import orientation_sampler, writers
+
+    sampler = orientation_sampler(segs, t_wp)
+    tt = np.linspace(0.0, traj.tf, 4001)
+    _, wv = sampler(tt)
+    seg_metrics = []
+    for i, s in enumerate(segs):
+        pk = exact_peaks(s.position, 2)
+        tl = np.linspace(0, s.duration, 1001)
+        speed = np.linalg.norm(s.position.sample(tl, 1), axis=1)
+        acc = np.linalg.norm(s.position.sample(tl, 2), axis=1)
+        _, w = s.orientation(tl)
+        seg_metrics.append({
+            "segment": s.name, "k": list(s.k), "k_raw_eq3": s.k_raw, "k_clamped": s.clamped,
+            "J": s.J, "J_unclamped_k": (None if s.k_raw is None else
+                                        bending_energy_k(s.curve.points[0], s.curve.points[3],
+                                                         st[i]["v"], st[i + 1]["v"], s.k_raw)),
+            "duration_s": s.duration, "time_law": s.time_law, **s.extra,
+            "peak_axis_velocity": pk["velocity"].tolist(),
+            "peak_axis_acceleration": pk["acceleration"].tolist(),
+            "peak_speed_sampled": float(speed.max()), "peak_acc_norm_sampled": float(acc.max()),
+            "peak_angular_speed_sampled": float(np.linalg.norm(w, axis=1).max()),
+            "notes": list(s.notes)})
+    metrics = {"k": [s.k[0] if len(s.k) == 1 else list(s.k) for s in segs], "k_min": case.k_min,
+               "J": [s.J for s in segs], "segment_durations_s": [s.duration for s in segs],
+               "peak_angular_speed_sampled": float(np.linalg.norm(wv, axis=1).max()),
+               "angular_sampling_s": float(tt[1] - tt[0]), "segments": seg_metrics,
+               "trajectory_axes": "x, y, z in m; orientation in <case>_orientation.csv"}
+    if qp_info:
+        metrics["qp"] = qp_info
+    notes = [n for s in segs for n in s.notes]
+    out = PlanOutput(
+        status=Status.OPTIMAL, trajectory=traj,
+        limits=Limits(velocity=case.vmax(), acceleration=case.amax()),
+        objective=float(sum(s.J for s in segs)), conditions=conditions, continuity_order=1,
+        message="; ".join(notes), metrics=metrics,
+        artifacts={"orientation": sampler, "segments": segs,
+                   "writers": writers(case.name, segs, traj, sampler, t_wp)})
+    return segs, out
+
+
+@planner("bezier_closed_form", default_for=("bezier_replan",))
+class BezierClosedForm(Planner):
+    kinds = ("bezier_replan",)
+    description = "Cubic Bezier with the closed-form bending-minimal k (paper 004 eq. 3, 5)."
+
+    def accepts(self, case) -> str | None:
+        r = super().accepts(case)
+        if r is None and case.handles == "two":
+            return "the closed form is for one k (eq. 3); use bezier_qp for two handles"
+        if r is None and case.k_max is not None:
+            return "k_max is a QP option; use bezier_qp"
+        return r
+
+    def plan(self, case: BezierReplanCase) -> PlanOutput:
+        return _guarded(lambda: plan_all(case)[1])
+
+
+@planner("bezier_qp")
+class BezierQP(Planner):
+    kinds = ("bezier_replan",)
+    description = "Bending-minimal k (single, or kA/kB with bounds) as a CVXPY/Clarabel QP."
+
+    def plan(self, case: BezierReplanCase) -> PlanOutput:
+        from .qp import solve_k_qp
+
+        two = case.handles == "two"
+
+        def k_for(i, a, b):
+            k_lo = k_floor_for(a, b, case)[0]
+            kmax = None if case.k_max is None else max(case.k_max, k_lo)
+            res = solve_k_qp(a["p"], b["p"], a["v"], b["v"], k_lo, two, kmax)
+            if res.status not in ("optimal", "optimal_inaccurate"):
+                raise ValueError(f"segment {i}: QP status {res.status}")
+            k = res.k.copy()
+            # Why: a handle on a zero velocity has no effect on the curve; report k_min there
+            if two and np.linalg.norm(a["v"]) == 0:
+                k[0] = k_lo
+            if two and np.linalg.norm(b["v"]) == 0:
+                k[1] = k_lo
+            single = solve_k_qp(a["p"], b["p"], a["v"], b["v"], k_lo, False, kmax)
+            info = {"status": res.status, "k": k.tolist(), "J": res.J,
+                    "J_single_k": single.J, "k_single": float(single.k[0]),
+                    "clarabel_time_s": res.solve_time_s}
+            return k, info
+
+        out = _guarded(lambda: plan_all(case, k_for)[1])
+        return PlanOutput(**{**out.__dict__, "solver": "clarabel"})

@@ -1,0 +1,288 @@
+"""Paper 001: door-type pick-and-place of a 6-RSS robot with k-degree B-splines, optimized for
+joint jerk (eq. 18), deformation (eq. 23/29) or both (eq. 31) over the time allocation.
+
+The 6-D pose ``(x, y, z, alpha, beta, gamma)`` is interpolated in OPERATING space through the key
+poses ``p0, p1, p3, p5, p6`` at times from the allocation ``(T1, T2, T2, T1)`` (or four free
+durations), by a clamped degree-k B-spline with zero end velocity/acceleration/jerk as far as
+the degree carries them. The joint trajectory is the IK of that spline: not a polynomial, so it
+is returned as a :class:`~optitraj.trajectory.SampledTrajectory` whose velocity, acceleration
+and jerk are exact at every sample (CasADi AD through the IK) and certified at the stated
+sampling resolution. ``space: joint`` interpolates the IK of the key poses instead (an exact
+piecewise polynomial) and reports the end-effector deviation this causes.
+
+The decision variables are the segment durations; IPOPT (limited-memory Hessian) minimizes the
+chosen index subject to eq. (19) at Gauss nodes of every knot span. ``kappa_def = min(kappa_1,
+kappa_2)`` is minimized exactly by solving the two smooth subproblems and keeping the better one.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ...curves.bspline import interpolate
+from ...planners import Planner, PlanOutput, planner
+from ...spec.common import CaseBase, StrictModel, raise_problems
+from ...spec.loader import register_case
+from ...status import Status
+from ...trajectory import SampledTrajectory
+from ...verify import Limits, extrema
+from .door import (
+    DEG,
+    JointJet,
+    allocation_program,
+    deformation_indices,
+    door_key_poses,
+    joint_jet,
+)
+
+TABLE4 = [[-20.0, 5.0, -10.0, -20.0, 10.0], [25.0, -10.0, -20.0, -15.0, 5.0],
+          [-5.0, -25.0, 10.0, -10.0, 20.0]]
+JOINTS = tuple(f"theta{i + 1}" for i in range(6))
+# Why: the NLP imposes the pose-angle bound at 16 points per knot span; between them the exact
+# polynomial can exceed it by ~0.1 deg, so the NLP uses a bound this much tighter and the exact
+# check afterwards (pose spline = piecewise polynomial) certifies the true bound.
+ANGLE_BACKOFF_DEG = 0.25
+
+
+class DoorPath(StrictModel):
+    """Door-type path (fig. 3, Table 3) and platform rotations at the key points (Table 4)."""
+
+    b_a: float = Field(0.7, gt=0, description="Horizontal distance in m (Table 3).")
+    h_a: float = Field(0.025, gt=0, description="Vertical height in m (Table 3).")
+    blend: float = Field(0.01, ge=0, description="p1/p5 lie this far below the top (m).")
+    z0: float = Field(-1.0, description="z of the bottom of the path in the base frame (m).")
+    rotations_deg: list[list[float]] = Field(
+        default_factory=lambda: [list(r) for r in TABLE4],
+        description="3 rows (alpha, beta, gamma) x 5 key points, degrees (Table 4).")
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems = []
+        if self.blend >= self.h_a:
+            problems.append((("blend",), f"must be below h_a = {self.h_a}"))
+        r = self.rotations_deg
+        if len(r) != 3 or any(len(row) != 5 for row in r):
+            problems.append((("rotations_deg",), "must be 3 rows of 5 angles"))
+        raise_problems(problems)
+        return self
+
+
+class DoorLimits(StrictModel):
+    """Constraints of eq. (19) in SI units (joint angles and pose angles in degrees)."""
+
+    position_deg: tuple[float, float] = (-80.0, 110.0)
+    velocity: float = Field(31.4, gt=0, description="v_max / eta_gear in rad/s.")
+    acceleration: float = Field(2000.0, gt=0, description="rad/s^2")
+    torque: float = Field(400.0, gt=0, description="N m")
+    angle_deg: float = Field(40.0, gt=0, description="|alpha|, |beta|, |gamma| bound.")
+    reach: float = Field(0.9, gt=0, lt=1, description="max (G/R)^2 of eq. (2): distance to "
+                         "the workspace boundary.")
+
+
+@register_case
+class DoorCase(CaseBase):
+    """Door pick-and-place of the 6-RSS robot with a degree-k B-spline (paper 001)."""
+
+    kind: Literal["door_bspline"] = "door_bspline"
+    method: str | None = Field(None, description="Planner (default bspline_jerk_deformation).")
+    degree: Literal[3, 5, 7] = 5
+    space: Literal["operating", "joint"] = "operating"
+    objective: Literal["none", "min_jerk", "min_deformation", "comprehensive"] = "none"
+    allocation: Literal["symmetric", "free"] = "symmetric"
+    T_total: float = Field(0.25, gt=0)
+    T1: float = Field(0.06, gt=0, description="Fixed (objective none) or initial T1 in s.")
+    T2: float = Field(0.065, gt=0, description="Fixed or initial T2 in s.")
+    xi_def: float | list[float] = Field(1e5, description="Weight of kappa_def (eq. 31); a "
+                                        "list solves the sweep of Table 8.")
+    xi_report: float | None = Field(None, description="With a sweep: the xi whose solution "
+                                    "is returned (default the last).")
+    path: DoorPath = Field(default_factory=DoorPath)
+    limits: DoorLimits = Field(default_factory=DoorLimits)
+    samples: int = Field(1001, ge=101, le=50001, description="Joint samples (resolution "
+                         "T_total/(samples-1)).")
+    n_gauss: int = Field(5, ge=2, le=20, description="Gauss nodes per knot span in the NLP.")
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems = []
+        if abs(2 * (self.T1 + self.T2) - self.T_total) > 1e-9:
+            problems.append((("T2",), f"2 (T1 + T2) = {2 * (self.T1 + self.T2):.6g} must equal "
+                             f"T_total = {self.T_total}"))
+        if isinstance(self.xi_def, list) and self.objective != "comprehensive":
+            problems.append((("xi_def",), "a list (sweep) needs objective: comprehensive"))
+        xis = self.xi_def if isinstance(self.xi_def, list) else [self.xi_def]
+        if any(x < 0 for x in xis):
+            problems.append((("xi_def",), "weights must be >= 0"))
+        if self.xi_report is not None and not any(np.isclose(self.xi_report, x) for x in xis):
+            problems.append((("xi_report",), f"{self.xi_report} is not one of xi_def"))
+        if self.space == "joint" and self.objective != "none":
+            problems.append((("objective",), "the joint-space variant is not optimized"))
+        raise_problems(problems)
+        return self
+
+
+def _limits_dict(L: DoorLimits) -> dict:
+    return {"velocity": L.velocity, "acceleration": L.acceleration, "torque": L.torque,
+            "position": tuple(np.deg2rad(L.position_deg)),
+            "angle": np.deg2rad(L.angle_deg - ANGLE_BACKOFF_DEG), "reach": L.reach}
+
+
+def joint_motion(curve, jet: JointJet, samples: int, key_times: np.ndarray):
+    """IK jets of the pose spline on a grid containing the key times -> dict of arrays."""
+    t = np.unique(np.concatenate([np.linspace(0, curve.duration, samples), key_times]))
+    x = [curve(t, r) for r in range(4)]
+    out = jet(*x)
+    out["t"], out["pose"] = t, x[0]
+    return out
+
+
+def kappa_jerk_gauss(curve, jet: JointJet, n: int = 24) -> float:
+    """eq. (18) in deg/s^3 * s^0.5 by n-point Gauss-Legendre per knot span."""
+    xg, wg = np.polynomial.legendre.leggauss(n)
+    knots = np.unique(curve.knots) * curve.duration
+    total = 0.0
+    for a, b in zip(knots[:-1], knots[1:]):
+        t = a + (xg + 1) / 2 * (b - a)
+        j = jet(*[curve(t, r) for r in range(4)])["jerk"] * DEG
+        total += np.sum(wg[:, None] * (b - a) / 2 * j**2) / 6.0
+    return float(np.sqrt(total))
+
+
+def evaluate_allocation(case: DoorCase, P, h, jet) -> dict:
+    """Spline, joint motion and every index of the paper for one allocation."""
+    times = np.concatenate([[0.0], np.cumsum(h)])
+    curve, C = interpolate(P, times, case.degree)
+    mot = joint_motion(curve, jet, case.samples, times)
+    k1, k2, margin = deformation_indices(np.linalg.inv(C))
+    pose_traj = curve.to_trajectory(("x", "y", "z", "alpha", "beta", "gamma"))
+    ex = extrema(pose_traj, max_order=0)
+    m = {"T1_s": float(h[0]), "T2_s": float(h[1]), "durations_s": h.tolist(),
+         "max_v_deg_s": float(np.abs(mot["velocity"]).max() * DEG),
+         "max_a_deg_s2": float(np.abs(mot["acceleration"]).max() * DEG),
+         "max_j_deg_s3": float(np.abs(mot["jerk"]).max() * DEG),
+         "max_tau_Nm": float(np.abs(mot["torque"]).max()),
+         "kappa_jerk": kappa_jerk_gauss(curve, jet), "kappa_1": k1, "kappa_2": k2,
+         "kappa_def": min(k1, k2), "diag_dominance_margin": margin,
+         "kappa_dz_mm": float((ex.maximum["position"][2] - P[2, 2]) * 1e3),
+         "pose_angle_range_deg": [float(np.rad2deg(ex.minimum["position"][3:].min())),
+                                  float(np.rad2deg(ex.maximum["position"][3:].max()))],
+         "max_reach_ratio": float(mot["reach"].max())}
+    return {"curve": curve, "C": C, "motion": mot, "metrics": m, "times": times}
+
+
+def _leaves_workspace(mot: dict) -> str | None:
+    bad = ~np.all(np.isfinite(mot["theta"]), axis=1)
+    if bad.any():
+        t = float(mot["t"][np.argmax(bad)])
+        return (f"the pose spline leaves the robot's workspace at t = {t:.4g} s (inverse "
+                "kinematics has no solution); move path.z0 or shorten path.b_a")
+    return None
+
+
+def _optimize(case: DoorCase, P, jet, h0, ref):
+    """IPOPT over the allocation for every xi; returns (h, runs, sweep) or a failure message."""
+    lim = _limits_dict(case.limits)
+    xis = case.xi_def if isinstance(case.xi_def, list) else [case.xi_def]
+    pick = xis[-1] if case.xi_report is None else case.xi_report
+    # kappa_def = min(kappa_1, kappa_2): the minimum over T of a monotone function of
+    # min(kappa_1, kappa_2) is the better of the two smooth subproblems (exact, no min()).
+    branches = (0,) if case.objective == "min_jerk" else (1, 2)
+    runs, sweep, h, chosen = [], [], h0, None
+    for xi in xis:
+        best = None
+        for br in branches:
+            r = allocation_program(P, case.degree, jet, objective=case.objective,
+                                   allocation=case.allocation, T_total=case.T_total, h0=h,
+                                   limits=lim, xi_def=xi, kappa_branch=br, n_gauss=case.n_gauss,
+                                   kappa_jerk_ref=ref)
+            runs.append({"xi_def": xi, "kappa_branch": br, "status": r.return_status,
+                         "iterations": r.iterations, "objective": r.objective,
+                         "durations_s": r.durations.tolist()})
+            if not r.success:
+                return None, runs, sweep, f"IPOPT: {r.return_status} (xi={xi}, kappa branch {br})"
+            if best is None or r.objective < best.objective:
+                best = r
+        h = best.durations  # warm start of the next xi
+        if np.isclose(xi, pick):
+            chosen = h
+        if len(xis) > 1:
+            ev = evaluate_allocation(case, P, h, jet)["metrics"]
+            sweep.append({key: ev[key] for key in ("T1_s", "T2_s", "max_j_deg_s3",
+                                                    "max_tau_Nm", "kappa_dz_mm", "kappa_def")}
+                         | {"xi_def": xi})
+    return chosen, runs, sweep, ""
+
+
+@planner("bspline_jerk_deformation", default_for=("door_bspline",))
+class BSplineJerkDeformation(Planner):
+    kinds = ("door_bspline",)
+    description = "Paper 001: operating-space B-spline door path, jerk/deformation allocation."
+
+    def plan(self, case: DoorCase) -> PlanOutput:
+        from ...robots.rss_parallel import RSSParallel
+
+        robot = RSSParallel()
+        jet = joint_jet(robot)
+        P = door_key_poses(case.path.b_a, case.path.h_a, case.path.blend, case.path.z0,
+                           np.asarray(case.path.rotations_deg))
+        with np.errstate(invalid="ignore"):
+            reach0 = robot.reach_margin(tuple(P.T))
+        if np.any(~(reach0 > 0)):
+            return PlanOutput(Status.INFEASIBLE, None, message="a key pose is out of the "
+                              f"robot's reach (margins {np.round(reach0.min(axis=0), 3)}); "
+                              "move path.z0 or shorten path.b_a")
+        h0 = np.array([case.T1, case.T2, case.T2, case.T1])
+        if case.space == "joint":
+            from .joint import joint_space_plan
+
+            return joint_space_plan(case, robot, jet, P, h0)
+        with np.errstate(invalid="ignore"):
+            ev0 = evaluate_allocation(case, P, h0, jet)
+        why = _leaves_workspace(ev0["motion"])
+        if why:
+            return PlanOutput(Status.INFEASIBLE, None, message="initial allocation: " + why)
+        runs, sweep, h = [], [], h0
+        if case.objective != "none":
+            h, runs, sweep, fail = _optimize(case, P, jet, h0, ev0["metrics"]["kappa_jerk"])
+            if h is None:
+                return PlanOutput(Status.SOLVER_FAILED, None, solver="ipopt", message=fail,
+                                  solver_stats={"runs": runs})
+        ev = evaluate_allocation(case, P, h, jet) if runs else ev0
+        mot, m = ev["motion"], dict(ev["metrics"])
+        m0 = ev0["metrics"]
+        for key, name in (("max_j_deg_s3", "max_j_change_pct"),
+                          ("max_tau_Nm", "max_tau_change_pct"),
+                          ("kappa_jerk", "kappa_jerk_change_pct")):  # vs the initial T1, T2
+            m[name] = 100.0 * (m[key] - m0[key]) / m0[key]
+        if sweep:
+            m["xi_sweep"] = sweep
+        m["ipopt"] = runs
+        m["robot"] = robot.describe()
+        m["certificate_resolution_s"] = float(np.max(np.diff(mot["t"])))
+        traj = SampledTrajectory(mot["t"], mot["theta"], mot["velocity"], mot["acceleration"],
+                                 mot["jerk"], JOINTS)
+        L = case.limits
+        limits = Limits(np.tile(np.deg2rad(L.position_deg), (6, 1)), np.full(6, L.velocity),
+                        np.full(6, L.acceleration))
+        status, msg = (Status.OPTIMAL if runs else Status.FEASIBLE), ""
+        # limits the joint-space verifier cannot see: torque (on the samples) and the pose
+        # angles (exact: the pose spline is a piecewise polynomial)
+        worst_angle = max(abs(a) for a in m["pose_angle_range_deg"])
+        if m["max_tau_Nm"] > L.torque:
+            status, msg = Status.INFEASIBLE, (f"torque reaches {m['max_tau_Nm']:.4g} N m, "
+                                              f"limit {L.torque} (limits.torque)")
+        elif worst_angle > L.angle_deg * (1 + 1e-9):
+            status, msg = Status.INFEASIBLE, (f"a platform angle reaches {worst_angle:.4g} deg, "
+                                              f"limit {L.angle_deg} (limits.angle_deg)")
+        q_key = np.array(robot.ik(tuple(P.T))).T  # independent: IK of the key poses
+        conds = [(float(tk), 0, q_key[i]) for i, tk in enumerate(ev["times"])]
+        conds += [(0.0, 1, np.zeros(6)), (float(case.T_total), 1, np.zeros(6))]
+        from ...report.bspline import door_writers
+
+        return PlanOutput(status, traj, limits=limits, objective=None, solver=(
+            "ipopt" if runs else "closed-form"), message=msg, metrics=m,
+            conditions=conds, fixed_timing=not runs, solver_stats={"runs": runs},
+            artifacts={"unit": "rad", "writers": door_writers(case.name, ev, P, mot)})

@@ -1,0 +1,261 @@
+"""Case model of the minimum motion time problem with no overshoot and global state constraints
+(paper 000 §3-§4), and the exact helpers both planners share (windows, assembly, binding).
+
+Each joint follows the odd-degree boundary polynomial in normalized time ``u = t/tm``
+(:mod:`optitraj.curves.polynomial`) from ``(x0, v0, a0)`` to ``(xf, vf, af)``; the motion time
+``tm`` is the decision variable (one per synchronized group of joints). Minimize ``tm`` (or
+``tm + w * sum_j int xdd_j^2 dt``) subject to, over the WHOLE motion: no overshoot
+(``sign(xf - x0) * xdot >= 0``), position limits, ``|xdot| <= v_max``, ``|xdd| <= a_max``,
+``|xddd| <= j_max``.
+
+Two planners take the case kind ``min_time_p2p``:
+
+- ``min_time_ipopt`` (:mod:`.ipopt`): CasADi Opti + IPOPT with the semi-infinite constraints on a grid in ``u``,
+  then exact certification (:func:`optitraj.verify.verify` + exact no-overshoot check) and
+  refine-and-resolve with the violating instants until certified. The symbolic problem is built
+  ONCE per structure (joints, degree, grid size) and re-solved with parameters (boundary data,
+  limits, grid) and a warm start (`_MinTimeNlp`, cached in `_NLP_CACHE`).
+- ``min_time_fast`` (:mod:`.fast`): no NLP; exact root-based feasibility and a bracketing search
+  (:mod:`optitraj.methods.min_time.fastpath`), cross-checked against the exact feasible window.
+
+Metrics (both planners): ``min_time_s``, ``no_overshoot_window_s`` ``[lo, hi]`` (hi null when
+unbounded), ``feasible_window_s`` (the set with the limits added), ``binding`` (constraint and
+joint active at the optimum), per group when there are several groups.
+"""
+
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, FiniteFloat, model_validator
+
+from ...curves.polynomial import boundary_polynomial, taylor_shift
+from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
+from ...spec.loader import register_case
+from ...trajectory import Trajectory
+from ...verify import Limits
+from . import fastpath as fp
+
+State = list[FiniteFloat]
+
+
+class P2PFields(CaseBase):
+    """Boundary states of a point-to-point motion, shared by the min-time and fixed-time kinds."""
+
+    units: Unit | list[Unit] = Field("rad", description="Unit of each joint (one for all, or one per joint); limits use the same units.")
+    joints: list[Name] | None = Field(None, description="Joint names (default q1..qn).")
+    start: list[State] = Field(min_length=1, description="One row per joint: [x0, v0, a0, ...] (orders beyond (degree-1)/2 not allowed).")
+    end: list[State] = Field(min_length=1, description="One row per joint: [xf, vf, af, ...].")
+    degree: int = Field(5, description="Odd polynomial degree (quintic default).")
+    limits: LimitsSpec | None = None
+
+    def _p2p_problems(self) -> list[tuple[tuple, str]]:
+        p: list[tuple[tuple, str]] = []
+        n = len(self.start)
+        if self.degree < 1 or self.degree % 2 == 0 or self.degree > 15:
+            p.append((("degree",), f"{self.degree} is not an odd degree between 1 and 15"))
+        m = max((self.degree - 1) // 2, 0)
+        if len(self.end) != n:
+            p.append((("end",), f"{len(self.end)} rows for {n} joints in start"))
+        for key in ("start", "end"):
+            for i, row in enumerate(getattr(self, key)):
+                if not 1 <= len(row) <= m + 1:
+                    p.append(((key, i), f"{len(row)} values; degree {self.degree} carries 1..{m + 1} "
+                              "boundary derivatives (x, v, a, ...)"))
+        if self.joints is not None:
+            if len(self.joints) != n:
+                p.append((("joints",), f"{len(self.joints)} names for {n} joints"))
+            elif len(set(self.joints)) != n:
+                p.append((("joints",), "joint names must be unique"))
+        if isinstance(self.units, list) and len(self.units) != n:
+            p.append((("units",), f"{len(self.units)} units for {n} joints"))
+        if self.limits is not None:
+            p += [(("limits",) + q, msg) for q, msg in self.limits.joint_count_issues(n)]
+        return p
+
+    # -- numeric views (SI) ----------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        return len(self.start)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(self.joints) if self.joints else tuple(f"q{i + 1}" for i in range(self.n_joints))
+
+    @property
+    def scales(self) -> np.ndarray:
+        u = self.units if isinstance(self.units, list) else [self.units] * self.n_joints
+        return np.array([UNIT_SCALE[x] for x in u])
+
+    def states(self) -> tuple[np.ndarray, np.ndarray]:
+        """(start, end) as arrays of shape (n, m+1) in SI units (missing orders zero)."""
+        m = (self.degree - 1) // 2
+        out = []
+        for rows in (self.start, self.end):
+            a = np.zeros((self.n_joints, m + 1))
+            for i, r in enumerate(rows):
+                a[i, : len(r)] = r
+            out.append(a * self.scales[:, None])
+        return out[0], out[1]
+
+    def numeric_limits(self) -> Limits:
+        if self.limits is None:
+            return Limits()
+        lim = self.limits.to_limits(self.n_joints, 1.0)
+        s = self.scales
+        kw = {k: (None if getattr(lim, k) is None else getattr(lim, k) * s) for k in ("velocity", "acceleration", "jerk")}
+        pos = None if lim.position is None else lim.position * s[:, None]
+        return Limits(pos, **kw)
+
+
+@register_case
+class MinTimeCase(P2PFields):
+    """Minimum-time point-to-point motion with no overshoot and global limits (paper 000)."""
+
+    kind: Literal["min_time_p2p"] = "min_time_p2p"
+    method: Literal["min_time_ipopt", "min_time_fast"] | None = Field(None, description="Planner (default min_time_ipopt).")
+    limits: LimitsSpec = Field(description="Position range and |v|, |a|, |j| bounds; at least one rate bound.")
+    no_overshoot: bool = Field(True, description="Require sign(xf - x0) * xdot >= 0 over the whole motion.")
+    sync: Literal["synchronized", "independent"] = Field("synchronized", description="One tm for all joints, or one per joint.")
+    groups: list[list[Name]] | None = Field(None, description="Synchronized groups of joint names (one tm per group); overrides sync.")
+    energy_weight: float = Field(0.0, ge=0, description="w in tm + w * sum int xdd^2 dt (IPOPT only), in s per (unit^2/s^3).")
+    grid: int = Field(48, ge=8, le=2000, description="IPOPT constraint grid points in normalized time (plus refinement slots).")
+    max_refinements: int = Field(12, ge=0, le=50, description="Refine-and-resolve rounds before giving up.")
+    baselines: list[Literal["ruckig", "toppra"]] = Field([], description="Also run these baselines and report them in metrics.baselines.")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        p = self._p2p_problems()
+        lim = self.limits
+        if lim.velocity is None and lim.acceleration is None and lim.jerk is None:
+            p.append((("limits",), "a minimum-time problem needs a velocity, acceleration or jerk "
+                      "limit (without one the minimum time is 0)"))
+        names = self.joint_names if not p else ()
+        if self.groups is not None and names:
+            flat = [g for grp in self.groups for g in grp]
+            for i, grp in enumerate(self.groups):
+                for j, g in enumerate(grp):
+                    if g not in names:
+                        p.append((("groups", i, j), f"unknown joint {g!r}; joints: {list(names)}"))
+            if sorted(flat) != sorted(names) and not any(g not in names for g in flat):
+                p.append((("groups",), "every joint must appear in exactly one group"))
+        raise_problems(p)
+        return self
+
+    def group_index(self) -> list[np.ndarray]:
+        names = self.joint_names
+        if self.groups is not None:
+            return [np.array([names.index(g) for g in grp]) for grp in self.groups]
+        if self.sync == "independent":
+            return [np.array([j]) for j in range(self.n_joints)]
+        return [np.arange(self.n_joints)]
+
+
+# ------------------------------------------------------------------------- shared pieces
+def _fmt_window(w):
+    return [[float(a), None if not np.isfinite(b) else float(b)] for a, b in w]
+
+
+def precheck(s0: np.ndarray, s1: np.ndarray, lim: Limits, no_overshoot: bool,
+             names) -> list[str]:
+    """Reasons why NO motion time can work (empty list when none is obvious)."""
+    out = []
+    D = s1[:, 0] - s0[:, 0]
+    for j, nm in enumerate(names):
+        if lim.position is not None:
+            lo, hi = lim.position[j]
+            for tag, x in (("start", s0[j, 0]), ("end", s1[j, 0])):
+                if not lo <= x <= hi:
+                    out.append(f"{nm}: {tag} position {x:.6g} is outside its limits [{lo:.6g}, {hi:.6g}]")
+        for k, key in ((1, "velocity"), (2, "acceleration")):
+            L = getattr(lim, key)
+            if L is None or s0.shape[1] <= k:
+                continue
+            for tag, x in (("start", s0[j, k]), ("end", s1[j, k])):
+                if abs(x) > L[j] * (1 + 1e-12):
+                    out.append(f"{nm}: {tag} {key} {x:.6g} exceeds its limit {L[j]:.6g}")
+        if no_overshoot and s0.shape[1] > 1:
+            moving = np.any(s0[j, 1:] != 0) or np.any(s1[j, 1:] != 0)
+            if D[j] == 0 and moving:
+                out.append(f"{nm}: zero displacement with nonzero boundary velocity/acceleration: "
+                           "the joint must leave and come back, which is an overshoot for every tm")
+            elif D[j] != 0:
+                s = np.sign(D[j])
+                if s * s0[j, 1] < 0:
+                    out.append(f"{nm}: the start velocity {s0[j, 1]:.6g} points away from the target; "
+                               "reversing is an overshoot for every tm")
+                if s * s1[j, 1] < 0:
+                    out.append(f"{nm}: the end velocity {s1[j, 1]:.6g} points back past the target; "
+                               "it must overshoot and return, for every tm")
+    return out
+
+
+def joint_limits(lim: Limits, n: int) -> fp.JointLimits:
+    return fp.JointLimits.from_limits(lim.for_joints(n), (n,))
+
+
+def windows(s0, s1, jl: fp.JointLimits, sgn, degree):
+    """(no-overshoot window, full feasible window) of one synchronized group."""
+    n = s0.shape[0]
+    none = fp.JointLimits(np.full(n, np.nan), np.full(n, np.nan), *(np.full(n, np.inf),) * 3)
+    w_no = fp.feasible_window(s0, s1, none, sgn, degree) if np.any(sgn != 0) else [(0.0, np.inf)]
+    return w_no, fp.feasible_window(s0, s1, jl, sgn, degree)
+
+
+def explain_empty(w_no, w_all, s0, s1, jl, degree) -> str:
+    if not w_no:
+        return "no motion time avoids overshoot for these boundary states"
+    w_lim = fp.feasible_window(s0, s1, jl, np.zeros(s0.shape[0]), degree)
+    if not w_lim:
+        return "no motion time satisfies the limits (even allowing overshoot)"
+    return (f"the no-overshoot window {_fmt_window(w_no)} s and the limits' window "
+            f"{_fmt_window(w_lim)} s do not intersect")
+
+
+def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
+    """One Trajectory for groups with their own motion times; early groups hold at rest.
+
+    Returns (trajectory, conditions). Raises ValueError when a group that finishes early does
+    not end at rest (it could not hold its final state).
+    """
+    Tf = float(np.max(T))
+    n = s0.shape[0]
+    cuts = np.unique(np.concatenate([[0.0, Tf], T]))
+    cuts = cuts[np.concatenate([[True], np.diff(cuts) > 1e-12 * Tf])]
+    cuts[-1] = Tf
+    S, K = cuts.size - 1, degree + 1
+    coeffs = np.zeros((S, n, K))
+    conds = [(t0, 0, s0[:, 0])] + [(t0, k, s0[:, k]) for k in range(1, s0.shape[1])]
+    for g, idx in enumerate(groups):
+        Tg = float(T[g])
+        if Tg < Tf * (1 - 1e-12) and np.any(s1[idx, 1:] != 0):
+            bad = [names[i] for i in idx if np.any(s1[i, 1:] != 0)]
+            raise ValueError(f"joints {bad} finish before the others but do not end at rest "
+                             "(vf = af = 0), so they cannot hold their final state; synchronize them")
+        poly = boundary_polynomial(s0[idx], s1[idx], Tg, degree).coeffs[0] if Tg > 0 else None
+        for s in range(S):
+            a = cuts[s]
+            if poly is not None and a < Tg * (1 - 1e-12):
+                coeffs[s, idx] = taylor_shift(poly, a)
+            else:
+                coeffs[s, idx, 0] = s1[idx, 0]
+        for k in range(s1.shape[1] if Tg > 0 else 0):
+            vals = np.full(n, np.nan)
+            vals[idx] = s1[idx, k]
+            conds.append((t0 + Tg, k, vals))
+    return Trajectory(cuts + t0, coeffs, names), conds
+
+
+def binding(traj_T, s0, s1, jl, sgn, degree, names):
+    Y = fp.state_tensor(s0, s1, degree)[None]
+    m, w, j, u = fp.group_margin(Y, np.array([traj_T]), fp._rep(_lim1(jl), 1), sgn[None])
+    return {"constraint": fp.NAMES[int(w[0])], "joint": names[int(j[0])],
+            "margin": float(m[0]), "u": float(u[0])}
+
+
+def _lim1(jl):
+    return fp.JointLimits(*(getattr(jl, k)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
+
+

@@ -1,0 +1,183 @@
+"""Fixed motion time boundary polynomials and overshoot sweeps (paper 000 §6.1, Table 1).
+
+- ``fixed_time_p2p`` (planner ``fixed_time_polynomial``): the plain odd-degree polynomial with
+  an arbitrarily chosen ``tm`` -- what the paper's method improves on. Reports its overshoot
+  and whether ``tm`` lies inside the exact no-overshoot window. With ``shift_t0`` it also
+  rebuilds the motion on ``[shift_t0, shift_t0 + tm]`` and reports the largest difference of
+  position/velocity/acceleration at equal normalized times (paper fig. 6-7: zero up to round-off).
+- ``overshoot_sweep`` (planner ``overshoot_sweep``): overshoot (%) and monotonicity as a function
+  of ``tm`` over a range, each point exact (root-based), plotted with the exact window shaded.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
+
+from ...curves.polynomial import boundary_polynomial
+from ...metrics import overshoot
+from ...planners import Planner, PlanOutput, planner
+from ...spec.common import raise_problems
+from ...spec.loader import register_case
+from ...status import Status
+from . import fastpath as fp
+from .cases import P2PFields, _fmt_window
+
+
+def _no_overshoot_window(s0, s1, degree):
+    n = s0.shape[0]
+    sgn = np.sign(s1[:, 0] - s0[:, 0])
+    if np.any((sgn == 0) & (np.any(s0[:, 1:] != 0, axis=1) | np.any(s1[:, 1:] != 0, axis=1))):
+        return []  # zero displacement but moving: every tm overshoots
+    none = fp.JointLimits(np.full(n, np.nan), np.full(n, np.nan), *(np.full(n, np.inf),) * 3)
+    return fp.feasible_window(s0, s1, none, sgn, degree)
+
+
+def _conditions(s0, s1, t0, tm):
+    c = [(t0, k, s0[:, k]) for k in range(s0.shape[1])]
+    return c + [(t0 + tm, k, s1[:, k]) for k in range(s1.shape[1])]
+
+
+@register_case
+class FixedTimeCase(P2PFields):
+    """A plain boundary polynomial with a chosen motion time (no optimization)."""
+
+    kind: Literal["fixed_time_p2p"] = "fixed_time_p2p"
+    tm: PositiveFloat = Field(description="Motion time in s (chosen, not optimized).")
+    t0: FiniteFloat = Field(0.0, description="Start time in s.")
+    shift_t0: FiniteFloat | None = Field(None, description="Also plan on [shift_t0, shift_t0 + tm] and compare in normalized time.")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        raise_problems(self._p2p_problems())
+        return self
+
+
+@planner("fixed_time_polynomial", default_for=("fixed_time_p2p",))
+class FixedTimePolynomial(Planner):
+    kinds = ("fixed_time_p2p",)
+    description = "Closed-form boundary polynomial with the given motion time (paper eq. 2-13)."
+
+    def plan(self, case: FixedTimeCase) -> PlanOutput:
+        s0, s1 = case.states()
+        tr = boundary_polynomial(s0, s1, case.tm, case.degree, t0=case.t0, joint_names=case.joint_names)
+        w = _no_overshoot_window(s0, s1, case.degree)
+        inside = any(a <= case.tm <= b for a, b in w)
+        metrics = {"tm_s": case.tm, "no_overshoot_window_s": _fmt_window(w)[0] if w else None,
+                   "no_overshoot_windows_s": _fmt_window(w), "tm_in_no_overshoot_window": inside}
+        artifacts = {}
+        if case.shift_t0 is not None:
+            other = boundary_polynomial(s0, s1, case.tm, case.degree, t0=case.shift_t0,
+                                        joint_names=case.joint_names)
+            u = np.linspace(0.0, 1.0, 2001)
+            diff = max(float(np.max(np.abs(tr.sample(case.t0 + u * case.tm, k)
+                                             - other.sample(case.shift_t0 + u * case.tm, k))))
+                       for k in range(3))
+            metrics["shift_t0_s"] = case.shift_t0
+            metrics["shift_max_abs_difference"] = diff
+            artifacts["writers"] = {f"{case.name}_normalized.png":
+                                    lambda path: _plot_shift(tr, other, case, path)}
+        return PlanOutput(Status.FEASIBLE, tr, case.numeric_limits(), solver="closed-form",
+                          conditions=_conditions(s0, s1, case.t0, case.tm), fixed_timing=True,
+                          metrics=metrics, artifacts=artifacts)
+
+
+@register_case
+class OvershootSweepCase(P2PFields):
+    """Overshoot and monotonicity of the boundary polynomial as a function of tm."""
+
+    kind: Literal["overshoot_sweep"] = "overshoot_sweep"
+    tm_range: tuple[PositiveFloat, PositiveFloat] = Field(description="[lowest, highest] motion time in s.")
+    points: int = Field(200, ge=2, le=5000, description="Number of tm values (geometric spacing).")
+    show_tm: PositiveFloat | None = Field(None, description="tm of the returned trajectory (default: the top of the range).")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        p = self._p2p_problems()
+        if not self.tm_range[0] < self.tm_range[1]:
+            p.append((("tm_range",), "lowest must be < highest"))
+        raise_problems(p)
+        return self
+
+
+@planner("overshoot_sweep", default_for=("overshoot_sweep",))
+class OvershootSweep(Planner):
+    kinds = ("overshoot_sweep",)
+    description = "Exact overshoot (%) and monotonicity of the boundary polynomial vs tm."
+
+    def plan(self, case: OvershootSweepCase) -> PlanOutput:
+        s0, s1 = case.states()
+        lo, hi = case.tm_range
+        tms = np.geomspace(lo, hi, case.points)
+        pct, mono = [], []
+        for T in tms:
+            ov = overshoot(boundary_polynomial(s0, s1, T, case.degree))
+            pct.append(float(np.max(ov.percent)))
+            mono.append(bool(np.all(ov.monotone)))
+        w = _no_overshoot_window(s0, s1, case.degree)
+        # consistency of the sampled sweep with the exact window (an independent check)
+        inside = np.array([any(a <= T <= b for a, b in w) for T in tms])
+        agree = float(np.mean(inside == np.array(mono)))
+        show = case.show_tm or hi
+        tr = boundary_polynomial(s0, s1, show, case.degree, joint_names=case.joint_names)
+        metrics = {"sweep_tm_s": tms.tolist(), "sweep_overshoot_percent": pct, "sweep_monotone": mono,
+                   "no_overshoot_window_s": _fmt_window(w)[0] if w else None,
+                   "no_overshoot_windows_s": _fmt_window(w), "sweep_window_agreement": agree,
+                   "shown_tm_s": show}
+        writers = {f"{case.name}_sweep.png": lambda path: _plot_sweep(tms, pct, mono, w, case, path)}
+        return PlanOutput(Status.FEASIBLE, tr, case.numeric_limits(), solver="closed-form",
+                          conditions=_conditions(s0, s1, 0.0, show), fixed_timing=True,
+                          metrics=metrics, artifacts={"writers": writers})
+
+
+# ------------------------------------------------------------------------- plots (lazy mpl)
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _plot_sweep(tms, pct, mono, w, case, path):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(tms, pct, "-", color="C0", label="overshoot [%] (exact)")
+    bad = ~np.array(mono)
+    ax.plot(tms[bad], np.asarray(pct)[bad], ".", color="C3", ms=3, label="not monotone")
+    for a, b in w:
+        ax.axvspan(max(a, tms[0]), min(b, tms[-1]), color="C2", alpha=0.15,
+                   label="exact no-overshoot window" if a == w[0][0] else None)
+    ax.set_xscale("log")
+    ax.set_xlabel("motion time tm [s]")
+    ax.set_ylabel("overshoot [% of |xf - x0|]")
+    ax.set_title(f"{case.name}: overshoot vs motion time")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_shift(tr, other, case, path):
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for t_, lab, ls in ((tr, f"[{case.t0:g}, {case.t0 + case.tm:g}] s", "-"),
+                        (other, f"[{case.shift_t0:g}, {case.shift_t0 + case.tm:g}] s", "--")):
+        t = t_.time_grid(n=600)
+        x = t_.sample(t, 0)
+        axes[0].plot(t, x, ls, label=lab)
+        axes[1].plot((t - t_.t0) / case.tm, x, ls, label=lab)
+    axes[0].set_xlabel("time t [s]")
+    axes[1].set_xlabel("normalized time u = (t - t0) / tm")
+    for ax in axes:
+        ax.set_ylabel("position")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{case.name}: same motion, different start time (paper fig. 6-7)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,1 @@
+"""Beyond the papers: minimum-time jerk-limited motion through waypoints with full boundary states."""
