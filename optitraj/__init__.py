@@ -28,6 +28,7 @@ _LAZY = {
     "waypoint_polynomial": ("optitraj.curves.piecewise", "waypoint_polynomial"),
     "kappa_jerk": ("optitraj.metrics", "kappa_jerk"),
     "overshoot": ("optitraj.metrics", "overshoot"),
+    "draw_figure": ("optitraj.report.figures", "draw"),
 }
 
 

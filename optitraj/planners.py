@@ -25,6 +25,20 @@ from .verify import Limits
 
 
 @dataclass(frozen=True)
+class Figure:
+    """A figure (or extra file) that a method asks the report layer to draw.
+
+    Why data and not a drawing function: methods return data; every matplotlib call lives in
+    :mod:`optitraj.report`, where ``kind`` names a drawer (:data:`optitraj.report.figures.DRAWERS`)
+    called as ``drawer(path, **data)``. Planners put them in ``PlanOutput.artifacts["figures"]``
+    as ``{file name: Figure}``.
+    """
+
+    kind: str
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class PlanOutput:
     """What a planner returns (before independent verification).
 

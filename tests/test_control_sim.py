@@ -110,7 +110,7 @@ def test_both_controllers_meet_the_lab_requirement(spec, name):
         assert np.all(err < 1e-9)
     else:
         assert np.all(err > 1e-5)               # PID has no feedforward: a real error
-    assert "writers" in r.artifacts
+    assert [f.kind for f in r.artifacts["figures"].values()] == ["tracking"]
 
 
 def test_tracking_bad_input_names_the_field(tmp_path):

@@ -20,11 +20,15 @@ finite = st.floats(-5, 5, allow_nan=False)
 def test_boundary_conditions_hold_to_1e9(deg, T, s0, s1):
     m = (deg - 1) // 2
     tr = boundary_polynomial(np.array([s0]), np.array([s1]), T, deg, t0=0.0)
+    c = np.abs(tr.coeffs[0, 0])
     for k in range(m + 1):
         a = tr.sample(np.array([0.0]), k)[0, 0]
         b = tr.sample(np.array([T]), k)[0, 0]
+        # Why this bound: evaluating at t = T sums terms c_i i!/(i-k)! T^(i-k) that can be far
+        # larger than the result (degree 7, T = 20); round-off is relative to their sum
+        terms = sum(c[i] * math.perm(i, k) * T ** (i - k) for i in range(k, c.size))
         assert abs(a - s0[k]) <= 1e-9 * max(1.0, abs(s0[k]))
-        assert abs(b - s1[k]) <= 1e-9 * max(1.0, abs(s1[k]))
+        assert abs(b - s1[k]) <= 1e-9 * max(1.0, abs(s1[k])) + 1e-13 * terms
 
 
 @pytest.mark.parametrize("deg", [9, 11])

@@ -8,7 +8,6 @@ Public API::
     ComputedTorque, OuterLoop, PDLaw               model-based law + acceleration-level hook
     pid_gains, computed_torque_gains, pid_closed_loop_poles
     simulate, SimulationResult                     closed loop on solve_ivp (sim.py)
-    plot_tracking                                  desired vs actual, error, torque (plots.py)
 """
 
 from .controllers import (
@@ -34,16 +33,7 @@ from .models import (
 )
 from .sim import SimulationResult, simulate
 
-
-def plot_tracking(*args, **kwargs):
-    """See :func:`optitraj.report.control.plot_tracking` (imports matplotlib lazily)."""
-    from ..report.control import plot_tracking as _plot
-
-    return _plot(*args, **kwargs)
-
-
 __all__ = ["PID", "ComputedTorque", "Controller", "OuterLoop", "PDLaw", "RefState",
            "TorqueFunction", "computed_torque_gains", "pid_closed_loop_poles", "pid_gains",
            "RigidBody", "RigidBodyModel", "RTBModel", "forward_dynamics", "inverse_dynamics",
-           "inverse_dynamics_along", "nonlinear_torque", "SimulationResult", "simulate",
-           "plot_tracking"]
+           "inverse_dynamics_along", "nonlinear_torque", "SimulationResult", "simulate"]

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .figures import drawer
 
-def plot_tracking(result, path: str | Path, title: str | None = None) -> Path:
+
+@drawer("tracking")
+def plot_tracking(path: str | Path, *, result, title: str | None = None) -> Path:
     """Desired vs actual position, tracking error and joint torque vs time.
 
     Parameters

@@ -118,8 +118,10 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
                 from .plots import plot_result
 
                 plot_result(r, tmp / f"{r.name}.png")
-            for fname, writer in (r.artifacts.get("writers") or {}).items():
-                writer(tmp / fname)
+            for fname, fig in (r.artifacts.get("figures") or {}).items():
+                from .figures import draw
+
+                draw(fig, tmp / fname)
         (tmp / "summary.md").write_text(summary_markdown(results, spec_path))
         for fname, text in (extra_files or {}).items():
             (tmp / fname).write_text(text)

@@ -14,7 +14,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
 from ...spec.loader import register_case
 from ...status import Status
@@ -139,34 +139,6 @@ def _metrics(case: ComplianceCase, log, adm) -> dict:
     return m
 
 
-def _writer(name: str, log, adm):
-    def write(path):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
-        for j, n in enumerate("xyz"):
-            (line,) = ax[0].plot(log.t, log.x[:, j], label=f"P{n}")
-            ax[0].plot(log.t, log.plan[:, j], "--", color=line.get_color(), lw=0.9, label=f"plan {n}")
-            ax[1].plot(log.t, log.f_meas[:, j], color=line.get_color(), lw=0.7, label=f"F{n} (estimate)")
-            ax[2].plot(log.t, 1e3 * log.x_e[:, j], color=line.get_color(), label=f"Xe {n}")
-        fmin = np.max(np.broadcast_to(adm.f_min, (3,)))
-        for s in (1, -1):
-            ax[1].axhline(s * fmin, color="k", ls=":", lw=0.8)
-        ax[0].set_ylabel("position [m]"), ax[1].set_ylabel("force [N]\n(dotted: ±F_min)")
-        ax[2].set_ylabel("compliance X_e [mm]"), ax[2].set_xlabel("time [s]")
-        for a in ax:
-            a.grid(alpha=0.3), a.legend(fontsize=7, ncol=6)
-        fig.suptitle(f"{name}: active compliance (paper 004 fig. 13/14 style)")
-        fig.tight_layout()
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-
-    return write
-
-
 @planner("active_compliance", default_for=("compliance_sim",))
 class ActiveCompliance(Planner):
     kinds = ("compliance_sim",)
@@ -177,5 +149,5 @@ class ActiveCompliance(Planner):
         traj = SampledTrajectory(log.t, log.x, log.v, log.a, joint_names=("x", "y", "z"))
         return PlanOutput(Status.FEASIBLE, traj, limits=Limits(velocity=np.full(3, case.velocity_limit)),
                           solver="fixed-step simulation", metrics=_metrics(case, log, adm),
-                          artifacts={"log": log, "writers": {f"{case.name}_compliance.png":
-                                                             _writer(case.name, log, adm)}})
+                          artifacts={"log": log, "figures": {f"{case.name}_compliance.png": Figure(
+                              "compliance", {"name": case.name, "log": log, "adm": adm})}})

@@ -40,7 +40,7 @@ from ...curves.bezier import (
     optimal_k,
     position_bezier,
 )
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
 from ...spec.loader import register_case
 from ...status import Status
@@ -323,9 +323,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
     conditions = []
     for ti, s in zip(t_wp, st):
         conditions += [(float(ti), 0, s["p"]), (float(ti), 1, s["v"])]
-    from ...report.bezier import orientation_sampler, writers
-
-    sampler = orientation_sampler(segs, t_wp)
+    sampler = timing.orientation_sampler(segs, t_wp)
     tt = np.linspace(0.0, traj.tf, 4001)
     _, wv = sampler(tt)
     seg_metrics = []
@@ -360,7 +358,12 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
         objective=float(sum(s.J for s in segs)), conditions=conditions, continuity_order=1,
         message="; ".join(notes), metrics=metrics,
         artifacts={"orientation": sampler, "segments": segs,
-                   "writers": writers(case.name, segs, traj, sampler, t_wp)})
+                   "figures": {
+                       f"{case.name}_bezier.png": Figure("bezier_motion", {
+                           "name": case.name, "segs": segs, "traj": traj, "sampler": sampler,
+                           "t_wp": t_wp}),
+                       f"{case.name}_orientation.csv": Figure("bezier_orientation_csv", {
+                           "traj": traj, "sampler": sampler})}})
     return segs, out
 
 

@@ -298,3 +298,24 @@ def retime_position(curve: CubicBezier, law: Trajectory, s0: float, s1: float, T
             if fits(c):
                 return c, f"TOPP-RA at {hi:.3g} x velocity limit + warp", True
     return first[0], first[1], False
+
+
+def orientation_sampler(segs, t_wp: np.ndarray):
+    """Callable ``t (N,) -> (quaternions (N, 4), world angular velocity (N, 3))`` over the
+    whole multi-segment motion (each segment's spherical Bezier at its own time law)."""
+    def sample(t):
+        t = np.atleast_1d(np.asarray(t, float))
+        idx = np.clip(np.searchsorted(t_wp, t, side="right") - 1, 0, len(segs) - 1)
+        q = np.zeros((t.size, 4))
+        w = np.zeros((t.size, 3))
+        for i, s in enumerate(segs):
+            m = idx == i
+            if m.any():
+                q[m], w[m] = s.orientation(t[m] - t_wp[i])
+        # one continuous sign along the motion (same rotations), for readable plots/CSV
+        for j in range(1, t.size):
+            if q[j] @ q[j - 1] < 0:
+                q[j] = -q[j]
+        return q, w
+
+    return sample

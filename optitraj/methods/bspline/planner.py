@@ -23,7 +23,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ...curves.bspline import interpolate
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...spec.common import CaseBase, StrictModel, raise_problems
 from ...spec.loader import register_case
 from ...status import Status
@@ -280,9 +280,9 @@ class BSplineJerkDeformation(Planner):
         q_key = np.array(robot.ik(tuple(P.T))).T  # independent: IK of the key poses
         conds = [(float(tk), 0, q_key[i]) for i, tk in enumerate(ev["times"])]
         conds += [(0.0, 1, np.zeros(6)), (float(case.T_total), 1, np.zeros(6))]
-        from ...report.bspline import door_writers
-
         return PlanOutput(status, traj, limits=limits, objective=None, solver=(
             "ipopt" if runs else "closed-form"), message=msg, metrics=m,
             conditions=conds, fixed_timing=not runs, solver_stats={"runs": runs},
-            artifacts={"unit": "rad", "writers": door_writers(case.name, ev, P, mot)})
+            artifacts={"unit": "rad", "figures": {
+                f"{case.name}_path.png": Figure("door_path", {"name": case.name, "ev": ev, "P": P}),
+                f"{case.name}_joints.png": Figure("door_joints", {"name": case.name, "ev": ev, "mot": mot})}})

@@ -18,7 +18,7 @@ from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 
 from ...curves.polynomial import boundary_polynomial
 from ...metrics import overshoot
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...spec.common import raise_problems
 from ...spec.loader import register_case
 from ...status import Status
@@ -77,8 +77,8 @@ class FixedTimePolynomial(Planner):
                        for k in range(3))
             metrics["shift_t0_s"] = case.shift_t0
             metrics["shift_max_abs_difference"] = diff
-            artifacts["writers"] = {f"{case.name}_normalized.png":
-                                    lambda path: _plot_shift(tr, other, case, path)}
+            artifacts["figures"] = {f"{case.name}_normalized.png": Figure(
+                "normalized_shift", {"tr": tr, "other": other, "case": case})}
         return PlanOutput(Status.FEASIBLE, tr, case.numeric_limits(), solver="closed-form",
                           conditions=_conditions(s0, s1, case.t0, case.tm), fixed_timing=True,
                           metrics=metrics, artifacts=artifacts)
@@ -126,58 +126,8 @@ class OvershootSweep(Planner):
                    "no_overshoot_window_s": _fmt_window(w)[0] if w else None,
                    "no_overshoot_windows_s": _fmt_window(w), "sweep_window_agreement": agree,
                    "shown_tm_s": show}
-        writers = {f"{case.name}_sweep.png": lambda path: _plot_sweep(tms, pct, mono, w, case, path)}
+        figures = {f"{case.name}_sweep.png": Figure(
+            "overshoot_sweep", {"tms": tms, "pct": pct, "mono": mono, "w": w, "case": case})}
         return PlanOutput(Status.FEASIBLE, tr, case.numeric_limits(), solver="closed-form",
                           conditions=_conditions(s0, s1, 0.0, show), fixed_timing=True,
-                          metrics=metrics, artifacts={"writers": writers})
-
-
-# ------------------------------------------------------------------------- plots (lazy mpl)
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _plot_sweep(tms, pct, mono, w, case, path):
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(tms, pct, "-", color="C0", label="overshoot [%] (exact)")
-    bad = ~np.array(mono)
-    ax.plot(tms[bad], np.asarray(pct)[bad], ".", color="C3", ms=3, label="not monotone")
-    for a, b in w:
-        ax.axvspan(max(a, tms[0]), min(b, tms[-1]), color="C2", alpha=0.15,
-                   label="exact no-overshoot window" if a == w[0][0] else None)
-    ax.set_xscale("log")
-    ax.set_xlabel("motion time tm [s]")
-    ax.set_ylabel("overshoot [% of |xf - x0|]")
-    ax.set_title(f"{case.name}: overshoot vs motion time")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def _plot_shift(tr, other, case, path):
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for t_, lab, ls in ((tr, f"[{case.t0:g}, {case.t0 + case.tm:g}] s", "-"),
-                        (other, f"[{case.shift_t0:g}, {case.shift_t0 + case.tm:g}] s", "--")):
-        t = t_.time_grid(n=600)
-        x = t_.sample(t, 0)
-        axes[0].plot(t, x, ls, label=lab)
-        axes[1].plot((t - t_.t0) / case.tm, x, ls, label=lab)
-    axes[0].set_xlabel("time t [s]")
-    axes[1].set_xlabel("normalized time u = (t - t0) / tm")
-    for ax in axes:
-        ax.set_ylabel("position")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(f"{case.name}: same motion, different start time (paper fig. 6-7)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+                          metrics=metrics, artifacts={"figures": figures})

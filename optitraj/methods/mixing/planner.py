@@ -29,7 +29,7 @@ from pydantic import Field, model_validator
 
 from ...control import simulate
 from ...control.mixing import VARIANTS, MixingControl, mixing_law
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...robots.power_cable import PowerCableArm
 from ...spec.common import LimitsSpec, PositiveFloat, raise_problems
 from ...spec.loader import register_case
@@ -270,21 +270,15 @@ class MixingControlSim(Planner):
                    "tracked_within_limits": {f"{v}/{s}": results[v][s]["within_limits"]
                                              for v in case.variants for s in SCENARIOS}}
 
-        def _summary_png(path, sims=sims, case=case):
-            from ...control.mixing import plot_mixing
-
-            plot_mixing(sims, case.variants, SCENARIOS, case.joint_names, units, sc, path,
-                        f"{case.name}: mixing control, w = {case.bandwidth:g} rad/s")
-
-        writers = {f"{case.name}_mixing.png": _summary_png}
+        figures = {f"{case.name}_mixing.png": Figure("mixing_summary", {
+            "sims": sims, "variants": case.variants, "scenarios": SCENARIOS,
+            "names": case.joint_names, "units": units, "scales": sc,
+            "title": f"{case.name}: mixing control, w = {case.bandwidth:g} rad/s"})}
         for v in case.variants:
-            def _variant_png(path, v=v, sims=sims):
-                from ...control.mixing import plot_variant
-
-                plot_variant({s: sims[(v, s)] for s in SCENARIOS}, case.joint_names, units, sc,
-                             path, f"{case.name}: {v.upper()} mixing control")
-            writers[f"{case.name}_mixing_{v}.png"] = _variant_png
+            figures[f"{case.name}_mixing_{v}.png"] = Figure("mixing_variant", {
+                "sims": {s: sims[(v, s)] for s in SCENARIOS}, "names": case.joint_names,
+                "units": units, "scales": sc, "title": f"{case.name}: {v.upper()} mixing control"})
         return PlanOutput(status=status, trajectory=ref, limits=lim, objective=tm,
                           solver=f"{case.reference_planner} + solve_ivp", message=message,
                           conditions=conds, metrics=metrics,
-                          artifacts={"writers": writers, "simulations": sims})
+                          artifacts={"figures": figures, "simulations": sims})

@@ -34,7 +34,7 @@ from ...control import (
     pid_gains,
     simulate,
 )
-from ...planners import Planner, PlanOutput, planner
+from ...planners import Figure, Planner, PlanOutput, planner
 from ...robots.scara import Scara, ScaraParams
 from ...spec.common import PositiveFloat, raise_problems
 from ...spec.loader import register_case
@@ -144,14 +144,10 @@ class ScaraTrackingSim(Planner):
         title = (f"{case.name}: {case.controller}, BW {case.bandwidth:g} rad/s, "
                  f"{metrics['mode']}" + (", plant mismatch" if case.plant_mismatch else ""))
 
-        def _writer(path, sim=sim, title=title):
-            from ...report.control import plot_tracking
-
-            plot_tracking(sim, path, title)
-
         return PlanOutput(status=status, trajectory=ref, limits=lim, objective=s.T,
                           solver="closed-form + solve_ivp", message=msg,
                           conditions=rest_conditions(0.0, qs) + rest_conditions(s.T, qe),
                           metrics=metrics,
-                          artifacts={"writers": {f"{case.name}_tracking.png": _writer},
+                          artifacts={"figures": {f"{case.name}_tracking.png": Figure(
+                              "tracking", {"result": sim, "title": title})},
                                      "simulation": sim})
