@@ -10,7 +10,8 @@ import pytest
 rtb = pytest.importorskip("roboticstoolbox")
 sm_base = pytest.importorskip("spatialmath.base")
 
-from optitraj.robots.dh import DHChain, IKResult, pose_error, rotvec_from_matrix  # noqa: E402
+from optitraj.robots.dh import DHChain  # noqa: E402
+from optitraj.robots.pose import IKResult, pose_error, rotvec_from_matrix  # noqa: E402
 from optitraj.robots.puma560 import (  # noqa: E402
     CORKE_RANGE_DEG,
     NOMINAL_Q,

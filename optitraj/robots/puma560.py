@@ -47,7 +47,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from optitraj.robots.dh import DHChain
+from .dh import DHChain
 
 FloatArray = NDArray[np.float64]
 

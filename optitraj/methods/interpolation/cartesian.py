@@ -111,7 +111,7 @@ class CartesianPolynomial(Planner):
     description = "Straight-line pose interpolation with a polynomial time law + numeric IK."
 
     def plan(self, case: CartesianCase) -> PlanOutput:
-        from ...robots.dh import rotvec_from_matrix
+        from ...robots.pose import rotvec_from_matrix
         from ...robots.puma560 import puma560
 
         robot = puma560(joint_limits=case.joint_limits)
