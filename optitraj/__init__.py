@@ -46,5 +46,10 @@ def __getattr__(name):
     raise AttributeError(f"module 'optitraj' has no attribute {name!r}")
 
 
+def __dir__():
+    # Why: the lazy names are public too; dir() and tab completion should show them
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = ["Limits", "OptitrajError", "SampledTrajectory", "SpecError", "Status", "Trajectory",
            "UserError", "Verification", "exact_peaks", "read_csv", "verify", *_LAZY]

@@ -1,0 +1,47 @@
+site_name: optitraj
+site_description: Trajectory-optimization methods from the robotics literature, posed as real optimization problems, verified exactly, compared with TOPP-RA and Ruckig.
+repo_name: optitraj
+docs_dir: docs
+site_dir: build/site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Home: index.md
+  - User guide:
+      - Specs, solving, certifying: guide.md
+      - result.json fields: result-json.md
+      - Waypoints beyond the papers: waypoints.md
+      - Benchmarks: benchmarks.md
+  - Reproduction of the papers:
+      - Overview: reproduction.md
+      - "000 power-cable robot": reproduction/000.md
+      - "000 mixing control": reproduction/000_mixing.md
+      - "001 6-RSS parallel robot": reproduction/001.md
+      - "002 PUMA560": reproduction/002.md
+      - "003 SCARA lab": reproduction/003.md
+      - "004 lightweight arm": reproduction/004.md
+  - API reference: api.md
+  - Architecture: architecture.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            show_signature_annotations: false
+            merge_init_into_class: true
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+  - pymdownx.superfences

@@ -1,0 +1,18 @@
+"""The documentation site builds in strict mode (broken links, missing pages, bad API
+references and docstring problems are errors), as a user or CI would build it."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_docs_build_strict(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q",
+                          "-d", str(tmp_path / "site")], cwd=ROOT, capture_output=True, text=True,
+                         env={**os.environ, "NO_MKDOCS_2_WARNING": "1"}, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    page = (tmp_path / "site" / "api" / "index.html").read_text()
+    assert "load_spec" in page and "Trajectory" in page  # the API reference was generated
