@@ -11,6 +11,11 @@ Typical use::
 
 __version__ = "0.1.0"
 
+import logging as _logging  # noqa: E402
+
+# Why a NullHandler: a library logs, the application decides where it goes (``optitraj -v``)
+_logging.getLogger("optitraj").addHandler(_logging.NullHandler())
+
 from .errors import OptitrajError, SpecError, UserError  # noqa: E402
 from .status import Status  # noqa: E402
 from .trajectory import SampledTrajectory, Trajectory, read_csv  # noqa: E402

@@ -7,6 +7,7 @@ backend reports its outcome; this module is the single place that translates (CV
 
 from __future__ import annotations
 
+import logging
 from typing import Any
 
 from .status import Status
@@ -55,3 +56,13 @@ def ipopt_status(return_status: str) -> Status:
 
 def cvxpy_status(status: str) -> Status:
     return CVXPY_STATUS.get(str(status), Status.SOLVER_FAILED)
+
+
+def quiet_toppra() -> None:
+    """Keep TOPP-RA's own logging at WARNING.
+
+    Why not ``toppra.setup_logging``: it adds a handler on every call (2, 3, 4 handlers after
+    three solves, each line printed that many times); a level on toppra's logger adds nothing
+    and leaves the handlers to the application.
+    """
+    logging.getLogger("toppra").setLevel(logging.WARNING)

@@ -24,6 +24,17 @@ err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 
+@app.callback()
+def _main(verbose: Annotated[int, typer.Option("--verbose", "-v", count=True,
+                                              help="Log progress to stderr (-v info, -vv debug).")] = 0) -> None:
+    """optitraj: trajectory optimization from the literature, verified exactly."""
+    if verbose:
+        import logging
+
+        logging.basicConfig(level=logging.DEBUG if verbose > 1 else logging.INFO,
+                            format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+
+
 def _user_error(exc: Exception) -> None:
     err_console.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
     raise typer.Exit(EXIT_INVALID)

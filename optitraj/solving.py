@@ -6,6 +6,7 @@ planner) -> metrics -> frozen :class:`SolveResult`.
 
 from __future__ import annotations
 
+import logging
 import time
 import traceback
 from dataclasses import dataclass, field, replace
@@ -20,6 +21,8 @@ from .spec.loader import Spec, _ensure_registered
 from .status import Status
 from .trajectory import SampledTrajectory, Trajectory
 from .verify import Limits, Verification, time_scale_to_fit, verify
+
+log = logging.getLogger("optitraj")
 
 
 @dataclass(frozen=True)
@@ -213,6 +216,7 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     p = get_planner(planner, case)
     reason = p.accepts(case)
     if reason is not None:
+        log.info("%s: %s does not take it: %s", case.name, p.name, reason)
         return SolveResult(case.name, case.kind, p.name, Status.UNSUPPORTED, None, None,
                            Limits(), message=reason)
     p.warm_up()
@@ -251,7 +255,12 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     paper = getattr(case, "paper", None)
     if paper:
         out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})
-    return _finish(case, p, out, elapsed)
+    result = _finish(case, p, out, elapsed)
+    log.info("%s: %s -> %s in %.4g s, %s", case.name, p.name, result.status.value, elapsed,
+             "certified" if result.certified else "NOT certified")
+    log.debug("%s: solver stats %s", case.name, {k: v for k, v in out.solver_stats.items()
+                                                   if isinstance(v, (int, float, str))})
+    return result
 
 
 def solve(problem, planner: str | Planner | None = None, cases: list[str] | None = None):

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..backends import quiet_toppra
 from ..certification import ruckig_to_trajectory, toppra_to_trajectory
 from ..planners import Planner, PlanOutput, planner
 from ..status import Status
@@ -87,7 +88,7 @@ class ToppraPath(Planner):
         import toppra.algorithm as algo
         import toppra.constraint as constraint
 
-        ta.setup_logging("WARNING")
+        quiet_toppra()
         lim = case.numeric_limits()
         q = case.q()
         chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...backends import quiet_toppra
 from ...certification import as_trajectory
 from ...curves.bspline import interpolate
 from ...planners import Planner, PlanOutput, planner
@@ -35,7 +36,7 @@ class BSplineToppra(Planner):
 
         from ...robots.rss_parallel import RSSParallel
 
-        ta.setup_logging("WARNING")
+        quiet_toppra()
         robot = RSSParallel()
         P = door_key_poses(case.path.b_a, case.path.h_a, case.path.blend, case.path.z0,
                            np.asarray(case.path.rotations_deg))

@@ -1,0 +1,59 @@
+"""Library conventions a researcher relies on: one version, discoverable names, a library
+logger that the CLI turns on with -v, TOPP-RA's logging configured without piling handlers."""
+
+import importlib.metadata
+import logging
+import subprocess
+import sys
+from pathlib import Path
+
+import optitraj as ot
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_one_version_for_the_package_metadata_and_the_module():
+    assert importlib.metadata.version("optitraj") == ot.__version__
+
+
+def test_dir_lists_the_lazy_public_names():
+    names = dir(ot)
+    for n in ("solve", "load_spec", "parse_spec", "certify", "PLANNERS", "SolveResult",
+              "draw_figure", "Trajectory", "verify"):
+        assert n in names
+    assert set(ot.__all__) <= set(names)
+
+
+def test_py_typed_ships_with_the_package():
+    assert (Path(ot.__file__).parent / "py.typed").exists()
+
+
+def test_library_logs_to_its_own_logger(caplog):
+    spec = ot.load_spec(ROOT / "problems" / "puma560_polynomial_joint.yaml")
+    with caplog.at_level(logging.INFO, logger="optitraj"):
+        r = ot.solve(spec.case("quintic"))
+    msgs = [rec.getMessage() for rec in caplog.records if rec.name == "optitraj"]
+    assert any(m.startswith("quintic: polynomial_interpolation -> ") and
+               ("NOT certified" not in m) == r.certified for m in msgs)
+
+
+def test_cli_verbose_prints_the_log_and_quiet_does_not():
+    spec = str(ROOT / "problems" / "puma560_polynomial_joint.yaml")
+    cmd = [sys.executable, "-m", "optitraj.cli"]
+    loud = subprocess.run(cmd + ["-v", "solve", spec, "-c", "quintic"], capture_output=True, text=True)
+    quiet = subprocess.run(cmd + ["solve", spec, "-c", "quintic"], capture_output=True, text=True)
+    assert "INFO optitraj: quintic: polynomial_interpolation" in loud.stderr
+    assert "INFO optitraj" not in quiet.stderr
+    assert loud.returncode == quiet.returncode
+
+
+def test_toppra_logging_is_configured_without_adding_handlers():
+    spec = ot.load_spec(ROOT / "problems" / "waypoints_min_time.yaml")
+    case = spec.case("seven_dof_rest_chain")
+    lg = logging.getLogger("toppra")
+    ot.solve(case, planner="toppra_path")
+    before = len(lg.handlers)
+    for _ in range(3):
+        ot.solve(case, planner="toppra_path")
+    assert len(lg.handlers) == before
+    assert lg.level == logging.WARNING
