@@ -46,29 +46,43 @@ class Limits:
             v = getattr(self, name)
             if v is None:
                 continue
-            a = np.array(v, dtype=float)
+            try:
+                a = np.array(v, dtype=float)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} limits must be numbers, got {v!r}") from None
             if name == "position":
                 a = np.atleast_2d(a)
-                if a.shape[-1] != 2 or np.any(a[:, 0] >= a[:, 1]):
-                    raise ValueError("position limits must be (n, 2) with lower < upper")
+                if a.ndim != 2 or a.shape[-1] != 2 or np.any(~(a[:, 0] < a[:, 1])):
+                    raise ValueError("position limits must be [lower, upper] or one such pair per "
+                                     f"joint (shape (n, 2)) with lower < upper, got shape {a.shape}")
             else:
                 a = np.atleast_1d(a)
+                if a.ndim != 1:
+                    raise ValueError(f"{name} limits must be one number or one per joint, got "
+                                     f"shape {a.shape}")
                 if np.any(~(a > 0)):
                     raise ValueError(f"{name} limits must be > 0")
             a.setflags(write=False)
             object.__setattr__(self, name, a)
 
     def for_joints(self, n: int) -> "Limits":
-        """Broadcast scalar limits to ``n`` joints."""
+        """Broadcast scalar limits to ``n`` joints.
+
+        Raises
+        ------
+        ValueError
+            When a limit has neither one value nor ``n`` values (names the limit).
+        """
         kw = {}
         for name in QUANTITIES:
             v = getattr(self, name)
             if v is None:
                 kw[name] = None
-            elif name == "position":
-                kw[name] = np.broadcast_to(v, (n, 2)).copy()
-            else:
-                kw[name] = np.broadcast_to(v, (n,)).copy()
+                continue
+            if len(v) not in (1, n):
+                raise ValueError(f"{name} limits: {len(v)} values for {n} joints (give one value "
+                                 f"for all joints or one per joint)")
+            kw[name] = np.broadcast_to(v, (n, 2) if name == "position" else (n,)).copy()
         return Limits(**kw)
 
     def to_dict(self) -> dict[str, Any]:

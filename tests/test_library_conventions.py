@@ -57,3 +57,18 @@ def test_toppra_logging_is_configured_without_adding_handlers():
         ot.solve(case, planner="toppra_path")
     assert len(lg.handlers) == before
     assert lg.level == logging.WARNING
+
+
+def test_limits_with_a_wrong_number_of_values_name_the_limit():
+    import pytest
+
+    traj = ot.waypoint_polynomial([0, 1, 2], [[0, 0], [1, 1], [2, 2]])
+    with pytest.raises(ValueError, match=r"^velocity limits: 3 values for 2 joints"):
+        ot.verify(traj, ot.Limits(velocity=[1.0, 2.0, 3.0]))
+    with pytest.raises(ValueError, match=r"^position limits: 3 values for 2 joints"):
+        ot.Limits(position=[[0, 1], [0, 2], [0, 3]]).for_joints(2)
+    with pytest.raises(ValueError, match="acceleration limits must be one number or one per joint"):
+        ot.Limits(acceleration=[[1.0, 2.0]])
+    # one value, or one per joint, broadcasts
+    assert ot.Limits(velocity=[5.0]).for_joints(2).velocity.tolist() == [5.0, 5.0]
+    assert ot.Limits(velocity=[5.0, 6.0]).for_joints(2).velocity.tolist() == [5.0, 6.0]
