@@ -124,6 +124,9 @@ def solve(
     With a folder, every *.yaml in it is solved into OUT/<spec name>/ and OUT/summary.md
     indexes them. Exit 0 if every case is solved and certified, 1 otherwise, 2 on bad input.
     """
+    from .spec.bundled import resolve_spec
+
+    spec = resolve_spec(spec)
     if planner is not None:
         from .planners import load_planners
 
@@ -270,8 +273,10 @@ def bench(
 def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
     """Check SPEC and list every problem with its field path; exit 2 if invalid."""
     from .errors import UserError
+    from .spec.bundled import resolve_spec
     from .spec.loader import load_spec
 
+    spec = resolve_spec(spec)
     try:
         s = load_spec(spec)
     except UserError as exc:
@@ -294,7 +299,7 @@ def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Writ
 
 
 @app.command("list")
-def list_(problems: Annotated[Path, typer.Option(help="Folder of specs.")] = Path("problems")) -> None:
+def list_(problems: Annotated[Optional[Path], typer.Option(help="Folder of specs (default: ./problems if it exists, else the bundled specs).")] = None) -> None:
     """List case kinds, planners and the bundled problem specs."""
     from .errors import UserError
     from .planners import DEFAULT_PLANNER, load_planners
@@ -311,6 +316,10 @@ def list_(problems: Annotated[Path, typer.Option(help="Folder of specs.")] = Pat
         doc = (model.__doc__ or "").strip().splitlines()[0]
         t.add_row(kind, DEFAULT_PLANNER.get(kind, "–"), ", ".join(names), doc)
     console.print(t)
+    if problems is None:
+        from .spec.bundled import bundled_dir
+
+        problems = Path("problems") if Path("problems").is_dir() else bundled_dir()
     if problems.is_dir():
         t2 = Table(title=f"problems in {problems}/", title_justify="left")
         t2.add_column("spec")

@@ -72,3 +72,20 @@ def test_limits_with_a_wrong_number_of_values_name_the_limit():
     # one value, or one per joint, broadcasts
     assert ot.Limits(velocity=[5.0]).for_joints(2).velocity.tolist() == [5.0, 5.0]
     assert ot.Limits(velocity=[5.0, 6.0]).for_joints(2).velocity.tolist() == [5.0, 6.0]
+
+
+def test_bundled_specs_work_from_any_folder(tmp_path):
+    from optitraj.spec.bundled import bundled_specs, resolve_spec
+
+    names = sorted(p.name for p in bundled_specs())
+    assert names == sorted(p.name for p in (ROOT / "problems").glob("*.yaml"))
+    assert resolve_spec("scara_lab") == resolve_spec("problems/scara_lab.yaml") != Path("scara_lab")
+    assert resolve_spec("no_such_spec") == Path("no_such_spec")  # the loader reports it
+    cmd = [sys.executable, "-m", "optitraj.cli"]
+    out = subprocess.run(cmd + ["list"], cwd=tmp_path, capture_output=True, text=True)
+    assert out.returncode == 0 and "scara_lab.yaml" in out.stdout
+    out = subprocess.run(cmd + ["validate", "scara_lab"], cwd=tmp_path, capture_output=True, text=True)
+    assert out.returncode == 0 and "valid — 9 case(s)" in out.stdout
+    out = subprocess.run(cmd + ["solve", "puma560_polynomial_joint", "-c", "quintic"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "quintic" in out.stdout
