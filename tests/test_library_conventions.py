@@ -79,7 +79,7 @@ def test_bundled_specs_work_from_any_folder(tmp_path):
 
     names = sorted(p.name for p in bundled_specs())
     assert names == sorted(p.name for p in (ROOT / "problems").glob("*.yaml"))
-    assert resolve_spec("scara_lab") == resolve_spec("problems/scara_lab.yaml") != Path("scara_lab")
+    assert resolve_spec("scara_lab").resolve() == (ROOT / "problems" / "scara_lab.yaml").resolve()
     assert resolve_spec("no_such_spec") == Path("no_such_spec")  # the loader reports it
     cmd = [sys.executable, "-m", "optitraj.cli"]
     out = subprocess.run(cmd + ["list"], cwd=tmp_path, capture_output=True, text=True)
