@@ -3,8 +3,15 @@
 Convention: ``q = [w, x, y, z]`` (scalar first), Hamilton product, active rotations; a
 quaternion maps body vectors to world vectors. Angular velocities are expressed in the WORLD
 frame: ``omega = 2 vec(q_dot ⊗ conj(q))``, so turning ``q`` by angle ``phi`` about a world
-axis ``z`` is ``exp(phi z / 2) ⊗ q``. Every function is vectorized over leading axes
+axis ``z`` is ``from_rotvec(phi z) ⊗ q``. Every function is vectorized over leading axes
 (shape ``(..., 4)`` for quaternions, ``(..., 3)`` for vectors).
+
+Rotation vectors, roll-pitch-yaw, matrices and angles are :class:`scipy.spatial.transform.Rotation`,
+which stores quaternions scalar LAST ``[x, y, z, w]``; this module converts at the boundary
+(:func:`_rot`, :func:`_quat`) so the rest of the package, the specs and the CSV outputs keep
+``[w, x, y, z]``. Signs are kept as scipy computes them (no canonical ``w >= 0``), which are the
+signs of the half-angle formulas, so hemisphere choices made by the callers survive. The
+Hamilton product and slerp stay in numpy (see their notes: speed in the Bezier inner loop).
 """
 
 from __future__ import annotations
@@ -12,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 _EPS = 1e-12
 
@@ -62,8 +70,26 @@ def checked(q, reference=None) -> NormalizedQuaternion:
     return NormalizedQuaternion(u, norm, flipped)
 
 
+def _rot(q) -> Rotation:
+    """Rotation(s) of ``[w, x, y, z]`` quaternion(s) of shape (..., 4), flattened to (N, 4)."""
+    q = np.asarray(q, dtype=float)
+    return Rotation.from_quat(q.reshape(-1, 4)[:, [1, 2, 3, 0]])
+
+
+def _quat(r: Rotation, shape: tuple[int, ...]) -> np.ndarray:
+    """``[w, x, y, z]`` quaternions of ``r``, reshaped to ``shape + (4,)``."""
+    return r.as_quat()[:, [3, 0, 1, 2]].reshape(*shape, 4)
+
+
 def mul(p, q) -> np.ndarray:
-    """Hamilton product ``p ⊗ q``, shapes broadcast over (..., 4)."""
+    """Hamilton product ``p ⊗ q``, shapes broadcast over (..., 4).
+
+    Why not ``Rotation.__mul__``: this is the product of arbitrary quaternions (the angular
+    rate ``2 vec(dq ⊗ q*)`` multiplies a non-unit derivative, which a ``Rotation`` would
+    normalize), and it sits in the inner loop of the spherical Bezier; scipy's composition
+    measured 6x slower (537 vs 93 us for 500 pairs, scipy 1.17). Checked against
+    ``Rotation`` composition in tests/test_quaternion.py.
+    """
     p, q = np.asarray(p, float), np.asarray(q, float)
     pw, px, py, pz = np.moveaxis(p, -1, 0)
     qw, qx, qy, qz = np.moveaxis(q, -1, 0)
@@ -79,39 +105,28 @@ def conj(q) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def exp_map(v) -> np.ndarray:
-    """Quaternion ``exp(v)`` of a pure vector ``v`` (..., 3): rotation by ``2|v|`` about ``v``."""
-    v = np.asarray(v, float)
-    a = np.linalg.norm(v, axis=-1, keepdims=True)
-    # Why sinc: exact and smooth at a = 0 (np.sinc(x) = sin(pi x)/(pi x))
-    s = np.sinc(a / np.pi)
-    return np.concatenate([np.cos(a), s * v], axis=-1)
-
-
-def log_map(q) -> np.ndarray:
-    """Vector ``log(q)`` (..., 3) of a unit quaternion, on the short way (|log| <= pi/2)."""
-    q = np.asarray(q, float)
-    q = np.where(q[..., :1] < 0, -q, q)
-    w = np.clip(q[..., :1], -1.0, 1.0)
-    v = q[..., 1:]
-    s = np.linalg.norm(v, axis=-1, keepdims=True)
-    a = np.arctan2(s, w)
-    fac = np.where(s > 1e-15, a / np.where(s > 1e-15, s, 1.0), 1.0)
-    return fac * v
-
-
 def from_rotvec(r) -> np.ndarray:
-    """Quaternion of the rotation vector ``r`` (..., 3) (axis times angle)."""
-    return exp_map(0.5 * np.asarray(r, float))
+    """Quaternion of the rotation vector ``r`` (..., 3) (axis times angle), ``w = cos(|r|/2)``."""
+    r = np.asarray(r, float)
+    return _quat(Rotation.from_rotvec(r.reshape(-1, 3)), r.shape[:-1])
 
 
 def to_rotvec(q) -> np.ndarray:
-    """Rotation vector (..., 3) of a unit quaternion (angle in [0, pi])."""
-    return 2.0 * log_map(q)
+    """Rotation vector (..., 3) of a unit quaternion (angle in [0, pi], the short way)."""
+    q = np.asarray(q, float)
+    return _rot(q).as_rotvec().reshape(*q.shape[:-1], 3)
 
 
 def slerp(p, q, t) -> np.ndarray:
-    """Spherical linear interpolation ``p (p^-1 q)^t`` along the short way; t broadcasts."""
+    """Spherical linear interpolation ``p (p^-1 q)^t`` along the short way; t broadcasts.
+
+    The result is in the hemisphere of ``p`` (``p = slerp(p, q, 0)``, ``±q = slerp(p, q, 1)``).
+    Why not ``scipy.spatial.transform.Slerp``: it interpolates one sequence of key rotations,
+    while de Casteljau needs a different pair ``(p_i, q_i)`` for every sample; the same
+    geodesic through ``Rotation`` (``p * from_rotvec(t rotvec(p^-1 q))``) agreed to 4e-16 but
+    made solving problems/lightweight_arm_bezier.yaml 1.5x slower (9.7 s vs 5.2-7.6 s, medians
+    on a shared machine). Checked against ``Slerp`` in tests/test_quaternion.py.
+    """
     p, q = np.asarray(p, float), np.asarray(q, float)
     t = np.asarray(t, float)[..., None]
     d = np.sum(p * q, axis=-1, keepdims=True)
@@ -130,26 +145,16 @@ def slerp(p, q, t) -> np.ndarray:
 def from_rpy(rpy) -> np.ndarray:
     """Quaternion of roll-pitch-yaw ``R = Rz(yaw) Ry(pitch) Rx(roll)``; rpy (..., 3) in rad."""
     rpy = np.asarray(rpy, float)
-    ex = np.array([1.0, 0, 0])
-    ey = np.array([0, 1.0, 0])
-    ez = np.array([0, 0, 1.0])
-    qx = from_rotvec(rpy[..., :1] * ex)
-    qy = from_rotvec(rpy[..., 1:2] * ey)
-    qz = from_rotvec(rpy[..., 2:3] * ez)
-    return mul(qz, mul(qy, qx))
+    return _quat(Rotation.from_euler("ZYX", rpy.reshape(-1, 3)[:, ::-1]), rpy.shape[:-1])
 
 
 def to_matrix(q) -> np.ndarray:
     """Rotation matrix (..., 3, 3) of a unit quaternion."""
-    w, x, y, z = np.moveaxis(normalize(q), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    q = normalize(q)
+    return _rot(q).as_matrix().reshape(*q.shape[:-1], 3, 3)
 
 
 def angle_between(p, q) -> np.ndarray:
     """Rotation angle (rad, in [0, pi]) of ``p^-1 q``."""
-    d = np.abs(np.sum(np.asarray(p, float) * np.asarray(q, float), axis=-1))
-    return 2.0 * np.arccos(np.clip(d, -1.0, 1.0))
+    p, q = np.broadcast_arrays(np.asarray(p, float), np.asarray(q, float))
+    return (_rot(p).inv() * _rot(q)).magnitude().reshape(p.shape[:-1])
