@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import base64
 import csv
-import html
 import io
 import platform
 import statistics
 from collections import defaultdict
-from importlib import metadata
+from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
+import jinja2
 import numpy as np
+from markdown_it import MarkdownIt
 
 FIELDS = ("family", "problem", "size", "method", "status", "duration_s", "duration_ratio",
           "certified", "certificate", "worst_ratio", "position_ratio", "velocity_ratio",
@@ -233,6 +234,8 @@ def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], q
               "(raw Ruckig latency: benchmarks/bench_min_time.py).", ""]
     for n in notes:
         lines.append(f"- {n}")
+    if notes:
+        lines.append("")  # Why: without it the next line continues the last list item
     for name in images:
         lines += [f"![{name}]({name})", ""]
     lines += ["## Machine", ""] + [f"- {k}: {v}" for k, v in machine_info().items()]
@@ -240,38 +243,22 @@ def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], q
 
 
 def report_html(markdown_text: str, images: dict[str, bytes]) -> str:
-    """A small Markdown subset (headings, tables, lists, images) to self-contained HTML."""
-    out = ["<!doctype html><html><head><meta charset='utf-8'><title>optitraj benchmark</title>",
-           "<style>body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-           "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;"
-           "text-align:right}td:first-child,th:first-child{text-align:left}tr:nth-child(even){background:#f6f6f6}"
-           "img{max-width:100%}</style></head><body>"]
-    rows: list[list[str]] = []
+    """Self-contained HTML of the report's Markdown: CommonMark plus tables (markdown-it-py),
+    images embedded as PNG data URIs, page layout from the Jinja2 template ``report.html.j2``.
 
-    def flush():
-        if rows:
-            out.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in rows[0]) + "</tr>")
-            for r in rows[2:]:
-                out.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>")
-            out.append("</table>")
-            rows.clear()
-
-    for line in markdown_text.splitlines():
-        if line.startswith("|"):
-            rows.append([c.strip() for c in line.strip("|").split("|")])
-            continue
-        flush()
-        if line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
-        elif line.startswith("!["):
-            name = line[line.index("(") + 1 : line.rindex(")")]
-            data = base64.b64encode(images.get(name, b"")).decode()
-            out.append(f"<p><img alt='{html.escape(name)}' src='data:image/png;base64,{data}'></p>")
-        elif line.startswith("- "):
-            out.append(f"<li>{html.escape(line[2:])}</li>")
-        elif line.strip():
-            out.append(f"<p>{html.escape(line)}</p>")
-    flush()
-    out.append("</body></html>")
-    return "\n".join(out)
+    Raw HTML in the Markdown is escaped, not passed through (notes may quote user input).
+    """
+    md = MarkdownIt("commonmark", {"html": False}).enable("table")
+    tokens = md.parse(markdown_text)
+    title = next((tokens[i + 1].content for i, t in enumerate(tokens)
+                  if t.type == "heading_open" and t.tag == "h1"), "optitraj benchmark")
+    for tok in tokens:
+        for child in tok.children or ():
+            src = child.attrGet("src") if child.type == "image" else None
+            if src in images:
+                child.attrSet("src", "data:image/png;base64,"
+                              + base64.b64encode(images[src]).decode("ascii"))
+    body = md.renderer.render(tokens, md.options, {})
+    template = resources.files(__package__).joinpath("report.html.j2").read_text(encoding="utf-8")
+    env = jinja2.Environment(autoescape=True, keep_trailing_newline=True)
+    return env.from_string(template).render(title=title, body=body)
