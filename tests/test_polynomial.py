@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.interpolate import BPoly
 
 from optitraj.curves import boundary_polynomial, rest_to_rest_peak_factors, waypoint_polynomial
 from optitraj.curves.piecewise import continuity_orders
@@ -23,8 +24,11 @@ def test_boundary_conditions_hold_to_1e9(deg, T, s0, s1):
     for k in range(m + 1):
         a = tr.sample(np.array([0.0]), k)[0, 0]
         b = tr.sample(np.array([T]), k)[0, 0]
-        assert abs(a - s0[k]) <= 1e-9 * max(1.0, abs(s0[k]))
-        assert abs(b - s1[k]) <= 1e-9 * max(1.0, abs(s1[k]))
+        # relative to the derivative's size over the motion: a septic of 3.5 in 0.2 s has jerks
+        # ~2e4, and power-basis round-off there is ~1e-9 absolute (4e-14 relative)
+        scale = max(1.0, np.max(np.abs(tr.sample(np.linspace(0.0, T, 201), k))))
+        assert abs(a - s0[k]) <= 1e-9 * max(scale, abs(s0[k]))
+        assert abs(b - s1[k]) <= 1e-9 * max(scale, abs(s1[k]))
 
 
 @pytest.mark.parametrize("deg", [9, 11])
@@ -110,3 +114,22 @@ def test_bad_arguments_raise_clear_errors():
         boundary_polynomial([[0]], [[1]], -1.0, 5)
     with pytest.raises(ValueError, match="strictly increase"):
         waypoint_polynomial([0, 2, 1], [0, 1, 2], 5)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from([(3, 1e-13), (5, 1e-12), (7, 1e-12), (9, 1e-11), (11, 1e-10)]),
+       st.integers(0, 2**32 - 1), st.floats(0.3, 3.0))
+def test_boundary_polynomial_is_scipys_bpoly_from_derivatives(deg_tol, seed, T):
+    """Oracle: scipy's Bernstein construction, evaluated in its own (well-conditioned) basis."""
+    deg, tol = deg_tol
+    m = (deg - 1) // 2
+    rng = np.random.default_rng(seed)
+    s0, s1 = rng.normal(size=(2, 2, m + 1))
+    tr = boundary_polynomial(s0, s1, T, deg, t0=0.5)
+    t = 0.5 + np.linspace(0.0, T, 41)
+    for j in range(2):
+        bp = BPoly.from_derivatives([0.5, 0.5 + T], [s0[j], s1[j]])
+        for k in range(m + 1):
+            ref = bp(t, k)
+            err = np.max(np.abs(tr.sample(t, k)[:, j] - ref)) / np.max(np.abs(ref))
+            assert err < tol, (deg, k, err)

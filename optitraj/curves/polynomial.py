@@ -9,6 +9,16 @@ is the same for every motion of that degree, so it is factorized once and reused
 
 Why normalized time: solving in ``u`` keeps the system matrix independent of ``T`` (no
 ``T^7`` entries for septics), which is both better conditioned and cacheable.
+
+Why not ``scipy.interpolate.BPoly.from_derivatives`` (measured, scipy 1.17, degrees 3-11,
+random states): it builds the same polynomial (coefficients agree to 3e-15 for quintics) and
+in its own Bernstein basis evaluates more accurately, but trajectories here are power-basis
+pieces (the exact root-based certificate works on them), and after
+``PPoly.from_bernstein_basis`` its derivatives were 1.5-7x LESS accurate than ours against
+exact rationals (quintic velocity 1e-13 vs 2e-14 of the peak; degree 11 7e-11 vs 1e-11).
+It is also 10x slower for 6 joints (580 vs 60 us), and the exact inverse below is needed
+anyway by the CasADi NLPs, the compiled kernels and the batched fast path. It is the
+independent oracle in tests/test_polynomial.py.
 """
 
 from __future__ import annotations
