@@ -12,6 +12,8 @@ either the *standard* (Denavit--Hartenberg / Paul / Corke ``RevoluteDH``) or the
 In both cases ``theta_i = q_i + offset_i`` and there is no base or tool transform.
 Twists (6-vectors) are ``[v; omega]`` in the base frame, ``v`` being the velocity of
 the end-frame origin, matching the geometric Jacobian (linear rows first).
+
+Why not roboticstoolbox: same FK, but a test-only dependency (our oracle); planners need FK at run time.
 """
 
 from __future__ import annotations
