@@ -157,4 +157,4 @@ def to_matrix(q) -> np.ndarray:
 def angle_between(p, q) -> np.ndarray:
     """Rotation angle (rad, in [0, pi]) of ``p^-1 q``."""
     p, q = np.broadcast_arrays(np.asarray(p, float), np.asarray(q, float))
-    return (_rot(p).inv() * _rot(q)).magnitude().reshape(p.shape[:-1])
+    return (_rot(p).inv() * _rot(q)).magnitude().reshape(p.shape[:-1])[()]
