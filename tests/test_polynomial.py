@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.interpolate import BPoly
 
 from optitraj.curves import boundary_polynomial, rest_to_rest_peak_factors, waypoint_polynomial
 from optitraj.curves.piecewise import continuity_orders
@@ -114,3 +115,22 @@ def test_bad_arguments_raise_clear_errors():
         boundary_polynomial([[0]], [[1]], -1.0, 5)
     with pytest.raises(ValueError, match="strictly increase"):
         waypoint_polynomial([0, 2, 1], [0, 1, 2], 5)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from([(3, 1e-13), (5, 1e-12), (7, 1e-12), (9, 1e-11), (11, 1e-10)]),
+       st.integers(0, 2**32 - 1), st.floats(0.3, 3.0))
+def test_boundary_polynomial_is_scipys_bpoly_from_derivatives(deg_tol, seed, T):
+    """Oracle: scipy's Bernstein construction, evaluated in its own (well-conditioned) basis."""
+    deg, tol = deg_tol
+    m = (deg - 1) // 2
+    rng = np.random.default_rng(seed)
+    s0, s1 = rng.normal(size=(2, 2, m + 1))
+    tr = boundary_polynomial(s0, s1, T, deg, t0=0.5)
+    t = 0.5 + np.linspace(0.0, T, 41)
+    for j in range(2):
+        bp = BPoly.from_derivatives([0.5, 0.5 + T], [s0[j], s1[j]])
+        for k in range(m + 1):
+            ref = bp(t, k)
+            err = np.max(np.abs(tr.sample(t, k)[:, j] - ref)) / np.max(np.abs(ref))
+            assert err < tol, (deg, k, err)
