@@ -4,6 +4,9 @@ repo_name: optitraj
 docs_dir: docs
 site_dir: build/site
 strict: true
+exclude_docs: |
+  notebooks/*.py
+  notebooks/jupytext.toml
 theme:
   name: material
   features:
@@ -24,10 +27,22 @@ nav:
       - "002 PUMA560": reproduction/002.md
       - "003 SCARA lab": reproduction/003.md
       - "004 lightweight arm": reproduction/004.md
+  - Notebooks (one per paper):
+      - "000 power-cable robot": notebooks/000_power_cable_min_time.ipynb
+      - "001 6-RSS parallel robot": notebooks/001_parallel_robot_bspline.ipynb
+      - "002 PUMA560": notebooks/002_puma560_polynomial.ipynb
+      - "003 SCARA lab": notebooks/003_scara_lab.ipynb
+      - "004 lightweight arm": notebooks/004_lightweight_arm_bezier.ipynb
   - API reference: api.md
   - Architecture: architecture.md
 plugins:
   - search
+  # the paired .ipynb are rendered; executed (figures included) when OPTITRAJ_DOCS_EXECUTE=true,
+  # as the published site is built; the strict build in the tests renders them without running
+  - mkdocs-jupyter:
+      include: ["notebooks/*.ipynb"]
+      execute: !ENV [OPTITRAJ_DOCS_EXECUTE, false]
+      include_source: false
   - mkdocstrings:
       handlers:
         python:

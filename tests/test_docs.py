@@ -16,3 +16,5 @@ def test_docs_build_strict(tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     page = (tmp_path / "site" / "api" / "index.html").read_text()
     assert "load_spec" in page and "Trajectory" in page  # the API reference was generated
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):  # every paired notebook is a page
+        assert (tmp_path / "site" / "notebooks" / nb.stem / "index.html").is_file(), nb.name
