@@ -14,9 +14,7 @@ import csv
 import io
 import itertools
 import json
-import os
 import re
-import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +25,7 @@ import yaml
 
 from .errors import SpecError, SpecIssue, UserError
 from .execute.tasks import Task, run_task, task_key
+from .report.outdir import recover, write_text_atomic
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 
@@ -138,18 +137,23 @@ def build_tasks(spec_path: str | Path, sweeps: Iterable[Sweep] = (), cases: list
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    # Why: the temp name is one that a later run recognises and removes if this one is killed
+    write_text_atomic(path, text)
 
 
 def run_batch(tasks: list[Task], out_dir: str | Path, executor, resume: bool = False,
               on_record: Callable[[dict], None] | None = None) -> list[dict]:
-    """Run tasks, writing ``records/<key>.json`` as each finishes; return all records."""
+    """Run tasks, writing ``records/<key>.json`` as each finishes; return all records.
+
+    Raises
+    ------
+    optitraj.execute.WorkersLost
+        The local pool lost more workers than it may restart; the records written so far stay.
+    """
     out = Path(out_dir)
     rec_dir = out / "records"
     rec_dir.mkdir(parents=True, exist_ok=True)
+    recover(rec_dir)
     done: dict[str, dict] = {}
     if resume:
         for f in rec_dir.glob("*.json"):
@@ -168,6 +172,8 @@ def run_batch(tasks: list[Task], out_dir: str | Path, executor, resume: bool = F
             on_record(rec)
     return [done[t.key] for t in tasks]
 
+
+BATCH_FILES = ("records", "batch.csv", "batch.md", "batch.png")  # what a batch writes in OUT
 
 COLUMNS = ("key", "case", "status", "certified", "duration_s", "objective", "solve_time_s",
            "max_violation", "kappa_jerk", "max_peak_velocity", "max_peak_acceleration",

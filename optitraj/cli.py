@@ -1,7 +1,8 @@
 """Command-line interface: parse options -> one library call -> print. No logic of its own.
 
 Exit codes: 0 every case solved and certified; 1 some case infeasible/failed/not certified;
-2 invalid input (message names the field; nothing is written).
+2 invalid input or unusable output folder (message names the field; nothing is written);
+3 ``batch`` stopped because worker processes kept dying (records so far kept; ``--resume``).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 console = Console(width=None if sys.stdout.isatty() else 160)
 err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_WORKERS_LOST = 0, 1, 2, 3
 
 
 def _user_error(exc: Exception) -> None:
@@ -62,24 +63,46 @@ def _print_notes(results) -> None:
             console.print(f"    suggestion: {r.suggestion}", highlight=False)
 
 
-def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
-    """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
+def _select(spec: Path, case):
+    """Load SPEC and pick the --case cases; typer.Exit(2) on bad input."""
     from .errors import UserError
-    from .report.writers import write_results
-    from .solving import solve_case
     from .spec.loader import load_spec
 
     try:
         s = load_spec(spec)
     except UserError as exc:
         _user_error(exc)
-    cases = list(s.cases)
     if case:
         unknown = [c for c in case if c not in s.case_names]
         if unknown:
             _user_error(ValueError(f"--case: no case named {', '.join(unknown)} in {spec} "
                                    f"(cases: {', '.join(s.case_names)})"))
-        cases = [c for c in cases if c.name in case]
+        return s, [c for c in s.cases if c.name in case]
+    return s, list(s.cases)
+
+
+def _check_out(out: Path, spec: Path, cases, case, overwrite: bool, no_plots: bool) -> None:
+    """Before solving: OUT can take this result (typer.Exit(2) with one line otherwise)."""
+    from .errors import UserError
+    from .report.writers import check_solve_output
+
+    try:
+        check_solve_output(out, spec, [c.name for c in cases], merge=bool(case),
+                           overwrite=overwrite, plots=not no_plots)
+    except UserError as exc:
+        _user_error(exc)
+
+
+def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
+               overwrite: bool = False, checked: bool = False):
+    """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
+    from .errors import UserError
+    from .report.writers import write_results
+    from .solving import solve_case
+
+    s, cases = _select(spec, case)
+    if out is not None and not checked:
+        _check_out(out, spec, cases, case, overwrite, no_plots)
     results = []
     if len(cases) > 1:
         from rich.progress import Progress
@@ -95,23 +118,35 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
     console.print(results_table(results, f"{s.name} ({spec})"))
     _print_notes(results)
     if out is not None:
-        path = write_results(results, out, str(spec), plots=not no_plots)
+        papers = {c.name: dict(c.paper) for c in s.cases if getattr(c, "paper", None)}
+        try:
+            path = write_results(results, out, str(spec), plots=not no_plots, overwrite=overwrite,
+                                 merge=bool(case), case_order=s.case_names, papers=papers)
+        except UserError as exc:
+            _user_error(exc)
         console.print(f"wrote {path}/result.json, CSV, plots and summary.md", highlight=False)
     return results, s
+
+
+OVERWRITE_HELP = ("Write into a non-empty folder optitraj did not write: its same-named files "
+                  "are replaced, no other file is touched.")
 
 
 @app.command()
 def solve(
     spec: Annotated[Path, typer.Argument(help="YAML problem spec, or a folder of specs.")],
     out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Output directory.")] = None,
-    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases (merged into an earlier result in OUT).")] = None,
     planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md.
 
     With a folder, every *.yaml in it is solved into OUT/<spec name>/ and OUT/summary.md
-    indexes them. Exit 0 if every case is solved and certified, 1 otherwise, 2 on bad input.
+    indexes them (saying which specs this run wrote). OUT keeps every file optitraj did not
+    write (README, "Output folders"). Exit 0 if every case is solved and certified, 1
+    otherwise, 2 on bad input or an unusable OUT (found before solving).
     """
     if planner is not None:
         from .formulations import PLANNERS
@@ -121,7 +156,7 @@ def solve(
                                    f"(known: {', '.join(sorted(PLANNERS))})"))
     if spec.is_dir():
         from .errors import UserError
-        from .report.writers import index_markdown
+        from .report.writers import FolderIndex
         from .spec.loader import load_spec
 
         files = sorted(spec.glob("*.yaml"))
@@ -135,16 +170,27 @@ def solve(
                 bad.append(str(exc))
         if bad:
             _user_error(ValueError("\n".join(bad)))
-        all_ok, index = True, []
+        index = None
+        if out is not None:  # every output folder is checked before the first solve
+            index = FolderIndex(out, [f.stem for f in files], overwrite)
+            try:
+                index.check()
+            except UserError as exc:
+                _user_error(exc)
+            for f in files:
+                _check_out(out / f.stem, f, _select(f, case)[1], case, overwrite, no_plots)
+            index.start()
+        all_ok = True
         for f in files:
-            results, s = _solve_one(f, None if out is None else out / f.stem, case, planner, no_plots)
+            results, s = _solve_one(f, None if out is None else out / f.stem, case, planner,
+                                    no_plots, overwrite, checked=True)
             all_ok &= all(r.ok for r in results)
-            index.append((f, s, results))
+            if index is not None:
+                index.done(f.stem, s.name, results)
         if out is not None:
-            (out / "summary.md").write_text(index_markdown(index))
             console.print(f"wrote {out}/summary.md", highlight=False)
         raise typer.Exit(EXIT_OK if all_ok else EXIT_FAILED)
-    results, _ = _solve_one(spec, out, case, planner, no_plots)
+    results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite)
     raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
 
 
@@ -158,21 +204,28 @@ def batch(
     workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Skip solves whose record exists.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Run many independent solves (a sweep over spec fields) locally or on Dask.
 
     Every task is validated before anything runs; each finished solve is written at once to
     OUT/records/<key>.json; OUT/batch.csv, batch.md (and batch.png for one swept field) at the end.
+    Exit 3 if worker processes died more often than the pool restarts them: the records so far
+    are kept and the printed ``--resume`` command continues the batch.
     """
+    import shlex
+
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .batch import Sweep, build_tasks, run_batch, write_summary
+    from .batch import BATCH_FILES, Sweep, build_tasks, run_batch, write_summary
     from .errors import UserError
-    from .execute import make_executor
+    from .execute import WorkersLost, make_executor
+    from .report.outdir import claim
 
     try:
         sweeps = [Sweep.parse(x) for x in sweep or []]
         tasks = build_tasks(spec, sweeps, case, planner)
+        claim(out, "batch", overwrite, list(BATCH_FILES), {"spec": str(spec)})
     except UserError as exc:
         _user_error(exc)
     try:
@@ -191,8 +244,23 @@ def batch(
 
         try:
             records = run_batch(tasks, out, executor, resume=resume, on_record=on_record)
+        except WorkersLost as exc:
+            records = None
+            lost = exc
         finally:
             executor.close()
+    if records is None:
+        cmd = ["optitraj", "batch", str(spec), "-o", str(out)]
+        cmd += [a for x in sweep or [] for a in ("--sweep", x)]
+        cmd += [a for x in case or [] for a in ("--case", x)]
+        cmd += (["--planner", planner] if planner else []) + ["--workers", str(workers)]
+        cmd += (["--scheduler", scheduler] if scheduler else []) + ["--resume"]
+        n = counts["ok"] + counts["bad"]
+        err_console.print(f"error: batch stopped: {lost}. {n} of {len(tasks)} records are in "
+                          f"{out}/records/; continue with:", highlight=False, markup=False,
+                          soft_wrap=True)
+        err_console.print(f"  {shlex.join(cmd)}", highlight=False, markup=False, soft_wrap=True)
+        raise typer.Exit(EXIT_WORKERS_LOST)
     write_summary(records, out, str(spec))
     console.print(f"{len(records)} solves: {counts['ok']} certified, {counts['bad']} not; "
                   f"wrote {out}/records/, batch.csv, batch.md", highlight=False)
@@ -206,18 +274,21 @@ def bench(
     quick: Annotated[bool, typer.Option("--quick", help="Small subset (README main job, CI).")] = False,
     workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Every applicable method on the same problems; results.csv, report.md, report.html."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .bench.run import run_suite, suite_problems
     from .bench.suite import load_suite
-    from .bench.writer import write_bench
+    from .bench.writer import BENCH_FILES, write_bench
     from .errors import UserError
     from .execute import make_executor
+    from .report.outdir import check_output_dir
 
     try:
         s = load_suite(suite)
+        check_output_dir(out, "bench", overwrite, BENCH_FILES)
     except UserError as exc:
         _user_error(exc)
     if quick:
@@ -238,7 +309,10 @@ def bench(
             records, notes = run_suite(s, root, executor, on_done=lambda _r: progress.advance(bar))
         finally:
             executor.close()
-    path = write_bench(s, records, notes, out, quick, root)
+    try:
+        path = write_bench(s, records, notes, out, quick, root, overwrite=overwrite)
+    except UserError as exc:
+        _user_error(exc)
     from .bench.report import headline
 
     t = Table(title=f"benchmark headline ({len(records)} runs)", title_justify="left")

@@ -38,7 +38,7 @@ def test_solve_writes_contract_files(tmp_path):
     header = (out / "quintic.csv").read_text().splitlines()[0]
     assert header == "t,q_theta,qd_theta,qdd_theta,qddd_theta"
     assert "Beside the paper" in (out / "summary.md").read_text()
-    assert not list(tmp_path.glob(".res.*")), "temporary directory left behind"
+    assert not list(out.glob(".optitraj-tmp-*")), "staging folder left behind"
 
 
 def test_invalid_spec_exit_2_and_nothing_written(tmp_path):

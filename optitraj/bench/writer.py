@@ -1,10 +1,10 @@
-"""Write a benchmark run's outputs atomically (temp dir, then rename)."""
+"""Write a benchmark run's outputs: staged, then moved into place (see report.outdir)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ..report.writers import atomic_dir
+from ..report.outdir import Staging
 from .report import plots, report_html, report_markdown, write_csv, write_parquet
 from .run import suite_problems
 
@@ -32,8 +32,18 @@ def _examples(suite, root: Path) -> dict:
     return out
 
 
-def write_bench(suite, records, notes, out_dir, quick: bool, root: Path) -> Path:
-    with atomic_dir(out_dir) as tmp:
+BENCH_FILES = ("results.csv", "report.md", "report.html")
+
+
+def write_bench(suite, records, notes, out_dir, quick: bool, root: Path,
+                overwrite: bool = False) -> Path:
+    """results.csv (+ .parquet), plots, report.md and report.html into ``out_dir``.
+
+    Only files an earlier bench run wrote there are replaced (``overwrite``: also same-named
+    files of a folder optitraj did not write); every other file is kept.
+    """
+    with Staging(out_dir, "bench", overwrite) as st:
+        tmp = st.path
         write_csv(records, tmp / "results.csv")
         if not write_parquet(records, tmp / "results.parquet"):
             notes = [*notes, "results.parquet not written (pyarrow not installed)"]
@@ -43,4 +53,5 @@ def write_bench(suite, records, notes, out_dir, quick: bool, root: Path) -> Path
         md = report_markdown(suite.name, records, notes, images, quick)
         (tmp / "report.md").write_text(md)
         (tmp / "report.html").write_text(report_html(md, images))
-    return Path(out_dir).resolve()
+        st.commit({"suite": suite.name, "quick": quick})
+    return st.out

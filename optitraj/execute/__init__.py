@@ -3,7 +3,7 @@
 ``executor.map_unordered(fn, items)`` yields ``(item, result)`` as each finishes.
 """
 
-from .local import LocalExecutor
+from .local import LocalExecutor, WorkersLost
 from .tasks import Task, run_task, task_key
 
 
@@ -16,4 +16,4 @@ def make_executor(workers: int = 1, scheduler: str | None = None):
     return LocalExecutor(workers)
 
 
-__all__ = ["LocalExecutor", "Task", "make_executor", "run_task", "task_key"]
+__all__ = ["LocalExecutor", "WorkersLost", "Task", "make_executor", "run_task", "task_key"]

@@ -1,45 +1,29 @@
 """Result writers: ``result.json`` (the contract), per-case CSV and PNG, ``summary.md``.
 
-Everything is written into a temporary sibling directory that is renamed into place at the
-end, so a failed or interrupted run never leaves a half-written output directory.
+Files are staged inside the output folder and moved into place at the end, under the
+ownership rules of :mod:`optitraj.report.outdir` (a manifest of what optitraj wrote; other
+files are never touched). A ``--case`` run merges into an earlier result of the same spec.
 """
 
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
-
-
-@contextmanager
-def atomic_dir(out_dir: str | Path) -> Iterator[Path]:
-    """Yield a temporary sibling directory that replaces ``out_dir`` only on success.
-
-    Why: a failed or interrupted run must never leave a half-written output directory; an
-    existing one is swapped out only once the new one is complete.
-    """
-    out = Path(out_dir).resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        yield tmp
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+from .outdir import (
+    OutputError,
+    Staging,
+    check_output_dir,
+    new_run_id,
+    recover,
+    update_manifest,
+    utc_now,
+    write_text_atomic,
+)
 
 
 def results_document(results: Sequence, spec_path: str) -> dict[str, Any]:
@@ -57,83 +41,227 @@ def fmt(x, nd=4) -> str:
     return str(x)
 
 
-def summary_markdown(results: Sequence, spec_path: str, title: str | None = None) -> str:
+def _entry(r, papers: dict | None) -> tuple[dict, dict | None]:
+    """(result.json record, paper numbers) of a SolveResult or of an earlier record."""
+    if isinstance(r, dict):
+        return r, (papers or {}).get(r.get("name"))
+    return r.to_dict(), r.artifacts.get("paper")
+
+
+def summary_markdown(results: Sequence, spec_path: str, title: str | None = None,
+                     papers: dict[str, dict] | None = None,
+                     images: set[str] | None = None) -> str:
+    """``summary.md`` of SolveResults and/or earlier ``result.json`` records (dicts).
+
+    ``papers`` gives the paper's printed numbers of dict records by case name; ``images`` the
+    cases with a ``<case>.png`` (default: every SolveResult with a trajectory).
+    """
     lines = [f"# {title or Path(spec_path).stem}", "", f"Spec: `{spec_path}` — optitraj {__version__}", ""]
     lines += ["| case | method | status | duration [s] | max \\|v\\| | max \\|a\\| | max \\|j\\| "
               "| κ_jerk | certified | check |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in results:
-        m = r.metrics
-        v = r.verification
-        check = "–" if v is None else (v.method if v.resolution is None
-                                       else f"{v.method} @ {v.resolution:.3g} s")
+    rows = [_entry(r, papers) for r in results]
+    for d, _ in rows:
+        m = d.get("metrics") or {}
+        c = d.get("certificate")
+        check = "–" if c is None else (c["method"] if c.get("resolution_s") is None
+                                       else f"{c['method']} @ {c['resolution_s']:.3g} s")
         lines.append(
-            f"| {r.name} | {r.method} | {r.status.value} | {fmt(r.duration_s)} | "
+            f"| {d['name']} | {d.get('method')} | {d.get('status')} | {fmt(d.get('duration_s'))} | "
             f"{fmt(m.get('max_peak_velocity'))} | {fmt(m.get('max_peak_acceleration'))} | "
             f"{fmt(m.get('max_peak_jerk'))} | {fmt(m.get('kappa_jerk'))} | "
-            f"{'yes' if r.certified else 'NO'} | {check} |")
-    refs = [r for r in results if r.artifacts.get("paper")]
+            f"{'yes' if d.get('certified') else 'NO'} | {check} |")
+    refs = [(d, p) for d, p in rows if p]
     if refs:
         lines += ["", "## Beside the paper's printed numbers", "",
                   "| case | quantity | paper | optitraj | difference |", "|---|---|---|---|---|"]
-        for r in refs:
-            for key, val in r.artifacts["paper"].items():
-                ours = r.metrics.get(key)
+        for d, paper in refs:
+            for key, val in paper.items():
+                ours = (d.get("metrics") or {}).get(key)
                 if isinstance(ours, (int, float)) and val:
                     diff = f"{100.0 * (ours - val) / abs(val):+.3g} %"
                 else:
                     diff = "n/a"
-                lines.append(f"| {r.name} | {key} | {fmt(val, 6)} | {fmt(ours, 6)} | {diff} |")
-    notes = [r for r in results if r.message or r.suggestion]
+                lines.append(f"| {d['name']} | {key} | {fmt(val, 6)} | {fmt(ours, 6)} | {diff} |")
+    notes = [d for d, _ in rows if d.get("message") or d.get("suggestion")]
     if notes:
         lines += ["", "## Notes", ""]
-        for r in notes:
-            text = r.message + (f" — suggestion: {r.suggestion}" if r.suggestion else "")
-            lines.append(f"- **{r.name}**: {text}")
+        for d in notes:
+            text = (d.get("message") or "") + (f" — suggestion: {d['suggestion']}" if d.get("suggestion") else "")
+            lines.append(f"- **{d['name']}**: {text}")
     lines.append("")
-    for r in results:
-        if r.trajectory is not None:
-            lines.append(f"![{r.name}]({r.name}.png)")
+    if images is None:
+        images = {r.name for r in results if not isinstance(r, dict) and r.trajectory is not None}
+    for d, _ in rows:
+        if d["name"] in images:
+            lines.append(f"![{d['name']}]({d['name']}.png)")
     lines.append("")
     return "\n".join(lines)
+
+
+def planned_files(case_names: Sequence[str], plots: bool = True) -> list[str]:
+    """The file names a solve of these cases writes (method-specific plots come on top)."""
+    names = ["result.json", "summary.md"]
+    for c in case_names:
+        names += [f"{c}.csv", f"{c}.trajectory.json"] + ([f"{c}.png"] if plots else [])
+    return names
+
+
+def check_solve_output(out: str | Path, spec_path: str | Path, case_names: Sequence[str],
+                       merge: bool, overwrite: bool = False, plots: bool = True) -> None:
+    """Everything :func:`write_results` would refuse, checked before solving (OutputError)."""
+    man = check_output_dir(out, "solve", overwrite, planned_files(case_names, plots))
+    if merge and man is not None:
+        _previous_cases(Path(out), man, spec_path)
+
+
+def _previous_cases(out: Path, man: dict, spec_path: str | Path) -> list[dict]:
+    """The records of an earlier result.json of the same spec (for a --case merge)."""
+    if man.get("spec_path") != str(Path(spec_path).resolve()):
+        raise OutputError(f"-o {out}: holds results of {man.get('spec_path')}; --case merges only "
+                          "into results of the same spec (solve every case, or use another folder)")
+    try:
+        doc = json.loads((out / "result.json").read_text())
+        cases = doc["cases"]
+        assert isinstance(cases, list) and all(isinstance(c, dict) and "name" in c for c in cases)
+    except (OSError, ValueError, KeyError, TypeError, AssertionError):
+        raise OutputError(f"-o {out}: result.json is missing or unreadable, so --case cannot merge "
+                          "into it; solve every case") from None
+    return cases
 
 
 def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
                   plots: bool = True, csv_dt: float | None = None,
-                  extra_files: dict[str, str] | None = None) -> Path:
-    """Write result.json, <case>.csv, <case>.png and summary.md atomically into ``out_dir``.
+                  extra_files: dict[str, str] | None = None, *, overwrite: bool = False,
+                  merge: bool = False, case_order: Sequence[str] | None = None,
+                  papers: dict[str, dict] | None = None) -> Path:
+    """Write result.json, <case>.csv, <case>.png and summary.md into ``out_dir``.
 
-    An existing ``out_dir`` is replaced only once the new one is complete.
+    Files are staged and moved into place at the end; only files an earlier optitraj run wrote
+    there (its manifest) are replaced or removed (see :mod:`optitraj.report.outdir`).
+
+    Parameters
+    ----------
+    overwrite : bool
+        Allow writing into a non-empty folder optitraj did not write (same-named files are
+        replaced, nothing else is touched).
+    merge : bool
+        Keep the cases of an earlier result of the same spec that ``results`` does not re-solve
+        (their records in result.json and their files); ``--case`` runs use this.
+    case_order : sequence of str
+        Order of the cases in result.json after a merge (the spec's order).
+    papers : dict
+        The paper's printed numbers of kept cases, by name (for summary.md).
     """
-    with atomic_dir(out_dir) as tmp:
-        doc = results_document(results, spec_path)
-        (tmp / "result.json").write_text(json.dumps(doc, indent=2, allow_nan=False))
+    results = list(results)
+    with Staging(out_dir, "solve", overwrite, protect=[spec_path]) as st:
+        tmp = st.path
+        case_files: dict[str, list[str]] = {}
         for r in results:
-            if r.trajectory is None:
-                continue
-            r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt)
-            if r.trajectory.exact:  # the exact coefficients, reloadable with Trajectory.from_dict
-                r.trajectory.to_json(tmp / f"{r.name}.trajectory.json")
-            if plots:
-                from .plots import plot_result
+            before = set(os.listdir(tmp))
+            if r.trajectory is not None:
+                r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt)
+                if r.trajectory.exact:  # the exact coefficients, reloadable with Trajectory.from_dict
+                    r.trajectory.to_json(tmp / f"{r.name}.trajectory.json")
+                if plots:
+                    from .plots import plot_result
 
-                plot_result(r, tmp / f"{r.name}.png")
-            for fname, writer in (r.artifacts.get("writers") or {}).items():
-                writer(tmp / fname)
-        (tmp / "summary.md").write_text(summary_markdown(results, spec_path))
+                    plot_result(r, tmp / f"{r.name}.png")
+                for fname, writer in (r.artifacts.get("writers") or {}).items():
+                    writer(tmp / fname)
+            case_files[r.name] = sorted(set(os.listdir(tmp)) - before)
+        entries: list = list(results)
+        keep: list[str] = []
+        if merge and st.previous is not None:
+            new_names = {r.name for r in results}
+            prev_files = st.previous.get("cases") or {}
+            for rec in _previous_cases(st.out, st.previous, spec_path):
+                if rec["name"] in new_names:
+                    continue
+                files = [f for f in prev_files.get(rec["name"], []) if (st.out / f).is_file()]
+                keep += files
+                case_files[rec["name"]] = files
+                entries.append(rec)
+            order = {n: i for i, n in enumerate(case_order or [])}
+            entries.sort(key=lambda e: order.get(e["name"] if isinstance(e, dict) else e.name,
+                                                 len(order)))
+        records = [e if isinstance(e, dict) else e.to_dict() for e in entries]
+        doc = {"spec": str(spec_path), "optitraj_version": __version__, "cases": records}
+        (tmp / "result.json").write_text(json.dumps(doc, indent=2, allow_nan=False))
+        images = {n for n, fs in case_files.items() if f"{n}.png" in fs}
+        (tmp / "summary.md").write_text(summary_markdown(entries, spec_path, papers=papers,
+                                                         images=images))
         for fname, text in (extra_files or {}).items():
             (tmp / fname).write_text(text)
-    return Path(out_dir).resolve()
+        st.commit({"spec": str(spec_path), "spec_path": str(Path(spec_path).resolve()),
+                   "cases": case_files}, keep=keep)
+    return st.out
 
 
-def index_markdown(index) -> str:
-    """Top-level summary of several solved specs: [(spec_path, spec, results), ...]."""
-    lines = ["# optitraj results", "", f"optitraj {__version__}", "",
-             "| spec | cases | solved & certified | not ok |", "|---|---|---|---|"]
-    for path, spec, results in index:
-        ok = [r.name for r in results if r.ok]
-        bad = [f"{r.name} ({r.status.value})" for r in results if not r.ok]
-        lines.append(f"| [{spec.name}]({Path(path).stem}/summary.md) | {len(results)} | "
-                     f"{len(ok)} | {', '.join(bad) or '–'} |")
+def index_markdown(entries: dict[str, dict], run_id: str, started: str) -> str:
+    """Top-level ``summary.md`` of a folder of specs: one row per spec, saying which run wrote it.
+
+    ``entries`` maps a spec's file stem to its index entry (see :class:`FolderIndex`).
+    """
+    mine = [s for s, e in entries.items() if e.get("run_id") == run_id and e.get("state") == "written"]
+    todo = [s for s, e in entries.items() if e.get("state") == "pending"]
+    lines = ["# optitraj results", "", f"optitraj {__version__} — run `{run_id}` started {started}: "
+             f"{len(mine)} of {len(mine) + len(todo)} specs written by this run.", ""]
+    if todo:
+        lines += [f"**Not (yet) written by this run:** {', '.join(todo)} — their folders hold "
+                  "results of an earlier run, if any (see the last column).", ""]
+    lines += ["| spec | cases | solved & certified | not ok | written by |", "|---|---|---|---|---|"]
+    for stem, e in entries.items():
+        if e.get("written_at") is None:
+            when = "not written yet"
+        else:
+            who = "this run" if e.get("run_id") == run_id and e.get("state") == "written" else "EARLIER run"
+            when = f"{who} `{e.get('run_id')}` at {e['written_at']}"
+        name = e.get("spec_name") or stem
+        lines.append(f"| [{name}]({stem}/summary.md) | {e.get('cases', '–')} | "
+                     f"{len(e.get('ok', []))} | {', '.join(e.get('bad', [])) or '–'} | {when} |")
     lines.append("")
     return "\n".join(lines)
+
+
+class FolderIndex:
+    """``OUT/summary.md`` and ``OUT/.optitraj-manifest.json`` of ``optitraj solve FOLDER -o OUT``.
+
+    Both are rewritten after every spec, so a run interrupted between specs is visible: the
+    specs it has not written yet are listed as such, with the run that wrote their folder.
+    """
+
+    def __init__(self, out: str | Path, stems: Sequence[str], overwrite: bool = False):
+        self.out, self.stems, self.overwrite = Path(out), list(stems), overwrite
+        self.run_id, self.started = new_run_id(), utc_now()
+        self.entries: dict[str, dict] = {}
+
+    def check(self) -> None:
+        """Before solving: the folder can be written (OutputError otherwise)."""
+        check_output_dir(self.out, "solve-folder", self.overwrite, ["summary.md"])
+
+    def start(self) -> None:
+        """Create the folder and mark every spec of this run as pending."""
+        prev = check_output_dir(self.out, "solve-folder", self.overwrite, ["summary.md"]) or {}
+        self.out.mkdir(parents=True, exist_ok=True)
+        recover(self.out)
+        old = prev.get("specs") or {}
+        self.entries = {s: e for s, e in old.items() if s not in self.stems}
+        for s in self.stems:
+            self.entries[s] = {**old.get(s, {}), "state": "pending"}
+        self._write()
+
+    def done(self, stem: str, spec_name: str, results: Sequence) -> None:
+        """Record that this run wrote ``OUT/<stem>/`` now."""
+        self.entries[stem] = {"state": "written", "run_id": self.run_id, "written_at": utc_now(),
+                              "spec_name": spec_name, "cases": len(results),
+                              "ok": [r.name for r in results if r.ok],
+                              "bad": [f"{r.name} ({r.status.value})" for r in results if not r.ok]}
+        self._write()
+
+    def _write(self) -> None:
+        write_text_atomic(self.out / "summary.md", index_markdown(self.entries, self.run_id, self.started))
+        update_manifest(self.out, {"tool": "optitraj", "kind": "solve-folder",
+                                   "optitraj_version": __version__, "run_id": self.run_id,
+                                   "started_at": self.started, "written_at": utc_now(),
+                                   "specs": self.entries, "files": ["summary.md"]})
