@@ -15,6 +15,7 @@ import io
 import itertools
 import json
 import re
+import shlex
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -171,6 +172,16 @@ def run_batch(tasks: list[Task], out_dir: str | Path, executor, resume: bool = F
         if on_record:
             on_record(rec)
     return [done[t.key] for t in tasks]
+
+
+def resume_command(spec, out, sweeps, cases, planner, workers: int, scheduler) -> str:
+    """The shell command that continues an interrupted ``optitraj batch`` (adds ``--resume``)."""
+    cmd = ["optitraj", "batch", str(spec), "-o", str(out)]
+    cmd += [a for x in sweeps or [] for a in ("--sweep", x)]
+    cmd += [a for x in cases or [] for a in ("--case", x)]
+    cmd += (["--planner", planner] if planner else []) + ["--workers", str(workers)]
+    cmd += (["--scheduler", scheduler] if scheduler else []) + ["--resume"]
+    return shlex.join(cmd)
 
 
 BATCH_FILES = ("records", "batch.csv", "batch.md", "batch.png")  # what a batch writes in OUT

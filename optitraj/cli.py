@@ -213,25 +213,28 @@ def batch(
     Exit 3 if worker processes died more often than the pool restarts them: the records so far
     are kept and the printed ``--resume`` command continues the batch.
     """
-    import shlex
-
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .batch import BATCH_FILES, Sweep, build_tasks, run_batch, write_summary
+    from .batch import BATCH_FILES, Sweep, build_tasks, resume_command, run_batch, write_summary
     from .errors import UserError
     from .execute import WorkersLost, make_executor
-    from .report.outdir import claim
+    from .report.outdir import check_output_dir, claim
 
     try:
         sweeps = [Sweep.parse(x) for x in sweep or []]
         tasks = build_tasks(spec, sweeps, case, planner)
-        claim(out, "batch", overwrite, list(BATCH_FILES), {"spec": str(spec)})
+        check_output_dir(out, "batch", overwrite, BATCH_FILES)
     except UserError as exc:
         _user_error(exc)
     try:
         executor = make_executor(workers, scheduler)
     except (RuntimeError, OSError, TimeoutError) as exc:
         _user_error(ValueError(f"--scheduler: cannot connect ({exc})"))
+    try:
+        claim(out, "batch", overwrite, list(BATCH_FILES), {"spec": str(spec)})
+    except UserError as exc:
+        executor.close()
+        _user_error(exc)
     counts = {"ok": 0, "bad": 0}
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=err_console) as progress:
@@ -250,16 +253,12 @@ def batch(
         finally:
             executor.close()
     if records is None:
-        cmd = ["optitraj", "batch", str(spec), "-o", str(out)]
-        cmd += [a for x in sweep or [] for a in ("--sweep", x)]
-        cmd += [a for x in case or [] for a in ("--case", x)]
-        cmd += (["--planner", planner] if planner else []) + ["--workers", str(workers)]
-        cmd += (["--scheduler", scheduler] if scheduler else []) + ["--resume"]
         n = counts["ok"] + counts["bad"]
         err_console.print(f"error: batch stopped: {lost}. {n} of {len(tasks)} records are in "
                           f"{out}/records/; continue with:", highlight=False, markup=False,
                           soft_wrap=True)
-        err_console.print(f"  {shlex.join(cmd)}", highlight=False, markup=False, soft_wrap=True)
+        cmd = resume_command(spec, out, sweep, case, planner, workers, scheduler)
+        err_console.print(f"  {cmd}", highlight=False, markup=False, soft_wrap=True)
         raise typer.Exit(EXIT_WORKERS_LOST)
     write_summary(records, out, str(spec))
     console.print(f"{len(records)} solves: {counts['ok']} certified, {counts['bad']} not; "

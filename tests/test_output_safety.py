@@ -273,3 +273,17 @@ def test_folder_mode_checks_every_output_folder_before_the_first_solve(tmp_path)
     (out / "b").write_text("a file where b's folder goes")
     _one_line_error(_solve(specs, "-o", out), f"-o {out / 'b'}", "not a folder")
     assert json.loads((out / "a" / MANIFEST).read_text())["run_id"] == a_run  # a not re-solved
+
+
+def test_batch_removes_only_temp_files_of_dead_runs(tmp_path):
+    out = tmp_path / "b"
+    args = ["batch", str(ROOT / "problems" / "puma560_polynomial_joint.yaml"), "-c", "quintic",
+            "-o", str(out)]
+    assert runner.invoke(app, args).exit_code == 0
+    rec = out / "records"
+    dead = rec / f"{TMP_PREFIX}999999999-0123456789ab.part"  # a killed run's half-written record
+    dead.write_text('{"key": ')
+    (rec / ".keep").write_text("")  # not optitraj's: left alone
+    assert runner.invoke(app, [*args, "--resume"]).exit_code == 0
+    assert not dead.exists() and (rec / ".keep").exists()
+    assert len(list(rec.glob("*.json"))) == 1

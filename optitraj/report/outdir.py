@@ -216,10 +216,10 @@ class Staging:
         self._created = False
 
     def __enter__(self) -> "Staging":
+        recover(self.out)  # first: a rolled-forward commit changes the manifest
         self.previous = check_output_dir(self.out, self.kind, self.overwrite)
         self._created = not self.out.exists()
         self.out.mkdir(parents=True, exist_ok=True)
-        recover(self.out)
         self.path = self.out / f"{TMP_PREFIX}{os.getpid()}-{self.run_id}"
         self.path.mkdir()
         (self.path / _STAGE_MARK).write_text(json.dumps(
@@ -277,10 +277,10 @@ def claim(out: str | Path, kind: str, overwrite: bool, files: list[str],
     For outputs streamed during a run (batch records), where no staging is possible. Returns
     the previous manifest of the same kind (or None).
     """
+    recover(out)
     prev = check_output_dir(out, kind, overwrite, files)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    recover(out)
     listed = sorted(set(files) | set((prev or {}).get("files", [])))
     _write_json_atomic(out / MANIFEST, {"tool": "optitraj", "kind": kind,
                                         "optitraj_version": __version__, "run_id": new_run_id(),

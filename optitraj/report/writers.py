@@ -242,9 +242,9 @@ class FolderIndex:
 
     def start(self) -> None:
         """Create the folder and mark every spec of this run as pending."""
+        recover(self.out)
         prev = check_output_dir(self.out, "solve-folder", self.overwrite, ["summary.md"]) or {}
         self.out.mkdir(parents=True, exist_ok=True)
-        recover(self.out)
         old = prev.get("specs") or {}
         self.entries = {s: e for s, e in old.items() if s not in self.stems}
         for s in self.stems:
