@@ -24,7 +24,6 @@ import os
 import re
 import shutil
 import socket
-import tempfile
 import time
 import uuid
 from collections.abc import Iterable
@@ -108,7 +107,9 @@ def check_output_dir(out: str | Path, kind: str, overwrite: bool = False,
     if not os.access(anc, os.W_OK | os.X_OK):
         raise OutputError(f"{label}: no permission to write in {anc}")
     try:  # Why: access() says yes to root even where writing fails (/proc, /sys, read-only mounts)
-        os.rmdir(tempfile.mkdtemp(prefix=f"{TMP_PREFIX}{os.getpid()}-", dir=anc))
+        probe = anc / f"{TMP_PREFIX}{os.getpid()}-{uuid.uuid4().hex[:12]}"
+        probe.mkdir()
+        probe.rmdir()
     except OSError as exc:
         raise OutputError(f"{label}: cannot write in {anc} ({exc.strerror or exc})") from None
     if anc != p.absolute():
