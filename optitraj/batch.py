@@ -224,29 +224,8 @@ def write_summary(records: list[dict], out_dir: str | Path, spec_path: str) -> N
                  "yes" if r.get("certified") else "NO"]
         lines.append("| " + " | ".join(vals) + " |")
     if len(params) == 1:
-        _plot_sweep(records, params[0], out / "batch.png")
+        from .report.batch import plot_sweep
+
+        plot_sweep(records, params[0], out / "batch.png")
         lines += ["", "![sweep](batch.png)"]
     _write_atomic(out / "batch.md", "\n".join(lines) + "\n")
-
-
-def _plot_sweep(records: list[dict], param: str, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for case in sorted({r["case"] for r in records}):
-        rs = sorted((r for r in records if r["case"] == case and r.get("duration_s") is not None),
-                    key=lambda r: r["params"][param])
-        x = [r["params"][param] for r in rs]
-        axes[0].plot(x, [r["duration_s"] for r in rs], "o-", label=case)
-        axes[1].plot(x, [(r.get("metrics") or {}).get("kappa_jerk") for r in rs], "o-", label=case)
-    for ax, lab in zip(axes, ("duration [s]", "κ_jerk")):
-        ax.set_xlabel(param)
-        ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

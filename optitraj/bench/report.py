@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import base64
 import csv
-import io
 import platform
 import statistics
 from collections import defaultdict
 from importlib import metadata, resources
 from pathlib import Path
-from typing import Any
 
 import jinja2
 import numpy as np
@@ -123,80 +121,6 @@ def machine_info() -> dict[str, str]:
     return {"python": platform.python_version(), "platform": platform.platform(),
             "cpu": platform.processor() or platform.machine(), "cores": str(os.cpu_count()),
             **pk}
-
-
-def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    return buf.getvalue()
-
-
-def plots(records: list[dict], examples: dict[str, dict[str, Any]]) -> dict[str, bytes]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = {}
-    fams = [f for f in sorted({r["family"] for r in records})
-            if len({r["size"] for r in records if r["family"] == f}) > 1]
-    if fams:
-        for key, label, log in (("duration_ratio", "duration / fastest on the problem", False),
-                                ("solve_time_s", "solve time [s]", True)):
-            fig, axes = plt.subplots(1, len(fams), figsize=(5 * len(fams), 3.8), squeeze=False)
-            for ax, fam in zip(axes[0], fams):
-                rs = [r for r in records if r["family"] == fam]
-                for m in sorted({r["method"] for r in rs}):
-                    sizes = sorted({r["size"] for r in rs})
-                    ys = [_med([r.get(key) for r in rs if r["method"] == m and r["size"] == s]) for s in sizes]
-                    ax.plot(sizes, ys, "o-", label=m)
-                ax.set_title(fam)
-                ax.set_xlabel("problem size (joints or waypoints)")
-                ax.set_ylabel(label)
-                if log:
-                    ax.set_yscale("log")
-                ax.grid(alpha=0.3)
-                ax.legend(fontsize=7)
-            fig.tight_layout()
-            out[f"{key}_vs_size.png"] = _png(fig)
-            plt.close(fig)
-    multi = [f for f in sorted({r["family"] for r in records})
-             if len({r["method"] for r in records if r["family"] == f}) > 1]
-    if multi:
-        fig, axes = plt.subplots(1, len(multi), figsize=(4.8 * len(multi), 4.2), squeeze=False)
-        markers = "osD^vP*X"
-        for ax, fam in zip(axes[0], multi):
-            rs_f = [r for r in records if r["family"] == fam]
-            for i, m in enumerate(sorted({r["method"] for r in rs_f})):
-                rs = [r for r in rs_f if r["method"] == m and r.get("kappa_jerk") and r.get("duration_ratio")]
-                ax.scatter([r["duration_ratio"] for r in rs], [r["kappa_jerk"] for r in rs], s=22,
-                           marker=markers[i % len(markers)], label=m, alpha=0.8)
-            ax.set_xlabel("duration / fastest on the problem")
-            ax.set_ylabel("κ_jerk (lower is smoother)")
-            ax.set_yscale("log")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
-            ax.set_title(f"{fam}: time vs smoothness")
-        fig.tight_layout()
-        out["jerk_vs_time.png"] = _png(fig)
-        plt.close(fig)
-    for fam, trajs in examples.items():
-        fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-        for m, tr in trajs.items():
-            t = tr.time_grid(n=1500) if tr.exact else tr.t
-            axes[0].plot(t, tr.sample(t, 0)[:, 0], label=m)
-            axes[1].plot(t, tr.sample(t, 1)[:, 0], label=m)
-        axes[0].set_ylabel(f"{tr.joint_names[0]} position")
-        axes[1].set_ylabel("velocity")
-        axes[1].set_xlabel("time [s]")
-        axes[0].legend(fontsize=7)
-        axes[0].set_title(f"{fam}: one problem, every method (joint 1)")
-        for ax in axes:
-            ax.grid(alpha=0.3)
-        fig.tight_layout()
-        out[f"example_{fam}.png"] = _png(fig)
-        plt.close(fig)
-    return out
 
 
 def _table_md(rows: list[dict], cols: list[str]) -> list[str]:

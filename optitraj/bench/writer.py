@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..report.bench import bench_plots
 from ..report.outdir import Staging
-from .report import plots, report_html, report_markdown, write_csv, write_parquet
+from .report import report_html, report_markdown, write_csv, write_parquet
 from .run import suite_problems
 
 
@@ -47,7 +48,7 @@ def write_bench(suite, records, notes, out_dir, quick: bool, root: Path,
         write_csv(records, tmp / "results.csv")
         if not write_parquet(records, tmp / "results.parquet"):
             notes = [*notes, "results.parquet not written (pyarrow not installed)"]
-        images = plots(records, _examples(suite, root))
+        images = bench_plots(records, _examples(suite, root))
         for name, data in images.items():
             (tmp / name).write_bytes(data)
         md = report_markdown(suite.name, records, notes, images, quick)
