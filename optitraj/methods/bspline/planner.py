@@ -45,6 +45,12 @@ JOINTS = tuple(f"theta{i + 1}" for i in range(6))
 # polynomial can exceed it by ~0.1 deg, so the NLP uses a bound this much tighter and the exact
 # check afterwards (pose spline = piecewise polynomial) certifies the true bound.
 ANGLE_BACKOFF_DEG = 0.25
+# metric -> its change (%) against the no-opt reference, reported on every case
+CHANGES = (("max_j_deg_s3", "max_j_change_pct"),
+           ("max_j_interior_deg_s3", "max_j_interior_change_pct"),
+           ("max_tau_Nm", "max_tau_change_pct"), ("kappa_jerk", "kappa_jerk_change_pct"))
+REFERENCE_KEYS = ("T1_s", "T2_s", "max_j_deg_s3", "max_j_interior_deg_s3", "max_tau_Nm",
+                  "kappa_jerk", "kappa_dz_mm")
 
 
 class DoorPath(StrictModel):
@@ -93,8 +99,9 @@ class DoorCase(CaseBase):
     objective: Literal["none", "min_jerk", "min_deformation", "comprehensive"] = "none"
     allocation: Literal["symmetric", "free"] = "symmetric"
     T_total: float = Field(0.25, gt=0)
-    T1: float = Field(0.06, gt=0, description="Fixed (objective none) or initial T1 in s.")
-    T2: float = Field(0.065, gt=0, description="Fixed or initial T2 in s.")
+    T1: float = Field(0.06, gt=0, description="Fixed (objective none), or initial T1 in s and "
+                      "the no-opt reference of the *_change_pct metrics.")
+    T2: float = Field(0.065, gt=0, description="Fixed, or initial T2 and reference (s).")
     xi_def: float | list[float] = Field(1e5, description="Weight of kappa_def (eq. 31); a "
                                         "list solves the sweep of Table 8.")
     xi_report: float | None = Field(None, description="With a sweep: the xi whose solution "
@@ -151,6 +158,23 @@ def kappa_jerk_gauss(curve, jet: JointJet, n: int = 24) -> float:
     return float(np.sqrt(total))
 
 
+def interior_peak(values: np.ndarray) -> float:
+    """Largest interior local maximum of ``|values[:, i]|`` over the columns ``i``.
+
+    A sample ``m`` (``0 < m < N-1``) counts when ``|v[m]| >= |v[m-1]|`` and ``|v[m]| >= |v[m+1]|``
+    in the same column. Why: a quintic spline cannot zero the jerk at ``t = 0`` and ``t = T``,
+    so for ``k = 5`` the overall maximum often sits at the end instants, where no allocation of
+    the key times can lower it; this is the peak of the motion BETWEEN them (the end values and
+    the monotone flanks leading to them are excluded). Returns 0 when no column has one.
+    """
+    a = np.abs(np.asarray(values, float))
+    if a.shape[0] < 3:
+        return 0.0
+    mid = a[1:-1]
+    is_peak = (mid >= a[:-2]) & (mid >= a[2:])
+    return float(np.max(np.where(is_peak, mid, 0.0)))
+
+
 def evaluate_allocation(case: DoorCase, P, h, jet) -> dict:
     """Spline, joint motion and every index of the paper for one allocation."""
     times = np.concatenate([[0.0], np.cumsum(h)])
@@ -163,6 +187,7 @@ def evaluate_allocation(case: DoorCase, P, h, jet) -> dict:
          "max_v_deg_s": float(np.abs(mot["velocity"]).max() * DEG),
          "max_a_deg_s2": float(np.abs(mot["acceleration"]).max() * DEG),
          "max_j_deg_s3": float(np.abs(mot["jerk"]).max() * DEG),
+         "max_j_interior_deg_s3": interior_peak(mot["jerk"]) * DEG,
          "max_tau_Nm": float(np.abs(mot["torque"]).max()),
          "kappa_jerk": kappa_jerk_gauss(curve, jet), "kappa_1": k1, "kappa_2": k2,
          "kappa_def": min(k1, k2), "diag_dominance_margin": margin,
@@ -211,7 +236,9 @@ def _optimize(case: DoorCase, P, jet, h0, ref):
         if len(xis) > 1:
             ev = evaluate_allocation(case, P, h, jet)["metrics"]
             sweep.append({key: ev[key] for key in ("T1_s", "T2_s", "max_j_deg_s3",
-                                                    "max_tau_Nm", "kappa_dz_mm", "kappa_def")}
+                                                    "max_j_interior_deg_s3", "max_tau_Nm",
+                                                    "kappa_dz_mm", "kappa_def", "kappa_1",
+                                                    "kappa_2")}
                          | {"xi_def": xi})
     return chosen, runs, sweep, ""
 
@@ -253,9 +280,12 @@ class BSplineJerkDeformation(Planner):
         ev = evaluate_allocation(case, P, h, jet) if runs else ev0
         mot, m = ev["motion"], dict(ev["metrics"])
         m0 = ev0["metrics"]
-        for key, name in (("max_j_deg_s3", "max_j_change_pct"),
-                          ("max_tau_Nm", "max_tau_change_pct"),
-                          ("kappa_jerk", "kappa_jerk_change_pct")):  # vs the initial T1, T2
+        # Changes against the no-opt reference: the same path and degree at the case's own
+        # (T1, T2, T2, T1), i.e. exactly what `objective: none` with these fields returns.
+        # Why computed here and not across cases: each optimized result then carries its own
+        # reference, so a single case (or a sweep point) is self-contained.
+        m["reference"] = {key: m0[key] for key in REFERENCE_KEYS}
+        for key, name in CHANGES:
             m[name] = 100.0 * (m[key] - m0[key]) / m0[key]
         if sweep:
             m["xi_sweep"] = sweep
