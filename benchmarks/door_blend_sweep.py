@@ -56,7 +56,7 @@ def run_sweep(blends_mm=DEFAULT_BLENDS_MM, degrees=(5, 7), *, samples: int = 100
             row = {"blend_mm": float(b), "degree": k, "status": r.status.value,
                    "certified": bool(r.ok)}
             m = r.metrics
-            row |= {key: m.get(key, float("nan")) for key in KEYS}
+            row |= {key: float("nan") if m.get(key) is None else m[key] for key in KEYS}
             ref = m.get("reference", {})
             row["ref_max_j_deg_s3"] = ref.get("max_j_deg_s3", float("nan"))
             row["ref_max_tau_Nm"] = ref.get("max_tau_Nm", float("nan"))

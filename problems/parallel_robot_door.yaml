@@ -16,8 +16,8 @@ cases:
   # from the printed maxima, e.g. Table 6 k5 jerk 1.12e7 / 1.63e7 - 1 = -31.3 %), never absolute
   # v/a/j/torque: the robots differ (the paper's no-opt max jerk 1.63e7 deg/s^3 is above every
   # geometry of benchmarks/door_geometry_scan.py), see docs/reproduction/001.md.
-  - {name: k5_no_opt, kind: door_bspline, degree: 5, objective: none, paper: {T1_s: 0.06, T2_s: 0.065}}
-  - {name: k7_no_opt, kind: door_bspline, degree: 7, objective: none, paper: {T1_s: 0.06, T2_s: 0.065}}
+  - {name: k5_no_opt, kind: door_bspline, degree: 5, objective: none}
+  - {name: k7_no_opt, kind: door_bspline, degree: 7, objective: none}
   - {name: k3_no_opt, kind: door_bspline, degree: 3, objective: none}
   - {name: k5_min_jerk, kind: door_bspline, degree: 5, objective: min_jerk,
      paper: {T1_s: 0.028, T2_s: 0.097, max_j_change_pct: -66.4, max_tau_change_pct: -36.4, kappa_dz_mm: 11.4}}

@@ -285,8 +285,8 @@ class BSplineJerkDeformation(Planner):
         # Why computed here and not across cases: each optimized result then carries its own
         # reference, so a single case (or a sweep point) is self-contained.
         m["reference"] = {key: m0[key] for key in REFERENCE_KEYS}
-        for key, name in CHANGES:
-            m[name] = 100.0 * (m[key] - m0[key]) / m0[key]
+        for key, name in CHANGES:  # None if the reference is 0 (e.g. no interior peak)
+            m[name] = 100.0 * (m[key] - m0[key]) / m0[key] if m0[key] > 0 else None
         if sweep:
             m["xi_sweep"] = sweep
         m["ipopt"] = runs
