@@ -178,3 +178,23 @@ print(f"TOPP-RA raw worst ratio {tp.metrics['toppra_raw_worst_ratio']:.3f} -> li
       f"{tp.metrics['toppra_limit_backoff']:.3f} until the exact check passed ({tp.verification.method}, "
       f"worst ratio {tp.verification.worst_ratio:.4f})")
 assert tp.verification.method == "exact" and tp.certified and tp.duration_s < bs.duration_s
+
+# %% [markdown]
+# ## The reading that reproduces the paper's optimal time allocation: no rotation, p1's height from a sweep
+#
+# The height of p1 below the top of the door path (the "blend") is not given by the paper and it moves
+# the optimum. `benchmarks/door_blend_sweep.py` solves the min-jerk allocation without rotation for
+# blends of 5-24 mm (k5 and k7); the blend of the `*_no_rotation` cases (20 mm) is the one whose optimal
+# T1 matches the paper's 0.028 s. Nothing else was calibrated: jerk and torque are read off at that blend.
+# The figure below is the one the script writes (run it to regenerate; the table is in
+# docs/reproduction/001_blend_sweep.md).
+
+# %%
+from IPython.display import Image, display  # noqa: E402
+
+display(Image("docs/reproduction/001_blend_sweep.png"))
+for n in ("k5_min_jerk_no_rotation", "k7_min_jerk_no_rotation"):
+    R[n] = ot.solve(spec.case(n))
+    m = R[n].metrics
+    print(f"{n}: T1 = {m['T1_s']:.4f} s, max joint jerk {m['max_j_change_pct']:+.1f} % "
+          f"(interior {m['max_j_interior_change_pct']:+.1f} %), torque {m['max_tau_change_pct']:+.1f} %")
