@@ -36,6 +36,10 @@ def load_limits(path: str | Path, n: int) -> Limits:
     from .spec.loader import load_model
 
     lf: LimitsFile = load_model(path, LimitsFile)
+    if all(getattr(lf, k) is None for k in ("position", "velocity", "acceleration", "jerk")):
+        # Why: a file with no limit would certify anything ("within limits", exit 0).
+        raise SpecError(str(path), [SpecIssue("<root>", "no limit given: nothing to check (give "
+                                              "position, velocity, acceleration and/or jerk)")])
     issues = lf.joint_count_issues(n)
     if issues:
         raise SpecError(str(path), [SpecIssue(".".join(map(str, p)), m) for p, m in issues])

@@ -13,19 +13,25 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="optitraj: trajectory optimization from the literature, verified exactly.")
 # Why: off a terminal rich falls back to 80 columns, which truncates the results table.
-console = Console(width=None if sys.stdout.isatty() else 160)
-err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160)
+# markup/emoji off: user text (spec and case names, values, CSV columns, paths) is printed
+# literally, never read as console markup; styles are given as Text objects instead.
+console = Console(width=None if sys.stdout.isatty() else 160, markup=False, emoji=False)
+err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160, markup=False,
+                      emoji=False)
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 
 def _user_error(exc: Exception) -> None:
-    err_console.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
+    err_console.print(Text.assemble(("error:", "bold red"), " ", str(exc)), highlight=False,
+                      soft_wrap=True)
     raise typer.Exit(EXIT_INVALID)
 
 
@@ -36,7 +42,7 @@ def _fmt(x, nd=5) -> str:
 
 
 def results_table(results, title: str) -> Table:
-    t = Table(title=title, title_justify="left")
+    t = Table(title=Text(title), title_justify="left")
     for col, just in (("case", "left"), ("method", "left"), ("status", "left"),
                       ("duration s", "right"), ("max|v|", "right"), ("max|a|", "right"),
                       ("max|j|", "right"), ("worst ratio", "right"), ("certified", "left"),
@@ -46,7 +52,7 @@ def results_table(results, title: str) -> Table:
         m, v = r.metrics, r.verification
         style = "green" if r.ok else ("yellow" if r.status.ok else "red")
         cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({v.method})"
-        t.add_row(r.name, r.method, f"[{style}]{r.status.value}[/]", _fmt(r.duration_s),
+        t.add_row(Text(r.name), Text(r.method), Text(r.status.value, style=style), _fmt(r.duration_s),
                   _fmt(m.get("max_peak_velocity")), _fmt(m.get("max_peak_acceleration")),
                   _fmt(m.get("max_peak_jerk")),
                   _fmt(None if v is None or not v.ratios else v.worst_ratio, 4), cert,
@@ -57,9 +63,9 @@ def results_table(results, title: str) -> Table:
 def _print_notes(results) -> None:
     for r in results:
         if r.message and not r.ok:
-            console.print(f"  [bold]{r.name}[/]: {r.message}", highlight=False)
+            console.print(Text.assemble("  ", (r.name, "bold"), ": ", r.message), highlight=False)
         if r.suggestion:
-            console.print(f"    suggestion: {r.suggestion}", highlight=False)
+            console.print(Text(f"    suggestion: {r.suggestion}"), highlight=False)
 
 
 def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
@@ -85,9 +91,9 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool):
         from rich.progress import Progress
 
         with Progress(console=err_console, transient=True) as progress:
-            task = progress.add_task(f"solving {spec.name}", total=len(cases))
+            task = progress.add_task(escape(f"solving {spec.name}"), total=len(cases))
             for c in cases:
-                progress.update(task, description=f"solving {spec.stem}: {c.name}")
+                progress.update(task, description=escape(f"solving {spec.stem}: {c.name}"))
                 results.append(solve_case(c, planner))
                 progress.advance(task)
     else:
@@ -182,7 +188,7 @@ def batch(
     counts = {"ok": 0, "bad": 0}
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=err_console) as progress:
-        bar = progress.add_task(f"{spec.stem} on {executor.name} ({getattr(executor, 'workers', 1)} workers)",
+        bar = progress.add_task(escape(f"{spec.stem} on {executor.name} ({getattr(executor, 'workers', 1)} workers)"),
                                 total=len(tasks))
 
         def on_record(rec):
@@ -233,7 +239,7 @@ def bench(
         _user_error(ValueError(f"--scheduler: cannot connect ({exc})"))
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=err_console) as progress:
-        bar = progress.add_task(f"bench {s.name}{' --quick' if quick else ''}", total=n_problems)
+        bar = progress.add_task(escape(f"bench {s.name}{' --quick' if quick else ''}"), total=n_problems)
         try:
             records, notes = run_suite(s, root, executor, on_done=lambda _r: progress.advance(bar))
         finally:
@@ -263,7 +269,7 @@ def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -
         s = load_spec(spec)
     except UserError as exc:
         _user_error(exc)
-    console.print(f"{spec}: valid — {len(s.cases)} case(s): {', '.join(s.case_names)}",
+    console.print(Text(f"{spec}: valid — {len(s.cases)} case(s): {', '.join(s.case_names)}"),
                   highlight=False)
 
 
@@ -298,15 +304,16 @@ def list_(problems: Annotated[Path, typer.Option(help="Folder of specs.")] = Pat
         t.add_row(kind, DEFAULT_PLANNER.get(kind, "–"), ", ".join(names), doc)
     console.print(t)
     if problems.is_dir():
-        t2 = Table(title=f"problems in {problems}/", title_justify="left")
+        t2 = Table(title=Text(f"problems in {problems}/"), title_justify="left")
         t2.add_column("spec")
         t2.add_column("cases")
         for f in sorted(problems.glob("*.yaml")):
             try:
                 s = load_spec(f)
-                t2.add_row(f.name, ", ".join(s.case_names))
+                t2.add_row(Text(f.name), Text(", ".join(s.case_names)))
             except UserError as exc:
-                t2.add_row(f.name, f"[red]invalid: {len(getattr(exc, 'issues', []))} problem(s)[/]")
+                t2.add_row(Text(f.name), Text(f"invalid: {len(getattr(exc, 'issues', []))} problem(s)",
+                                              style="red"))
         console.print(t2)
 
 
@@ -326,16 +333,17 @@ def certify(
         _user_error(exc)
     how = "exact (continuous time)" if ver.method == "exact" else \
         f"sampled at {ver.resolution:.4g} s resolution (not a proof between samples)"
-    console.print(f"{traj}: {'[green]within limits[/]' if ver.certified else '[red]LIMITS EXCEEDED[/]'}"
-                  f" — check {how}; worst ratio {ver.worst_ratio:.6g}", highlight=False)
+    verdict = ("within limits", "green") if ver.certified else ("LIMITS EXCEEDED", "red")
+    console.print(Text.assemble(f"{traj}: ", verdict, f" — check {how}; worst ratio "
+                                f"{ver.worst_ratio:.6g}"), highlight=False)
     if ver.notes:
-        console.print("  note: " + "; ".join(ver.notes), highlight=False)
+        console.print(Text("  note: " + "; ".join(ver.notes)), highlight=False)
     if ver.violations:
         t = Table(title="violations (worst per joint and limit)", title_justify="left")
         for col in ("limit", "joint", "time s", "value", "limit value", "ratio"):
             t.add_column(col)
         for v in ver.violations:
-            t.add_row(v.quantity, v.joint, f"{v.time:.6g}", f"{v.value:.6g}", f"{v.limit:.6g}",
+            t.add_row(Text(v.quantity), Text(v.joint), f"{v.time:.6g}", f"{v.value:.6g}", f"{v.limit:.6g}",
                       f"{v.ratio:.6g}")
         console.print(t)
     if json_out is not None:

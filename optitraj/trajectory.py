@@ -411,19 +411,36 @@ def read_csv(path: str | Path) -> SampledTrajectory:
 
     Accepted headers: the optitraj layout (``q_<j>``, ``qd_<j>``, ``qdd_<j>``, ``qddd_<j>``), or
     ``t`` followed by plain position columns (derivatives then estimated by finite differences).
+    The file must be UTF-8 (a byte-order mark, as spreadsheet programs write, is accepted).
     """
     p = Path(path)
     try:
-        text = p.read_text()
+        raw = p.read_bytes()
     except OSError as exc:
-        raise TrajectoryInputError(f"{path}: cannot read file ({exc.strerror})") from None
-    rows = list(csv.reader(io.StringIO(text)))
+        raise TrajectoryInputError(f"{path}: cannot read file ({exc.strerror or exc})") from None
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise TrajectoryInputError(f"{path}: encoded as UTF-16; save it as UTF-8")
+    if b"\x00" in raw:
+        raise TrajectoryInputError(f"{path}: binary data (NUL bytes), not a CSV text file")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise TrajectoryInputError(f"{path}: not UTF-8 text: byte 0x{raw[exc.start]:02x} on line "
+                                   f"{line} cannot be decoded (save the file as UTF-8)") from None
+    try:
+        rows = list(csv.reader(io.StringIO(text)))
+    except csv.Error as exc:
+        raise TrajectoryInputError(f"{path}: not a readable CSV file ({exc})") from None
     rows = [r for r in rows if r and any(x.strip() for x in r)]
     if len(rows) < 3:
         raise TrajectoryInputError(f"{path}: need a header and at least 2 data rows")
     header = [h.strip() for h in rows[0]]
     if header[0].lower() not in ("t", "time", "time_s", "t_s"):
         raise TrajectoryInputError(f"{path}: first column must be time ('t'), got '{header[0]}'")
+    for i, r in enumerate(rows[1:], start=2):
+        if len(r) != len(header):
+            raise TrajectoryInputError(f"{path}: row {i} has {len(r)} columns, header {len(header)}")
     try:
         data = np.array([[float(x) for x in r] for r in rows[1:]])
     except ValueError as exc:
@@ -462,4 +479,11 @@ def read_csv(path: str | Path) -> SampledTrajectory:
                 arrays[order_name] = None
         return SampledTrajectory(t, arrays["position"], arrays["velocity"],
                                  arrays["acceleration"], arrays["jerk"], jn)
+    derivs = [f"{pre}_*" for pre in CSV_PREFIXES[1:] if groups[pre]]
+    if derivs:
+        raise TrajectoryInputError(
+            f"{path}: columns {', '.join(derivs)} but no position columns q_<joint>; "
+            "a trajectory needs its positions (q_<joint>), derivatives are optional")
+    if not cols:
+        raise TrajectoryInputError(f"{path}: no joint columns after the time column")
     return SampledTrajectory(t, data[:, 1:], joint_names=tuple(cols))

@@ -6,17 +6,34 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PlainValidator, WithJsonSchema, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationInfo,
+    WithJsonSchema,
+    model_validator,
+)
 
 from ..verify import Limits
+from .reading import short
+
+#: Validation-context key: skip the checks of nested models that only concern their own values
+#: (e.g. a position bound's order), so that a case's cross-field checks still run and report.
+RELAXED = "optitraj_relaxed_nested_checks"
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 
 
 def _number(x, positive: bool) -> float:
     if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ValueError(f"must be a number, got {x!r}")
-    if not math.isfinite(x):
+        raise ValueError(f"must be a number, got {short(x)}")
+    try:
+        f = float(x)
+    except OverflowError:
+        raise ValueError("number too large (beyond the float range, about 1.8e308)") from None
+    if not math.isfinite(f):
         raise ValueError("must be a finite number (no NaN/inf)")
     if positive and not x > 0:
         raise ValueError(f"must be > 0, got {x}")
@@ -99,7 +116,9 @@ class LimitsSpec(StrictModel):
     jerk: PositiveOrList | None = Field(default=None, description="|jerk| bound")
 
     @model_validator(mode="after")
-    def _ordered(self):
+    def _ordered(self, info: ValidationInfo):
+        if info.context and info.context.get(RELAXED):
+            return self
         pos = self.position
         if pos is not None:
             pairs = [pos] if isinstance(pos, tuple) else pos

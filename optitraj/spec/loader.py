@@ -8,15 +8,21 @@ velocity``) and, where it can be located, its YAML line.
 
 from __future__ import annotations
 
+import json
 import math
+import re
+import typing
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import SpecError, SpecIssue
-from .common import FieldProblems
+from .common import RELAXED, FieldProblems
+from .reading import check_tree, line_of, load_yaml, read_text, short, too_large
+
+MAX_ISSUES = 100
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 CASE_MODELS: dict[str, type[BaseModel]] = {}
 
@@ -63,50 +69,15 @@ class Spec(BaseModel):
 _TOP_KEYS = {"name", "description", "cases"}
 
 
-# ---------------------------------------------------------------------------- YAML lines
-class _LineMap:
-    """Field path (tuple) -> 1-based YAML line, from the composed node graph."""
-
-    def __init__(self, text: str):
-        self.lines: dict[tuple, int] = {}
-        self.duplicates: list[tuple[tuple, int]] = []
-        try:
-            root = yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.YAMLError:
-            root = None
-        if root is not None:
-            self._walk(root, ())
-
-    def _walk(self, node, path: tuple) -> None:
-        self.lines.setdefault(path, node.start_mark.line + 1)
-        if isinstance(node, yaml.MappingNode):
-            seen = set()
-            for k, v in node.value:
-                key = k.value
-                if key in seen:
-                    self.duplicates.append((path + (key,), k.start_mark.line + 1))
-                seen.add(key)
-                self.lines[path + (key,)] = k.start_mark.line + 1
-                self._walk(v, path + (key,))
-        elif isinstance(node, yaml.SequenceNode):
-            for i, v in enumerate(node.value):
-                self._walk(v, path + (i,))
-
-    def line(self, path: tuple) -> int | None:
-        while path:
-            if path in self.lines:
-                return self.lines[path]
-            path = path[:-1]
-        return self.lines.get(())
-
-
 def format_loc(path: tuple) -> str:
+    """``('cases', 2, 'limits')`` -> ``cases[2].limits``; odd keys are quoted (``"v[0]"``)."""
     out = ""
     for p in path:
-        if isinstance(p, int):
+        if isinstance(p, int) and not isinstance(p, bool):
             out += f"[{p}]"
         else:
-            out += ("." if out else "") + str(p)
+            key = p if isinstance(p, str) and _PLAIN_KEY.fullmatch(p) else json.dumps(str(p))
+            out += ("." if out else "") + (key if len(key) <= 60 else key[:57] + "...")
     return out or "<root>"
 
 
@@ -132,12 +103,63 @@ _MESSAGES = {
 }
 
 
-def _issues_from_pydantic(err: dict, prefix: tuple,
-                          model: type[BaseModel] | None) -> list[tuple[tuple, str]]:
-    loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith(("function-", "tagged-union"))))
-    # Drop pydantic's union-member labels such as 'list[float]' / 'float' from the path.
-    loc = tuple(x for x in loc if not (isinstance(x, str) and ("[" in x or x in {"float", "int", "str", "bool"})))
+def _first_model(tp: Any) -> type[BaseModel] | None:
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return tp
+    for arg in typing.get_args(tp):
+        m = _first_model(arg)
+        if m is not None:
+            return m
+    return None
+
+
+def _model_at(model: type[BaseModel] | None, loc: tuple) -> type[BaseModel] | None:
+    """The pydantic model that validates the mapping at ``loc`` inside ``model``."""
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part) if model is not None else None
+        if field is None:
+            return None
+        model = _first_model(field.annotation)
+    return model
+
+
+def _at(data: Any, path: tuple) -> Any:
+    for p in path:
+        data = data[p]
+    return data
+
+
+def _real_loc(data: Any, loc: tuple, typ: str) -> tuple:
+    """Keep the parts of a pydantic ``loc`` that are keys/indices of the input.
+
+    Why: pydantic inserts labels of union members and validators (``'list[float]'``,
+    ``'function-plain[check()]'``); a user's own key may look just like one (``'velocity[0]'``),
+    so labels are told apart by walking the input, not by their spelling.
+    """
+    out, cur = [], data
+    for i, x in enumerate(loc):
+        if isinstance(cur, dict):
+            try:
+                hit = x in cur
+            except TypeError:
+                hit = False
+            if hit:
+                out.append(x)
+                cur = cur[x]
+            elif i == len(loc) - 1 and typ == "missing":
+                out.append(x)
+        elif isinstance(cur, (list, tuple)) and isinstance(x, int) and 0 <= x < len(cur):
+            out.append(x)
+            cur = cur[x]
+    return tuple(out)
+
+
+def _issues_from_pydantic(err: dict, prefix: tuple, model: type[BaseModel] | None,
+                          data: Any = None) -> list[tuple[tuple, str]]:
     typ = err["type"]
+    loc = _real_loc(data, tuple(err["loc"]), typ)
     ctx = err.get("ctx") or {}
     if typ in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
@@ -155,37 +177,120 @@ def _issues_from_pydantic(err: dict, prefix: tuple,
             return [(prefix + loc + p, m) for p, m in exc.problems]
         msg = str(exc) if exc is not None else err["msg"]
     elif typ == "extra_forbidden" and model is not None:
-        allowed = ", ".join(model.model_fields) if len(loc) == 1 else ""
+        owner = _model_at(model, loc[:-1])
+        allowed = ", ".join(owner.model_fields) if owner is not None else ""
         msg = "unknown field" + (f" (allowed: {allowed})" if allowed else "")
     else:
         msg = _MESSAGES.get(typ, err["msg"])
     return [(prefix + loc, msg)]
 
 
-def _reject_nonfinite(obj: Any, path: tuple, issues: list[tuple[tuple, str]]) -> None:
+def _flat_list_message(model: type[BaseModel] | None, path: tuple, value: list) -> str:
+    owner = _model_at(model, path[:-1]) if path else None
+    field = owner.model_fields.get(path[-1]) if owner is not None and path else None
+    desc = field.description.split(":")[0].split(".")[0] if field is not None and field.description else ""
+    return (f"must be a list of lists, e.g. [{short(value, 60)}] for a single row; got a flat "
+            f"list of {len(value)} values" + (f" ({desc})" if desc else ""))
+
+
+def _validation_issues(exc: ValidationError, data: Any, prefix: tuple,
+                       model: type[BaseModel] | None, skip: set) -> list[tuple[tuple, str]]:
+    """Every pydantic error of ``exc`` as (path, message), in the project's words.
+
+    A flat list given where a list of lists is expected (``start: [0.0, 0.4, 0.0]`` for one
+    joint) is reported once, naming the expected shape, instead of once per element.
+    """
+    out: list[tuple[tuple, str]] = []
+    flat_done: set[tuple] = set()
+    for err in exc.errors():
+        if err["type"] == "finite_number":
+            continue  # already reported by the non-finite scan, once
+        loc = _real_loc(data, tuple(err["loc"]), err["type"])
+        if err["type"] in ("list_type", "tuple_type") and loc and isinstance(loc[-1], int):
+            parent = loc[:-1]
+            value = _at(data, parent)
+            if isinstance(value, list) and not any(isinstance(x, (list, dict, tuple)) for x in value):
+                if parent not in flat_done:
+                    flat_done.add(parent)
+                    out.append((prefix + parent, _flat_list_message(model, parent, value)))
+                continue
+        for path, msg in _issues_from_pydantic(err, prefix, model, data):
+            if path not in skip:
+                out.append((path, msg))
+    return out
+
+
+def _scan_numbers(obj: Any, path: tuple, issues: list[tuple[tuple, str]], skip: set) -> None:
+    """Report NaN/inf and integers beyond the float range, once each, at their paths."""
     if isinstance(obj, float) and not math.isfinite(obj):
         issues.append((path, "must be a finite number (no NaN/inf)"))
+    elif too_large(obj):
+        issues.append((path, "number too large (beyond the float range, about 1.8e308)"))
+        skip.add(path)
     elif isinstance(obj, dict):
         for k, v in obj.items():
-            _reject_nonfinite(v, path + (k,), issues)
+            _scan_numbers(v, path + (k,), issues, skip)
     elif isinstance(obj, list):
         for i, v in enumerate(obj):
-            _reject_nonfinite(v, path + (i,), issues)
+            _scan_numbers(v, path + (i,), issues, skip)
+
+
+def _validate_case(model: type[BaseModel], item: dict, prefix: tuple,
+                   skip: set) -> tuple[Any, list[tuple[tuple, str]]]:
+    try:
+        return model.model_validate(item), []
+    except ValidationError as exc:
+        issues = _validation_issues(exc, item, prefix, model, skip)
+    # Why: pydantic runs a case's cross-field checks (joint counts ...) only when every field
+    # validated; a bad nested value (a position bound in the wrong order) would hide them.
+    # A second pass with the nested models' own checks relaxed lets them run.
+    try:
+        model.model_validate(item, context={RELAXED: True})
+    except ValidationError as exc:
+        issues += _validation_issues(exc, item, prefix, model, skip)
+    return None, issues
+
+
+def _finish(source: str, raw: list[tuple[tuple, str]], root) -> None:
+    if not raw:
+        return
+    issues, seen = [], set()
+    for path, msg in raw:
+        key = (path, msg)
+        if key in seen:
+            continue
+        seen.add(key)
+        issues.append(SpecIssue(format_loc(path), msg, line_of(root, path)))
+    if len(issues) > MAX_ISSUES:
+        more = len(issues) - MAX_ISSUES
+        issues = issues[:MAX_ISSUES] + [SpecIssue("<spec>", f"{more} more problem(s) not shown")]
+    raise SpecError(source, issues)
 
 
 def parse_spec(data: Any, source: str = "<spec>", text: str | None = None) -> Spec:
-    """Validate already-parsed YAML/JSON data; raise :class:`SpecError` with all issues."""
+    """Validate already-parsed YAML/JSON data; raise :class:`SpecError` with all issues.
+
+    ``text``, the YAML the data came from, adds line numbers and duplicate-key checks.
+    """
+    root, dupes = None, []
+    if text is not None:
+        try:
+            _, root, dupes = load_yaml(text, source)
+        except SpecError:
+            pass
+    return _parse(data, source, root, dupes)
+
+
+def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec:
     _ensure_registered()
-    lm = _LineMap(text) if text is not None else None
-    raw: list[tuple[tuple, str]] = []
-    if lm is not None:
-        for path, _line in lm.duplicates:
-            raw.append((path, "duplicate key (YAML keeps only the last one)"))
+    check_tree(data, source)
+    raw: list[tuple[tuple, str]] = [(p, "duplicate key (YAML keeps only the last one)") for p, _ in dupes]
+    skip: set[tuple] = set()
     cases: list[Any] = []
     if not isinstance(data, dict):
         raw.append(((), "a spec must be a mapping with 'name' and 'cases'"))
         data = {}
-    _reject_nonfinite(data, (), raw)
+    _scan_numbers(data, (), raw, skip)
     for key in data:
         if key not in _TOP_KEYS:
             raw.append(((key,), f"unknown field (allowed: {', '.join(sorted(_TOP_KEYS))})"))
@@ -201,6 +306,8 @@ def parse_spec(data: Any, source: str = "<spec>", text: str | None = None) -> Sp
         items = []
     seen: dict[str, int] = {}
     for i, item in enumerate(items):
+        if len(raw) > 10 * MAX_ISSUES:
+            break
         prefix = ("cases", i)
         if not isinstance(item, dict):
             raw.append((prefix, "each case must be a mapping with 'name' and 'kind'"))
@@ -209,86 +316,54 @@ def parse_spec(data: Any, source: str = "<spec>", text: str | None = None) -> Sp
         model = CASE_MODELS.get(kind) if isinstance(kind, str) else None
         if model is None:
             known = ", ".join(sorted(CASE_MODELS))
-            raw.append((prefix + ("kind",), f"unknown kind {kind!r} (known: {known})"
+            raw.append((prefix + ("kind",), f"unknown kind {short(kind)} (known: {known})"
                         if kind is not None else f"required field is missing (known: {known})"))
             continue
         cname = item.get("name")
         if isinstance(cname, str):
             if cname in seen:
-                raw.append((prefix + ("name",), f"duplicate case name {cname!r} "
+                raw.append((prefix + ("name",), f"duplicate case name {short(cname)} "
                             f"(also cases[{seen[cname]}])"))
             seen.setdefault(cname, i)
-        try:
-            cases.append(model.model_validate(item))
-        except ValidationError as exc:
-            for err in exc.errors():
-                if err["type"] == "finite_number":
-                    continue  # already reported by the non-finite scan, once
-                raw.extend(_issues_from_pydantic(err, prefix, model))
-    if raw:
-        issues, seen_issue = [], set()
-        for path, msg in raw:
-            key = (path, msg)
-            if key in seen_issue:
-                continue
-            seen_issue.add(key)
-            issues.append(SpecIssue(format_loc(path), msg, lm.line(path) if lm else None))
-        raise SpecError(source, issues)
+        case, problems = _validate_case(model, item, prefix, skip)
+        raw += problems
+        if case is not None:
+            cases.append(case)
+    _finish(source, raw, root)
     return Spec(name=name, description=desc, source=source, cases=tuple(cases))
 
 
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a YAML spec file.
 
+    The file must be UTF-8 and within the limits of :mod:`optitraj.spec.reading` (size,
+    nesting depth, alias expansion).
+
     Raises
     ------
     SpecError
         With one :class:`~optitraj.errors.SpecIssue` per problem (field path, message, line).
     """
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise SpecError(str(path), [SpecIssue("<file>", "file not found")]) from None
-    except OSError as exc:
-        raise SpecError(str(path), [SpecIssue("<file>", f"cannot read: {exc.strerror}")]) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise SpecError(str(path), [SpecIssue("<yaml>", f"not valid YAML: {problem}", line)]) from None
-    return parse_spec(data, str(path), text)
+    text = read_text(path)
+    data, root, dupes = load_yaml(text, str(path))
+    return _parse(data, str(path), root, dupes)
 
 
 def load_model(path: str | Path, model: type[BaseModel]):
     """Read a YAML file and validate it against one pydantic model (all issues at once)."""
-    p = Path(path)
+    text = read_text(path)
+    data, root, dupes = load_yaml(text, str(path))
+    if data is None:
+        raise SpecError(str(path), [SpecIssue("<root>", "the file is empty")])
+    raw: list[tuple[tuple, str]] = [(p, "duplicate key (YAML keeps only the last one)") for p, _ in dupes]
+    skip: set[tuple] = set()
+    _scan_numbers(data, (), raw, skip)
     try:
-        text = p.read_text()
-        data = yaml.safe_load(text)
-    except FileNotFoundError:
-        raise SpecError(str(path), [SpecIssue("<file>", "file not found")]) from None
-    except OSError as exc:
-        raise SpecError(str(path), [SpecIssue("<file>", f"cannot read: {exc.strerror}")]) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise SpecError(str(path), [SpecIssue("<yaml>", "not valid YAML: "
-                        f"{getattr(exc, 'problem', None) or exc}",
-                        mark.line + 1 if mark is not None else None)]) from None
-    lm = _LineMap(text)
-    raw: list[tuple[tuple, str]] = []
-    _reject_nonfinite(data, (), raw)
-    try:
-        obj = model.model_validate(data if data is not None else {})
+        obj = model.model_validate(data)
     except ValidationError as exc:
-        for err in exc.errors():
-            if err["type"] != "finite_number":
-                raw.extend(_issues_from_pydantic(err, (), model))
+        raw += _validation_issues(exc, data, (), model, skip)
         obj = None
-    if raw:
-        raise SpecError(str(path), [SpecIssue(format_loc(q), m, lm.line(q)) for q, m in raw])
+    _finish(str(path), raw, root)
     return obj
 
 

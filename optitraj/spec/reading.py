@@ -1,0 +1,252 @@
+"""Read spec and limits files defensively: encoding, size, nesting and alias expansion are bounded.
+
+A YAML file is user input and may be hostile or just wrong (saved as latin-1 or UTF-16, a
+binary file, a self-referencing alias, an "alias bomb" whose 500 bytes expand to 10^8 values,
+a tag whose value does not parse). Every such file ends in a :class:`~optitraj.errors.SpecError`
+naming the file and the problem, in bounded time and memory:
+
+- the file is at most :data:`MAX_BYTES` bytes of UTF-8 (a UTF-8 byte-order mark is accepted);
+- collections nest at most :data:`MAX_DEPTH` levels, counted through aliases;
+- the document, with every alias expanded, has at most :data:`MAX_NODES` values;
+- no alias may refer to a node that contains it.
+
+Why a composed-graph check before construction: PyYAML shares the node of an anchor between
+its aliases, so composing is cheap even for a bomb; the blow-up happens afterwards (merge keys
+are flattened eagerly, and every consumer that walks the data visits each expansion). Sizes
+are memoized per node, so the check costs O(file), not O(expansion).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from ..errors import SpecError, SpecIssue
+
+MAX_BYTES = 2_000_000
+MAX_DEPTH = 64
+MAX_NODES = 1_000_000
+
+
+class _Limit(yaml.YAMLError):
+    def __init__(self, message: str, mark=None):
+        super().__init__(message)
+        self.problem = message
+        self.problem_mark = mark
+
+
+def short(value: Any, n: int = 40) -> str:
+    s = repr(value)
+    return s if len(s) <= n else s[: n - 3] + "..."
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that caps nesting while composing and reports bad tagged values cleanly."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _Limit(f"nested more than {MAX_DEPTH} levels deep", self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError, OverflowError):
+            # Why: a tag such as ``!!int 1.5`` or ``!!bool maybe`` makes PyYAML's own
+            # converters raise plain Python errors; they are input errors with a location.
+            tag = node.tag.rsplit(":", 1)[-1]
+            raise _Limit(f"value {short(node.value)} is not a valid {tag}", node.start_mark) from None
+
+
+def _check_graph(root: Node) -> list[tuple[tuple, int]]:
+    """Enforce the depth, size and no-cycle rules; return duplicate keys (path, line)."""
+    memo: dict[int, tuple[int, int]] = {}
+    active: set[int] = set()
+    dupes: list[tuple[tuple, int]] = []
+    total = [0]
+
+    def visit(node: Node, depth: int, path: tuple) -> tuple[int, int]:
+        key = id(node)
+        if key in memo:
+            size, height = memo[key]
+            if depth + height > MAX_DEPTH:
+                raise _Limit(f"nested more than {MAX_DEPTH} levels deep (counting aliases)", node.start_mark)
+            total[0] += size
+            if total[0] > MAX_NODES:
+                raise _Limit(f"aliases expand this file to more than {MAX_NODES:,} values "
+                             f"(the limit for a spec)", node.start_mark)
+            return size, height
+        if key in active:
+            raise _Limit("recursive alias: a node contains an alias to itself", node.start_mark)
+        if depth > MAX_DEPTH:
+            raise _Limit(f"nested more than {MAX_DEPTH} levels deep (counting aliases)", node.start_mark)
+        total[0] += 1
+        if total[0] > MAX_NODES:
+            raise _Limit(f"aliases expand this file to more than {MAX_NODES:,} values "
+                         f"(the limit for a spec)", node.start_mark)
+        active.add(key)
+        size, height = 1, 0
+        children: list[tuple[Node, Any]] = []
+        if isinstance(node, MappingNode):
+            seen = set()
+            for k, v in node.value:
+                name = k.value if isinstance(k, ScalarNode) else None
+                if name is not None and name != "<<":
+                    if name in seen:
+                        dupes.append((path + (name,), k.start_mark.line + 1))
+                    seen.add(name)
+                children += [(k, None), (v, name)]
+        elif isinstance(node, SequenceNode):
+            children = [(v, i) for i, v in enumerate(node.value)]
+        for child, step in children:
+            s, h = visit(child, depth + 1, path + (step,) if step is not None else path)
+            size += s
+            height = max(height, h + 1)
+        active.discard(key)
+        memo[key] = (size, height)
+        return size, height
+
+    visit(root, 1, ())
+    return dupes
+
+
+def read_text(path: str | Path) -> str:
+    """The text of a UTF-8 file (BOM allowed); SpecError naming the file otherwise."""
+    def fail(msg: str):
+        raise SpecError(str(path), [SpecIssue("<file>", msg)])
+
+    p = Path(path)
+    try:
+        if p.is_dir():
+            fail("is a folder, not a file")
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
+    except FileNotFoundError:
+        fail("file not found")
+    except OSError as exc:
+        fail(f"cannot read: {exc.strerror or exc}")
+    if len(raw) > MAX_BYTES:
+        fail(f"larger than {MAX_BYTES // 1_000_000} MB (the limit for a spec or limits file)")
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")) or raw[:64].count(b"\x00") >= 2 and b"\x00\x00" not in raw[:64]:
+        fail("encoded as UTF-16 (or UTF-32); save it as UTF-8")
+    if b"\x00" in raw:
+        fail("binary data (NUL bytes), not a YAML text file")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        fail(f"not UTF-8 text: byte 0x{raw[exc.start]:02x} on line {line} cannot be decoded "
+             "(save the file as UTF-8)")
+    raise AssertionError("unreachable")
+
+
+def load_yaml(text: str, source: str) -> tuple[Any, Node | None, list[tuple[tuple, int]]]:
+    """Parse one YAML document within the limits.
+
+    Returns
+    -------
+    (data, root node or None, duplicate keys as (path, line))
+    """
+    loader = _Loader(text)
+    try:
+        root = loader.get_single_node()
+        if root is None:
+            return None, None, []
+        dupes = _check_graph(root)
+        data = loader.construct_document(root)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        prefix = "" if isinstance(exc, _Limit) else "not valid YAML: "
+        raise SpecError(source, [SpecIssue("<yaml>", prefix + problem, line)]) from None
+    finally:
+        loader.dispose()
+    return data, root, dupes
+
+
+def check_tree(data: Any, source: str) -> None:
+    """Depth, size and cycle limits on already-parsed data (the Python API's input)."""
+    memo: dict[int, tuple[int, int]] = {}
+    active: set[int] = set()
+    total = [0]
+
+    def fail(msg: str):
+        raise SpecError(source, [SpecIssue("<root>", msg)])
+
+    def visit(obj: Any, depth: int) -> int:
+        if depth > MAX_DEPTH:
+            fail(f"nested more than {MAX_DEPTH} levels deep")
+        if not isinstance(obj, (dict, list, tuple, set, frozenset)):
+            total[0] += 1
+            return 0
+        key = id(obj)
+        if key in memo:
+            size, height = memo[key]
+            total[0] += size
+            if depth + height > MAX_DEPTH:
+                fail(f"nested more than {MAX_DEPTH} levels deep")
+        else:
+            if key in active:
+                fail("a list or mapping contains itself")
+            active.add(key)
+            before = total[0]
+            total[0] += 1
+            items = obj.values() if isinstance(obj, dict) else obj
+            height = 0
+            for x in items:
+                height = max(height, visit(x, depth + 1) + 1)
+            active.discard(key)
+            memo[key] = (total[0] - before, height)
+        if total[0] > MAX_NODES:
+            fail(f"more than {MAX_NODES:,} values (the limit for a spec)")
+        return memo[key][1]
+
+    visit(data, 1)
+
+
+def too_large(x: Any) -> bool:
+    """True for an integer beyond the float range (``float(x)`` would overflow)."""
+    if isinstance(x, bool) or not isinstance(x, int):
+        return False
+    try:
+        return not math.isfinite(float(x))
+    except OverflowError:
+        return True
+
+
+def line_of(root: Node | None, path: tuple) -> int | None:
+    """1-based line of ``path`` in the node graph: the deepest part of the path found."""
+    if root is None:
+        return None
+    node, line = root, root.start_mark.line + 1
+    for p in path:
+        if isinstance(node, MappingNode):
+            want = p if isinstance(p, str) else str(p)
+            hit = None
+            for k, v in node.value:
+                if isinstance(k, ScalarNode) and k.value == want:
+                    hit = (k, v)
+            if hit is None:
+                break
+            line, node = hit[0].start_mark.line + 1, hit[1]
+        elif isinstance(node, SequenceNode) and isinstance(p, int) and 0 <= p < len(node.value):
+            node = node.value[p]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
