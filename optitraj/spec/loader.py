@@ -220,19 +220,39 @@ def _validation_issues(exc: ValidationError, data: Any, prefix: tuple,
     return out
 
 
-def _scan_numbers(obj: Any, path: tuple, issues: list[tuple[tuple, str]], skip: set) -> None:
-    """Report NaN/inf and integers beyond the float range, once each, at their paths."""
+def _bad_char(text: str) -> str | None:
+    for ch in text:
+        if "\ud800" <= ch <= "\udfff":
+            return f"U+{ord(ch):04X}"
+    return None
+
+
+def _scan_values(obj: Any, path: tuple, issues: list[tuple[tuple, str]], skip: set) -> None:
+    """Report NaN/inf, integers beyond the float range and unprintable text, once each.
+
+    Why lone surrogates: YAML's ``"\\ud800"`` escape makes a string that cannot be written
+    as UTF-8, so printing or saving it later would fail.
+    """
     if isinstance(obj, float) and not math.isfinite(obj):
         issues.append((path, "must be a finite number (no NaN/inf)"))
     elif too_large(obj):
         issues.append((path, "number too large (beyond the float range, about 1.8e308)"))
         skip.add(path)
+    elif isinstance(obj, str):
+        bad = _bad_char(obj)
+        if bad:
+            issues.append((path, f"contains {bad}, a lone surrogate that is not a character"))
+            skip.add(path)
     elif isinstance(obj, dict):
         for k, v in obj.items():
-            _scan_numbers(v, path + (k,), issues, skip)
+            if isinstance(k, str) and _bad_char(k):
+                issues.append((path, f"a key contains {_bad_char(k)}, a lone surrogate that is "
+                               "not a character"))
+                continue
+            _scan_values(v, path + (k,), issues, skip)
     elif isinstance(obj, list):
         for i, v in enumerate(obj):
-            _scan_numbers(v, path + (i,), issues, skip)
+            _scan_values(v, path + (i,), issues, skip)
 
 
 def _validate_case(model: type[BaseModel], item: dict, prefix: tuple,
@@ -290,7 +310,7 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
     if not isinstance(data, dict):
         raw.append(((), "a spec must be a mapping with 'name' and 'cases'"))
         data = {}
-    _scan_numbers(data, (), raw, skip)
+    _scan_values(data, (), raw, skip)
     for key in data:
         if key not in _TOP_KEYS:
             raw.append(((key,), f"unknown field (allowed: {', '.join(sorted(_TOP_KEYS))})"))
@@ -357,7 +377,7 @@ def load_model(path: str | Path, model: type[BaseModel]):
         raise SpecError(str(path), [SpecIssue("<root>", "the file is empty")])
     raw: list[tuple[tuple, str]] = [(p, "duplicate key (YAML keeps only the last one)") for p, _ in dupes]
     skip: set[tuple] = set()
-    _scan_numbers(data, (), raw, skip)
+    _scan_values(data, (), raw, skip)
     try:
         obj = model.model_validate(data)
     except ValidationError as exc:

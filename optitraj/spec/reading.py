@@ -161,7 +161,13 @@ def load_yaml(text: str, source: str) -> tuple[Any, Node | None, list[tuple[tupl
     -------
     (data, root node or None, duplicate keys as (path, line))
     """
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as exc:
+        ch = exc.character if isinstance(exc.character, str) else chr(exc.character)
+        line = text.count("\n", 0, exc.position) + 1
+        raise SpecError(source, [SpecIssue("<yaml>", f"not valid YAML: character U+{ord(ch):04X} "
+                                           "is not allowed in a YAML file", line)]) from None
     try:
         root = loader.get_single_node()
         if root is None:
