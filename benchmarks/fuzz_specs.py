@@ -13,7 +13,7 @@ Outcomes: ``valid`` (a Spec), ``rejected`` (the project's own UserError/SpecErro
 (any other exception) and ``hang`` (more than ``--timeout`` seconds, by SIGALRM). Every
 ``--cli-every``-th mutant also runs ``optitraj validate`` in-process and must exit 0 or 2 with
 no traceback (a failure there counts as a crash). The process runs under a 3 GB address-space
-limit, so a memory blow-up surfaces as a MemoryError (a crash), not as a stalled machine.
+limit (``--max-memory-gb``), so a memory blow-up surfaces as a MemoryError (a crash), not as a stalled machine.
 The target is 0 crashes and 0 hangs. Crashing mutants are saved under ``--keep DIR``.
 """
 
@@ -307,6 +307,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=10.0, help="seconds per mutant (a hang)")
     ap.add_argument("--cli-every", type=int, default=10, help="also run the CLI on every k-th text mutant")
     ap.add_argument("--keep", type=Path, default=None, help="save crashing mutants here")
+    ap.add_argument("--max-memory-gb", type=float, default=3.0,
+                    help="address-space limit of this process (0: none)")
     args = ap.parse_args(argv)
 
     import resource
@@ -315,15 +317,16 @@ def main(argv: list[str] | None = None) -> int:
 
     from optitraj.spec.loader import _ensure_registered
 
-    lim = 3 * 1024 ** 3
-    resource.setrlimit(resource.RLIMIT_AS, (lim, lim))
+    if args.max_memory_gb > 0:
+        lim = int(args.max_memory_gb * 1024 ** 3)
+        resource.setrlimit(resource.RLIMIT_AS, (lim, resource.getrlimit(resource.RLIMIT_AS)[1]))
     _ensure_registered()
     texts = {p: p.read_text() for p in SPECS}
     trees = {p: yaml.safe_load(t) for p, t in texts.items()}
     rng = random.Random(args.seed)
     counts: Counter[str] = Counter()
     crashes: list[str] = []
-    signal.signal(signal.SIGALRM, _alarm)
+    old_handler = signal.signal(signal.SIGALRM, _alarm)
     t0 = time.perf_counter()
     slowest = (0.0, -1)
     with tempfile.TemporaryDirectory() as td:
@@ -356,6 +359,7 @@ def main(argv: list[str] | None = None) -> int:
             if (i + 1) % 1000 == 0:
                 print(f"  {i + 1} mutants, {time.perf_counter() - t0:.0f} s: {dict(counts)}",
                       file=sys.stderr, flush=True)
+    signal.signal(signal.SIGALRM, old_handler)
     total = time.perf_counter() - t0
     for c in crashes[:20]:
         print(c)

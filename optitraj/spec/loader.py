@@ -227,32 +227,46 @@ def _bad_char(text: str) -> str | None:
     return None
 
 
-def _scan_values(obj: Any, path: tuple, issues: list[tuple[tuple, str]], skip: set) -> None:
+def _scan_values(obj: Any, path: tuple, issues: list[tuple[tuple, str]], skip: set,
+                 clean: set[int] | None = None) -> bool:
     """Report NaN/inf, integers beyond the float range and unprintable text, once each.
 
+    Returns whether anything was found. A list or mapping found clean is not scanned again
+    where an alias repeats it (``clean`` holds their ids), so the scan costs O(file).
     Why lone surrogates: YAML's ``"\\ud800"`` escape makes a string that cannot be written
     as UTF-8, so printing or saving it later would fail.
     """
+    clean = set() if clean is None else clean
     if isinstance(obj, float) and not math.isfinite(obj):
         issues.append((path, "must be a finite number (no NaN/inf)"))
-    elif too_large(obj):
+        return True
+    if too_large(obj):
         issues.append((path, "number too large (beyond the float range, about 1.8e308)"))
         skip.add(path)
-    elif isinstance(obj, str):
+        return True
+    if isinstance(obj, str):
         bad = _bad_char(obj)
         if bad:
             issues.append((path, f"contains {bad}, a lone surrogate that is not a character"))
             skip.add(path)
-    elif isinstance(obj, dict):
+        return bad is not None
+    if not isinstance(obj, (dict, list)) or id(obj) in clean or len(issues) > 10 * MAX_ISSUES:
+        return False
+    found = False
+    if isinstance(obj, dict):
         for k, v in obj.items():
             if isinstance(k, str) and _bad_char(k):
                 issues.append((path, f"a key contains {_bad_char(k)}, a lone surrogate that is "
                                "not a character"))
+                found = True
                 continue
-            _scan_values(v, path + (k,), issues, skip)
-    elif isinstance(obj, list):
+            found |= _scan_values(v, path + (k,), issues, skip, clean)
+    else:
         for i, v in enumerate(obj):
-            _scan_values(v, path + (i,), issues, skip)
+            found |= _scan_values(v, path + (i,), issues, skip, clean)
+    if not found:
+        clean.add(id(obj))
+    return found
 
 
 def _validate_case(model: type[BaseModel], item: dict, prefix: tuple,

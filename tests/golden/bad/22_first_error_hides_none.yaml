@@ -1,0 +1,9 @@
+name: t
+cases:
+  - name: a
+    kind: waypoints
+    times: [0, 1]
+    positions: [[0, 0], [1, 1]]
+    limits:
+      position: [[1, -1], [-1, 1]]
+      velocity: [1, 1, 1]

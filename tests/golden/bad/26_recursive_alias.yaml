@@ -1,0 +1,2 @@
+name: t
+cases: &c [*c]

@@ -1,0 +1,4 @@
+name: '[/x] [bold]'
+cases:
+  - name: a
+    kind: '[bold]x[/x]'
