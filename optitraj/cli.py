@@ -282,7 +282,10 @@ def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Writ
     if out is None:
         sys.stdout.write(text + "\n")
     else:
-        out.write_text(text + "\n")
+        try:
+            out.write_text(text + "\n")
+        except OSError as exc:
+            _user_error(ValueError(f"--out: cannot write {out} ({exc.strerror or exc})"))
         console.print(f"wrote {out}")
 
 
@@ -327,10 +330,15 @@ def certify(
     from .certification import certify as _certify
     from .errors import UserError
 
+    if json_out is not None and (json_out.is_dir() or not json_out.parent.is_dir()):
+        why = "it is a folder" if json_out.is_dir() else f"{json_out.parent} is not a folder"
+        _user_error(ValueError(f"--json: cannot write {json_out} ({why})"))
     try:
         ver = _certify(traj, limits)
-    except (UserError, ValueError) as exc:
+    except UserError as exc:
         _user_error(exc)
+    except ValueError as exc:  # e.g. derivatives estimated from the samples overflow
+        _user_error(ValueError(f"{traj}: {exc}"))
     how = "exact (continuous time)" if ver.method == "exact" else \
         f"sampled at {ver.resolution:.4g} s resolution (not a proof between samples)"
     verdict = ("within limits", "green") if ver.certified else ("LIMITS EXCEEDED", "red")
@@ -347,7 +355,10 @@ def certify(
                       f"{v.ratio:.6g}")
         console.print(t)
     if json_out is not None:
-        json_out.write_text(json.dumps(ver.to_dict(), indent=2))
+        try:
+            json_out.write_text(json.dumps(ver.to_dict(), indent=2))
+        except OSError as exc:
+            _user_error(ValueError(f"--json: cannot write {json_out} ({exc.strerror or exc})"))
     raise typer.Exit(EXIT_OK if ver.certified else EXIT_FAILED)
 
 

@@ -438,6 +438,9 @@ def read_csv(path: str | Path) -> SampledTrajectory:
     header = [h.strip() for h in rows[0]]
     if header[0].lower() not in ("t", "time", "time_s", "t_s"):
         raise TrajectoryInputError(f"{path}: first column must be time ('t'), got '{header[0]}'")
+    dup = sorted({h for h in header if header.count(h) > 1})
+    if dup:
+        raise TrajectoryInputError(f"{path}: column {dup[0]!r} appears more than once")
     for i, r in enumerate(rows[1:], start=2):
         if len(r) != len(header):
             raise TrajectoryInputError(f"{path}: row {i} has {len(r)} columns, header {len(header)}")

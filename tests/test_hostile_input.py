@@ -218,6 +218,8 @@ def test_certify_limits_file_not_utf8(tmp_path):
     ("t,q_a\n0,0,5\n1,1\n", "row 2 has 3 columns, header 2"),
     ("t,q_a\n0,0\n1," + "9" * 400 + "\n", "NaN/inf in row 3"),
     ("t\n0\n1\n", "no joint columns"),
+    ("t,q_a,q_a\n0,0,0\n1,1,1\n", "column 'q_a' appears more than once"),
+    ("t,q_a\n0,1e308\n1e-300,-1e308\n1,0\n", "velocity contains NaN or inf"),
 ])
 def test_certify_bad_csv(tmp_path, content, message):
     _invalid("certify", _csv(tmp_path, content), "--limits", _limits(tmp_path, "velocity: 1\n"),
@@ -230,3 +232,10 @@ def test_certify_markup_column_names_print_literally(tmp_path):
     assert r.exit_code == 1, r.output
     rows = [ln for ln in r.output.splitlines() if "velocity" in ln and "│" in ln]
     assert any("[b]" in ln for ln in rows) and any("[/x]" in ln for ln in rows), r.output
+
+
+def test_certify_and_schema_refuse_an_unwritable_output_before_work(tmp_path):
+    r = _invalid("certify", _csv(tmp_path, OK_CSV), "--limits", _limits(tmp_path, "velocity: 2\n"),
+                 "--json", "/dev/null/x.json", message="--json: cannot write /dev/null/x.json")
+    assert "within limits" not in r.output  # refused before checking, not after
+    _invalid("schema", "-o", tmp_path, message="--out: cannot write")
