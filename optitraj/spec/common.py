@@ -63,6 +63,43 @@ PositiveOrList = Annotated[float | list[float], PlainValidator(_scalar_or_list(T
                            WithJsonSchema({**_NUM_OR_LIST_SCHEMA, "description": "> 0; one value, or one per joint"})]
 NumberOrList = Annotated[float | list[float], PlainValidator(_scalar_or_list(False)),
                          WithJsonSchema({**_NUM_OR_LIST_SCHEMA, "description": "one value (1 joint) or one per joint"})]
+def _is_pair(v) -> bool:
+    return isinstance(v, (list, tuple)) and len(v) == 2 and not any(isinstance(x, (list, tuple, dict)) for x in v)
+
+
+def _position_bounds(v):
+    # Why: as a plain ``list[tuple] | tuple`` union, pydantic reports each branch's errors (a
+    # flat list of 3 numbers gave 4 messages, a string "required field is missing").
+    if _is_pair(v):
+        out = []
+        for i, x in enumerate(v):
+            try:
+                out.append(_number(x, False))
+            except ValueError as exc:
+                raise FieldProblems([((i,), str(exc))]) from None
+        return tuple(out)
+    if not isinstance(v, (list, tuple)) or not v:
+        raise ValueError(f"must be [lower, upper] or one [lower, upper] per joint, got {short(v)}")
+    if not any(isinstance(x, (list, tuple)) for x in v):
+        raise ValueError(f"must be [lower, upper] or one [lower, upper] per joint; got a flat "
+                         f"list of {len(v)} values")
+    rows, problems = [], []
+    for i, row in enumerate(v):
+        if not _is_pair(row):
+            problems.append(((i,), f"must be [lower, upper], got {short(row)}"))
+            continue
+        try:
+            rows.append(_position_bounds(row))
+        except FieldProblems as exc:
+            problems += [((i,) + p, m) for p, m in exc.problems]
+    raise_problems(problems)
+    return rows
+
+
+_PAIR_SCHEMA = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
+PositionBounds = Annotated[list[tuple[float, float]] | tuple[float, float], PlainValidator(_position_bounds),
+                           WithJsonSchema({"anyOf": [_PAIR_SCHEMA, {"type": "array", "items": _PAIR_SCHEMA}],
+                                           "description": "[lower, upper] or one [lower, upper] per joint"})]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=80)]
 
 UNIT_SCALE = {"rad": 1.0, "deg": math.pi / 180.0, "m": 1.0, "mm": 1e-3}
@@ -109,7 +146,7 @@ class LimitsSpec(StrictModel):
     ``units: deg``); results are always reported in SI (rad, m, s).
     """
 
-    position: list[tuple[float, float]] | tuple[float, float] | None = Field(
+    position: PositionBounds | None = Field(
         default=None, description="[lower, upper] or one [lower, upper] per joint")
     velocity: PositiveOrList | None = Field(default=None, description="|velocity| bound")
     acceleration: PositiveOrList | None = Field(default=None, description="|acceleration| bound")
