@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import TrajectoryInputError
+from .textfile import TextFileError, read_user_text
 
 ORDER_NAMES = ("position", "velocity", "acceleration", "jerk")
 CSV_PREFIXES = ("q", "qd", "qdd", "qddd")
@@ -413,21 +414,10 @@ def read_csv(path: str | Path) -> SampledTrajectory:
     ``t`` followed by plain position columns (derivatives then estimated by finite differences).
     The file must be UTF-8 (a byte-order mark, as spreadsheet programs write, is accepted).
     """
-    p = Path(path)
     try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise TrajectoryInputError(f"{path}: cannot read file ({exc.strerror or exc})") from None
-    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise TrajectoryInputError(f"{path}: encoded as UTF-16; save it as UTF-8")
-    if b"\x00" in raw:
-        raise TrajectoryInputError(f"{path}: binary data (NUL bytes), not a CSV text file")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        raise TrajectoryInputError(f"{path}: not UTF-8 text: byte 0x{raw[exc.start]:02x} on line "
-                                   f"{line} cannot be decoded (save the file as UTF-8)") from None
+        text = read_user_text(path, "CSV")
+    except TextFileError as exc:
+        raise TrajectoryInputError(f"{path}: {exc}") from None
     try:
         rows = list(csv.reader(io.StringIO(text)))
     except csv.Error as exc:

@@ -26,6 +26,7 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, SpecIssue
+from ..textfile import TextFileError, read_user_text
 
 MAX_BYTES = 2_000_000
 MAX_DEPTH = 64
@@ -125,33 +126,11 @@ def _check_graph(root: Node) -> list[tuple[tuple, int]]:
 
 
 def read_text(path: str | Path) -> str:
-    """The text of a UTF-8 file (BOM allowed); SpecError naming the file otherwise."""
-    def fail(msg: str):
-        raise SpecError(str(path), [SpecIssue("<file>", msg)])
-
-    p = Path(path)
+    """The text of a UTF-8 file (BOM allowed) of at most MAX_BYTES; SpecError naming it otherwise."""
     try:
-        if p.is_dir():
-            fail("is a folder, not a file")
-        with p.open("rb") as fh:
-            raw = fh.read(MAX_BYTES + 1)
-    except FileNotFoundError:
-        fail("file not found")
-    except OSError as exc:
-        fail(f"cannot read: {exc.strerror or exc}")
-    if len(raw) > MAX_BYTES:
-        fail(f"larger than {MAX_BYTES // 1_000_000} MB (the limit for a spec or limits file)")
-    if raw.startswith((b"\xff\xfe", b"\xfe\xff")) or raw[:64].count(b"\x00") >= 2 and b"\x00\x00" not in raw[:64]:
-        fail("encoded as UTF-16 (or UTF-32); save it as UTF-8")
-    if b"\x00" in raw:
-        fail("binary data (NUL bytes), not a YAML text file")
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        fail(f"not UTF-8 text: byte 0x{raw[exc.start]:02x} on line {line} cannot be decoded "
-             "(save the file as UTF-8)")
-    raise AssertionError("unreachable")
+        return read_user_text(path, "YAML", MAX_BYTES)
+    except TextFileError as exc:
+        raise SpecError(str(path), [SpecIssue("<file>", str(exc))]) from None
 
 
 def load_yaml(text: str, source: str) -> tuple[Any, Node | None, list[tuple[tuple, int]]]:
