@@ -45,8 +45,23 @@ def short(value: Any, n: int = 40) -> str:
     return s if len(s) <= n else s[: n - 3] + "..."
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that caps nesting while composing and reports bad tagged values cleanly."""
+class _Construct:
+    """Loader mixin: a bad tagged value is an input error with a location, not a crash."""
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except (ValueError, TypeError, KeyError, AttributeError, OverflowError):
+            # Why: a tag such as ``!!int 1.5`` or ``!!bool maybe`` makes PyYAML's own
+            # converters raise plain Python errors.
+            tag = node.tag.rsplit(":", 1)[-1]
+            raise _Limit(f"value {short(node.value)} is not a valid {tag}", node.start_mark) from None
+
+
+class _Loader(_Construct, yaml.SafeLoader):
+    """Pure-Python SafeLoader that caps nesting while composing (its composer recurses)."""
 
     def __init__(self, stream):
         super().__init__(stream)
@@ -61,16 +76,30 @@ class _Loader(yaml.SafeLoader):
         finally:
             self._depth -= 1
 
-    def construct_object(self, node, deep=False):
-        try:
-            return super().construct_object(node, deep)
-        except yaml.YAMLError:
-            raise
-        except (ValueError, TypeError, KeyError, AttributeError, OverflowError):
-            # Why: a tag such as ``!!int 1.5`` or ``!!bool maybe`` makes PyYAML's own
-            # converters raise plain Python errors; they are input errors with a location.
-            tag = node.tag.rsplit(":", 1)[-1]
-            raise _Limit(f"value {short(node.value)} is not a valid {tag}", node.start_mark) from None
+
+# Why libyaml first: the pure-Python parser reads ~0.1-0.5 MB/s, libyaml ~10x faster; its
+# nesting is checked on the event stream before composing. Its syntax-error messages are
+# terser, so a file it refuses is re-read by the pure-Python parser for the message.
+_FastLoader = type("_FastLoader", (_Construct, yaml.CSafeLoader), {}) if yaml.__with_libyaml__ else None
+
+
+def _check_depth(text: str) -> None:
+    loader = _FastLoader(text)
+    depth = 0
+    try:
+        while loader.check_event():
+            ev = loader.get_event()
+            if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+            elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+                continue
+            elif not isinstance(ev, (yaml.ScalarEvent, yaml.AliasEvent)):
+                continue
+            if depth + isinstance(ev, (yaml.ScalarEvent, yaml.AliasEvent)) > MAX_DEPTH:
+                raise _Limit(f"nested more than {MAX_DEPTH} levels deep", ev.start_mark)
+    finally:
+        loader.dispose()
 
 
 def _check_graph(root: Node) -> list[tuple[tuple, int]]:
@@ -133,6 +162,33 @@ def read_text(path: str | Path) -> str:
         raise SpecError(str(path), [SpecIssue("<file>", str(exc))]) from None
 
 
+def _load(loader_cls, text: str) -> tuple[Any, Node | None, list[tuple[tuple, int]]]:
+    if loader_cls is _FastLoader:
+        _check_depth(text)
+    loader = loader_cls(text)
+    try:
+        root = loader.get_single_node()
+        if root is None:
+            return None, None, []
+        dupes = _check_graph(root)
+        return loader.construct_document(root), root, dupes
+    finally:
+        loader.dispose()
+
+
+def _spec_error(source: str, text: str, exc: yaml.YAMLError) -> SpecError:
+    if isinstance(exc, yaml.reader.ReaderError):
+        ch = exc.character if isinstance(exc.character, str) else chr(exc.character)
+        return SpecError(source, [SpecIssue("<yaml>", f"not valid YAML: character U+{ord(ch):04X} "
+                                            "is not allowed in a YAML file",
+                                            text.count("\n", 0, exc.position) + 1)])
+    mark = getattr(exc, "problem_mark", None)
+    line = mark.line + 1 if mark is not None else None
+    problem = getattr(exc, "problem", None) or str(exc)
+    prefix = "" if isinstance(exc, _Limit) else "not valid YAML: "
+    return SpecError(source, [SpecIssue("<yaml>", prefix + problem, line)])
+
+
 def load_yaml(text: str, source: str) -> tuple[Any, Node | None, list[tuple[tuple, int]]]:
     """Parse one YAML document within the limits.
 
@@ -140,28 +196,17 @@ def load_yaml(text: str, source: str) -> tuple[Any, Node | None, list[tuple[tupl
     -------
     (data, root node or None, duplicate keys as (path, line))
     """
+    if _FastLoader is not None:
+        try:
+            return _load(_FastLoader, text)
+        except _Limit as exc:
+            raise _spec_error(source, text, exc) from None
+        except Exception:  # noqa: BLE001, S110 - refused: re-read below for the clearer message
+            pass
     try:
-        loader = _Loader(text)
-    except yaml.reader.ReaderError as exc:
-        ch = exc.character if isinstance(exc.character, str) else chr(exc.character)
-        line = text.count("\n", 0, exc.position) + 1
-        raise SpecError(source, [SpecIssue("<yaml>", f"not valid YAML: character U+{ord(ch):04X} "
-                                           "is not allowed in a YAML file", line)]) from None
-    try:
-        root = loader.get_single_node()
-        if root is None:
-            return None, None, []
-        dupes = _check_graph(root)
-        data = loader.construct_document(root)
+        return _load(_Loader, text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        prefix = "" if isinstance(exc, _Limit) else "not valid YAML: "
-        raise SpecError(source, [SpecIssue("<yaml>", prefix + problem, line)]) from None
-    finally:
-        loader.dispose()
-    return data, root, dupes
+        raise _spec_error(source, text, exc) from None
 
 
 def check_tree(data: Any, source: str) -> None:
