@@ -192,7 +192,8 @@ def _hostile_value(rng: random.Random, old: Any) -> Any:
     if isinstance(old, list) and old:
         choices += [old[:-1], old + old[-1:], old[::-1], [old], old[0]]
     if isinstance(old, (int, float)) and not isinstance(old, bool):
-        choices += [-old, old * 1e6, [old], str(old), int(old) if old == old and abs(old) < 1e300 else 0]
+        big = old * 10 ** 6 if isinstance(old, int) else old * 1e6  # an int may be past the float range
+        choices += [-old, big, [old], str(old)[:400], int(old) if old == old and abs(old) < 1e300 else 0]
     return rng.choice(choices)
 
 
