@@ -15,7 +15,6 @@ from typing import Annotated, Optional
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.table import Table
 from rich.text import Text
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -47,37 +46,11 @@ def _user_error(exc: Exception) -> None:
     raise typer.Exit(EXIT_INVALID)
 
 
-def _fmt(x, nd=5) -> str:
-    from .report.writers import fmt
-
-    return fmt(x, nd)
-
-
-def results_table(results, title: str) -> Table:
-    t = Table(title=Text(title), title_justify="left")
-    for col, just in (("case", "left"), ("method", "left"), ("status", "left"),
-                      ("duration s", "right"), ("max|v|", "right"), ("max|a|", "right"),
-                      ("max|j|", "right"), ("worst ratio", "right"), ("certified", "left"),
-                      ("solve ms", "right")):
-        t.add_column(col, justify=just)
-    for r in results:
-        m, v = r.metrics, r.verification
-        style = "green" if r.ok else ("yellow" if r.status.ok else "red")
-        cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({v.method})"
-        t.add_row(Text(r.name), Text(r.method), Text(r.status.value, style=style), _fmt(r.duration_s),
-                  _fmt(m.get("max_peak_velocity")), _fmt(m.get("max_peak_acceleration")),
-                  _fmt(m.get("max_peak_jerk")),
-                  _fmt(None if v is None or not v.ratios else v.worst_ratio, 4), cert,
-                  f"{1000 * r.solve_time_s:.2f}")
-    return t
-
-
 def _print_notes(results) -> None:
-    for r in results:
-        if r.message and not r.ok:
-            console.print(Text.assemble("  ", (r.name, "bold"), ": ", r.message), highlight=False)
-        if r.suggestion:
-            console.print(Text(f"    suggestion: {r.suggestion}"), highlight=False)
+    from .report.console import notes
+
+    for line in notes(results):
+        console.print(line, highlight=False)
 
 
 def _select(spec: Path, case):
@@ -132,6 +105,8 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
                 progress.advance(task)
     else:
         results = [solve_case(c, planner) for c in cases]
+    from .report.console import results_table
+
     console.print(results_table(results, f"{s.name} ({spec})"))
     _print_notes(results)
     if out is not None:
@@ -334,15 +309,9 @@ def bench(
         path = write_bench(s, records, notes, out, quick, root, overwrite=overwrite)
     except UserError as exc:
         _user_error(exc)
-    from .bench.report import headline
+    from .report.console import headline_table
 
-    t = Table(title=f"benchmark headline ({len(records)} runs)", title_justify="left")
-    for col in ("family", "method", "vs", "problems", "median duration ratio", "median solve-time ratio"):
-        t.add_column(col)
-    for h in headline(records):
-        t.add_row(h["family"], h["method"], h["baseline"], str(h["problems"]),
-                  _fmt(h["median_duration_ratio"], 4), _fmt(h["median_solve_time_ratio"], 4))
-    console.print(t)
+    console.print(headline_table(records))
     for n in notes:
         console.print(f"  {n}", highlight=False)
     console.print(f"wrote {path}/results.csv, report.md, report.html", highlight=False)
@@ -383,37 +352,15 @@ def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Writ
 @app.command("list")
 def list_(problems: Annotated[Optional[Path], typer.Option(help="Folder of specs (default: ./problems if it exists, else the bundled specs).")] = None) -> None:
     """List case kinds, planners and the bundled problem specs."""
-    from .errors import UserError
-    from .planners import DEFAULT_PLANNER, load_planners
-    from .spec.loader import CASE_MODELS, load_spec
+    from .report.console import kinds_table, specs_table
 
-    PLANNERS = load_planners()
-    t = Table(title="case kinds", title_justify="left")
-    t.add_column("kind")
-    t.add_column("default planner")
-    t.add_column("planners")
-    t.add_column("description")
-    for kind, model in sorted(CASE_MODELS.items()):
-        names = [n for n, p in PLANNERS.items() if kind in p.kinds]
-        doc = (model.__doc__ or "").strip().splitlines()[0]
-        t.add_row(kind, DEFAULT_PLANNER.get(kind, "–"), ", ".join(names), doc)
-    console.print(t)
+    console.print(kinds_table())
     if problems is None:
         from .spec.bundled import bundled_dir
 
         problems = Path("problems") if Path("problems").is_dir() else bundled_dir()
     if problems.is_dir():
-        t2 = Table(title=Text(f"problems in {problems}/"), title_justify="left")
-        t2.add_column("spec")
-        t2.add_column("cases")
-        for f in sorted(problems.glob("*.yaml")):
-            try:
-                s = load_spec(f)
-                t2.add_row(Text(f.name), Text(", ".join(s.case_names)))
-            except UserError as exc:
-                t2.add_row(Text(f.name), Text(f"invalid: {len(getattr(exc, 'issues', []))} problem(s)",
-                                              style="red"))
-        console.print(t2)
+        console.print(specs_table(problems))
 
 
 @app.command()
@@ -435,21 +382,10 @@ def certify(
         _user_error(exc)
     except ValueError as exc:  # e.g. derivatives estimated from the samples overflow
         _user_error(ValueError(f"{traj}: {exc}"))
-    how = "exact (continuous time)" if ver.method == "exact" else \
-        f"sampled at {ver.resolution:.4g} s resolution (not a proof between samples)"
-    verdict = ("within limits", "green") if ver.certified else ("LIMITS EXCEEDED", "red")
-    console.print(Text.assemble(f"{traj}: ", verdict, f" — check {how}; worst ratio "
-                                f"{ver.worst_ratio:.6g}"), highlight=False)
-    if ver.notes:
-        console.print(Text("  note: " + "; ".join(ver.notes)), highlight=False)
-    if ver.violations:
-        t = Table(title="violations (worst per joint and limit)", title_justify="left")
-        for col in ("limit", "joint", "time s", "value", "limit value", "ratio"):
-            t.add_column(col)
-        for v in ver.violations:
-            t.add_row(Text(v.quantity), Text(v.joint), f"{v.time:.6g}", f"{v.value:.6g}", f"{v.limit:.6g}",
-                      f"{v.ratio:.6g}")
-        console.print(t)
+    from .report.console import certify_lines
+
+    for item in certify_lines(traj, ver):
+        console.print(item, highlight=False)
     if json_out is not None:
         try:
             json_out.write_text(json.dumps(ver.to_dict(), indent=2))
