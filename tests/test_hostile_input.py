@@ -14,8 +14,8 @@ import pytest
 from typer.testing import CliRunner
 
 from optitraj.cli import _print_notes, app, console
-from optitraj.report.console import results_table
 from optitraj.errors import SpecError
+from optitraj.report.console import results_table
 from optitraj.spec import load_spec, parse_spec
 from optitraj.spec.reading import MAX_DEPTH
 
