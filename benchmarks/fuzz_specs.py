@@ -247,7 +247,7 @@ def _render(obj: Any) -> None:
 
 def run_one(kind: str, payload: Any, tmp: Path, index: int) -> tuple[str, str]:
     """Outcome of one mutant: ('valid'|'rejected'|'crash', detail)."""
-    from optitraj.cli import results_table
+    from optitraj.report.console import results_table
     from optitraj.errors import UserError
     from optitraj.spec import load_spec, parse_spec
 

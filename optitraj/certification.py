@@ -20,7 +20,8 @@ import numpy as np
 from pydantic import Field
 
 from .spec.common import UNIT_SCALE, LimitsSpec, Unit
-from .trajectory import SampledTrajectory, Trajectory, read_csv
+from .trajectory import SampledTrajectory, Trajectory
+from .trajectory_csv import read_csv
 from .verify import Limits, Verification, verify
 
 
