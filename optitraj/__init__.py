@@ -19,7 +19,7 @@ _logging.getLogger("optitraj").addHandler(_logging.NullHandler())
 from .errors import OptitrajError, SpecError, UserError  # noqa: E402
 from .status import Status  # noqa: E402
 from .trajectory import SampledTrajectory, Trajectory  # noqa: E402
-from .trajectory_csv import read_csv  # noqa: E402
+from .trajectory_io import read_csv  # noqa: E402
 from .verify import Limits, Verification, exact_peaks, verify  # noqa: E402
 
 _LAZY = {

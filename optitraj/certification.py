@@ -21,7 +21,7 @@ from pydantic import Field
 
 from .spec.common import UNIT_SCALE, LimitsSpec, Unit
 from .trajectory import SampledTrajectory, Trajectory
-from .trajectory_csv import read_csv
+from .trajectory_io import read_csv, read_trajectory_json
 from .verify import Limits, Verification, verify
 
 
@@ -169,7 +169,8 @@ def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | S
     if isinstance(obj, (Trajectory, SampledTrajectory)):
         return obj
     if isinstance(obj, (str, Path)):
-        return read_csv(obj)
+        # optitraj's own exact coefficients are checked exactly; anything else is CSV samples
+        return read_trajectory_json(obj) if Path(obj).suffix == ".json" else read_csv(obj)
     if hasattr(obj, "c") and hasattr(obj, "x"):  # scipy PPoly / CubicSpline
         return Trajectory.from_ppoly(obj, joint_names)
     if hasattr(obj, "_us") and hasattr(obj, "_path"):  # toppra ParametrizeConstAccel
@@ -190,7 +191,8 @@ def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
     Parameters
     ----------
     traj : Trajectory, SampledTrajectory, scipy PPoly, toppra parametrizer, ruckig Trajectory,
-        or path to a CSV file (``t`` then ``q_<joint>`` [``qd_``, ``qdd_``, ``qddd_``] columns).
+        or path to a CSV file (``t`` then ``q_<joint>`` [``qd_``, ``qdd_``, ``qddd_``] columns,
+        checked over its samples) or to optitraj's ``<case>.trajectory.json`` (checked exactly).
     limits : Limits, dict of LimitsSpec fields, or path to a limits YAML file.
 
     Returns

@@ -338,8 +338,10 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
                 cond_err = max(cond_err, float(np.max(err)))
     if isinstance(traj, SampledTrajectory):
         method, resolution = "sampled", traj.resolution
-        if traj.estimated:
-            notes.append("estimated by finite differences: " + ", ".join(traj.estimated))
+        # only what a limit actually checks: an estimated jerk nobody limits is not a caveat
+        checked = [q for q in traj.estimated if getattr(limits, q, None) is not None]
+        if checked:
+            notes.append("estimated by finite differences: " + ", ".join(checked))
     else:
         method, resolution = "exact", None
     worst = max([float(np.max(r)) for r in ratios.values()], default=0.0)

@@ -5,7 +5,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from optitraj.trajectory import SampledTrajectory, Trajectory
-from optitraj.trajectory_csv import read_csv
+from optitraj.trajectory_io import read_csv
 
 
 def _random_traj(rng, S=4, n=3, K=6):

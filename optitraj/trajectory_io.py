@@ -1,20 +1,22 @@
-"""Reading trajectory CSV files written by any tool (``optitraj certify``, :func:`read_csv`).
+"""Reading trajectory files (``optitraj certify``): CSV samples written by any tool
+(:func:`read_csv`) and optitraj's own exact ``.trajectory.json`` (:func:`read_trajectory_json`).
 
-Writing lives with the representation (:meth:`optitraj.trajectory.Trajectory.to_csv`); reading
-is parsing user input, with a message naming the file, row and column for every problem.
+Writing lives with the representation (:meth:`optitraj.trajectory.Trajectory.to_csv`,
+``to_json``); reading is parsing user input, with a message naming the file and the problem.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 from pathlib import Path
 
 import numpy as np
 
 from .errors import TrajectoryInputError
 from .textfile import TextFileError, read_user_text
-from .trajectory import CSV_PREFIXES, ORDER_NAMES, SampledTrajectory
+from .trajectory import CSV_PREFIXES, ORDER_NAMES, SampledTrajectory, Trajectory
 
 
 def read_csv(path: str | Path) -> SampledTrajectory:
@@ -90,3 +92,30 @@ def read_csv(path: str | Path) -> SampledTrajectory:
     if not cols:
         raise TrajectoryInputError(f"{path}: no joint columns after the time column")
     return SampledTrajectory(t, data[:, 1:], joint_names=tuple(cols))
+
+
+def read_trajectory_json(path: str | Path) -> Trajectory:
+    """Read the exact piecewise polynomial optitraj writes as ``<case>.trajectory.json``.
+
+    Raises
+    ------
+    TrajectoryInputError
+        Not UTF-8, not JSON, not an optitraj piecewise polynomial, or inconsistent shapes.
+    """
+    try:
+        text = read_user_text(path, "trajectory JSON")
+    except TextFileError as exc:
+        raise TrajectoryInputError(f"{path}: {exc}") from None
+    try:
+        doc = json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise TrajectoryInputError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("type") != "piecewise_polynomial":
+        raise TrajectoryInputError(f"{path}: not an optitraj trajectory (expected "
+                                   "'type: piecewise_polynomial' with breaks and coeffs, as "
+                                   "written beside each result as <case>.trajectory.json)")
+    try:
+        return Trajectory.from_dict(doc)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise TrajectoryInputError(f"{path}: invalid piecewise polynomial ({exc})") from None
+

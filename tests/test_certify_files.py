@@ -1,0 +1,59 @@
+"""`optitraj certify` of optitraj's own files: the exact .trajectory.json is checked exactly (the
+same extrema as the in-memory result), a foreign JSON is refused, and the finite-difference
+caveat names only what a limit actually checks."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+from typer.testing import CliRunner
+
+import optitraj as ot
+from optitraj.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "problems" / "puma560_polynomial_joint.yaml"
+
+
+def test_certify_reads_our_trajectory_json_exactly(tmp_path):
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["solve", str(SPEC), "-c", "mixed_575", "-o", str(out), "--no-plots"])
+    assert res.exit_code == 0, res.output
+    r = ot.solve(ot.load_spec(SPEC).case("mixed_575"))
+    peak_v = float(r.verification.peaks["velocity"][0])
+    path = out / "mixed_575.trajectory.json"
+    # just above and just below the exact velocity peak: only an exact check separates them
+    for scale, code in ((1 + 1e-7, 0), (1 - 1e-7, 1)):
+        (tmp_path / "L.yaml").write_text(f"velocity: {peak_v * scale!r}\n")
+        res = CliRunner().invoke(app, ["certify", str(path), "-l", str(tmp_path / "L.yaml"),
+                                       "--json", str(tmp_path / "v.json")])
+        assert res.exit_code == code, res.output
+        assert "check exact (continuous time)" in res.output
+        rep = json.loads((tmp_path / "v.json").read_text())
+        assert rep["method"] == "exact"
+        assert abs(rep["worst_ratio"] - 1 / scale) < 1e-12
+    # the same piecewise polynomial as in memory
+    tr = ot.certify(path, {"velocity": 10.0})
+    assert np.allclose(tr.peaks["velocity"], r.verification.peaks["velocity"], rtol=0, atol=1e-13)
+
+
+def test_certify_refuses_a_json_that_is_not_our_trajectory(tmp_path):
+    (tmp_path / "L.yaml").write_text("velocity: 1.0\n")
+    for i, text in enumerate(('{"a": 1}', "[1, 2", '{"type": "piecewise_polynomial", "breaks": [0, 1]}')):
+        p = tmp_path / f"t{i}.json"
+        p.write_text(text)
+        res = CliRunner().invoke(app, ["certify", str(p), "-l", str(tmp_path / "L.yaml")])
+        assert res.exit_code == 2, res.output
+        assert "Traceback" not in res.output and str(p) in res.output
+
+
+def test_finite_difference_note_names_only_checked_quantities(tmp_path):
+    t = np.linspace(0.0, 1.0, 201)
+    csv = "t,q_a\n" + "".join(f"{float(x)!r},{float(np.sin(x))!r}\n" for x in t)
+    (tmp_path / "p.csv").write_text(csv)
+    v = ot.certify(tmp_path / "p.csv", {"velocity": 2.0})
+    assert list(v.notes) == ["estimated by finite differences: velocity"]
+    v = ot.certify(tmp_path / "p.csv", {"position": [-2.0, 2.0]})
+    assert not any("finite differences" in n for n in v.notes)
+    v = ot.certify(tmp_path / "p.csv", {"velocity": 2.0, "jerk": 5.0})
+    assert [n for n in v.notes if "finite" in n] == ["estimated by finite differences: velocity, jerk"]
