@@ -20,6 +20,7 @@ from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
 from .spec.loader import Spec, _ensure_registered
 from .status import Status
 from .trajectory import SampledTrajectory, Trajectory
+from .units import UNKNOWN, by_unit, si_units
 from .verify import Limits, Verification, time_scale_to_fit, verify
 
 log = logging.getLogger("optitraj")
@@ -61,6 +62,7 @@ class SolveResult:
     suggestion: str = ""
     solver_stats: dict[str, Any] = field(default_factory=dict)
     artifacts: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    units: tuple[str, ...] = ()
 
     @property
     def certified(self) -> bool:
@@ -88,6 +90,7 @@ class SolveResult:
             "status": self.status.value,
             "duration_s": self.duration_s,
             "joints": list(self.trajectory.joint_names) if self.trajectory is not None else [],
+            "units": list(self.units),
             "peaks": peaks,
             "limits": self.limits.for_joints(n).to_dict() if n else self.limits.to_dict(),
             "certified": self.certified,
@@ -160,20 +163,31 @@ def _motion_breaks(traj, conditions) -> np.ndarray:
     return np.array(times)
 
 
-def _common_metrics(traj, v: Verification, conditions=None) -> dict[str, Any]:
+def _common_metrics(traj, v: Verification, conditions=None, units=()) -> dict[str, Any]:
     ov = overshoot(traj, breaks=_motion_breaks(traj, conditions))
     out: dict[str, Any] = {
         "duration_s": traj.duration,
         "kappa_jerk": kappa_jerk(traj),
-        "mean_peak_velocity": float(np.mean(v.peaks["velocity"])),
-        "mean_peak_acceleration": float(np.mean(v.peaks["acceleration"])),
-        "max_peak_velocity": float(np.max(v.peaks["velocity"])),
-        "max_peak_acceleration": float(np.max(v.peaks["acceleration"])),
-        "max_peak_jerk": float(np.max(v.peaks["jerk"])),
         "acceleration_energy": float(np.sum(acceleration_energy(traj))),  # sum_i int a_i^2 dt
     }
+    units = tuple(units) or (UNKNOWN,) * traj.n_joints
+    for q in ("velocity", "acceleration", "jerk"):
+        # per unit always; the plain maxima/means only when every joint has the same unit
+        # (Why: a maximum over a rad joint and an m joint means nothing)
+        out[f"max_peak_{q}_by_unit"] = by_unit(v.peaks[q], units)
+        if len(set(units)) == 1:
+            out[f"max_peak_{q}"] = float(np.max(v.peaks[q]))
+            if q != "jerk":
+                out[f"mean_peak_{q}"] = float(np.mean(v.peaks[q]))
     out.update(ov.to_dict())
     return out
+
+
+def result_units(case, out: PlanOutput) -> tuple[str, ...]:
+    """SI unit of each joint of the result: the planner's ``artifacts["unit"]`` (one for all,
+    or one per joint), else the case's ``units``, else unknown (``SI``)."""
+    n = 0 if out.trajectory is None else out.trajectory.n_joints
+    return si_units(out.artifacts.get("unit", getattr(case, "units", None)), n)
 
 
 def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveResult:
@@ -181,10 +195,11 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
     status, message, suggestion = out.status, out.message, out.suggestion
     ver = None
     metrics = dict(out.metrics)
+    units = result_units(case, out)
     if traj is not None:
         ver = verify(traj, out.limits, conditions=out.conditions,
                      continuity_order=out.continuity_order)
-        metrics = {**_common_metrics(traj, ver, out.conditions), **metrics}
+        metrics = {**_common_metrics(traj, ver, out.conditions, units), **metrics}
         if status.ok and ver.violations:
             worst = ver.violations[0]
             reason = worst.describe()
@@ -207,7 +222,7 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         name=case.name, kind=case.kind, method=planner.name, status=status, trajectory=traj,
         verification=ver, limits=out.limits, metrics=metrics, objective=out.objective,
         solver=out.solver, solve_time_s=elapsed, message=message, suggestion=suggestion,
-        solver_stats=out.solver_stats, artifacts=out.artifacts,
+        solver_stats=out.solver_stats, artifacts=out.artifacts, units=units,
     )
 
 

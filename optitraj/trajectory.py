@@ -232,9 +232,14 @@ class Trajectory:
             Path(path).write_text(text)
         return text
 
-    def to_csv(self, path: str | Path | None = None, dt: float | None = None) -> str:
-        """CSV with columns ``t, q_i.., qd_i.., qdd_i.., qddd_i..`` on a uniform grid."""
-        return _write_csv(self, self.time_grid(dt), path)
+    def to_csv(self, path: str | Path | None = None, dt: float | None = None,
+               units: tuple[str, ...] | None = None) -> str:
+        """CSV with columns ``t, q_i.., qd_i.., qdd_i.., qddd_i..`` on a uniform grid.
+
+        ``units``: the SI unit of each joint's position (``rad``, ``m``); the header then names
+        every column's unit, e.g. ``q_theta[rad]``, ``qd_theta[rad/s]``, ``t[s]``.
+        """
+        return _write_csv(self, self.time_grid(dt), path, units)
 
 
 @dataclass(frozen=True)
@@ -359,8 +364,10 @@ class SampledTrajectory:
             **{name: getattr(self, name).tolist() for name in ORDER_NAMES},
         }
 
-    def to_csv(self, path: str | Path | None = None, dt: float | None = None) -> str:
-        return _write_csv(self, self.time_grid(dt), path)
+    def to_csv(self, path: str | Path | None = None, dt: float | None = None,
+               units: tuple[str, ...] | None = None) -> str:
+        """As :meth:`Trajectory.to_csv`."""
+        return _write_csv(self, self.time_grid(dt), path, units)
 
 
 AnyTrajectory = Trajectory | SampledTrajectory
@@ -387,17 +394,26 @@ def concatenate(trajs: list[Trajectory]) -> Trajectory:
     return Trajectory(np.array(breaks), np.concatenate(coeffs), trajs[0].joint_names)
 
 
-def csv_header(joint_names: tuple[str, ...]) -> list[str]:
-    """Column names ``t, q_<name>.., qd_<name>.., qdd_<name>.., qddd_<name>..``."""
-    return ["t"] + [f"{p}_{name}" for p in CSV_PREFIXES for name in joint_names]
+def csv_header(joint_names: tuple[str, ...], units: tuple[str, ...] | None = None) -> list[str]:
+    """Column names ``t[s], q_<name>[<unit>].., qd_<name>[<unit>/s].., qdd_.., qddd_..``.
+
+    Without ``units`` the columns carry no unit (``t, q_<name>, ...``).
+    """
+    from .units import unit
+
+    if not units:
+        return ["t"] + [f"{p}_{name}" for p in CSV_PREFIXES for name in joint_names]
+    return ["t[s]"] + [f"{p}_{name}[{unit(u, k)}]" for k, p in enumerate(CSV_PREFIXES)
+                       for name, u in zip(joint_names, units)]
 
 
-def _write_csv(traj: AnyTrajectory, t: np.ndarray, path: str | Path | None) -> str:
+def _write_csv(traj: AnyTrajectory, t: np.ndarray, path: str | Path | None,
+               units: tuple[str, ...] | None = None) -> str:
     cols = [t[:, None]] + [traj.sample(t, k) for k in range(4)]
     data = np.hstack(cols)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(csv_header(traj.joint_names))
+    w.writerow(csv_header(traj.joint_names, units))
     for row in data:
         w.writerow([repr(float(x)) for x in row])
     text = buf.getvalue()

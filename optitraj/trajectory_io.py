@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,19 @@ import numpy as np
 from .errors import TrajectoryInputError
 from .textfile import TextFileError, read_user_text
 from .trajectory import CSV_PREFIXES, ORDER_NAMES, SampledTrajectory, Trajectory
+
+_UNIT = re.compile(r"^(.*[^\s\[])\s*\[[^\[\]]*\]$")
+
+
+def _strip_unit(h: str) -> str:
+    """``q_theta[rad]`` -> ``q_theta`` and ``t[s]`` -> ``t``; any other name is kept whole (a
+    joint may be called ``[b]``)."""
+    m = _UNIT.match(h)
+    if not m:
+        return h
+    base = m.group(1)
+    prefix, _, name = base.partition("_")
+    return base if base.lower() in ("t", "time") or (prefix in CSV_PREFIXES and name) else h
 
 
 def read_csv(path: str | Path) -> SampledTrajectory:
@@ -37,7 +51,9 @@ def read_csv(path: str | Path) -> SampledTrajectory:
     rows = [r for r in rows if r and any(x.strip() for x in r)]
     if len(rows) < 3:
         raise TrajectoryInputError(f"{path}: need a header and at least 2 data rows")
-    header = [h.strip() for h in rows[0]]
+    # a unit in brackets after a name (``q_theta[rad]``, ``t[s]``, as optitraj writes) is read
+    # as a label: values are taken as they are
+    header = [_strip_unit(h.strip()) for h in rows[0]]
     if header[0].lower() not in ("t", "time", "time_s", "t_s"):
         raise TrajectoryInputError(f"{path}: first column must be time ('t'), got '{header[0]}'")
     dup = sorted({h for h in header if header.count(h) > 1})

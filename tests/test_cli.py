@@ -36,7 +36,7 @@ def test_solve_writes_contract_files(tmp_path):
     quintic = doc["cases"][1]
     assert quintic["peaks"]["velocity"][0] == pytest.approx(0.815625, rel=1e-12)
     header = (out / "quintic.csv").read_text().splitlines()[0]
-    assert header == "t,q_theta,qd_theta,qdd_theta,qddd_theta"
+    assert header == "t[s],q_theta[rad],qd_theta[rad/s],qdd_theta[rad/s^2],qddd_theta[rad/s^3]"
     assert "Beside the paper" in (out / "summary.md").read_text()
     assert not list(out.glob(".optitraj-tmp-*")), "staging folder left behind"
 

@@ -80,7 +80,7 @@ def test_foreign_folder_refused_then_overwrite_touches_only_same_names(tmp_path)
     assert _snapshot(out) == before and sorted(os.listdir(out)) == ["cubic.csv", "notes.txt"]
     assert _solve(spec, "-o", out, "--no-plots", "--overwrite").exit_code == 0
     assert (out / "notes.txt").read_text() == "keep me"
-    assert (out / "cubic.csv").read_text().startswith("t,")  # same name: replaced, as documented
+    assert (out / "cubic.csv").read_text().startswith("t[s],")  # same name: replaced, as documented
     # a managed folder: a NEW case whose file name a user's file already has is refused
     (out / "septic.csv").write_text("user file")
     _spec(spec, cases=(("quintic", 5), ("septic", 7)))

@@ -8,6 +8,7 @@ from pathlib import Path
 from rich.table import Table
 from rich.text import Text
 
+from ..units import peak_text
 from .writers import fmt
 
 
@@ -27,8 +28,8 @@ def results_table(results, title: str) -> Table:
         style = "green" if r.ok else ("yellow" if r.status.ok else "red")
         cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({v.method})"
         t.add_row(Text(r.name), Text(r.method), Text(r.status.value, style=style), _fmt(r.duration_s),
-                  _fmt(m.get("max_peak_velocity")), _fmt(m.get("max_peak_acceleration")),
-                  _fmt(m.get("max_peak_jerk")),
+                  peak_text(m, "velocity", 1), peak_text(m, "acceleration", 2),
+                  peak_text(m, "jerk", 3),
                   _fmt(None if v is None or not v.ratios else v.worst_ratio, 4), cert,
                   f"{1000 * r.solve_time_s:.2f}")
     return t

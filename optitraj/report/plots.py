@@ -1,4 +1,4 @@
-"""Plots of trajectories (the only module that imports matplotlib)."""
+"""The generic trajectory plot of every result (position, velocity, acceleration, jerk)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..trajectory import ORDER_NAMES, Trajectory
-
-UNITS = {"position": "", "velocity": "/s", "acceleration": "/s²", "jerk": "/s³"}
+from ..units import UNKNOWN, unit
 
 
 def _mpl():
@@ -51,8 +50,9 @@ def plot_result(result, path: str | Path, title: str | None = None) -> Path:
         if isinstance(traj, Trajectory) and traj.n_segments > 1:
             for tb in traj.breaks[1:-1]:
                 ax.axvline(tb, color="0.7", lw=0.6, ls=":")
-        unit = result.artifacts.get("unit")
-        ax.set_ylabel(f"{name}\n[{unit}{UNITS[name]}]" if unit else f"{name}\n[SI]")
+        # every joint's SI unit (mixed robots: each distinct unit, e.g. "rad/s | m/s")
+        us = dict.fromkeys(unit(u, k) for u in (result.units or (UNKNOWN,)))
+        ax.set_ylabel(f"{name}\n[{' | '.join(us)}]")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8, ncol=min(6, traj.n_joints))
     axes[-1].set_xlabel("time [s]")

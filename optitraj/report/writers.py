@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..units import KAPPA_DEFINITION, kappa_text, peak_text
 from .outdir import (
     OutputError,
     Staging,
@@ -68,9 +69,11 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
                                        else f"{c['method']} @ {c['resolution_s']:.3g} s")
         lines.append(
             f"| {d['name']} | {d.get('method')} | {d.get('status')} | {fmt(d.get('duration_s'))} | "
-            f"{fmt(m.get('max_peak_velocity'))} | {fmt(m.get('max_peak_acceleration'))} | "
-            f"{fmt(m.get('max_peak_jerk'))} | {fmt(m.get('kappa_jerk'))} | "
+            f"{peak_text(m, 'velocity', 1, 4)} | {peak_text(m, 'acceleration', 2, 4)} | "
+            f"{peak_text(m, 'jerk', 3, 4)} | {kappa_text(m, d.get('units'))} | "
             f"{'yes' if d.get('certified') else 'NO'} | {check} |")
+    lines += ["", f"Peaks are exact maxima over continuous time (or over the samples, 'sampled'), in SI "
+              f"units per joint. {KAPPA_DEFINITION}"]
     refs = [(d, p) for d, p in rows if p]
     if refs:
         lines += ["", "## Beside the paper's printed numbers", "",
@@ -160,7 +163,7 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         for r in results:
             before = set(os.listdir(tmp))
             if r.trajectory is not None:
-                r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt)
+                r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt, units=r.units or None)
                 if r.trajectory.exact:  # the exact coefficients, reloadable with Trajectory.from_dict
                     r.trajectory.to_json(tmp / f"{r.name}.trajectory.json")
                 if plots:

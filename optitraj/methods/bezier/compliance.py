@@ -149,5 +149,5 @@ class ActiveCompliance(Planner):
         traj = SampledTrajectory(log.t, log.x, log.v, log.a, joint_names=("x", "y", "z"))
         return PlanOutput(Status.FEASIBLE, traj, limits=Limits(velocity=np.full(3, case.velocity_limit)),
                           solver="fixed-step simulation", metrics=_metrics(case, log, adm),
-                          artifacts={"log": log, "figures": {f"{case.name}_compliance.png": Figure(
+                          artifacts={"unit": "m", "log": log, "figures": {f"{case.name}_compliance.png": Figure(
                               "compliance", {"name": case.name, "log": log, "adm": adm})}})

@@ -357,7 +357,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
         limits=Limits(velocity=case.vmax(), acceleration=case.amax()),
         objective=float(sum(s.J for s in segs)), conditions=conditions, continuity_order=1,
         message="; ".join(notes), metrics=metrics,
-        artifacts={"orientation": sampler, "segments": segs,
+        artifacts={"unit": "m", "orientation": sampler, "segments": segs,
                    "figures": {
                        f"{case.name}_bezier.png": Figure("bezier_motion", {
                            "name": case.name, "segs": segs, "traj": traj, "sampler": sampler,
