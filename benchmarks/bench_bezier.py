@@ -11,7 +11,10 @@ Prints, for the same random start/target states (position + orientation, 6-D):
 * batched (vectorized numpy) replanning of 10,000 targets, per target;
 * ratios (targets: closed form <= 3x Ruckig; batched per target <= Ruckig per call);
 * motion comparison on a subset: duration and peak jerk of the complete verified Bezier plan
-  (``plan_segment``: limits, TOPP-RA where needed, synchronization) vs Ruckig.
+  (``plan_segment``: limits, TOPP-RA where needed, synchronization) vs Ruckig;
+* the COMPLETE replanning with the jerk-limited law (:func:`complete`): geometry + both time
+  laws (``min_bending_bezier_jerk.replan_jerk_into``) vs Ruckig ``calculate()``, latency
+  (scalar and batched), exact certification of every plan for v, a, j, durations.
 
 Usage: ``.venv/bin/python benchmarks/bench_bezier.py [--quick]``
 """
@@ -137,6 +140,7 @@ def main(quick: bool = False) -> None:
           f"{bool(np.all(js[:, 1] <= js[:, 0] + 1e-9))})")
     motions(S, 8 if quick else 40, "fixed", 5.0)
     motions(S, 8 if quick else 40, "limits", 20.0)
+    complete(quick)
 
 
 def motions(S, n: int, k_floor: str, alpha: float) -> None:
@@ -186,6 +190,150 @@ def motions(S, n: int, k_floor: str, alpha: float) -> None:
           f"min {np.min(r[:, 0] / r[:, 1]):.3f}, max {np.max(r[:, 0] / r[:, 1]):.3f}")
     print(f"  peak position jerk [m/s^3]: Bezier median {np.median(r[:, 2]):.3g} "
           f"(max {np.max(r[:, 2]):.3g}); Ruckig median {np.median(r[:, 3]):.3g} (limit 10)")
+
+
+def _interleaved(fns, n_calls: int, repeats: int) -> list[float]:
+    """Median per-call time of each fn, the fns measured alternately (same machine load)."""
+    runs = [[] for _ in fns]
+    for _ in range(repeats):
+        for j, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for i in range(n_calls):
+                fn(i)
+            runs[j].append((time.perf_counter() - t0) / n_calls)
+    return [float(np.median(r)) for r in runs]
+
+
+def traj_pos_duration(otg, inp, traj, S, i) -> float:
+    """Ruckig's duration for the position DoFs alone (x, y, z), same limits."""
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    o3, i3, t3 = Ruckig(3), InputParameter(3), Trajectory(3)
+    i3.max_velocity, i3.max_acceleration, i3.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
+    cp, cv, tp, tv = ruckig_inputs(S, i)
+    i3.current_position, i3.current_velocity = cp[:3], cv[:3]
+    i3.target_position, i3.target_velocity = tp[:3], tv[:3]
+    o3.calculate(i3, t3)
+    return float(t3.duration)
+
+
+def complete(quick: bool = False) -> None:
+    """Complete replanning (geometry + jerk-limited laws) vs Ruckig, like for like.
+
+    Both sides, timed: from the boundary states already in memory to a complete timed
+    trajectory in a preallocated output (Ruckig: ``calculate(input, trajectory)``, the 7-phase
+    profiles of 6 DoF; ours: ``replan_jerk_into(out, ...)``, k, control points, inner
+    orientations and the two double-S laws, synchronized). Neither side is certified or
+    sampled inside the timing; the certificate (exact, v/a/j per axis) runs afterwards.
+    """
+    from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
+    from optitraj.formulations import min_bending_bezier_jerk as mj
+    from optitraj.formulations.min_bending_bezier_jerk_plan import (
+        law_trajectory,
+        orientation_peaks,
+    )
+    from optitraj.verify import Limits, verify
+
+    n_lat, M = (300, 40) if quick else (2000, 200)
+    S = random_states(max(n_lat, M), seed=3)
+    L = {k: [tuple(map(float, r)) for r in S[k]] for k in S}
+    lim = dict(k_min=0.35, alpha=5.0, dec=2.0, jerk=10.0, vmax=(1.0,) * 3, amax=(2.0,) * 3,
+               jmax=(10.0,) * 3, w_max=1.0, dw_max=2.0, ddw_max=10.0)
+    out = np.zeros(mj.OUT)
+    keys = ("p0", "v0", "q0", "w0", "p1", "v1", "q1", "w1")
+    args = [tuple(L[k][i] for k in keys) for i in range(n_lat)]
+    mj.replan_jerk_into(out, *args[0], **lim)  # load / compile once, not timed
+    otg, inp, traj, Result = ruckig_setup()
+    R = [ruckig_inputs(S, i) for i in range(n_lat)]
+    z6 = [0.0] * 6
+
+    def rk(i):
+        inp.current_position, inp.current_velocity, inp.target_position, inp.target_velocity = R[i]
+        inp.current_acceleration = z6
+        inp.target_acceleration = z6
+        return otg.calculate(inp, traj)
+
+    def ours(i):
+        return mj.replan_jerk_into(out, *args[i], **lim)
+
+    N = 10_000
+    B = random_states(N, seed=4)
+    buf = np.zeros((N, mj.OUT))
+    bl = {k: v for k, v in lim.items()}
+    mj.replan_jerk_batch(**{k: B[k][:4] for k in B}, **bl)
+
+    def batch(i):  # one call = a batch of 1000 targets (10 calls cover the N targets)
+        sl = slice(1000 * (i % 10), 1000 * (i % 10 + 1))
+        mj.replan_jerk_batch(**{k: B[k][sl] for k in B}, **bl, out=buf[sl])
+
+    # Why interleaved rounds: the machine is shared; each round times both sides back to back
+    t_rk, t_c, t_b = _interleaved([rk, ours, batch], n_lat, 7)
+    t_b /= 1000
+    sb_rows = mj.replan_jerk_batch(**{k: S[k][:M] for k in S}, **bl)
+    # certificate (not timed) and durations on M targets
+    limits = Limits(velocity=1.0, acceleration=2.0, jerk=10.0)
+    n_ok = n_plan = ori_ok = 0
+    ratios, ratios_pos, ratios_ns, worst, steps = [], [], [], 0.0, 0
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    o3, i3, t3 = Ruckig(3), InputParameter(3), Trajectory(3)
+    i3.max_velocity, i3.max_acceleration, i3.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
+    for i in range(M):
+        r = mj.unpack(sb_rows[i])
+        if r is None:
+            continue
+        n_plan += 1
+        steps += r.steps != (0, 0)
+        pos = compose(CubicBezier(r.control_points), law_trajectory(r.position))
+        ver = verify(pos, limits, conditions=[(0.0, 1, S["v0"][i]), (pos.tf, 1, S["v1"][i]),
+                                              (0.0, 0, S["p0"][i]), (pos.tf, 0, S["p1"][i])])
+        n_ok += ver.certified
+        worst = max(worst, ver.worst_ratio)
+        op = orientation_peaks(SphericalBezier(r.control_quaternions),
+                               law_trajectory(r.orientation), 801)
+        ori_ok += (op["speed"] <= 1.0 + 1e-6 and op["acceleration"] <= 2.0 * 1.01
+                   and op["jerk"] <= 10.0 * 1.01)
+        (inp.current_position, inp.current_velocity, inp.target_position,
+         inp.target_velocity) = ruckig_inputs(S, i)
+        otg.calculate(inp, traj)
+        ratios.append(r.duration / traj.duration)
+        cp, cv, tp, tv = ruckig_inputs(S, i)
+        i3.current_position, i3.current_velocity = cp[:3], cv[:3]
+        i3.target_position, i3.target_velocity = tp[:3], tv[:3]
+        o3.calculate(i3, t3)
+        row = sb_rows[i].copy()  # the position law alone (before synchronization)
+        c = mj.coefficients(row, 0, lim["vmax"], lim["amax"], lim["jmax"])
+        p0 = mj.best_law(row[30], row[32], *c)
+        pr = mj.refined(row, 0, p0, lim["vmax"], lim["amax"], lim["jmax"])
+        ratios_pos.append(mj._dur(pr) / t3.duration)
+        i3.current_position, i3.current_velocity = cp[3:], cv[3:]
+        i3.target_position, i3.target_velocity = tp[3:], tv[3:]
+        i3.max_velocity, i3.max_acceleration, i3.max_jerk = ([x / 3 ** 0.5] * 3 for x in (1.0, 2.0, 10.0))
+        o3.calculate(i3, t3)
+        i3.max_velocity, i3.max_acceleration, i3.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
+        ratios_ns.append(r.duration / max(traj_pos_duration(otg, inp, traj, S, i), t3.duration))
+    q = np.percentile(ratios, [0, 10, 50, 90, 100])
+    print("\ncomplete replanning, jerk-limited law (geometry + position and orientation laws, "
+          "synchronized) vs Ruckig 6 DoF calculate(); same targets, same limits "
+          "(1 m/s, 2 m/s^2, 10 m/s^3 per axis; 1 rad/s, 2 rad/s^2, 10 rad/s^3)")
+    print(f"  complete replanning (scalar)    : {t_c * 1e6:8.2f} us   (compiled: {mj.COMPILED})")
+    print(f"  Ruckig calculate(), 6 DoF       : {t_rk * 1e6:8.2f} us")
+    print(f"  batched complete, N = {N}   : {t_b * 1e6:8.3f} us / target")
+    print(f"  plans with a fallback step (k or alpha raised): {steps}/{n_plan}")
+    print(f"  worst certified ratio (peak / limit, v a j): {worst:.3f}; orientation within its "
+          f"limits on samples: {ori_ok}/{n_plan}")
+    print(f"  duration / Ruckig 6 DoF: min {q[0]:.3f}, p10 {q[1]:.3f}, median {q[2]:.3f}, "
+          f"p90 {q[3]:.3f}, max {q[4]:.3f}")
+    print(f"  position law alone (before synchronization) / Ruckig 3 DoF x, y, z: median "
+          f"{np.median(ratios_pos):.3f}")
+    print(f"  duration / Ruckig with orientation limits / sqrt(3) per axis (so that its |w|, "
+          f"|dw|, |ddw| stay within ours, which are norms): median {np.median(ratios_ns):.3f}")
+    print("  time-optimal path-following planner on the same Bezier: not in optitraj yet "
+          "(no comparison)")
+    print(f"complete replanning / Ruckig: {t_c / t_rk:.3f}")
+    print(f"batched complete / Ruckig: {t_b / t_rk:.3f}")
+    print(f"complete plans certified (v, a, j): {n_ok}/{M}")
+    print(f"duration / Ruckig median: {q[2]:.3f}")
 
 
 if __name__ == "__main__":

@@ -49,6 +49,31 @@ cases:
     limits: *lim
     angular: *ang
     waypoints: *wps
+  # Jerk-limited closed-form time law (beyond the paper: it states no jerk limit), same
+  # curves as replan_ABCD plus 10 m/s^3 per axis; angular max_acceleration/max_jerk bound
+  # |dw/dt| and |d2w/dt2| (norms). Certified exactly for v, a and j (position).
+  - name: replan_ABCD_jerk
+    kind: bezier_replan
+    description: "closed-form k, jerk-limited double-S law on the path (v, a, j per axis)"
+    time_law: jerk
+    k_min: 0.35
+    limits: &limj {velocity: 1.0, acceleration: 2.0, jerk: 10.0}
+    angular: *ang
+    waypoints: *wps
+  - name: random_targets_jerk
+    kind: bezier_replan
+    description: "six random targets (seeded, moving through the inner four), jerk-limited law"
+    time_law: jerk
+    k_min: 0.35
+    limits: *limj
+    angular: *ang
+    waypoints:
+      - {name: R0, xyz: [0.3396, 0.1304, 0.1685], rpy: [-0.8346, 0.9395, 0.1279]}
+      - {name: R1, xyz: [0.6690, -0.2848, 0.4428], rpy: [0.3452, 0.2504, 0.2752], velocity: [0.0013, 0.0011, -0.0511], omega: [0.1257, -0.0411, -0.0099]}
+      - {name: R2, xyz: [0.4650, 0.0297, 0.2326], rpy: [0.7606, -0.2068, 0.7470], velocity: [0.0589, 0.0005, -0.0340], omega: [0.0224, -0.0476, -0.0002]}
+      - {name: R3, xyz: [0.2144, -0.0632, 0.4216], rpy: [0.4005, -0.5715, -0.5510], velocity: [-0.1143, -0.1125, -0.0278], omega: [0.0246, -0.0375, 0.0735]}
+      - {name: R4, xyz: [0.6649, 0.2646, 0.5595], rpy: [0.4401, 0.3031, 0.1485], velocity: [-0.0649, -0.1312, -0.0716], omega: [-0.0865, 0.1020, -0.0858]}
+      - {name: R5, xyz: [0.5522, 0.1262, 0.0933], rpy: [-0.4953, 0.3438, 0.3707]}
   # §5.2, fig. 13: a line with X and Y displacement meets a foam obstacle (spring wall) in Y.
   - name: compliance_obstacle
     kind: compliance_sim

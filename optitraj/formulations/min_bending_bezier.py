@@ -87,6 +87,7 @@ class AngularSpec(StrictModel):
 class CartesianLimits(StrictModel):
     velocity: PositiveFloat | Vec3 = Field(description="Per-axis |v| bound in m/s.")
     acceleration: PositiveFloat | Vec3 = Field(description="Per-axis |a| bound in m/s^2.")
+    jerk: PositiveFloat | Vec3 | None = Field(None, description="Per-axis |j| bound in m/s^3 (time_law: jerk).")
 
 
 @register_case
@@ -107,7 +108,9 @@ class BezierReplanCase(CaseBase):
         "deceleration", description="eq. (8) (deceleration angles) or eq. (6) (same k).")
     angular: AngularSpec = AngularSpec()
     limits: CartesianLimits
-    time_law: Literal["auto", "closed_form", "toppra"] = "auto"
+    time_law: Literal["auto", "closed_form", "toppra", "jerk"] = Field(
+        "auto", description="'jerk': closed-form jerk-limited law (min_bending_bezier_jerk); "
+        "angular.max_acceleration/max_jerk then bound |dw/dt| and |d2w/dt2|.")
 
     @model_validator(mode="after")
     def _check(self):
@@ -127,6 +130,15 @@ class BezierReplanCase(CaseBase):
                                  "with zero velocities (nothing to plan; remove one)"))
         if self.k_max is not None and self.k_max < self.k_min:
             problems.append((("k_max",), "must be >= k_min"))
+        if self.time_law == "jerk":
+            if self.limits.jerk is None:
+                problems.append((("limits", "jerk"), "required with time_law: jerk"))
+            for key, bad, why in (("k_floor", self.k_floor != "fixed", "the jerk law raises k itself"),
+                                  ("inner_orientation", self.inner_orientation != "deceleration",
+                                   "the jerk law uses eq. (8)"),
+                                  ("handles", self.handles != "single", "the jerk law uses one k")):
+                if bad:
+                    problems.append(((key,), f"not available with time_law: jerk ({why})"))
         raise_problems(problems)
         return self
 
@@ -135,6 +147,10 @@ class BezierReplanCase(CaseBase):
 
     def amax(self) -> np.ndarray:
         return np.broadcast_to(np.asarray(self.limits.acceleration, float), (3,)).copy()
+
+    def jmax(self) -> np.ndarray | None:
+        j = self.limits.jerk
+        return None if j is None else np.broadcast_to(np.asarray(j, float), (3,)).copy()
 
 
 @dataclass(frozen=True)
@@ -203,6 +219,10 @@ def k_floor_for(a: dict, b: dict, case: BezierReplanCase) -> tuple[float, str]:
 
 def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name: str = "") -> SegmentPlan:
     """Plan one segment from state ``a`` to state ``b`` (dicts with p, v, q, w)."""
+    if case.time_law == "jerk":
+        from .min_bending_bezier_jerk_plan import plan_segment_jerk
+
+        return plan_segment_jerk(a, b, case, name)
     notes: list[str] = []
     p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
     k_lo, note = k_floor_for(a, b, case)
@@ -330,7 +350,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
     _, wv = sampler(tt)
     seg_metrics = []
     for i, s in enumerate(segs):
-        pk = exact_peaks(s.position, 2)
+        pk = exact_peaks(s.position, 3)
         tl = np.linspace(0, s.duration, 1001)
         speed = np.linalg.norm(s.position.sample(tl, 1), axis=1)
         acc = np.linalg.norm(s.position.sample(tl, 2), axis=1)
@@ -343,6 +363,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
             "duration_s": s.duration, "time_law": s.time_law, **s.extra,
             "peak_axis_velocity": pk["velocity"].tolist(),
             "peak_axis_acceleration": pk["acceleration"].tolist(),
+            "peak_axis_jerk": pk["jerk"].tolist(),
             "peak_speed_sampled": float(speed.max()), "peak_acc_norm_sampled": float(acc.max()),
             "peak_angular_speed_sampled": float(np.linalg.norm(w, axis=1).max()),
             "notes": list(s.notes)})
@@ -356,7 +377,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
     notes = [n for s in segs for n in s.notes]
     out = PlanOutput(
         status=Status.OPTIMAL, trajectory=traj,
-        limits=Limits(velocity=case.vmax(), acceleration=case.amax()),
+        limits=Limits(velocity=case.vmax(), acceleration=case.amax(), jerk=case.jmax()),
         objective=float(sum(s.J for s in segs)), conditions=conditions, continuity_order=1,
         message="; ".join(notes), metrics=metrics,
         artifacts={"orientation": sampler, "segments": segs,
@@ -385,6 +406,12 @@ class BezierClosedForm(Planner):
 class BezierQP(Planner):
     kinds = ("bezier_replan",)
     description = "Bending-minimal k (single, or kA/kB with bounds) as a CVXPY/Clarabel QP."
+
+    def accepts(self, case) -> str | None:
+        r = super().accepts(case)
+        if r is None and case.time_law == "jerk":
+            return "time_law: jerk uses the closed-form k (eq. 3) and its fallback; use bezier_closed_form"
+        return r
 
     def plan(self, case: BezierReplanCase) -> PlanOutput:
         from .min_bending_bezier_qp import solve_k_qp
