@@ -34,9 +34,9 @@ peak rate (safeguarded Newton, :func:`stretch`).
 
 Fallback order when no law exists (the boundary rate is above what the bounds admit, the
 path is too short to change rate under A and J, or the shorter law cannot be stretched):
-raise k (position) or alpha (orientation) by ``max(GROWTH, 1.05 m / cap)`` (``m`` the boundary
-rate, ``cap`` the largest rate the bounds admit), at most :data:`MAX_STEPS` times each; each
-step costs one more geometry + law (~ the cost of the first). A larger k lowers the boundary
+raise k (position) or alpha (orientation; at the end of the larger rate) by
+``max(GROWTH, 1.05 m / cap)`` (``m`` the boundary rate, ``cap`` the largest rate the bounds
+admit), at most :data:`MAX_STEPS` times each; each step costs one more geometry + law (~ the cost of the first). A larger k lowers the boundary
 rate ``1/(3k)`` and the end curvature terms, so a law exists for any boundary velocity
 strictly inside the limits; on a limit the result is "not planned" (status 0).
 """
@@ -268,13 +268,13 @@ def _replan_into(out, p0, v0, q0, w0, p1, v1, q1, w1, k_min, alpha, dec, jerk,
        (refined, refined), (whole-path, refined), (refined, whole-path) that passes, else
        the laws of step 1.
     """
-    kf, al, nk, na = k_min, alpha, 0, 0
+    kf, al0, al1, nk, na = k_min, alpha, alpha, 0, 0
     wm, dwm, ddwm = (w_max, w_max, w_max), (dw_max, dw_max, dw_max), (ddw_max, ddw_max, ddw_max)
     out[0] = 0.0
     while True:
         if nk > MAX_STEPS or na > MAX_STEPS:
             return 0.0
-        s0, s1, r0, r1 = geometry(out, p0, v0, q0, w0, p1, v1, q1, w1, kf, al, dec, jerk)
+        s0, s1, r0, r1 = geometry(out, p0, v0, q0, w0, p1, v1, q1, w1, kf, al0, al1, dec, jerk)
         c = coefficients(out, 0, vm, am, jm)
         pos = best_law(s0, s1, c[0], c[1], c[2], c[3], c[4], c[5])
         if pos[0] == 0.0:
@@ -283,14 +283,20 @@ def _replan_into(out, p0, v0, q0, w0, p1, v1, q1, w1, k_min, alpha, dec, jerk,
         c = coefficients(out, 1, wm, dwm, ddwm)
         ori = best_law(r0, r1, c[0], c[1], c[2], c[3], c[4], c[5])
         if ori[0] == 0.0:
-            na, al = na + 1, al * ori[7]
+            # Why only the end of the larger rate: with very different |w| at the ends the
+            # handles differ a lot, and raising both keeps their ratio (and the bound)
+            na += 1
+            if r0 >= r1:
+                al0 *= ori[7]
+            else:
+                al1 *= ori[7]
             continue
         T = max(_dur(pos), _dur(ori))
         if stretch(pos[1], pos[2], pos[3], pos[4], pos[5], pos[6], T)[0] == 0.0:
             nk, kf = nk + 1, out[1] * GROWTH  # too short a path to slow down: longer k
             continue
         if stretch(ori[1], ori[2], ori[3], ori[4], ori[5], ori[6], T)[0] == 0.0:
-            na, al = na + 1, al * GROWTH
+            na, al0, al1 = na + 1, al0 * GROWTH, al1 * GROWTH
             continue
         break
     # Why only the longer law first: the shorter one is stretched to the longer anyway

@@ -65,10 +65,10 @@ def _turned(out, o, w, phi, src):
 
 
 @njit
-def geometry(out, p0, v0, q0, w0, p1, v1, q1, w1, k_min, alpha, dec, jerk):
+def geometry(out, p0, v0, q0, w0, p1, v1, q1, w1, k_min, alpha0, alpha1, dec, jerk):
     """The paper's replanning geometry (the formulas of
-    :func:`.min_bending_bezier_fast.replan`) into ``out``; returns the boundary path rates
-    ``(s0, s1, r0, r1)``."""
+    :func:`.min_bending_bezier_fast.replan`, with alpha per end) into ``out``; returns the
+    boundary path rates ``(s0, s1, r0, r1)``."""
     den = 0.0
     num = 0.0
     for i in range(3):
@@ -90,7 +90,7 @@ def geometry(out, p0, v0, q0, w0, p1, v1, q1, w1, k_min, alpha, dec, jerk):
         out[14 + i], out[26 + i] = q0[i], sg * q1[i]
     m0 = math.sqrt(w0[0] ** 2 + w0[1] ** 2 + w0[2] ** 2)
     m1 = math.sqrt(w1[0] ** 2 + w1[1] ** 2 + w1[2] ** 2)
-    phi0, phi1 = alpha * _decel(m0, dec, jerk), alpha * _decel(m1, dec, jerk)
+    phi0, phi1 = alpha0 * _decel(m0, dec, jerk), alpha1 * _decel(m1, dec, jerk)
     _turned(out, 18, w0, phi0, 14)
     _turned(out, 22, w1, -phi1, 26)
     out[45], out[46] = phi0, phi1
