@@ -192,15 +192,16 @@ def motions(S, n: int, k_floor: str, alpha: float) -> None:
           f"(max {np.max(r[:, 2]):.3g}); Ruckig median {np.median(r[:, 3]):.3g} (limit 10)")
 
 
-def _interleaved(fns, n_calls: int, repeats: int) -> list[float]:
-    """Median per-call time of each fn, the fns measured alternately (same machine load)."""
+def _interleaved(fns, n_calls: list[int], repeats: int) -> list[float]:
+    """Median per-call time of each fn (``n_calls[j]`` calls per round), the fns measured
+    alternately in each round (same machine load)."""
     runs = [[] for _ in fns]
     for _ in range(repeats):
         for j, fn in enumerate(fns):
             t0 = time.perf_counter()
-            for i in range(n_calls):
+            for i in range(n_calls[j]):
                 fn(i)
-            runs[j].append((time.perf_counter() - t0) / n_calls)
+            runs[j].append((time.perf_counter() - t0) / n_calls[j])
     return [float(np.median(r)) for r in runs]
 
 
@@ -267,7 +268,7 @@ def complete(quick: bool = False) -> None:
         mj.replan_jerk_batch(**{k: B[k][sl] for k in B}, **bl, out=buf[sl])
 
     # Why interleaved rounds: the machine is shared; each round times both sides back to back
-    t_rk, t_c, t_b = _interleaved([rk, ours, batch], n_lat, 7)
+    t_rk, t_c, t_b = _interleaved([rk, ours, batch], [n_lat, n_lat, 10], 7)
     t_b /= 1000
     sb_rows = mj.replan_jerk_batch(**{k: S[k][:M] for k in S}, **bl)
     # certificate (not timed) and durations on M targets
