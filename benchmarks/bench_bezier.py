@@ -122,6 +122,8 @@ def main(quick: bool = False) -> None:
     print(f"  CVXPY + Clarabel QP (k only): {t_qp * 1e6:9.2f} us / call")
     print(f"  Ruckig calculate(), 6 DoF   : {t_rk * 1e6:9.2f} us / call   ({bad} non-working)")
     print(f"  batched numpy, N = {N}  : {t_b * 1e6:9.3f} us / target  (total {t_b * N * 1e3:.2f} ms)")
+    print("  (geometry only, no time law: not a complete trajectory; the complete replanning "
+          "is timed in the last section)")
     print(f"  ratio closed form / Ruckig  : {t_cf / t_rk:7.3f}   (target <= 3)   "
           f"{'OK' if t_cf <= 3 * t_rk else 'MISSED'}")
     print(f"  ratio batched / Ruckig      : {t_b / t_rk:7.4f}   (target <= 1)   "
@@ -260,7 +262,7 @@ def complete(quick: bool = False) -> None:
     N = 10_000
     B = random_states(N, seed=4)
     buf = np.zeros((N, mj.OUT))
-    bl = {k: v for k, v in lim.items()}
+    bl = lim
     mj.replan_jerk_batch(**{k: B[k][:4] for k in B}, **bl)
 
     def batch(i):  # one call = a batch of 1000 targets (10 calls cover the N targets)

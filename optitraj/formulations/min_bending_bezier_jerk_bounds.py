@@ -2,6 +2,9 @@
 
 Everything here is scalar float code compiled by numba when it is installed (the ``fast`` /
 ``test`` extras), else run as plain Python (same source, same results up to rounding).
+numba's on-disk cache (``cache=True``) keys a function on its own file only: after editing this
+module, delete ``__pycache__/min_bending_bezier_jerk*.nb*`` so the callers in
+:mod:`.min_bending_bezier_jerk` are recompiled.
 
 Result row ``out`` (length :data:`OUT`): ``[0]`` status, ``[1]`` k, ``[2:14]`` control
 points ``P_i, A, B, P_{i+1}``, ``[14:30]`` control quaternions ``o_i, o_A, o_B, o_{i+1}``,

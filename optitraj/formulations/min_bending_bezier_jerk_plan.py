@@ -18,7 +18,7 @@ import numpy as np
 from ..curves import quaternion as qt
 from ..curves.bezier import CubicBezier, SphericalBezier, compose, optimal_k
 from ..trajectory import Trajectory
-from .min_bending_bezier_jerk import Law, replan_jerk
+from .min_bending_bezier_jerk import MAX_STEPS, Law, replan_jerk
 
 
 def law_phases(law: Law) -> list[tuple[float, float]]:
@@ -84,7 +84,7 @@ def plan_segment_jerk(a: dict, b: dict, case, name: str = ""):
                     dw_max=ang.max_acceleration, ddw_max=ang.max_jerk)
     if r is None:
         raise SegmentInfeasible(
-            f"segment {name}: no jerk-limited time law after {2 * 12} fallback steps (raised k "
+            f"segment {name}: no jerk-limited time law after {MAX_STEPS} fallback steps each (raised k "
             "and alpha); a boundary velocity on or above a limit has no margin for the bounds")
     kc = optimal_k(a["p"], b["p"], a["v"], b["v"], case.k_min)
     if kc.note:
