@@ -34,7 +34,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 COMPILED = _nb is not None and os.environ.get("OPTITRAJ_NO_JIT", "") in ("", "0")
 OUT = 56
 ORI_SAFETY = 1.1
-NSUB, NSUB_RAMP = 4, 2  # sub-pieces of the cruise / ramp phases in the per-phase bounds
+NSUB, NSUB_RAMP = 1, 3  # sub-pieces of the cruise / ramp phases in the per-phase bounds
 _TINY = 1e-12
 
 
@@ -186,7 +186,7 @@ def phase_ratios(out, kind, law, vm, am, jm):
             tj = ap / J
             n, dts, js = 3, (tj, max(dv / ap - tj, 0.0) if ap > 0 else 0.0, tj), \
                 (sg * J, 0.0, -sg * J)
-        ns = NSUB if seg == 1 else NSUB_RAMP  # the cruise covers most of the path
+        ns = NSUB if seg == 1 else NSUB_RAMP  # the ramps bind (s'' = A there), not the cruise
         for p in range(n * ns):
             dt, j = dts[p // ns] / ns, js[p // ns]
             if not dt > 0.0:
