@@ -3,11 +3,11 @@
 One replanning = k of eq. (3) with the clamp of eq. (5), the Bezier control points of eq. (1),
 the inner orientations of eq. (8) (deceleration angles), the boundary path rates, and the
 natural durations of the position and orientation time laws (``2 / (s0 + s1)``; rest-to-rest
-paths use the closed-form bound of :func:`.min_bending_bezier_timing.rest_to_rest_duration`
+paths use the closed-form bound of :func:`.timing.rest_to_rest_duration`
 for position and ``2 angle / w_max`` for orientation), synchronized to the longer one.
 
 No limit verification and no TOPP-RA here: this is the closed-form part whose latency the
-paper's real-time claim is about. :func:`.min_bending_bezier.plan_segment` is the complete,
+paper's real-time claim is about. :func:`.planner.plan_segment` is the complete,
 verified planner built from the same formulas (the tests check they agree).
 """
 

@@ -9,7 +9,7 @@ waypoint i+1, as it would be replanned at the moment waypoint i+1 becomes the ta
 * orientation: spherical Bezier (eq. 7, de Casteljau with slerp) with inner orientations of
   eq. (8) (deceleration angles, ``inner_orientation: deceleration``) or eq. (6) (same k,
   ``inner_orientation: k``);
-* time: see :mod:`.min_bending_bezier_timing`; position and orientation are timed separately
+* time: see :mod:`.timing`; position and orientation are timed separately
   and the shorter one is re-timed to the longer one (§5.1).
 
 What the returned trajectory holds: its joints are the Cartesian axes ``x, y, z`` in m (exact
@@ -22,7 +22,6 @@ in the metrics with its resolution.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -30,7 +29,6 @@ from pydantic import Field, model_validator
 
 from ...curves import quaternion as qt
 from ...curves.bezier import (
-    CubicBezier,
     SphericalBezier,
     bending_energy_k,
     boundary_feasible_k,
@@ -47,9 +45,9 @@ from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits, exact_peaks
 from . import timing
+from .timing import AXES, SegmentInfeasible, SegmentPlan
 
 Vec3 = tuple[float, float, float]
-AXES = ("x", "y", "z")
 
 
 class BezierWaypoint(StrictModel):
@@ -87,6 +85,7 @@ class AngularSpec(StrictModel):
 class CartesianLimits(StrictModel):
     velocity: PositiveFloat | Vec3 = Field(description="Per-axis |v| bound in m/s.")
     acceleration: PositiveFloat | Vec3 = Field(description="Per-axis |a| bound in m/s^2.")
+    jerk: PositiveFloat | Vec3 | None = Field(None, description="Per-axis |j| bound in m/s^3 (time_law: jerk).")
 
 
 @register_case
@@ -107,7 +106,9 @@ class BezierReplanCase(CaseBase):
         "deceleration", description="eq. (8) (deceleration angles) or eq. (6) (same k).")
     angular: AngularSpec = AngularSpec()
     limits: CartesianLimits
-    time_law: Literal["auto", "closed_form", "toppra"] = "auto"
+    time_law: Literal["auto", "closed_form", "toppra", "jerk"] = Field(
+        "auto", description="'jerk': closed-form jerk-limited law (min_bending_bezier_jerk); "
+        "angular.max_acceleration/max_jerk then bound |dw/dt| and |d2w/dt2|.")
 
     @model_validator(mode="after")
     def _check(self):
@@ -127,6 +128,15 @@ class BezierReplanCase(CaseBase):
                                  "with zero velocities (nothing to plan; remove one)"))
         if self.k_max is not None and self.k_max < self.k_min:
             problems.append((("k_max",), "must be >= k_min"))
+        if self.time_law == "jerk":
+            if self.limits.jerk is None:
+                problems.append((("limits", "jerk"), "required with time_law: jerk"))
+            for key, bad, why in (("k_floor", self.k_floor != "fixed", "the jerk law raises k itself"),
+                                  ("inner_orientation", self.inner_orientation != "deceleration",
+                                   "the jerk law uses eq. (8)"),
+                                  ("handles", self.handles != "single", "the jerk law uses one k")):
+                if bad:
+                    problems.append(((key,), f"not available with time_law: jerk ({why})"))
         raise_problems(problems)
         return self
 
@@ -136,38 +146,9 @@ class BezierReplanCase(CaseBase):
     def amax(self) -> np.ndarray:
         return np.broadcast_to(np.asarray(self.limits.acceleration, float), (3,)).copy()
 
-
-@dataclass(frozen=True)
-class SegmentPlan:
-    """One replanned segment (times local, from 0)."""
-
-    name: str
-    k: tuple[float, ...]
-    k_raw: float | None
-    clamped: bool
-    J: float
-    curve: CubicBezier
-    spherical: SphericalBezier
-    pos_law: Trajectory
-    ori_law: "timing.WarpedLaw"
-    position: Trajectory
-    time_law: str
-    notes: tuple[str, ...] = ()
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def duration(self) -> float:
-        return self.position.duration
-
-    def orientation(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """Quaternions (N, 4) and world angular velocity (N, 3) at local times t."""
-        t = np.clip(np.atleast_1d(np.asarray(t, float)), 0.0, self.ori_law.tf)
-        mu = np.clip(self.ori_law.sample(t)[:, 0], 0.0, 1.0)
-        return self.spherical.evaluate(mu), self.spherical.rate(mu) * self.ori_law.sample(t, 1)
-
-
-class SegmentInfeasible(Exception):
-    """No time law satisfies the limits on a segment (-> Status.INFEASIBLE)."""
+    def jmax(self) -> np.ndarray | None:
+        j = self.limits.jerk
+        return None if j is None else np.broadcast_to(np.asarray(j, float), (3,)).copy()
 
 
 def _guarded(fn):
@@ -203,6 +184,10 @@ def k_floor_for(a: dict, b: dict, case: BezierReplanCase) -> tuple[float, str]:
 
 def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name: str = "") -> SegmentPlan:
     """Plan one segment from state ``a`` to state ``b`` (dicts with p, v, q, w)."""
+    if case.time_law == "jerk":
+        from .jerk_plan import plan_segment_jerk
+
+        return plan_segment_jerk(a, b, case, name)
     notes: list[str] = []
     p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
     k_lo, note = k_floor_for(a, b, case)
@@ -328,7 +313,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
     _, wv = sampler(tt)
     seg_metrics = []
     for i, s in enumerate(segs):
-        pk = exact_peaks(s.position, 2)
+        pk = exact_peaks(s.position, 3)
         tl = np.linspace(0, s.duration, 1001)
         speed = np.linalg.norm(s.position.sample(tl, 1), axis=1)
         acc = np.linalg.norm(s.position.sample(tl, 2), axis=1)
@@ -341,6 +326,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
             "duration_s": s.duration, "time_law": s.time_law, **s.extra,
             "peak_axis_velocity": pk["velocity"].tolist(),
             "peak_axis_acceleration": pk["acceleration"].tolist(),
+            "peak_axis_jerk": pk["jerk"].tolist(),
             "peak_speed_sampled": float(speed.max()), "peak_acc_norm_sampled": float(acc.max()),
             "peak_angular_speed_sampled": float(np.linalg.norm(w, axis=1).max()),
             "notes": list(s.notes)})
@@ -354,7 +340,7 @@ def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], Pla
     notes = [n for s in segs for n in s.notes]
     out = PlanOutput(
         status=Status.OPTIMAL, trajectory=traj,
-        limits=Limits(velocity=case.vmax(), acceleration=case.amax()),
+        limits=Limits(velocity=case.vmax(), acceleration=case.amax(), jerk=case.jmax()),
         objective=float(sum(s.J for s in segs)), conditions=conditions, continuity_order=1,
         message="; ".join(notes), metrics=metrics,
         artifacts={"unit": "m", "orientation": sampler, "segments": segs,
@@ -388,6 +374,12 @@ class BezierClosedForm(Planner):
 class BezierQP(Planner):
     kinds = ("bezier_replan",)
     description = "Bending-minimal k (single, or kA/kB with bounds) as a CVXPY/Clarabel QP."
+
+    def accepts(self, case) -> str | None:
+        r = super().accepts(case)
+        if r is None and case.time_law == "jerk":
+            return "time_law: jerk uses the closed-form k (eq. 3) and its fallback; use bezier_closed_form"
+        return r
 
     def plan(self, case: BezierReplanCase) -> PlanOutput:
         from .qp import solve_k_qp

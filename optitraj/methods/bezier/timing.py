@@ -25,6 +25,8 @@ boundary rates and never speeds the path up.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 
@@ -319,3 +321,39 @@ def orientation_sampler(segs, t_wp: np.ndarray):
         return q, w
 
     return sample
+
+
+AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class SegmentPlan:
+    """One replanned segment (times local, from 0)."""
+
+    name: str
+    k: tuple[float, ...]
+    k_raw: float | None
+    clamped: bool
+    J: float
+    curve: CubicBezier
+    spherical: SphericalBezier
+    pos_law: Trajectory
+    ori_law: "WarpedLaw"
+    position: Trajectory
+    time_law: str
+    notes: tuple[str, ...] = ()
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        return self.position.duration
+
+    def orientation(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Quaternions (N, 4) and world angular velocity (N, 3) at local times t."""
+        t = np.clip(np.atleast_1d(np.asarray(t, float)), 0.0, self.ori_law.tf)
+        mu = np.clip(self.ori_law.sample(t)[:, 0], 0.0, 1.0)
+        return self.spherical.evaluate(mu), self.spherical.rate(mu) * self.ori_law.sample(t, 1)
+
+
+class SegmentInfeasible(Exception):
+    """No time law satisfies the limits on a segment (-> Status.INFEASIBLE)."""
