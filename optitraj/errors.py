@@ -40,7 +40,7 @@ class SpecIssue:
         return f"{self.loc}: {self.message}{where}"
 
 
-class SpecError(UserError):
+class SpecError(UserError, ValueError):
     """A spec failed validation. Carries EVERY issue found, not just the first."""
 
     def __init__(self, source: str, issues: list[SpecIssue]):
