@@ -229,13 +229,12 @@ def complete(quick: bool = False) -> None:
     orientations and the two double-S laws, synchronized). Neither side is certified or
     sampled inside the timing; the certificate (exact, v/a/j per axis) runs afterwards.
     """
+    from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
     from optitraj.methods.bezier import jerk as mj
     from optitraj.methods.bezier.jerk_plan import (
         law_trajectory,
         orientation_peaks,
     )
-
-    from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
     from optitraj.verify import Limits, verify
 
     n_lat, M = (300, 40) if quick else (2000, 200)

@@ -11,17 +11,17 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from optitraj import solve
+from optitraj.curves import quaternion as qt
+from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
+from optitraj.errors import SpecError
 from optitraj.methods.bezier import jerk as mj
 from optitraj.methods.bezier.fast import replan
 from optitraj.methods.bezier.jerk_plan import (
     law_trajectory,
     orientation_peaks,
 )
-
-from optitraj import solve
-from optitraj.curves import quaternion as qt
-from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
-from optitraj.errors import SpecError
 from optitraj.spec.loader import load_spec, parse_spec
 from optitraj.verify import Limits, exact_peaks, verify
 
