@@ -98,14 +98,18 @@ def headline(records: list[dict]) -> list[dict]:
             for base_group in ("TOPP-RA", "Ruckig"):
                 bases = [b for b in methods if method_group(b) == base_group]
                 for b in bases:
-                    d, s = [], []
+                    d, s, cm, cb = [], [], [], []
                     for p in probs:
                         if m in p and b in p and p[m]["duration_s"] and p[b]["duration_s"]:
                             d.append(p[m]["duration_s"] / p[b]["duration_s"])
                             s.append(p[m]["solve_time_s"] / max(p[b]["solve_time_s"], 1e-12))
+                            cm.append(bool(p[m]["certified"]))
+                            cb.append(bool(p[b]["certified"]))
                     if d:
                         rows.append({"family": fam, "method": m, "baseline": b, "problems": len(d),
-                                     "median_duration_ratio": _med(d), "median_solve_time_ratio": _med(s)})
+                                     "median_duration_ratio": _med(d), "median_solve_time_ratio": _med(s),
+                                     "certified_pct": 100.0 * sum(cm) / len(cm),
+                                     "baseline_certified_pct": 100.0 * sum(cb) / len(cb)})
     return rows
 
 
@@ -123,11 +127,45 @@ def machine_info() -> dict[str, str]:
             **pk}
 
 
-def _table_md(rows: list[dict], cols: list[str]) -> list[str]:
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+#: plain column names of the report's tables (key -> what a reader sees)
+LABELS = {
+    "method": "optitraj method", "baseline": "baseline (the 1.0)", "problems": "problems",
+    "median_duration_ratio": "duration ratio (< 1: optitraj shorter)",
+    "median_solve_time_ratio": "solve-time ratio (< 1: optitraj faster)",
+    "certified_pct": "optitraj certified %", "baseline_certified_pct": "baseline certified %",
+}
+FAMILY_LABELS = {
+    "method": "method", "problems": "problems", "certified_pct": "certified %",
+    "median_duration_ratio": "duration / shortest on the problem (1 = shortest)",
+    "median_solve_ms": "solve time [ms]", "worst_ratio": "worst peak/limit (> 1: a limit exceeded)",
+    "median_kappa_jerk": "κ_jerk [u/s^2.5] (lower: smoother)",
+    "median_path_deviation": "path deviation",
+}
+
+
+def _table_md(rows: list[dict], cols: list[str], labels: dict[str, str] | None = None) -> list[str]:
+    names = [(labels or {}).get(c, c) for c in cols]
+    lines = ["| " + " | ".join(names) + " |", "|" + "---|" * len(cols)]
     for r in rows:
         lines.append("| " + " | ".join(_f(r.get(c)) for c in cols) + " |")
     return lines
+
+
+def caption(image: str) -> str:
+    """What a figure of the report shows, in one sentence."""
+    if image == "duration_ratio_vs_size.png":
+        return ("Median duration relative to the shortest motion on each problem, by problem size "
+                "(joints or waypoints), one line per method.")
+    if image == "solve_time_s_vs_size.png":
+        return "Median solve time [s] by problem size, one line per method (log scale)."
+    if image == "jerk_vs_time.png":
+        return ("Time against smoothness: each point is one problem and method; left is shorter, "
+                "lower is smoother (κ_jerk in (joint unit)/s^2.5).")
+    if image.startswith("example_"):
+        fam = image[len("example_"):-len(".png")]
+        return (f"The first problem of the {fam} family solved by every method: position and "
+                "velocity of its first coordinate against time.")
+    return image
 
 
 def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], quick: bool) -> str:
@@ -138,30 +176,38 @@ def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], q
              "of repeats measured in one process with the methods interleaved.", ""]
     hl = headline(records)
     if hl:
-        lines += ["## Headline: optitraj vs the baselines (medians per family)", ""]
+        lines += ["## Headline: optitraj vs the baselines (medians per family)", "",
+                  "Each ratio is optitraj's value divided by the baseline's on the same problem "
+                  "(median over the problems): below 1, optitraj's motion is shorter or its solve "
+                  "faster. The certified columns say how many of those results passed the same "
+                  "independent check: a ratio against an uncertified baseline compares with a "
+                  "motion that breaks its limits.", ""]
         lines += _table_md(hl, ["family", "method", "baseline", "problems", "median_duration_ratio",
-                                "median_solve_time_ratio"])
+                                "median_solve_time_ratio", "certified_pct", "baseline_certified_pct"],
+                           LABELS)
         lines.append("")
     for fam, rows in family_summary(records).items():
         lines += [f"## {fam}", ""]
         lines += _table_md(rows, ["method", "problems", "certified_pct", "median_duration_ratio",
                                   "median_solve_ms", "worst_ratio", "median_kappa_jerk",
-                                  "median_path_deviation"])
+                                  "median_path_deviation"], FAMILY_LABELS)
         lines.append("")
-    lines += ["Notes: `worst_ratio` is the largest peak/limit the certificate found (1 = a limit is "
-              "touched; > 1 = exceeded). `duration_ratio` is relative to the fastest method that "
-              "returned a trajectory on that problem, certified or not. Ruckig is chained state-to-state through intermediate "
-              "waypoints with rest at each (the community version has no intermediate waypoints). "
-              "TOPP-RA has no jerk limit and enforces limits only at its grid points. Where a "
-              "point-to-point case gives no jerk limit, the Ruckig baseline uses the optimized "
-              "polynomial's own peak jerk, and its solve time includes computing that reference "
-              "(raw Ruckig latency: benchmarks/bench_min_time.py).", ""]
+    lines += ["Notes: the worst peak/limit is the largest ratio the certificate found (1 = a limit "
+              "is touched; > 1 = exceeded). In the family tables the duration is relative to the "
+              "shortest motion any method returned on that problem, certified or not. "
+              "κ_jerk = sqrt((1/n) Σ_i ∫ j_i(t)² dt) in (joint unit)/s^2.5. Ruckig is chained "
+              "state-to-state through intermediate waypoints with rest at each (the community "
+              "version has no intermediate waypoints). TOPP-RA has no jerk limit and enforces "
+              "limits only at its grid points. Where a point-to-point case gives no jerk limit, "
+              "the Ruckig baseline uses the optimized polynomial's own peak jerk; computing that "
+              "reference is not part of Ruckig's solve time (it is recorded apart, as "
+              "`reference_s`), so Ruckig's solve time is its own `calculate()` and conversion.", ""]
     for n in notes:
         lines.append(f"- {n}")
     if notes:
         lines.append("")  # Why: without it the next line continues the last list item
     for name in images:
-        lines += [f"![{name}]({name})", ""]
+        lines += [f"![{name}]({name})", "", f"*{caption(name)}*", ""]
     lines += ["## Machine", ""] + [f"- {k}: {v}" for k, v in machine_info().items()]
     return "\n".join(lines) + "\n"
 
