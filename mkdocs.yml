@@ -24,6 +24,9 @@ nav:
       - "000 power-cable robot": reproduction/000.md
       - "000 mixing control": reproduction/000_mixing.md
       - "001 6-RSS parallel robot": reproduction/001.md
+      - "001 blend sweep": reproduction/001_blend_sweep.md
+      - "001 geometry scan": reproduction/001_geometry_scan.md
+      - "001 readings of kappa_def": reproduction/001_kappa_readings.md
       - "002 PUMA560": reproduction/002.md
       - "003 SCARA lab": reproduction/003.md
       - "004 lightweight arm": reproduction/004.md
