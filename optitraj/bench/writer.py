@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 from ..report.bench import bench_plots
@@ -47,7 +48,10 @@ def write_bench(suite, records, notes, out_dir, quick: bool, root: Path,
         tmp = st.path
         write_csv(records, tmp / "results.csv")
         if not write_parquet(records, tmp / "results.parquet"):
-            notes = [*notes, "results.parquet not written (pyarrow not installed)"]
+            # Why a log line and not a note in the report: it is about this installation, not
+            # about the results (the test extra, which `make demo` installs, brings pyarrow)
+            logging.getLogger("optitraj").warning("results.parquet not written: pyarrow is not "
+                                                  "installed (pip install 'optitraj[parquet]')")
         images = bench_plots(records, _examples(suite, root))
         for name, data in images.items():
             (tmp / name).write_bytes(data)
