@@ -113,7 +113,8 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
         papers = {c.name: dict(c.paper) for c in s.cases if getattr(c, "paper", None)}
         try:
             path = write_results(results, out, str(spec), plots=not no_plots, overwrite=overwrite,
-                                 merge=bool(case), case_order=s.case_names, papers=papers)
+                                 merge=bool(case), case_order=s.case_names, papers=papers,
+                                 reproduction=s.reproduction)
         except UserError as exc:
             _user_error(exc)
         console.print(f"wrote {path}/result.json, CSV, plots and summary.md", highlight=False)

@@ -12,6 +12,7 @@
 #   within the angular limits exists on A->B; alpha = 3 fails on B->C).
 name: lightweight_arm_bezier
 description: "Paper 004: Bezier replanning A-B-C-D (Tables 2-3) and active compliance (§5.2)."
+reproduction: docs/reproduction/004.md   # where every difference from the paper is explained
 cases:
   - name: replan_ABCD
     kind: bezier_replan

@@ -11,6 +11,7 @@
 # exceeded by its own no-opt septic spline: -35.2 deg, see docs/reproduction/001.md).
 name: parallel_robot_door
 description: "Paper 001 Tables 5-8: 5/7-degree B-spline door path, jerk/deformation allocation."
+reproduction: docs/reproduction/001.md   # where every difference from the paper is explained
 cases:
   # paper: blocks hold T1/T2, kappa_dz and CHANGES against no-opt (those of Tables 6-7 derived
   # from the printed maxima, e.g. Table 6 k5 jerk 1.12e7 / 1.63e7 - 1 = -31.3 %), never absolute

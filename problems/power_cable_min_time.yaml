@@ -13,6 +13,7 @@
 # strokes extended, arriving at rest (vf = af = 0) to clamp.
 name: power_cable_min_time
 description: "Paper 000: minimum-time no-overshoot boundary polynomials, windows, baselines."
+reproduction: docs/reproduction/000.md   # where every difference from the paper is explained
 cases:
   - name: paper_case
     kind: min_time_p2p

@@ -11,6 +11,7 @@
 # documented choice (the paper gives none): 1 rad/s and 1 rad/s^2 on every joint.
 name: puma560_polynomial_cartesian
 description: "Paper 002 Table 5: quintic vs septic time law in Cartesian space, 6-joint averages."
+reproduction: docs/reproduction/002.md   # where every difference from the paper is explained
 cases:
   - name: quintic
     kind: cartesian

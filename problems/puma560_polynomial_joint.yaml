@@ -9,6 +9,7 @@
 # certificate has something to check.
 name: puma560_polynomial_joint
 description: "Paper 002 Table 2: single-joint polynomial interpolation study (A-B-C-D, 10 s)."
+reproduction: docs/reproduction/002.md   # where every difference from the paper is explained
 cases:
   - name: cubic
     kind: waypoints

@@ -5,6 +5,7 @@
 # choices: the report prints neither. See docs/reproduction/003.md for every difference.
 name: scara_lab
 description: "Paper 003: min-time synchronized quintic, multi-point motion, PID and computed torque."
+reproduction: docs/reproduction/003.md   # where every difference from the paper is explained
 # source: ../shared/papers/003_scara_lab_trajectory_and_control.txt
 cases:
   # §1.2: q_i -> q_f, closed-form minimum time; joint 1's velocity limit binds (T = 3.525 s).

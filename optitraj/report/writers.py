@@ -49,9 +49,28 @@ def _entry(r, papers: dict | None) -> tuple[dict, dict | None]:
     return r.to_dict(), r.artifacts.get("paper")
 
 
+def _paper_difference(key: str, paper, ours) -> tuple[str, bool]:
+    """(difference text, whether it is a real difference) of one printed number.
+
+    Why percentage points for ``*_pct`` quantities: a relative difference of two percentages
+    (e.g. -66 % vs -12 % change) reads as nonsense; their difference in points does not.
+    """
+    if not isinstance(ours, (int, float)) or not val_ok(paper):
+        return "n/a", False
+    if key.endswith("_pct"):
+        d = ours - paper
+        return f"{d:+.3g} pp", abs(d) > 1.0
+    rel = 100.0 * (ours - paper) / abs(paper)
+    return f"{rel:+.3g} %", abs(rel) > 1.0
+
+
+def val_ok(v) -> bool:
+    return isinstance(v, (int, float)) and v != 0
+
+
 def summary_markdown(results: Sequence, spec_path: str, title: str | None = None,
                      papers: dict[str, dict] | None = None,
-                     images: set[str] | None = None) -> str:
+                     images: set[str] | None = None, reproduction: str = "") -> str:
     """``summary.md`` of SolveResults and/or earlier ``result.json`` records (dicts).
 
     ``papers`` gives the paper's printed numbers of dict records by case name; ``images`` the
@@ -77,15 +96,16 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
     refs = [(d, p) for d, p in rows if p]
     if refs:
         lines += ["", "## Beside the paper's printed numbers", "",
-                  "| case | quantity | paper | optitraj | difference |", "|---|---|---|---|---|"]
+                  "| case | quantity | paper | optitraj | difference | why |", "|---|---|---|---|---|---|"]
         for d, paper in refs:
             for key, val in paper.items():
                 ours = (d.get("metrics") or {}).get(key)
-                if isinstance(ours, (int, float)) and val:
-                    diff = f"{100.0 * (ours - val) / abs(val):+.3g} %"
-                else:
-                    diff = "n/a"
-                lines.append(f"| {d['name']} | {key} | {fmt(val, 6)} | {fmt(ours, 6)} | {diff} |")
+                diff, differs = _paper_difference(key, val, ours)
+                why = f"[{reproduction}]({reproduction})" if differs and reproduction else ""
+                lines.append(f"| {d['name']} | {key} | {fmt(val, 6)} | {fmt(ours, 6)} | {diff} | {why} |")
+        if reproduction:
+            lines += ["", f"Every difference above 1 % (or 1 percentage point) is explained in "
+                      f"`{reproduction}` (the reproduction notes of this paper, in the repository)."]
     notes = [d for d, _ in rows if d.get("message") or d.get("suggestion")]
     if notes:
         lines += ["", "## Notes", ""]
@@ -137,7 +157,7 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
                   plots: bool = True, csv_dt: float | None = None,
                   extra_files: dict[str, str] | None = None, *, overwrite: bool = False,
                   merge: bool = False, case_order: Sequence[str] | None = None,
-                  papers: dict[str, dict] | None = None) -> Path:
+                  papers: dict[str, dict] | None = None, reproduction: str = "") -> Path:
     """Write result.json, <case>.csv, <case>.png and summary.md into ``out_dir``.
 
     Files are staged and moved into place at the end; only files an earlier optitraj run wrote
@@ -195,6 +215,7 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         (tmp / "result.json").write_text(json.dumps(doc, indent=2, allow_nan=False))
         images = {n for n, fs in case_files.items() if f"{n}.png" in fs}
         (tmp / "summary.md").write_text(summary_markdown(entries, spec_path, papers=papers,
+                                                         reproduction=reproduction,
                                                          images=images))
         for fname, text in (extra_files or {}).items():
             (tmp / fname).write_text(text)

@@ -55,6 +55,8 @@ class Spec(BaseModel):
 
     name: str
     description: str = ""
+    #: where the differences from the paper are explained (a docs page), linked from summary.md
+    reproduction: str = ""
     source: str = ""
     cases: tuple[Any, ...] = Field(default=())
 
@@ -69,7 +71,7 @@ class Spec(BaseModel):
         return [c.name for c in self.cases]
 
 
-_TOP_KEYS = {"name", "description", "cases"}
+_TOP_KEYS = {"name", "description", "reproduction", "cases"}
 
 
 def format_loc(path: tuple) -> str:
@@ -334,9 +336,9 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
     name = data.get("name")
     if not isinstance(name, str) or not name.strip():
         raw.append((("name",), "required: a non-empty string naming the spec"))
-    desc = data.get("description", "")
-    if not isinstance(desc, str):
-        raw.append((("description",), "must be a string"))
+    for key in ("description", "reproduction"):
+        if not isinstance(data.get(key, ""), str):
+            raw.append(((key,), "must be a string"))
     items = data.get("cases")
     if not isinstance(items, list) or not items:
         raw.append((("cases",), "required: a non-empty list of cases"))
@@ -367,7 +369,8 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
         if case is not None:
             cases.append(case)
     _finish(source, raw, root)
-    return Spec(name=name, description=desc, source=source, cases=tuple(cases))
+    return Spec(name=name, description=data.get("description", ""),
+                reproduction=data.get("reproduction", ""), source=source, cases=tuple(cases))
 
 
 def load_spec(path: str | Path) -> Spec:
@@ -423,6 +426,7 @@ def json_schema() -> dict[str, Any]:
         "properties": {
             "name": {"type": "string"},
             "description": {"type": "string"},
+            "reproduction": {"type": "string", "description": "Docs page explaining the differences from the paper."},
             "cases": {"type": "array", "minItems": 1, "items": {"oneOf": branches}},
         },
         "$defs": defs,

@@ -90,7 +90,7 @@ class CartesianLimits(StrictModel):
 
 @register_case
 class BezierReplanCase(CaseBase):
-    """Cartesian replanning through poses with velocities (paper 004 §3, §5.1)."""
+    """Cartesian replanning through poses with velocities (paper 004 §3, §5.1); the geometry minimizes bending (closed form or QP); the time law follows the limits, it is not time-optimal."""
 
     kind: Literal["bezier_replan"] = "bezier_replan"
     method: str | None = Field(None, description="Planner (default bezier_closed_form).")

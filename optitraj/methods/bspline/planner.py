@@ -90,7 +90,7 @@ class DoorLimits(StrictModel):
 
 @register_case
 class DoorCase(CaseBase):
-    """Door pick-and-place of the 6-RSS robot with a degree-k B-spline (paper 001)."""
+    """Door pick-and-place of the 6-RSS robot with a degree-k B-spline (paper 001); the time allocation minimizes the jerk, deformation or combined index (IPOPT, local optimum), not the duration."""
 
     kind: Literal["door_bspline"] = "door_bspline"
     method: str | None = Field(None, description="Planner (default bspline_jerk_deformation).")

@@ -23,6 +23,10 @@ from .cases import (
 _WARM: list = []  # (the compiled code is loaded: MinTimeBase.warm_up)
 
 
+NO_OVERSHOOT_HINT = ("allow overshoot with no_overshoot: false (the boundary states force it), "
+                     "or change the boundary velocities")
+
+
 class MinTimeBase(Planner):
     """Shared plan(): per group solve T, windows, metrics, assembly."""
 
@@ -47,7 +51,9 @@ class MinTimeBase(Planner):
         names = case.joint_names
         reasons = precheck(s0, s1, lim, case.no_overshoot, names)
         if reasons:
-            return PlanOutput(Status.INFEASIBLE, None, lim, message="; ".join(reasons))
+            forced = case.no_overshoot and any("overshoot" in r for r in reasons)
+            return PlanOutput(Status.INFEASIBLE, None, lim, message="; ".join(reasons),
+                              suggestion=NO_OVERSHOOT_HINT if forced else "")
         if np.all(s0 == s1) and np.all(s0[:, 1:] == 0):
             raise ValueError("start equals end and every joint is at rest: nothing to plan")
         jl = joint_limits(lim, case.n_joints)
@@ -64,8 +70,10 @@ class MinTimeBase(Planner):
                      "min_feasible_time_s": (float(w_all[0][0]) if w_all else None)}
             if not w_all:
                 msg = explain_empty(w_no, w_all, s0[idx], s1[idx], gl, case.degree)
+                # the limits alone would allow a motion: only the no-overshoot requirement stops it
+                hint = NO_OVERSHOOT_HINT if case.no_overshoot and "even allowing" not in msg else ""
                 return PlanOutput(Status.INFEASIBLE, None, lim, message=f"group {entry['joints']}: {msg}",
-                                  metrics={"groups": [entry]})
+                                  metrics={"groups": [entry]}, suggestion=hint)
             still = np.all(s0[idx] == s1[idx]) and np.all(s0[idx, 1:] == 0)
             if still:  # a group that does not move: tm = 0, it holds its position
                 entry.update(tm_s=0.0, binding=None)

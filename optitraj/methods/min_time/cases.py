@@ -112,7 +112,7 @@ class P2PFields(CaseBase):
 
 @register_case
 class MinTimeCase(P2PFields):
-    """Minimum-time point-to-point motion with no overshoot and global limits (paper 000)."""
+    """Minimum-time point-to-point motion, no overshoot, global limits (paper 000); optimal among single boundary polynomials of the degree (not bang-bang time-optimal like Ruckig); a motion forced to overshoot needs no_overshoot: false."""
 
     kind: Literal["min_time_p2p"] = "min_time_p2p"
     method: Literal["min_time_ipopt", "min_time_fast"] | None = Field(None, description="Planner (default min_time_ipopt).")

@@ -167,7 +167,7 @@ def min_time_degree6(q1, q2, q3, kv, ka, grid_points: int = 41, max_refinements:
 
 @register_case
 class MultipointNoStopCase(_AngleCase):
-    """Three points, no stop at the middle one: degree-6 polynomial, T and t1 optimized."""
+    """Three points, no stop at the middle one: degree-6 polynomial, T and t1 minimized (IPOPT, local optimum)."""
 
     kind: Literal["multipoint_no_stop"] = "multipoint_no_stop"
     points: list[list[float]] = Field(min_length=3, max_length=3, description="q1, q2, q3: "

@@ -145,7 +145,7 @@ class _AngleCase(CaseBase):
 
 @register_case
 class SyncMinTimeCase(_AngleCase):
-    """Minimum-time synchronized rest-to-rest move (paper 003 §1.1-1.2)."""
+    """Minimum-time synchronized rest-to-rest quintic move (paper 003 §1.1-1.2); optimal among synchronized rest-to-rest quintics (closed form), not time-optimal in general."""
 
     kind: Literal["sync_min_time"] = "sync_min_time"
     degree: int = Field(5, description="Odd degree of the rest-to-rest law (paper: 5).")

@@ -64,7 +64,7 @@ class PosePath(StrictModel):
 
 @register_case
 class WaypointsMinTimeCase(CaseBase):
-    """Pass through joint-space waypoints as fast as the limits allow."""
+    """Pass through joint-space waypoints as fast as the v/a/j limits allow, from any start state (beyond the papers); locally optimal (IPOPT) over piecewise polynomials with free knots."""
 
     kind: Literal["waypoints_min_time"] = "waypoints_min_time"
     units: Unit = "rad"

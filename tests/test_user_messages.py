@@ -1,0 +1,65 @@
+"""What a user reads: paper differences point at their explanation, percentage changes differ
+in points, a forced overshoot suggests no_overshoot: false, `list` says what "optimal" means."""
+
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+import optitraj as ot
+from optitraj.cli import app
+from optitraj.report.writers import _paper_difference, summary_markdown
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_paper_difference_in_points_for_percentages_and_relative_otherwise():
+    assert _paper_difference("max_j_change_pct", -66.4, -12.5) == ("+53.9 pp", True)
+    assert _paper_difference("max_j_change_pct", -66.4, -66.0)[1] is False
+    assert _paper_difference("T1_s", 0.028, 0.0697)[0] == "+149 %"
+    assert _paper_difference("T1_s", 0.028, 0.02801)[1] is False
+    assert _paper_difference("T1_s", 0.0, 1.0) == ("n/a", False)
+
+
+def test_summary_links_differences_to_the_reproduction_notes():
+    spec = ot.load_spec(ROOT / "problems" / "parallel_robot_door.yaml")
+    assert spec.reproduction == "docs/reproduction/001.md"
+    assert (ROOT / spec.reproduction).is_file()
+    r = ot.solve(spec.case("k5_no_opt"))
+    rec = r.to_dict()
+    paper = {"T1_s": 0.06, "max_tau_Nm": 1.0}  # one equal (T1 = 0.06), one far off
+    md = summary_markdown([rec], "x.yaml", papers={"k5_no_opt": paper},
+                          reproduction=spec.reproduction)
+    rows = [ln for ln in md.splitlines() if ln.startswith("| k5_no_opt | ")]
+    t1 = next(ln for ln in rows if "| T1_s |" in ln)
+    tau = next(ln for ln in rows if "| max_tau_Nm |" in ln)
+    assert t1.endswith("|  |") and "(docs/reproduction/001.md)" in tau
+
+
+def test_every_bundled_paper_spec_names_existing_reproduction_notes():
+    for f in sorted((ROOT / "problems").glob("*.yaml")):
+        s = ot.load_spec(f)
+        if any(getattr(c, "paper", None) for c in s.cases):
+            assert s.reproduction and (ROOT / s.reproduction).is_file(), f.name
+
+
+def test_forced_overshoot_suggests_allowing_it():
+    case = ot.parse_spec({"name": "x", "cases": [{
+        "name": "c", "kind": "min_time_p2p", "start": [[0, -0.5, 0]], "end": [[1, 0, 0]],
+        "limits": {"velocity": 1, "acceleration": 2}}]}).cases[0]
+    r = ot.solve(case)
+    assert r.status.value == "infeasible" and "points away from the target" in r.message
+    assert "no_overshoot: false" in r.suggestion
+    r2 = ot.solve(case.model_copy(update={"no_overshoot": False}))
+    assert r2.certified and not r2.suggestion
+
+
+def test_list_says_what_optimal_means_for_min_time():
+    from optitraj.report.console import kinds_table
+
+    assert CliRunner().invoke(app, ["list"]).exit_code == 0
+    t = kinds_table()
+    kinds = list(t.columns[0]._cells)
+    desc = dict(zip(kinds, t.columns[3]._cells))
+    assert "not bang-bang time-optimal like Ruckig" in desc["min_time_p2p"]
+    assert "no_overshoot: false" in desc["min_time_p2p"]
+    assert "not the duration" in desc["door_bspline"]
