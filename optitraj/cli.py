@@ -53,15 +53,29 @@ def _print_notes(results) -> None:
         console.print(line, highlight=False)
 
 
-def _select(spec: Path, case):
-    """Load SPEC and pick the --case cases; typer.Exit(2) on bad input."""
-    from .errors import UserError
+def _load_warning(spec: Path):
+    """load_spec, printing each SpecWarning (a likely mistake in a valid spec) on stderr."""
+    import warnings
+
+    from .errors import SpecWarning, UserError
     from .spec.loader import load_spec
 
-    try:
-        s = load_spec(spec)
-    except UserError as exc:
-        _user_error(exc)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", SpecWarning)
+        try:
+            s = load_spec(spec)
+        except UserError as exc:
+            _user_error(exc)
+    for w in seen:
+        if issubclass(w.category, SpecWarning):
+            err_console.print(Text.assemble(("warning:", "bold yellow"), " ", str(w.message)),
+                              highlight=False, soft_wrap=True)
+    return s
+
+
+def _select(spec: Path, case):
+    """Load SPEC and pick the --case cases; typer.Exit(2) on bad input."""
+    s = _load_warning(spec)
     if case:
         unknown = [c for c in case if c not in s.case_names]
         if unknown:
@@ -321,15 +335,10 @@ def bench(
 @app.command()
 def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
     """Check SPEC and list every problem with its field path; exit 2 if invalid."""
-    from .errors import UserError
     from .spec.bundled import resolve_spec
-    from .spec.loader import load_spec
 
     spec = resolve_spec(spec)
-    try:
-        s = load_spec(spec)
-    except UserError as exc:
-        _user_error(exc)
+    s = _load_warning(spec)
     console.print(Text(f"{spec}: valid — {len(s.cases)} case(s): {', '.join(s.case_names)}"),
                   highlight=False)
 

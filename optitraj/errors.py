@@ -53,3 +53,8 @@ class SpecError(UserError, ValueError):
 
 class TrajectoryInputError(UserError):
     """An externally produced trajectory (CSV, arrays) could not be read or is malformed."""
+
+
+class SpecWarning(UserWarning):
+    """A valid spec with a likely mistake (e.g. radians declared as degrees); still solved."""
+

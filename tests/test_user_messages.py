@@ -63,3 +63,29 @@ def test_list_says_what_optimal_means_for_min_time():
     assert "not bang-bang time-optimal like Ruckig" in desc["min_time_p2p"]
     assert "no_overshoot: false" in desc["min_time_p2p"]
     assert "not the duration" in desc["door_bspline"]
+
+
+def _deg_case(positions, velocity):
+    return {"name": "degs", "cases": [{"name": "c", "kind": "waypoints", "units": "deg",
+                                       "times": [0, 1, 2], "positions": positions, "degrees": 5,
+                                       "limits": {"velocity": velocity}}]}
+
+
+def test_degrees_that_look_like_radians_warn_and_still_solve(tmp_path):
+    import warnings
+
+    import pytest
+
+    with pytest.warns(ot.errors.SpecWarning, match=r"cases\[0\] \(c\): units: deg.*look like radians"):
+        ot.parse_spec(_deg_case([0, 0.5, 1.2], 2.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # real degrees: no warning
+        ot.parse_spec(_deg_case([0, 30, 70], 90.0))
+        ot.parse_spec({**_deg_case([0, 0.5, 1.2], 2.0), "cases": [
+            {**_deg_case([0, 0.5, 1.2], 2.0)["cases"][0], "units": "rad"}]})
+    import yaml
+
+    f = tmp_path / "d.yaml"
+    f.write_text(yaml.safe_dump(_deg_case([0, 0.5, 1.2], 2.0)))
+    res = CliRunner().invoke(app, ["validate", str(f)])
+    assert res.exit_code == 0 and "warning:" in res.output and "look like radians" in res.output

@@ -18,6 +18,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import SpecError, SpecIssue
+from .checks import warn_implausible
 from .common import RELAXED, FieldProblems
 from .reading import check_tree, line_of, load_yaml, read_text, short, too_large
 
@@ -368,6 +369,7 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
         raw += problems
         if case is not None:
             cases.append(case)
+            warn_implausible(item, f"cases[{i}] ({case.name})", source)
     _finish(source, raw, root)
     return Spec(name=name, description=data.get("description", ""),
                 reproduction=data.get("reproduction", ""), source=source, cases=tuple(cases))
