@@ -93,7 +93,7 @@ def main(quick: bool) -> None:
     t = time.perf_counter()
     nlp = mto._MinTimeNlp(1, 5, 48 + mto.SLOTS)
     t_build = time.perf_counter() - t
-    mto._NLP_CACHE[(1, 5, 48 + mto.SLOTS)] = nlp
+    mto._NLP_CACHE[(1, 5, 48 + mto.SLOTS, ())] = nlp
     case = mtc.MinTimeCase(name="bench", start=[[0, 0, 0]], end=[[1, 0, 0]], limits={"velocity": 1.0})
     planner = mto.MinTimeIpopt()
     solve_times, raw, ip_err = [], [], []

@@ -66,3 +66,28 @@ def quiet_toppra() -> None:
     and leaves the handlers to the application.
     """
     logging.getLogger("toppra").setLevel(logging.WARNING)
+
+
+#: CasADi-level options of nlpsol/Opti (no ``ipopt.`` prefix); anything else goes to IPOPT
+CASADI_OPTIONS = {"print_time", "expand", "jit", "error_on_fail", "record_time", "verbose"}
+
+
+def case_ipopt_options(case) -> dict[str, Any]:
+    """The IPOPT options a case adds (``solver_options``, ``time_limit_s``), in CasADi's form.
+
+    Plain IPOPT names get the ``ipopt.`` prefix (``max_iter`` -> ``ipopt.max_iter``); the time
+    limit becomes ``ipopt.max_wall_time``. Merge the result over a planner's own options.
+    """
+    out: dict[str, Any] = {}
+    for k, v in (getattr(case, "solver_options", None) or {}).items():
+        out[k if k.startswith("ipopt.") or k in CASADI_OPTIONS else f"ipopt.{k}"] = v
+    t = getattr(case, "time_limit_s", None)
+    if t is not None:
+        out["ipopt.max_wall_time"] = float(t)
+    return out
+
+
+def options_key(opts: dict[str, Any]) -> tuple:
+    """Hashable form of solver options (for caches of built problems)."""
+    return tuple(sorted((k, repr(v)) for k, v in opts.items()))
+

@@ -98,13 +98,15 @@ def _check_out(out: Path, spec: Path, cases, case, overwrite: bool, no_plots: bo
 
 
 def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
-               overwrite: bool = False, checked: bool = False):
+               overwrite: bool = False, checked: bool = False, time_limit: float | None = None):
     """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
     from .errors import UserError
     from .report.writers import write_results
     from .solving import solve_case
 
     s, cases = _select(spec, case)
+    if time_limit is not None:
+        cases = [c.model_copy(update={"time_limit_s": time_limit}) for c in cases]
     if out is not None and not checked:
         _check_out(out, spec, cases, case, overwrite, no_plots)
     results = []
@@ -146,6 +148,7 @@ def solve(
     case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases (merged into an earlier result in OUT).")] = None,
     planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
+    time_limit: Annotated[Optional[float], typer.Option("--time-limit", min=1e-9, help="Wall-clock limit [s] of each case's iterative solver (sets time_limit_s).")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md.
@@ -195,14 +198,14 @@ def solve(
         all_ok = True
         for f in files:
             results, s = _solve_one(f, None if out is None else out / f.stem, case, planner,
-                                    no_plots, overwrite, checked=True)
+                                    no_plots, overwrite, checked=True, time_limit=time_limit)
             all_ok &= all(r.ok for r in results)
             if index is not None:
                 index.done(f.stem, s.name, results)
         if out is not None:
             console.print(f"wrote {out}/summary.md", highlight=False)
         raise typer.Exit(EXIT_OK if all_ok else EXIT_FAILED)
-    results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite)
+    results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite, time_limit=time_limit)
     raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
 
 

@@ -78,6 +78,9 @@ class Planner:
     name: ClassVar[str] = ""
     kinds: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = ""
+    #: True when the planner passes a case's ``solver_options`` / ``time_limit_s`` to its
+    #: iterative solver; otherwise solve() notes in the message that they were not used
+    uses_solver_options: ClassVar[bool] = False
 
     def accepts(self, case) -> str | None:
         """``None`` if the planner can solve ``case``, else the reason it cannot."""

@@ -270,6 +270,11 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     paper = getattr(case, "paper", None)
     if paper:
         out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})
+    if not p.uses_solver_options and (getattr(case, "solver_options", None)
+                                      or getattr(case, "time_limit_s", None) is not None):
+        note = (f"solver_options / time_limit_s not used: planner {p.name!r} has no iterative "
+                "solver that takes them")
+        out = replace(out, message=f"{out.message}; {note}" if out.message else note)
     result = _finish(case, p, out, elapsed)
     log.info("%s: %s -> %s in %.4g s, %s", case.name, p.name, result.status.value, elapsed,
              "certified" if result.certified else "NOT certified")

@@ -137,6 +137,13 @@ class CaseBase(StrictModel):
     paper: dict[str, float] | None = Field(
         None, description="Numbers printed in the paper for this case, keyed by metric name. "
         "Reported beside ours; never used in any computation.")
+    solver_options: dict[str, str | int | float] = Field(
+        default_factory=dict, description="Options for the case's iterative solver, over "
+        "optitraj's defaults (IPOPT option names, e.g. max_iter: 200, mu_strategy: adaptive). "
+        "Planners without such a solver say so in the result's message.")
+    time_limit_s: PositiveFloat | None = Field(
+        None, description="Wall-clock limit of the case's iterative solver (IPOPT max_wall_time "
+        "per solve; no new solve starts once it has passed); status time_limit when hit.")
 
 
 class LimitsSpec(StrictModel):

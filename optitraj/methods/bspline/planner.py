@@ -17,11 +17,13 @@ kappa_2)`` is minimized exactly by solving the two smooth subproblems and keepin
 
 from __future__ import annotations
 
+import time
 from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
+from ...backends import case_ipopt_options
 from ...curves.bspline import interpolate
 from ...planners import Figure, Planner, PlanOutput, planner
 from ...spec.common import CaseBase, StrictModel, raise_problems
@@ -216,18 +218,22 @@ def _optimize(case: DoorCase, P, jet, h0, ref):
     # min(kappa_1, kappa_2) is the better of the two smooth subproblems (exact, no min()).
     branches = (0,) if case.objective == "min_jerk" else (1, 2)
     runs, sweep, h, chosen = [], [], h0, None
+    deadline = None if case.time_limit_s is None else time.perf_counter() + case.time_limit_s
     for xi in xis:
         best = None
         for br in branches:
             r = allocation_program(P, case.degree, jet, objective=case.objective,
                                    allocation=case.allocation, T_total=case.T_total, h0=h,
                                    limits=lim, xi_def=xi, kappa_branch=br, n_gauss=case.n_gauss,
-                                   kappa_jerk_ref=ref)
+                                   kappa_jerk_ref=ref, ipopt_options=case_ipopt_options(case))
             runs.append({"xi_def": xi, "kappa_branch": br, "status": r.return_status,
                          "iterations": r.iterations, "objective": r.objective,
                          "durations_s": r.durations.tolist()})
             if not r.success:
                 return None, runs, sweep, f"IPOPT: {r.return_status} (xi={xi}, kappa branch {br})"
+            if deadline is not None and time.perf_counter() > deadline:
+                return None, runs, sweep, (f"time limit of {case.time_limit_s:g} s reached after "
+                                           f"{len(runs)} IPOPT solve(s)")
             if best is None or r.objective < best.objective:
                 best = r
         h = best.durations  # warm start of the next xi
@@ -247,6 +253,7 @@ def _optimize(case: DoorCase, P, jet, h0, ref):
 class BSplineJerkDeformation(Planner):
     kinds = ("door_bspline",)
     description = "Paper 001: operating-space B-spline door path, jerk/deformation allocation."
+    uses_solver_options = True
 
     def plan(self, case: DoorCase) -> PlanOutput:
         from ...robots.rss_parallel import RSSParallel
@@ -275,8 +282,9 @@ class BSplineJerkDeformation(Planner):
         if case.objective != "none":
             h, runs, sweep, fail = _optimize(case, P, jet, h0, ev0["metrics"]["kappa_jerk"])
             if h is None:
-                return PlanOutput(Status.SOLVER_FAILED, None, solver="ipopt", message=fail,
-                                  solver_stats={"runs": runs})
+                timed_out = "time limit" in fail or "WallTime" in fail or "CpuTime" in fail
+                return PlanOutput(Status.TIME_LIMIT if timed_out else Status.SOLVER_FAILED, None,
+                                  solver="ipopt", message=fail, solver_stats={"runs": runs})
         ev = evaluate_allocation(case, P, h, jet) if runs else ev0
         mot, m = ev["motion"], dict(ev["metrics"])
         m0 = ev0["metrics"]

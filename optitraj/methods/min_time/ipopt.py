@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...backends import IPOPT_DEFAULTS, ipopt_status
+from ...backends import IPOPT_DEFAULTS, case_ipopt_options, ipopt_status, options_key
 from ...curves.polynomial import boundary_polynomial
 from ...planners import planner
 from ...status import Status
@@ -36,7 +36,7 @@ class _MinTimeNlp:
     case or refinement round re-uses the same NLP and IPOPT instance (no re-build).
     """
 
-    def __init__(self, n: int, degree: int, N: int):
+    def __init__(self, n: int, degree: int, N: int, extra: dict | None = None):
         import casadi as ca
 
         t = time.perf_counter()
@@ -82,7 +82,7 @@ class _MinTimeNlp:
         # 1e-6 s, and bound_relax_factor = 0 keeps the T bounds exact
         o.solver("ipopt", {**IPOPT_DEFAULTS, "ipopt.tol": 1e-12, "ipopt.acceptable_tol": 1e-10,
                            "ipopt.constr_viol_tol": 1e-12, "ipopt.bound_relax_factor": 0.0,
-                           "ipopt.max_iter": 1000})
+                           "ipopt.max_iter": 1000, **(extra or {})})
         self.opti, self.T, self.n, self.N = o, T, n, N
         self.build_s = time.perf_counter() - t
 
@@ -117,11 +117,11 @@ class _MinTimeNlp:
         return T, st.get("return_status", "?"), int(st.get("iter_count", -1)), el
 
 
-def _nlp(n, degree, N):
-    key = (n, degree, N)
+def _nlp(n, degree, N, extra: dict | None = None):
+    key = (n, degree, N, options_key(extra or {}))
     hit = key in _NLP_CACHE
     if not hit:
-        _NLP_CACHE[key] = _MinTimeNlp(n, degree, N)
+        _NLP_CACHE[key] = _MinTimeNlp(n, degree, N, extra)
     return _NLP_CACHE[key], hit
 
 
@@ -145,6 +145,7 @@ def certify_group(T, s0, s1, lim: Limits, sgn, degree):
 class MinTimeIpopt(MinTimeBase):
     description = "CasADi Opti + IPOPT on a grid in normalized time, certified exactly, refined."
     solver_name = "ipopt"
+    uses_solver_options = True
 
     def solve_group(self, s0, s1, jl, sgn, degree, case, w_all):
         n = s0.shape[0]
@@ -166,10 +167,16 @@ class MinTimeIpopt(MinTimeBase):
         slots = SLOTS
         stats = {"build_s": 0.0, "solve_s": [], "cache_hit": [], "ipopt_iterations": [],
                  "return_status": [], "refinements": 0, "structure": []}
+        extra_opts = case_ipopt_options(case)
+        tl = getattr(case, "time_limit_s", None)
+        deadline = None if tl is None else time.perf_counter() + tl
         for rnd in range(case.max_refinements + 1):
             while len(extra) > slots:
                 slots *= 2
-            nlp, hit = _nlp(n, degree, case.grid + slots)
+            if deadline is not None and time.perf_counter() > deadline:
+                stats["message"] = f"time limit of {case.time_limit_s:g} s reached after {rnd} round(s)"
+                return T0, Status.TIME_LIMIT, stats
+            nlp, hit = _nlp(n, degree, case.grid + slots, extra_opts)
             if not hit:
                 stats["build_s"] += nlp.build_s
             # unused slots: distinct interior points (duplicates would be dependent constraints)
