@@ -150,6 +150,6 @@ def test_no_module_over_450_lines():
 def test_one_folder_per_method_family():
     families = sorted(p.name for p in (PKG / "methods").iterdir()
                       if p.is_dir() and (p / "__init__.py").exists())
-    assert families == ["bezier", "bspline", "interpolation", "min_time", "mixing", "scara",
-                        "waypoints"]
+    assert families == ["bezier", "bspline", "interpolation", "min_time", "mixing", "path_timing",
+                        "scara", "waypoints"]
     assert not (PKG / "formulations").exists() and not (PKG / "fastpath").exists()

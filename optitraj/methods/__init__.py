@@ -10,6 +10,8 @@
 ``scara``          paper 003: synchronized minimum-time quintics, multipoint, tracking
 ``bezier``         paper 004: minimum-bending Bezier, spherical Bezier, replanning, compliance
 ``waypoints``      beyond the papers: minimum-time jerk-limited motion through waypoints
+``path_timing``    beyond the papers: time-optimal following of a fixed path (TOPP-RA's
+                   problem), optional jerk limit, certified exactly
 =================  =====================================================================
 
 Every module here registers its planners and case kinds when imported;

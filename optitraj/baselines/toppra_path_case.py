@@ -1,0 +1,71 @@
+"""TOPP-RA on a ``path_min_time`` case: the same path, the same velocity/acceleration limits.
+
+``toppra_path_min_time`` builds the path with toppra's own ``SplineInterpolator`` through the
+case's waypoints at the case's path parameter (for a Bezier path, the case's exact cubic),
+``JointVelocityConstraint`` + ``JointAccelerationConstraint`` with the case's limits,
+toppra's default grid (``propose_gridpoints``: what a user gets without choosing one) and the
+constant-acceleration parametrizer, whose output is converted exactly
+(:func:`optitraj.certification.toppra_to_trajectory`) and certified by the same exact check as
+every method. TOPP-RA enforces the limits at its grid points only (the certificate shows by how
+much it exceeds them in between) and has no jerk limit: ``accepts`` refuses a case with one,
+but the comparison runs it anyway (``relaxable``) and the certificate reports the jerk.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..certification import toppra_to_trajectory
+from ..planners import Planner, PlanOutput, planner
+from ..status import Status
+
+
+@planner("toppra_path_min_time")
+class ToppraPathMinTime(Planner):
+    kinds = ("path_min_time",)
+    description = "TOPP-RA (toppra) on the case's own path and v/a limits; no jerk limit."
+
+    def accepts(self, case) -> str | None:
+        r = super().accepts(case)
+        if r:
+            return r
+        if case.limits.jerk is not None:
+            return "TOPP-RA cannot enforce a jerk limit"
+        return None
+
+    def relaxable(self, case) -> bool:
+        """Runs without the jerk limit (the certificate then measures the jerk)."""
+        return super().accepts(case) is None
+
+    def plan(self, case, reference=None) -> PlanOutput:
+        import toppra as ta
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
+
+        ta.setup_logging("WARNING")
+        lim = case.numeric_limits()
+        if case.bezier is None:
+            path = ta.SplineInterpolator(case.ss(), case.q())
+        else:
+            path = case.path()  # one exact cubic (toppra has no Bezier class)
+        v, a = lim.velocity, lim.acceleration
+        t0 = time.perf_counter()
+        inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
+                            constraint.JointAccelerationConstraint(np.stack([-a, a], 1))],
+                           path, parametrizer="ParametrizeConstAccel")
+        out = inst.compute_trajectory(case.start_path_velocity, case.end_path_velocity)
+        compute_s = time.perf_counter() - t0
+        if out is None:
+            return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra",
+                              message="TOPP-RA found no parameterization",
+                              solver_stats={"compute_s": compute_s})
+        traj = toppra_to_trajectory(out, case.joint_names)
+        note = "; no jerk limit in TOPP-RA" if lim.jerk is not None else ""
+        return PlanOutput(
+            Status.FEASIBLE, traj, lim, objective=traj.duration, solver="toppra",
+            message="limits enforced at TOPP-RA's grid points only" + note,
+            conditions=case.end_conditions(traj),
+            metrics={"gridpoints": int(inst.problem_data.gridpoints.size), "path_deviation": 0.0},
+            solver_stats={"compute_s": compute_s})

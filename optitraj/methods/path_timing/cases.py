@@ -1,0 +1,208 @@
+"""The ``path_min_time`` case: follow a FIXED geometric path as fast as the limits allow.
+
+The geometric path ``p(s)``, ``s`` in [0, 1], is a piecewise cubic in ``s`` (a scipy ``PPoly``):
+
+- ``positions`` (waypoint rows): exactly what TOPP-RA's ``SplineInterpolator(ss, q)`` builds,
+  i.e. ``scipy.interpolate.CubicSpline(ss, q)`` with its default ``not-a-knot`` end condition.
+  ``SplineInterpolator`` takes the path parameter ``ss`` of each waypoint from its caller; we
+  use the normalized accumulated chord length (``path_parameter: chord``, the convention of
+  the waypoint baselines) or equal steps (``uniform``).
+- ``bezier`` (4 control points, rows): one cubic Bezier ``B(s)``, e.g. a paper-004 position
+  path; a single polynomial piece.
+
+Only the time law ``s(t)`` is planned, so the motion ``q(t) = p(s(t))`` deviates from the path
+by zero by construction (the planners report ``path_deviation: 0``).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+from scipy.interpolate import CubicSpline, PPoly
+
+from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, NumberOrList, raise_problems
+from ...spec.loader import register_case
+from ...verify import Limits
+
+
+class GeometricPath:
+    """A piecewise-cubic path ``p(s)`` on ``[0, 1]`` with the interface TOPP-RA's paths have.
+
+    Parameters
+    ----------
+    pp : scipy PPoly
+        Cubic pieces (``pp.c`` shape (4, K, n), descending powers of ``s - x_k``).
+
+    Notes
+    -----
+    ``__call__(s, order)``, ``dof``, ``path_interval`` and ``cspl`` are what toppra's
+    algorithms and :func:`optitraj.certification.toppra_to_trajectory` read; no toppra class is
+    subclassed here, so the core of the case stays importable without toppra.
+    """
+
+    def __init__(self, pp: PPoly) -> None:
+        c = np.asarray(pp.c, float)
+        if c.ndim == 2:
+            pp = PPoly(c[:, :, None], pp.x)
+        self.cspl = pp
+        self._d = [pp, pp.derivative(1), pp.derivative(2), pp.derivative(3)]
+
+    def __call__(self, s, order: int = 0) -> np.ndarray:
+        return self._d[order](s)
+
+    @property
+    def dof(self) -> int:
+        return int(self.cspl.c.shape[2])
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([self.cspl.x[0], self.cspl.x[-1]], float)
+
+    @property
+    def knots(self) -> np.ndarray:
+        return np.asarray(self.cspl.x, float)
+
+    def ascending(self) -> np.ndarray:
+        """Coefficients (K, n, 4) in ascending powers of ``s - knot_k`` per piece."""
+        return np.transpose(np.asarray(self.cspl.c, float)[::-1], (1, 2, 0))
+
+
+def spline_path(ss: np.ndarray, q: np.ndarray) -> GeometricPath:
+    """The path TOPP-RA's ``SplineInterpolator(ss, q)`` builds (``CubicSpline``, not-a-knot)."""
+    return GeometricPath(CubicSpline(ss, q))
+
+
+def bezier_path(points: np.ndarray) -> GeometricPath:
+    """One cubic Bezier with control points (4, n) as a single-piece path on [0, 1]."""
+    P = np.asarray(points, float)
+    # power basis: B(s) = P0 + 3(P1-P0) s + 3(P2-2P1+P0) s^2 + (P3-3P2+3P1-P0) s^3
+    asc = np.stack([P[0], 3 * (P[1] - P[0]), 3 * (P[2] - 2 * P[1] + P[0]),
+                    P[3] - 3 * P[2] + 3 * P[1] - P[0]])
+    return GeometricPath(PPoly(asc[::-1][:, None, :], np.array([0.0, 1.0])))
+
+
+def path_parameter(q: np.ndarray, how: str) -> np.ndarray:
+    """Path positions of the waypoints in [0, 1]: normalized chord length, or equal steps."""
+    if how == "uniform":
+        return np.linspace(0.0, 1.0, q.shape[0])
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+    return chord / chord[-1]
+
+
+@register_case
+class PathMinTimeCase(CaseBase):
+    """Follow a fixed geometric path (TOPP-RA's problem), optionally under a jerk limit."""
+
+    kind: Literal["path_min_time"] = "path_min_time"
+    units: Literal["rad", "deg", "m", "mm"] = "rad"
+    joints: list[str] | None = None
+    positions: list[NumberOrList] | None = Field(
+        None, description="Waypoints (rows), one value per joint: a cubic spline through them (TOPP-RA's SplineInterpolator).")
+    path_parameter: Literal["chord", "uniform"] = Field(
+        "chord", description="Path position of each waypoint: normalized chord length or equal steps.")
+    bezier: list[list[float]] | None = Field(
+        None, description="Instead of positions: 4 control points (rows) of one cubic Bezier path.")
+    limits: LimitsSpec = Field(description="velocity and acceleration required; jerk and position optional.")
+    start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
+    end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
+    grid_per_segment: int = Field(40, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law).")
+    pieces_per_segment: int = Field(4, ge=1, le=32, description="Time pieces per spline piece (jerk-limited law).")
+    max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
+    jerk_resolves: int = Field(1, ge=0, le=10, description="Jerk-limited law: IPOPT re-solves with backed-off limits before "
+                               "the exact time stretch (rest at both ends) or a NOT-certified report.")
+    method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
+        None, description="Planner for this case (default path_topp).")
+    baselines: list[Literal["toppra_path_min_time"]] = Field(
+        [], description="Also run these baselines on the same path and report them in metrics.baselines.")
+
+    @model_validator(mode="after")
+    def _check(self):
+        problems: list[tuple[tuple, str]] = []
+        if (self.positions is None) == (self.bezier is None):
+            raise_problems([(("positions",), "give either positions or bezier (exactly one)")])
+        if self.bezier is not None:
+            rows = self.bezier
+            if len(rows) != 4:
+                problems.append((("bezier",), f"{len(rows)} control points; a cubic Bezier has 4"))
+            n = len(rows[0]) if rows else 0
+            problems += [(("bezier", i), f"{len(r)} values; other rows have {n}")
+                         for i, r in enumerate(rows) if len(r) != n]
+        else:
+            if len(self.positions) < 2:
+                raise_problems([(("positions",), "at least 2 waypoints")])
+            widths = [len(r) if isinstance(r, list) else 1 for r in self.positions]
+            n = max(widths)
+            problems += [(("positions", i), f"{w} values; other rows have {n}")
+                         for i, w in enumerate(widths) if w != n]
+            if not problems:
+                q = self.q()
+                steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
+                problems += [(("positions", int(i) + 1), "repeats the previous waypoint (the path "
+                              "parameter must increase)") for i in np.flatnonzero(steps <= 0)]
+        if self.joints is not None and len(self.joints) != n:
+            problems.append((("joints",), f"{len(self.joints)} names for {n} joints"))
+        for key in ("velocity", "acceleration"):
+            if getattr(self.limits, key) is None:
+                problems.append((("limits", key), "required for a minimum-time problem"))
+        problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(n)]
+        raise_problems(problems)
+        return self
+
+    @property
+    def n_joints(self) -> int:
+        if self.bezier is not None:
+            return len(self.bezier[0])
+        return max(len(r) if isinstance(r, list) else 1 for r in self.positions)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        if self.joints:
+            return tuple(self.joints)
+        if self.bezier is not None and self.n_joints == 3:
+            return ("x", "y", "z")
+        return tuple(f"q{i + 1}" for i in range(self.n_joints))
+
+    def q(self) -> np.ndarray:
+        """Waypoints (M+1, n) in SI units (or the Bezier control points)."""
+        a = np.asarray(self.positions if self.bezier is None else self.bezier, float)
+        return (a[:, None] if a.ndim == 1 else a) * UNIT_SCALE[self.units]
+
+    def ss(self) -> np.ndarray:
+        """Path position of each waypoint (the spline knots)."""
+        return path_parameter(self.q(), self.path_parameter)
+
+    def path(self) -> GeometricPath:
+        """The geometric path p(s) on [0, 1] (SI units)."""
+        if self.bezier is not None:
+            return bezier_path(self.q())
+        return spline_path(self.ss(), self.q())
+
+    def numeric_limits(self) -> Limits:
+        return self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
+
+    def end_conditions(self, traj) -> list:
+        """Start/end positions and velocities the motion must take (path speed x tangent)."""
+        p = self.path()
+        out = []
+        for t, s, sd in ((traj.t0, 0.0, self.start_path_velocity), (traj.tf, 1.0, self.end_path_velocity)):
+            out += [(t, 0, p(s)), (t, 1, p(s, 1) * sd)]
+        return out
+
+    def path_issue(self) -> str | None:
+        """Reason no time law can satisfy the position limits (the path leaves them), if any."""
+        lim = self.numeric_limits().position
+        if lim is None:
+            return None
+        p = self.path()
+        pp = p.cspl
+        for j in range(p.dof):
+            one = PPoly(pp.c[:, :, j], pp.x)
+            cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
+            vals = one(cand[np.isfinite(cand)])
+            if vals.min() < lim[j, 0] or vals.max() > lim[j, 1]:
+                return (f"the path puts {self.joint_names[j]} in [{vals.min():.6g}, {vals.max():.6g}], "
+                        f"outside its position limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; "
+                        "re-timing cannot fix that")
+        return None

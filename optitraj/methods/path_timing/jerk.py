@@ -1,0 +1,194 @@
+"""Time-optimal path following under velocity, acceleration AND jerk limits (CasADi/IPOPT).
+
+Formulation. Joint jerk along a path is ``q''' = p'(s) s''' + 3 p''(s) s' s'' + p'''(s) s'^3``:
+non-convex in any choice of path states. We pose it as a direct NLP in TIME:
+
+- every cubic piece ``k`` of the path (``s`` in ``[knot_k, knot_k+1]``) is traversed in ``m``
+  time pieces; on each, ``s(t)`` is a cubic in local time (``s'''`` constant, free duration
+  ``h``), integrated exactly from the node states ``(s, s', s'')``, which are continuous;
+- the node between two path pieces is pinned at ``s = knot``, so every time piece lies inside
+  one path piece and ``q(t) = p_k(s(t))`` is an exact polynomial (degree 9) -- no splitting;
+- ``|q'|, |q''|, |q'''|`` are bounded at 4 collocation points of every piece (both ends
+  included), ``s' >= 0`` there; ``s'`` at the ends is given and ``s'' = 0`` at both ends (the
+  motion starts and ends with a continuous acceleration); objective: the sum of durations.
+
+Why this and not sequential convex programming on a path grid (Lee et al. 2024) or
+third-order TOPP: with the time law polynomial in t the composed motion stays an exact
+piecewise polynomial, so the SAME exact certificate as everywhere else applies; an NLP in
+``(h, s, s', s'', s''')`` expresses the jerk exactly (no linearization to iterate on) and is
+warm-started from the certified no-jerk law, which fixes the shape of the solution; IPOPT
+converges in tens of iterations at these sizes (see docs/path_timing.md for measured times).
+
+The certificate is independent of the formulation: after each solve the composed motion's
+exact peaks are compared with the limits, any excess is backed off by its measured ratio and
+the NLP re-solved (warm), at most ``resolves`` times; if an excess remains and the path is at
+rest at both ends, the whole law is slowed down by the exact factor that certifies it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ...trajectory import Trajectory
+from ...verify import Limits
+from .cases import GeometricPath
+from .exact import compose, peaks
+from .topp import backoff, const_accel_law
+
+PRINT = 0
+EXTRA: dict = {}
+TAU = tuple(np.linspace(0.0, 1.0, 7))  # collocation points (fractions of the piece)
+
+
+def _piece_function(n: int):
+    """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'."""
+    import casadi as ca
+
+    h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
+    c = ca.SX.sym("c", n, 4)  # ascending coefficients of p_k in (s - knot)
+    vel, acc, jrk, sdv = [], [], [], []
+    for th in TAU:
+        t = th * h
+        s = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
+        sd = v0 + a0 * t + j * t**2 / 2
+        sdd = a0 + j * t
+        sg = s - kn
+        p1 = c[:, 1] + 2 * c[:, 2] * sg + 3 * c[:, 3] * sg**2
+        p2 = 2 * c[:, 2] + 6 * c[:, 3] * sg
+        p3 = 6 * c[:, 3]
+        vel.append(p1 * sd)
+        acc.append(p1 * sdd + p2 * sd**2)
+        jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
+        sdv.append(sd)
+    out = ca.vertcat(*vel, *acc, *jrk, *sdv)
+    return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
+
+
+def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
+    """Node times/states from the no-jerk law, with ``m`` equal time pieces per path piece."""
+    breaks, law = const_accel_law(grid, sd)
+
+    def state(t):
+        i = int(np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, law.shape[0] - 1))
+        tau = t - breaks[i]
+        c = law[i]
+        return c[0] + c[1] * tau + c[2] * tau**2, c[1] + 2 * c[2] * tau, 2 * c[2]
+
+    # times at which s(t) passes each knot (the knots are grid points)
+    tk = breaks[np.searchsorted(grid, knots).clip(0, grid.size - 1)]
+    times = np.concatenate([np.linspace(a, b, m + 1)[:-1] for a, b in zip(tk[:-1], tk[1:])] + [[tk[-1]]])
+    X = np.array([state(t) for t in times])
+    X[0, 2] = X[-1, 2] = 0.0
+    return np.diff(times), X
+
+
+def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
+               warm: tuple[np.ndarray, np.ndarray], resolves: int,
+               names: tuple[str, ...] = ()) -> tuple[Trajectory | None, dict]:
+    """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law."""
+    import casadi as ca
+
+    t0 = time.perf_counter()
+    knots, C = path.knots, path.ascending()  # C (K, n, 4)
+    K, n = C.shape[0], C.shape[1]
+    P = K * m
+    seg = np.repeat(np.arange(K), m)
+    h0, X0 = initial_guess(warm[0], warm[1], knots, m)
+
+    H = ca.MX.sym("h", P)
+    S = ca.MX.sym("s", P + 1)
+    V = ca.MX.sym("v", P + 1)
+    A = ca.MX.sym("a", P + 1)
+    J = ca.MX.sym("j", P)
+    fmap = _piece_function(n).map(P)
+    cs = ca.DM(np.transpose(C[seg], (1, 0, 2)).reshape(n, 4 * P))  # block k: piece k
+    cols = fmap(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, ca.DM(knots[seg]).T, cs)  # (4n*3+4, P)
+    g_path = ca.vec(cols)
+    # exact integration of the cubic s(t) across each piece
+    dyn = ca.vertcat(
+        S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
+        V[1:] - (V[:-1] + A[:-1] * H + J * H**2 / 2),
+        A[1:] - (A[:-1] + J * H))
+    x = ca.vertcat(H, S, V, A, J)
+    nlp = {"x": x, "f": ca.sum1(H), "g": ca.vertcat(dyn, g_path)}
+    opts = {**EXTRA, "ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
+            "ipopt.mu_strategy": "adaptive", "expand": True}
+    tb = time.perf_counter()
+    solver = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
+    info_build = time.perf_counter() - tb
+
+    # variable bounds: knots pinned, boundary speeds, zero path acceleration at the ends
+    inf = np.inf
+    lbx = np.concatenate([np.full(P, 1e-6), np.full(P + 1, 0.0), np.zeros(P + 1),
+                          np.full(P + 1, -inf), np.full(P, -inf)])
+    ubx = np.concatenate([np.full(P, inf), np.full(P + 1, 1.0), np.full(P + 1, inf),
+                          np.full(P + 1, inf), np.full(P, inf)])
+    s_idx = P + np.arange(0, P + 1, m)
+    lbx[s_idx] = ubx[s_idx] = knots
+    v_idx, a_idx = 2 * P + 1, 3 * P + 2
+    lbx[v_idx] = ubx[v_idx] = sd0
+    lbx[v_idx + P] = ubx[v_idx + P] = sd1
+    lbx[a_idx] = ubx[a_idx] = 0.0
+    lbx[a_idx + P] = ubx[a_idx + P] = 0.0
+    j0 = np.diff(X0[:, 2]) / h0
+    xk = np.concatenate([h0, X0[:, 0], X0[:, 1], X0[:, 2], j0])
+
+    factors = [np.ones(n), np.ones(n), np.ones(n)]
+    info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
+    traj = None
+    T = len(TAU)
+    ratios = None
+    for rnd in range(resolves + 1):
+        info["rounds"] = rnd + 1
+        b = [lim.velocity * factors[0], lim.acceleration * factors[1], lim.jerk * factors[2]]
+        hi = np.concatenate([np.tile(b[q], T) for q in range(3)] + [np.full(T, inf)])
+        lo = np.concatenate([-hi[:-T], np.zeros(T)])
+        lbg = np.concatenate([np.zeros(3 * P), np.tile(lo, P)])
+        ubg = np.concatenate([np.zeros(3 * P), np.tile(hi, P)])
+        ts = time.perf_counter()
+        sol = solver(x0=xk, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        info.setdefault("solve_s", []).append(time.perf_counter() - ts)
+        st = solver.stats()
+        info["ipopt_iterations"] += int(st.get("iter_count", 0))
+        info["ipopt_status"] = st.get("return_status", "")
+        if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+            break
+        xk = np.asarray(sol["x"]).ravel()
+        traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
+        info["s_law"] = s_law
+        pk = peaks(traj, 3)
+        ratios = [pk[0] / lim.velocity, pk[1] / lim.acceleration, pk[2] / lim.jerk]
+        info["worst_ratio"] = float(max(r.max() for r in ratios))
+        info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
+        if info["worst_ratio"] <= 1 + 1e-9:
+            break
+        factors = [f * backoff(r) for f, r in zip(factors, ratios)]
+    if traj is not None and info["worst_ratio"] > 1 + 1e-9 and sd0 == 0 and sd1 == 0:
+        # Why: with the path at rest at both ends, slowing the whole law down by lam scales
+        # v, a, j by 1/lam, 1/lam^2, 1/lam^3 -- exactly, so the measured ratios give the
+        # smallest lam that certifies, at a known duration cost (no further IPOPT solve).
+        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max())) * (1 + 1e-9)
+        breaks, law = stretch(*info["s_law"], lam)
+        traj = compose(path.ascending(), path.knots, seg, law, breaks, names)
+        info.update(s_law=(breaks, law), time_stretch=float(lam))
+    info["compute_s"] = time.perf_counter() - t0
+    info["backoff"] = {k: f.tolist() for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
+    return traj, info
+
+
+def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """The law ``s(t / lam)``: breaks times lam, local coefficient k divided by lam^k."""
+    return breaks * lam, law / lam ** np.arange(law.shape[1])
+
+
+def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,
+                       names: tuple[str, ...]):
+    h = xk[:P]
+    s, v, a = xk[P: 2 * P + 1], xk[2 * P + 1: 3 * P + 2], xk[3 * P + 2: 4 * P + 3]
+    j = xk[4 * P + 3:]
+    law = np.stack([s[:-1], v[:-1], a[:-1] / 2, j / 6], axis=1)
+    breaks = np.concatenate([[0.0], np.cumsum(h)])
+    return compose(path.ascending(), path.knots, seg, law, breaks, names), (breaks, law)

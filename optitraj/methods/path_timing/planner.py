@@ -1,0 +1,101 @@
+"""``path_topp``: time-optimal following of a fixed path, certified exactly, optional jerk limit.
+
+Without a jerk limit: :mod:`.topp` (TOPP-RA's problem with the limits collocated inside every
+grid interval, backed off by measured excess until the exact check passes). With a jerk limit:
+:mod:`.jerk` (CasADi/IPOPT in time, warm-started from the no-jerk law). Both return
+``q(t) = p(s(t))`` as an exact piecewise polynomial, so :func:`optitraj.solve` certifies it
+exactly; the path deviation is zero by construction (reported in ``metrics.path_deviation``,
+with the check that every time piece's ``s(t)`` stays inside its path piece).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...planners import Planner, PlanOutput, planner
+from ...status import Status
+from ...trajectory import Trajectory
+from ...verify import Limits
+from .cases import GeometricPath
+from .jerk import solve_jerk
+from .topp import time_optimal
+
+
+def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) -> float:
+    """Largest excursion of ``s(t)`` outside the path piece its time piece uses (0 = none).
+
+    ``law`` (P, d+1) ascending coefficients in local time; exact extrema of each polynomial.
+    """
+    from numpy.polynomial import polynomial as npoly
+
+    k = path.knots
+    seg = np.clip(np.searchsorted(k, law[:, 0], side="right") - 1, 0, k.size - 2)
+    worst = 0.0
+    h = np.diff(breaks)
+    for i in range(law.shape[0]):
+        c = law[i]
+        d = npoly.polyder(c)
+        r = npoly.polyroots(d) if np.any(d[1:]) else np.array([])
+        r = r.real[(np.abs(r.imag) < 1e-12) & (r.real > 0) & (r.real < h[i])] if r.size else r
+        vals = npoly.polyval(np.concatenate([[0.0, h[i]], r]), c)
+        worst = max(worst, float(k[seg[i]] - vals.min()), float(vals.max() - k[seg[i] + 1]))
+    return max(worst, 0.0)
+
+
+@planner("path_topp", default_for=("path_min_time",))
+class PathTopp(Planner):
+    kinds = ("path_min_time",)
+    description = ("Time-optimal following of a fixed path (TOPP-RA's problem), exact certificate, "
+                   "optional jerk limit (IPOPT).")
+
+    def accepts(self, case) -> str | None:
+        return super().accepts(case)
+
+    def plan(self, case) -> PlanOutput:
+        lim = case.numeric_limits()
+        issue = case.path_issue()
+        if issue:
+            return PlanOutput(Status.INFEASIBLE, None, lim, message=issue)
+        path = case.path()
+        names = case.joint_names
+        sd0, sd1 = case.start_path_velocity, case.end_path_velocity
+        va = Limits(None, lim.velocity, lim.acceleration)
+        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names)
+        if traj is None:
+            return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
+                              message="no time law reaches the end: the boundary path speeds are "
+                              "not reachable under the limits")
+        stats = {"compute_s": info["compute_s"], "rounds": info["rounds"]}
+        metrics = {"path_deviation": 0.0, "grid_points": info["grid_points"],
+                   "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
+                   "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
+        solver = "toppra-reachability (collocated limits)"
+        law = info["s_law"]
+        if lim.jerk is not None:
+            jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
+                                   (info["grid"], info["sd"]), case.jerk_resolves, names)
+            stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
+                         ipopt_iterations=jinfo["ipopt_iterations"],
+                         ipopt_status=jinfo.get("ipopt_status", ""))
+            if jt is None:
+                return PlanOutput(Status.SOLVER_FAILED, None, lim, solver="ipopt",
+                                  message=f"jerk-limited law: IPOPT {jinfo.get('ipopt_status', '')}",
+                                  metrics=metrics, solver_stats=stats)
+            traj, solver, law = jt, "ipopt (after toppra-reachability warm start)", jinfo["s_law"]
+            metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
+                           time_stretch=jinfo.get("time_stretch", 1.0),
+                           jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
+        dev = law_stays_on_path(path, *law)
+        metrics["s_outside_piece"] = dev
+        if dev > 1e-12:
+            metrics["path_deviation"] = None
+            metrics["path_deviation_note"] = (f"s(t) leaves its path piece by {dev:.3g}: the "
+                                              "extrapolated cubic is followed there")
+        status = Status.OPTIMAL
+        msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
+               "(exact check)" if lim.jerk is None else
+               "locally optimal (IPOPT) jerk-limited law; limits hold in continuous time (exact check)")
+        return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
+                          conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,
+                          metrics=metrics, solver_stats=stats,
+                          artifacts={"time_law": Trajectory(law[0], law[1][:, None, :], ("s",))})

@@ -1,0 +1,52 @@
+# Time-optimal path following (TOPP-RA's problem) with and without a jerk limit, certified
+# exactly: only the time law s(t) is planned, q(t) = p(s(t)) follows the geometric path with
+# zero deviation by construction, and the certificate checks v/a/j over continuous time.
+#
+# - seven_dof_*: a cubic spline through 7-joint waypoints over the normalized chord length,
+#   exactly the path TOPP-RA's SplineInterpolator builds (scipy CubicSpline, not-a-knot).
+#   Velocity limits of a Franka Panda; acceleration 4 rad/s^2 and jerk 20 rad/s^3 on every
+#   joint are our documented choice (well below the datasheet, so that they shape the motion).
+#   The no-jerk case also runs TOPP-RA on the same path and limits (metrics.baselines).
+# - bezier_BC_jerk: paper 004's B -> C position curve (Tables 2-3, k = 0.35 s, the curve of
+#   problems/lightweight_arm_bezier.yaml) under 1 m/s, 2 m/s^2 and a 10 m/s^3 jerk limit (our
+#   choice); the path speed at both ends gives the paper's 0.2 m/s at B and C
+#   (|dP/ds| = 3 k 0.2 = 0.21 m, so ds/dt = 0.2 / 0.21).
+# Torque limits (a PUMA560 path) are not in this spec: the project has no PUMA560 inverse
+# dynamics model of its own (roboticstoolbox is a test-only dependency); see docs/path_timing.md.
+name: path_min_time
+description: "Time-optimal path following with and without jerk limits, certified exactly; TOPP-RA on the same path."
+cases:
+  - name: seven_dof_no_jerk
+    kind: path_min_time
+    positions: &wps
+      - [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.7]
+      - [0.4, -0.1, 0.2, -1.7, 0.2, 2.0, 0.9]
+      - [0.8, 0.2, 0.1, -1.4, 0.5, 2.3, 0.6]
+      - [0.5, 0.5, -0.3, -1.1, 0.3, 2.1, 0.2]
+      - [0.1, 0.3, -0.6, -1.5, -0.1, 1.7, -0.2]
+      - [-0.3, 0.0, -0.4, -2.1, -0.3, 1.5, 0.1]
+    limits:
+      position: &panda_pos [[-2.8973, 2.8973], [-1.7628, 1.7628], [-2.8973, 2.8973], [-3.0718, -0.0698],
+                            [-2.8973, 2.8973], [-0.0175, 3.7525], [-2.8973, 2.8973]]
+      velocity: &panda_vel [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
+      acceleration: 4.0
+    baselines: [toppra_path_min_time]
+  - name: seven_dof_jerk
+    kind: path_min_time
+    positions: *wps
+    limits:
+      position: *panda_pos
+      velocity: *panda_vel
+      acceleration: 4.0
+      jerk: 20.0
+  - name: bezier_BC_jerk
+    kind: path_min_time
+    units: m
+    bezier:
+      - [0.3433, 0.1718, 0.1583]
+      - [0.3433, 0.2418, 0.1583]
+      - [0.3433, 0.2421, 0.3905]
+      - [0.3433, 0.1721, 0.3905]
+    start_path_velocity: 0.952381
+    end_path_velocity: 0.952381
+    limits: {velocity: 1.0, acceleration: 2.0, jerk: 10.0}
