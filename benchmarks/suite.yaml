@@ -30,6 +30,15 @@ families:
     seed: 7
     repeats: 1
     methods: [waypoints_ipopt, min_time_rest_chain, ruckig_chain, toppra_path]
+  # TOPP-RA's problem on random 7-joint spline paths (issue 17): our certified time-optimal law
+  # vs TOPP-RA on the same path and v/a limits
+  - name: path_7dof
+    generator: path
+    joints: 7
+    sizes: [10, 20, 50]
+    per_size: 3
+    seed: 17
+    methods: [path_topp, toppra_path_min_time]
   # random Bezier replanning targets (paper 004)
   - name: bezier_replan
     generator: bezier_replan
@@ -42,3 +51,4 @@ quick:
     p2p_random: {sizes: [1, 3], per_size: 2}
     waypoints_7dof: {sizes: [3, 4], per_size: 1}
     bezier_replan: {per_size: 3}
+    path_7dof: {sizes: [10], per_size: 1}

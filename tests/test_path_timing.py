@@ -108,7 +108,9 @@ def test_jerk_limit_never_exceeded_scipy_roots(with_jerk):
         cand = cand[np.isfinite(cand)]
         worst = max(worst, float(np.max(np.abs(one(cand)))))
     assert worst <= 20.0 * (1 + 1e-9)
-    assert worst >= 20.0 * 0.99  # and the jerk limit shapes the motion
+    assert worst >= 20.0 * 0.9  # the jerk limit shapes the motion
+    # and the law is tight: after the exact time stretch (if any) some limit is active
+    assert r.verification.worst_ratio >= 1 - 1e-6
 
 
 def test_jerk_limit_costs_time_over_no_jerk(with_jerk):

@@ -21,9 +21,10 @@ class FamilySpec(StrictModel):
     """A generated family: ``generator`` with sizes, problems per size and a fixed seed."""
 
     name: str
-    generator: Literal["point_to_point", "waypoints", "bezier_replan"]
+    generator: Literal["point_to_point", "waypoints", "bezier_replan", "path"]
     sizes: list[int] = Field(min_length=1, description="joints (point_to_point) or waypoints (waypoints) or 1 (bezier)")
-    joints: int = Field(7, ge=1, le=12, description="joints for the waypoints family")
+    joints: int = Field(7, ge=1, le=12, description="joints for the waypoints and path families")
+    jerk: bool = Field(False, description="path family: add the generated jerk limit")
     per_size: int = Field(3, ge=1, le=1000)
     seed: int = 0
     repeats: int | None = Field(None, ge=1, le=50, description="timed repeats for this family (default: the suite's)")
@@ -117,7 +118,17 @@ def gen_point_to_point(n_joints: int, rng: np.random.Generator) -> dict | None:
             "limits": {"velocity": vmax.round(3).tolist(), "acceleration": (2.5 * vmax).round(3).tolist()}}
 
 
+def gen_path(n_waypoints: int, rng: np.random.Generator, joints: int = 7, jerk: bool = False) -> dict:
+    """A path_min_time case on the waypoints of :func:`gen_waypoints` (same random draw)."""
+    raw = gen_waypoints(n_waypoints, rng, joints)
+    lim = {k: raw["limits"][k] for k in ("velocity", "acceleration", "position")}
+    if jerk:
+        lim["jerk"] = raw["limits"]["jerk"]
+    return {"kind": "path_min_time", "positions": raw["positions"], "limits": lim}
+
+
 GENERATORS: dict[str, Callable[..., dict | None]] = {
+    "path": lambda size, rng, fam: gen_path(size, rng, fam.joints, fam.jerk),
     "waypoints": lambda size, rng, fam: gen_waypoints(size, rng, fam.joints),
     "point_to_point": lambda size, rng, fam: gen_point_to_point(size, rng),
     "bezier_replan": lambda size, rng, fam: gen_bezier(rng),

@@ -108,10 +108,11 @@ class PathMinTimeCase(CaseBase):
     start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
     end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
     grid_per_segment: int = Field(40, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law).")
-    pieces_per_segment: int = Field(4, ge=1, le=32, description="Time pieces per spline piece (jerk-limited law).")
+    pieces_per_segment: int = Field(3, ge=1, le=32, description="Time pieces per spline piece (jerk-limited law).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
-    jerk_resolves: int = Field(1, ge=0, le=10, description="Jerk-limited law: IPOPT re-solves with backed-off limits before "
-                               "the exact time stretch (rest at both ends) or a NOT-certified report.")
+    jerk_resolves: int | None = Field(
+        None, ge=0, le=10, description="Jerk-limited law: IPOPT re-solves with limits backed off by the measured "
+        "excess; default 0 when the path is at rest at both ends (an exact time stretch repairs any excess), else 2.")
     method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
         None, description="Planner for this case (default path_topp).")
     baselines: list[Literal["toppra_path_min_time"]] = Field(

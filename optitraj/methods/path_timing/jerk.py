@@ -37,9 +37,13 @@ from .cases import GeometricPath
 from .exact import compose, peaks
 from .topp import backoff, const_accel_law
 
-PRINT = 0
-EXTRA: dict = {}
-TAU = tuple(np.linspace(0.0, 1.0, 7))  # collocation points (fractions of the piece)
+PRINT = 0  # IPOPT print level (debugging)
+EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
+# collocation points (fractions of a piece). Why 5 points and 3 pieces per path piece: on one
+# 10-waypoint 7-joint path, (pieces, points) = (3, 5) gave a certified 7.44 s in 3.6 s of solve,
+# (2, 5) 7.85 s in 5.1 s, (2, 7) 7.57 s in 4.6 s, (4, 5) 7.44 s in 19 s (IPOPT needed 43 to
+# 452 iterations: its iteration count, not the problem size, sets the time)
+TAU = tuple(np.linspace(0.0, 1.0, 5))
 
 
 def _piece_function(n: int):

@@ -72,8 +72,11 @@ class PathTopp(Planner):
         solver = "toppra-reachability (collocated limits)"
         law = info["s_law"]
         if lim.jerk is not None:
+            resolves = case.jerk_resolves
+            if resolves is None:
+                resolves = 0 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
-                                   (info["grid"], info["sd"]), case.jerk_resolves, names)
+                                   (info["grid"], info["sd"]), resolves, names)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
                          ipopt_status=jinfo.get("ipopt_status", ""))
