@@ -84,6 +84,11 @@ def _critical_points(d: np.ndarray) -> np.ndarray:
 
 def peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
     """Exact max |d^k q / dt^k| per joint, k = 1..max_order (a list of (n,) arrays)."""
+    return [p.max(axis=0) for p in piece_peaks(traj, max_order)]
+
+
+def piece_peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
+    """Exact max |d^k q / dt^k| per piece and joint, k = 1..max_order (list of (S, n))."""
     S, n, K = traj.coeffs.shape
     h = traj.durations
     cu = traj.coeffs * (h[:, None, None] ** np.arange(K))  # normalized time u in [0, 1]
@@ -97,5 +102,5 @@ def peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
         vals = np.zeros_like(u)
         for j in range(rows.shape[1] - 1, -1, -1):
             vals = vals * u + rows[:, j: j + 1]
-        out.append(np.abs(vals).max(axis=1).reshape(S, n).max(axis=0))
+        out.append(np.abs(vals).max(axis=1).reshape(S, n))
     return out

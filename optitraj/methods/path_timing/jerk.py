@@ -34,7 +34,7 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .exact import compose, peaks
+from .exact import compose, piece_peaks
 from .topp import backoff, const_accel_law
 
 PRINT = 0  # IPOPT print level (debugging)
@@ -70,6 +70,45 @@ def _piece_function(n: int):
     return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
 
 
+_SOLVERS: dict = {}
+
+
+def _solver(n: int, P: int):
+    """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
+
+    Why cached by size: building and expanding the NLP costs about as much as a solve; a
+    path of the same size (replanning, a benchmark family) reuses it. At most 16 are kept.
+    """
+    import casadi as ca
+
+    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())))
+    if key in _SOLVERS:
+        return _SOLVERS[key]
+    H = ca.MX.sym("h", P)
+    S = ca.MX.sym("s", P + 1)
+    V = ca.MX.sym("v", P + 1)
+    A = ca.MX.sym("a", P + 1)
+    J = ca.MX.sym("j", P)
+    par = ca.MX.sym("p", 4 * n * P + P)  # path coefficients (n x 4P, column-major), knots
+    cs = ca.reshape(par[: 4 * n * P], n, 4 * P)
+    kn = par[4 * n * P:]
+    cols = _piece_function(n).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    # exact integration of the cubic s(t) across each piece
+    dyn = ca.vertcat(
+        S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
+        V[1:] - (V[:-1] + A[:-1] * H + J * H**2 / 2),
+        A[1:] - (A[:-1] + J * H))
+    nlp = {"x": ca.vertcat(H, S, V, A, J), "p": par, "f": ca.sum1(H),
+           "g": ca.vertcat(dyn, ca.vec(cols))}
+    opts = {"ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
+            "ipopt.mu_strategy": "adaptive", "expand": True, **EXTRA}
+    if len(_SOLVERS) >= 16:
+        _SOLVERS.pop(next(iter(_SOLVERS)))
+    _SOLVERS[key] = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
+    return _SOLVERS[key]
+
+
 def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
     """Node times/states from the no-jerk law, with ``m`` equal time pieces per path piece."""
     breaks, law = const_accel_law(grid, sd)
@@ -92,7 +131,6 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
                names: tuple[str, ...] = ()) -> tuple[Trajectory | None, dict]:
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law."""
-    import casadi as ca
 
     t0 = time.perf_counter()
     knots, C = path.knots, path.ascending()  # C (K, n, 4)
@@ -101,28 +139,11 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     seg = np.repeat(np.arange(K), m)
     h0, X0 = initial_guess(warm[0], warm[1], knots, m)
 
-    H = ca.MX.sym("h", P)
-    S = ca.MX.sym("s", P + 1)
-    V = ca.MX.sym("v", P + 1)
-    A = ca.MX.sym("a", P + 1)
-    J = ca.MX.sym("j", P)
-    fmap = _piece_function(n).map(P)
-    cs = ca.DM(np.transpose(C[seg], (1, 0, 2)).reshape(n, 4 * P))  # block k: piece k
-    cols = fmap(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, ca.DM(knots[seg]).T, cs)  # (4n*3+4, P)
-    g_path = ca.vec(cols)
-    # exact integration of the cubic s(t) across each piece
-    dyn = ca.vertcat(
-        S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
-        V[1:] - (V[:-1] + A[:-1] * H + J * H**2 / 2),
-        A[1:] - (A[:-1] + J * H))
-    x = ca.vertcat(H, S, V, A, J)
-    nlp = {"x": x, "f": ca.sum1(H), "g": ca.vertcat(dyn, g_path)}
-    opts = {**EXTRA, "ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
-            "ipopt.mu_strategy": "adaptive", "expand": True}
     tb = time.perf_counter()
-    solver = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
+    solver = _solver(n, P)
     info_build = time.perf_counter() - tb
+    cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, 4 * P)  # block k: piece k
+    par = np.concatenate([cs.ravel(order="F"), knots[seg]])
 
     # variable bounds: knots pinned, boundary speeds, zero path acceleration at the ends
     inf = np.inf
@@ -140,20 +161,22 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     j0 = np.diff(X0[:, 2]) / h0
     xk = np.concatenate([h0, X0[:, 0], X0[:, 1], X0[:, 2], j0])
 
-    factors = [np.ones(n), np.ones(n), np.ones(n)]
+    # per piece and joint factor on each limit (v, a, j): a violation is backed off where it is
+    factors = [np.ones((P, n)) for _ in range(3)]
     info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
     traj = None
     T = len(TAU)
     ratios = None
+    lims = (lim.velocity, lim.acceleration, lim.jerk)
     for rnd in range(resolves + 1):
         info["rounds"] = rnd + 1
-        b = [lim.velocity * factors[0], lim.acceleration * factors[1], lim.jerk * factors[2]]
-        hi = np.concatenate([np.tile(b[q], T) for q in range(3)] + [np.full(T, inf)])
-        lo = np.concatenate([-hi[:-T], np.zeros(T)])
-        lbg = np.concatenate([np.zeros(3 * P), np.tile(lo, P)])
-        ubg = np.concatenate([np.zeros(3 * P), np.tile(hi, P)])
+        b = [lims[q][None, :] * factors[q] for q in range(3)]  # (P, n)
+        hi = np.hstack([np.tile(b[q], (1, T)) for q in range(3)] + [np.full((P, T), inf)])
+        lo = np.hstack([-hi[:, :-T], np.zeros((P, T))])
+        lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
+        ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
         ts = time.perf_counter()
-        sol = solver(x0=xk, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         info.setdefault("solve_s", []).append(time.perf_counter() - ts)
         st = solver.stats()
         info["ipopt_iterations"] += int(st.get("iter_count", 0))
@@ -163,8 +186,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         xk = np.asarray(sol["x"]).ravel()
         traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
         info["s_law"] = s_law
-        pk = peaks(traj, 3)
-        ratios = [pk[0] / lim.velocity, pk[1] / lim.acceleration, pk[2] / lim.jerk]
+        pk = piece_peaks(traj, 3)
+        ratios = [pk[q] / lims[q][None, :] for q in range(3)]  # (P, n)
         info["worst_ratio"] = float(max(r.max() for r in ratios))
         info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
         if info["worst_ratio"] <= 1 + 1e-9:
@@ -179,7 +202,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         traj = compose(path.ascending(), path.knots, seg, law, breaks, names)
         info.update(s_law=(breaks, law), time_stretch=float(lam))
     info["compute_s"] = time.perf_counter() - t0
-    info["backoff"] = {k: f.tolist() for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
+    info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
     return traj, info
 
 
