@@ -112,7 +112,7 @@ class PathMinTimeCase(CaseBase):
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: IPOPT re-solves with limits backed off by the measured "
-        "excess; default 0 when the path is at rest at both ends (an exact time stretch repairs any excess), else 2.")
+        "excess; default 1 when the path is at rest at both ends (then an exact time stretch repairs any excess left), else 2.")
     method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
         None, description="Planner for this case (default path_topp).")
     baselines: list[Literal["toppra_path_min_time"]] = Field(

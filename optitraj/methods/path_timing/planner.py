@@ -74,7 +74,7 @@ class PathTopp(Planner):
         if lim.jerk is not None:
             resolves = case.jerk_resolves
             if resolves is None:
-                resolves = 0 if sd0 == 0 and sd1 == 0 else 2
+                resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
                                    (info["grid"], info["sd"]), resolves, names)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
