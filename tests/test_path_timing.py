@@ -146,3 +146,16 @@ def test_bad_input_names_the_field(patch, field):
     with pytest.raises(SpecError) as info:
         parse_spec({"name": "t", "cases": [raw]})
     assert any(field in str(i) for i in info.value.issues), [str(i) for i in info.value.issues]
+
+
+def test_bezier_path_with_moving_ends_is_certified():
+    """Paper 004's B -> C curve under a jerk limit: 0.2 m/s at both ends (the paper's V_B, V_C)."""
+    from pathlib import Path
+
+    spec = Path(__file__).resolve().parents[1] / "problems" / "path_min_time.yaml"
+    (r,) = optitraj.solve(spec, cases=["bezier_BC_jerk"])
+    assert r.certified and r.verification.method == "exact"
+    tr = r.trajectory
+    for t in (tr.t0, tr.tf):
+        assert np.linalg.norm(tr.sample(np.array([t]), 1)[0]) == pytest.approx(0.2, rel=1e-6)
+    assert r.verification.peaks["jerk"].max() <= 10.0 * (1 + 1e-9)
