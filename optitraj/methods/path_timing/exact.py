@@ -53,6 +53,15 @@ def compose(path_coeffs: np.ndarray, knots: np.ndarray, seg: np.ndarray, law: np
     return Trajectory(np.asarray(breaks, float), out, names)
 
 
+def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """The law ``s(t / lam)``: breaks times lam, local coefficient k divided by lam^k.
+
+    Velocity, acceleration and jerk of ``p(s(t / lam))`` are those of ``p(s(t))`` times
+    ``1/lam, 1/lam^2, 1/lam^3`` at the corresponding instants -- exactly.
+    """
+    return breaks * lam, law / lam ** np.arange(law.shape[1])
+
+
 def _deriv(c: np.ndarray) -> np.ndarray:
     k = np.arange(1, c.shape[-1])
     return c[..., 1:] * k

@@ -34,7 +34,7 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .exact import compose, piece_peaks
+from .exact import compose, piece_peaks, stretch
 from .topp import backoff, const_accel_law
 
 PRINT = 0  # IPOPT print level (debugging)
@@ -204,11 +204,6 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     info["compute_s"] = time.perf_counter() - t0
     info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
     return traj, info
-
-
-def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
-    """The law ``s(t / lam)``: breaks times lam, local coefficient k divided by lam^k."""
-    return breaks * lam, law / lam ** np.arange(law.shape[1])
 
 
 def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,

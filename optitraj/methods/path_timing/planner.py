@@ -68,6 +68,7 @@ class PathTopp(Planner):
         stats = {"compute_s": info["compute_s"], "rounds": info["rounds"]}
         metrics = {"path_deviation": 0.0, "grid_points": info["grid_points"],
                    "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
+                   "no_jerk_time_stretch": info.get("time_stretch", 1.0),
                    "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
         solver = "toppra-reachability (collocated limits)"
         law = info["s_law"]

@@ -19,7 +19,10 @@ dependency; what is new is that the result holds between the grid points.
 Between collocation points a peak may still poke out. The composed motion is an exact
 piecewise polynomial (degree 6), so :func:`optitraj.verify.verify` finds every peak exactly; a
 joint limit that is exceeded is backed off by the measured excess and the problem re-solved,
-at most ``max_backoff`` times (then the result is reported as not certified, honestly).
+at most ``max_backoff`` times (then the result is reported as not certified, honestly). When
+the path is at rest at both ends and the excess is at most ``STRETCH_MAX``, the whole law is
+instead slowed down by the exact factor that removes it (``s(t / lam)``, ``lam = max(r_v,
+sqrt(r_a))``): measured excesses are ~1e-4, so this costs ~0.01 % of duration and saves a solve.
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .exact import compose, peaks
+from .exact import compose, peaks, stretch
 
 THETAS = (0.0, 0.5, 1.0)  # collocation points per grid interval (fractions of ds)
+STRETCH_MAX = 1e-3  # largest excess repaired by a uniform slow-down (at rest at both ends)
 
 
 def path_grid(path: GeometricPath, per_segment: int) -> np.ndarray:
@@ -156,6 +160,14 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
         rv, ra = pv / lim.velocity, pa / lim.acceleration
         info.update(sd=sd, grid=grid, s_law=(breaks, law), worst_ratio=float(max(rv.max(), ra.max())))
         if rv.max() <= 1 + 1e-9 and ra.max() <= 1 + 1e-9:
+            break
+        lam = max(rv.max(), np.sqrt(ra.max())) * (1 + 1e-9)
+        if sd0 == 0 and sd1 == 0 and lam <= 1 + STRETCH_MAX:
+            # Why: a small excess costs less duration as an exact uniform slow-down than a
+            # re-solve costs time; the end speeds are 0, so the slow-down keeps them
+            breaks, law = stretch(breaks, law, lam)
+            traj = compose_on_path(path, breaks, law, names)
+            info.update(sd=sd / lam, s_law=(breaks, law), time_stretch=float(lam))
             break
         vf, af = vf * backoff(rv), af * backoff(ra)
     info.update(compute_s=time.perf_counter() - t0,
