@@ -73,7 +73,7 @@ def _piece_function(n: int):
 _SOLVERS: dict = {}
 
 
-def _solver(n: int, P: int):
+def _solver(n: int, P: int, warm: bool = False):
     """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
     Why cached by size: building and expanding the NLP costs about as much as a solve; a
@@ -81,7 +81,7 @@ def _solver(n: int, P: int):
     """
     import casadi as ca
 
-    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())))
+    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm)
     if key in _SOLVERS:
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
@@ -103,6 +103,10 @@ def _solver(n: int, P: int):
     opts = {"ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
             "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
             "ipopt.mu_strategy": "adaptive", "expand": True, **EXTRA}
+    if warm:  # a re-solve from the previous solution and its multipliers
+        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                     "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
+                     "ipopt.mu_strategy": "monotone"})
     if len(_SOLVERS) >= 16:
         _SOLVERS.pop(next(iter(_SOLVERS)))
     _SOLVERS[key] = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
@@ -166,7 +170,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
     traj = None
     T = len(TAU)
-    ratios = None
+    ratios, mult = None, None
     lims = (lim.velocity, lim.acceleration, lim.jerk)
     for rnd in range(resolves + 1):
         info["rounds"] = rnd + 1
@@ -176,9 +180,14 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
         ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
         ts = time.perf_counter()
-        sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        if rnd == 0:
+            sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        else:
+            sol = _solver(n, P, warm=True)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+                                           lam_x0=mult[0], lam_g0=mult[1])
+        mult = (sol["lam_x"], sol["lam_g"])
         info.setdefault("solve_s", []).append(time.perf_counter() - ts)
-        st = solver.stats()
+        st = (solver if rnd == 0 else _solver(n, P, warm=True)).stats()
         info["ipopt_iterations"] += int(st.get("iter_count", 0))
         info["ipopt_status"] = st.get("return_status", "")
         if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
