@@ -1,0 +1,225 @@
+"""Time-optimal path following under velocity, acceleration AND jerk limits (CasADi/IPOPT).
+
+Formulation. Joint jerk along a path is ``q''' = p'(s) s''' + 3 p''(s) s' s'' + p'''(s) s'^3``:
+non-convex in any choice of path states. We pose it as a direct NLP in TIME:
+
+- every cubic piece ``k`` of the path (``s`` in ``[knot_k, knot_k+1]``) is traversed in ``m``
+  time pieces; on each, ``s(t)`` is a cubic in local time (``s'''`` constant, free duration
+  ``h``), integrated exactly from the node states ``(s, s', s'')``, which are continuous;
+- the node between two path pieces is pinned at ``s = knot``, so every time piece lies inside
+  one path piece and ``q(t) = p_k(s(t))`` is an exact polynomial (degree 9) -- no splitting;
+- ``|q'|, |q''|, |q'''|`` are bounded at 4 collocation points of every piece (both ends
+  included), ``s' >= 0`` there; ``s'`` at the ends is given and ``s'' = 0`` at both ends (the
+  motion starts and ends with a continuous acceleration); objective: the sum of durations.
+
+Why this and not sequential convex programming on a path grid (Lee et al. 2024) or
+third-order TOPP: with the time law polynomial in t the composed motion stays an exact
+piecewise polynomial, so the SAME exact certificate as everywhere else applies; an NLP in
+``(h, s, s', s'', s''')`` expresses the jerk exactly (no linearization to iterate on) and is
+warm-started from the certified no-jerk law, which fixes the shape of the solution; IPOPT
+converges in tens of iterations at these sizes (see docs/path_timing.md for measured times).
+
+The certificate is independent of the formulation: after each solve the composed motion's
+exact peaks are compared with the limits, any excess is backed off by its measured ratio and
+the NLP re-solved (warm), at most ``resolves`` times; if an excess remains and the path is at
+rest at both ends, the whole law is slowed down by the exact factor that certifies it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ...trajectory import Trajectory
+from ...verify import Limits
+from .cases import GeometricPath
+from .exact import compose, piece_peaks, stretch
+from .topp import backoff, const_accel_law
+
+PRINT = 0  # IPOPT print level (debugging)
+EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
+# collocation points (fractions of a piece). Why 5 points and 3 pieces per path piece: on one
+# 10-waypoint 7-joint path, (pieces, points) = (3, 5) gave a certified 7.44 s in 3.6 s of solve,
+# (2, 5) 7.85 s in 5.1 s, (2, 7) 7.57 s in 4.6 s, (4, 5) 7.44 s in 19 s (IPOPT needed 43 to
+# 452 iterations: its iteration count, not the problem size, sets the time)
+TAU = tuple(np.linspace(0.0, 1.0, 5))
+
+
+def _piece_function(n: int):
+    """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'."""
+    import casadi as ca
+
+    h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
+    c = ca.SX.sym("c", n, 4)  # ascending coefficients of p_k in (s - knot)
+    vel, acc, jrk, sdv = [], [], [], []
+    for th in TAU:
+        t = th * h
+        s = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
+        sd = v0 + a0 * t + j * t**2 / 2
+        sdd = a0 + j * t
+        sg = s - kn
+        p1 = c[:, 1] + 2 * c[:, 2] * sg + 3 * c[:, 3] * sg**2
+        p2 = 2 * c[:, 2] + 6 * c[:, 3] * sg
+        p3 = 6 * c[:, 3]
+        vel.append(p1 * sd)
+        acc.append(p1 * sdd + p2 * sd**2)
+        jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
+        sdv.append(sd)
+    out = ca.vertcat(*vel, *acc, *jrk, *sdv)
+    return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
+
+
+_SOLVERS: dict = {}
+
+
+def _solver(n: int, P: int, warm: bool = False):
+    """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
+
+    Why cached by size: building and expanding the NLP costs about as much as a solve; a
+    path of the same size (replanning, a benchmark family) reuses it. At most 16 are kept.
+    """
+    import casadi as ca
+
+    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm)
+    if key in _SOLVERS:
+        return _SOLVERS[key]
+    H = ca.MX.sym("h", P)
+    S = ca.MX.sym("s", P + 1)
+    V = ca.MX.sym("v", P + 1)
+    A = ca.MX.sym("a", P + 1)
+    J = ca.MX.sym("j", P)
+    par = ca.MX.sym("p", 4 * n * P + P)  # path coefficients (n x 4P, column-major), knots
+    cs = ca.reshape(par[: 4 * n * P], n, 4 * P)
+    kn = par[4 * n * P:]
+    cols = _piece_function(n).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    # exact integration of the cubic s(t) across each piece
+    dyn = ca.vertcat(
+        S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
+        V[1:] - (V[:-1] + A[:-1] * H + J * H**2 / 2),
+        A[1:] - (A[:-1] + J * H))
+    nlp = {"x": ca.vertcat(H, S, V, A, J), "p": par, "f": ca.sum1(H),
+           "g": ca.vertcat(dyn, ca.vec(cols))}
+    opts = {"ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
+            "ipopt.mu_strategy": "adaptive", "expand": True, **EXTRA}
+    if warm:  # a re-solve from the previous solution and its multipliers
+        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                     "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
+                     "ipopt.mu_strategy": "monotone"})
+    if len(_SOLVERS) >= 16:
+        _SOLVERS.pop(next(iter(_SOLVERS)))
+    _SOLVERS[key] = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
+    return _SOLVERS[key]
+
+
+def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
+    """Node times/states from the no-jerk law, with ``m`` equal time pieces per path piece."""
+    breaks, law = const_accel_law(grid, sd)
+
+    def state(t):
+        i = int(np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, law.shape[0] - 1))
+        tau = t - breaks[i]
+        c = law[i]
+        return c[0] + c[1] * tau + c[2] * tau**2, c[1] + 2 * c[2] * tau, 2 * c[2]
+
+    # times at which s(t) passes each knot (the knots are grid points)
+    tk = breaks[np.searchsorted(grid, knots).clip(0, grid.size - 1)]
+    times = np.concatenate([np.linspace(a, b, m + 1)[:-1] for a, b in zip(tk[:-1], tk[1:])] + [[tk[-1]]])
+    X = np.array([state(t) for t in times])
+    X[0, 2] = X[-1, 2] = 0.0
+    return np.diff(times), X
+
+
+def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
+               warm: tuple[np.ndarray, np.ndarray], resolves: int,
+               names: tuple[str, ...] = ()) -> tuple[Trajectory | None, dict]:
+    """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law."""
+
+    t0 = time.perf_counter()
+    knots, C = path.knots, path.ascending()  # C (K, n, 4)
+    K, n = C.shape[0], C.shape[1]
+    P = K * m
+    seg = np.repeat(np.arange(K), m)
+    h0, X0 = initial_guess(warm[0], warm[1], knots, m)
+
+    tb = time.perf_counter()
+    solver = _solver(n, P)
+    info_build = time.perf_counter() - tb
+    cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, 4 * P)  # block k: piece k
+    par = np.concatenate([cs.ravel(order="F"), knots[seg]])
+
+    # variable bounds: knots pinned, boundary speeds, zero path acceleration at the ends
+    inf = np.inf
+    lbx = np.concatenate([np.full(P, 1e-6), np.full(P + 1, 0.0), np.zeros(P + 1),
+                          np.full(P + 1, -inf), np.full(P, -inf)])
+    ubx = np.concatenate([np.full(P, inf), np.full(P + 1, 1.0), np.full(P + 1, inf),
+                          np.full(P + 1, inf), np.full(P, inf)])
+    s_idx = P + np.arange(0, P + 1, m)
+    lbx[s_idx] = ubx[s_idx] = knots
+    v_idx, a_idx = 2 * P + 1, 3 * P + 2
+    lbx[v_idx] = ubx[v_idx] = sd0
+    lbx[v_idx + P] = ubx[v_idx + P] = sd1
+    lbx[a_idx] = ubx[a_idx] = 0.0
+    lbx[a_idx + P] = ubx[a_idx + P] = 0.0
+    j0 = np.diff(X0[:, 2]) / h0
+    xk = np.concatenate([h0, X0[:, 0], X0[:, 1], X0[:, 2], j0])
+
+    # per piece and joint factor on each limit (v, a, j): a violation is backed off where it is
+    factors = [np.ones((P, n)) for _ in range(3)]
+    info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
+    traj = None
+    T = len(TAU)
+    ratios, mult = None, None
+    lims = (lim.velocity, lim.acceleration, lim.jerk)
+    for rnd in range(resolves + 1):
+        info["rounds"] = rnd + 1
+        b = [lims[q][None, :] * factors[q] for q in range(3)]  # (P, n)
+        hi = np.hstack([np.tile(b[q], (1, T)) for q in range(3)] + [np.full((P, T), inf)])
+        lo = np.hstack([-hi[:, :-T], np.zeros((P, T))])
+        lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
+        ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
+        ts = time.perf_counter()
+        if rnd == 0:
+            sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        else:
+            sol = _solver(n, P, warm=True)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+                                           lam_x0=mult[0], lam_g0=mult[1])
+        mult = (sol["lam_x"], sol["lam_g"])
+        info.setdefault("solve_s", []).append(time.perf_counter() - ts)
+        st = (solver if rnd == 0 else _solver(n, P, warm=True)).stats()
+        info["ipopt_iterations"] += int(st.get("iter_count", 0))
+        info["ipopt_status"] = st.get("return_status", "")
+        if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+            break
+        xk = np.asarray(sol["x"]).ravel()
+        traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
+        info["s_law"] = s_law
+        pk = piece_peaks(traj, 3)
+        ratios = [pk[q] / lims[q][None, :] for q in range(3)]  # (P, n)
+        info["worst_ratio"] = float(max(r.max() for r in ratios))
+        info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
+        if info["worst_ratio"] <= 1 + 1e-9:
+            break
+        factors = [f * backoff(r) for f, r in zip(factors, ratios)]
+    if traj is not None and info["worst_ratio"] > 1 + 1e-9 and sd0 == 0 and sd1 == 0:
+        # Why: with the path at rest at both ends, slowing the whole law down by lam scales
+        # v, a, j by 1/lam, 1/lam^2, 1/lam^3 -- exactly, so the measured ratios give the
+        # smallest lam that certifies, at a known duration cost (no further IPOPT solve).
+        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max())) * (1 + 1e-9)
+        breaks, law = stretch(*info["s_law"], lam)
+        traj = compose(path.ascending(), path.knots, seg, law, breaks, names)
+        info.update(s_law=(breaks, law), time_stretch=float(lam))
+    info["compute_s"] = time.perf_counter() - t0
+    info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
+    return traj, info
+
+
+def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,
+                       names: tuple[str, ...]):
+    h = xk[:P]
+    s, v, a = xk[P: 2 * P + 1], xk[2 * P + 1: 3 * P + 2], xk[3 * P + 2: 4 * P + 3]
+    j = xk[4 * P + 3:]
+    law = np.stack([s[:-1], v[:-1], a[:-1] / 2, j / 6], axis=1)
+    breaks = np.concatenate([[0.0], np.cumsum(h)])
+    return compose(path.ascending(), path.knots, seg, law, breaks, names), (breaks, law)
