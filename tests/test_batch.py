@@ -1,6 +1,7 @@
 """Sweeps through the executor layer: local processes and a real Dask LocalCluster, a killed
 worker mid-sweep, streamed records and --resume."""
 
+import contextlib
 import json
 import multiprocessing as mp
 import os
@@ -50,12 +51,41 @@ def test_local_pool_equals_in_process(tmp_path):
     assert len(list((tmp_path / "b" / "records").glob("*.json"))) == len(tasks) == 15
 
 
-def test_resume_skips_done_records(tmp_path):
+def _stamp(path):
+    st = path.stat()
+    return st.st_ino, st.st_mtime_ns
+
+
+def test_resume_skips_done_records_and_redoes_a_corrupt_one(tmp_path):
+    # Why inode + mtime: every record is written by temp file + rename, so a re-solved record
+    # is a NEW file; an untouched one keeps its inode and modification time
     tasks = build_tasks(JOINT, [Sweep.parse("limits.velocity=0.5:1.5:3")])
-    run_batch(tasks[:4], tmp_path, LocalExecutor(1))
+    first = run_batch(tasks[:4], tmp_path, LocalExecutor(1))
+    rec = tmp_path / "records"
+    kept = {t.key: _stamp(rec / f"{t.key}.json") for t in tasks[:3]}
+    texts = {t.key: (rec / f"{t.key}.json").read_text() for t in tasks[:3]}
+    bad = rec / f"{tasks[3].key}.json"
+    bad.write_text('{"key": "trunc')  # an interrupted writer's leftover
     seen = []
     recs = run_batch(tasks, tmp_path, LocalExecutor(1), resume=True, on_record=seen.append)
-    assert len(recs) == len(tasks) == len(seen)
+    assert len(recs) == len(tasks) == len(seen) == 15
+    assert sorted(r["key"] for r in seen) == sorted(t.key for t in tasks)  # each exactly once
+    for key, stamp in kept.items():  # skipped: neither re-solved nor rewritten
+        assert _stamp(rec / f"{key}.json") == stamp, key
+        assert (rec / f"{key}.json").read_text() == texts[key]
+    assert [r["key"] for r in recs] == [t.key for t in tasks]
+    assert recs[:3] == [json.loads(texts[t.key]) for t in tasks[:3]]
+    redone = json.loads(bad.read_text())  # the corrupt record was solved again, same answer
+    assert _strip(redone) == _strip(first[3])
+    # the 11 new records exist and the 4th differs from its leftover
+    assert sorted(p.stem for p in rec.glob("*.json")) == sorted(t.key for t in tasks)
+    # a second resume re-solves nothing at all
+    stamps = {p.name: _stamp(p) for p in rec.glob("*.json")}
+    run_batch(tasks, tmp_path, LocalExecutor(1), resume=True)
+    assert {p.name: _stamp(p) for p in rec.glob("*.json")} == stamps
+    # without resume, everything is solved again (each record a new file)
+    run_batch(tasks[:2], tmp_path, LocalExecutor(1))
+    assert all(_stamp(rec / f"{t.key}.json") != stamps[f"{t.key}.json"] for t in tasks[:2])
 
 
 def test_local_pool_survives_a_killed_worker(tmp_path):
@@ -118,3 +148,89 @@ def test_cli_batch_writes_summary(tmp_path):
     assert sorted(r["status"] for r in recs) == ["feasible", "infeasible", "infeasible"]
     bad = CliRunner().invoke(app, ["batch", str(JOINT), "-o", str(tmp_path / "x"), "--sweep", "nope"])
     assert bad.exit_code == 2 and not (tmp_path / "x").exists()
+
+
+def test_cli_resume_skips_kept_records_and_redoes_missing_and_corrupt(tmp_path):
+    args = ["batch", str(JOINT), "-o", str(tmp_path), "-c", "quintic",
+            "--sweep", "limits.velocity=0.8:1.4:4"]
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 1, r.output  # v = 0.8 < the quintic's exact 0.815625 peak
+    rec = tmp_path / "records"
+    files = sorted(rec.glob("*.json"))
+    assert len(files) == 4
+    before = {p.name: json.loads(p.read_text()) for p in files}
+    files[0].unlink()
+    files[1].write_text("")
+    kept = {p.name: _stamp(p) for p in files[2:]}
+    r = CliRunner().invoke(app, args + ["--resume"])
+    assert r.exit_code == 1, r.output
+    assert "4 solves: 3 certified, 1 not" in r.output
+    for name, stamp in kept.items():
+        assert _stamp(rec / name) == stamp
+    for p in files[:2]:
+        assert _strip(json.loads(p.read_text())) == _strip(before[p.name])
+    rows = (tmp_path / "batch.csv").read_text().splitlines()
+    assert len(rows) == 5 and sum(",infeasible," in x for x in rows) == 1
+
+
+@pytest.fixture
+def dask_cli_cluster(tmp_path):
+    """A scheduler and one worker started as a user would, on loopback; always torn down."""
+    import shutil
+    import socket
+    import subprocess
+    import sys
+
+    exe = shutil.which("dask", path=str(Path(sys.executable).parent))
+    if exe is None:
+        pytest.skip("the dask command-line tool is not installed")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    addr = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    logs = [open(tmp_path / f"{n}.log", "w") for n in ("scheduler", "worker")]
+    procs = [subprocess.Popen([exe, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
+                              env=env, start_new_session=True)]
+    try:
+        procs.append(subprocess.Popen([exe, "worker", addr, "--nworkers", "1", "--nthreads", "1",
+                                       "--no-dashboard", "--host", "127.0.0.1"],
+                                      stdout=logs[1], stderr=subprocess.STDOUT, env=env,
+                                      cwd=tmp_path, start_new_session=True))
+        from distributed import Client
+
+        with Client(addr, timeout=60) as c:
+            c.wait_for_workers(1, timeout=60)
+        yield addr
+    finally:
+        # Why SIGKILL for the worker group: a graceful nanny shutdown takes seconds; the
+        # group (start_new_session) also holds the nanny's worker process
+        if len(procs) > 1:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(procs[1].pid, signal.SIGKILL)
+        procs[0].terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=10)
+        for f in logs:
+            f.close()
+
+
+def test_cli_batch_on_a_dask_scheduler_started_from_the_command_line(dask_cli_cluster, tmp_path):
+    out = tmp_path / "d"
+    args = ["batch", str(JOINT), "-c", "quintic", "-c", "septic",
+            "--sweep", "limits.acceleration=1.0:2.0:3"]
+    r = CliRunner().invoke(app, args + ["-o", str(out), "--scheduler", dask_cli_cluster])
+    assert r.exit_code == 1, r.output
+    assert "on dask (1 workers)" in r.output
+    local = tmp_path / "l"
+    CliRunner().invoke(app, args + ["-o", str(local)])
+    a = {p.name: _strip(json.loads(p.read_text())) for p in (out / "records").glob("*.json")}
+    b = {p.name: _strip(json.loads(p.read_text())) for p in (local / "records").glob("*.json")}
+    assert len(a) == 6 and a == b
+    assert (out / "batch.csv").read_text().splitlines()[0] == (local / "batch.csv").read_text().splitlines()[0]
