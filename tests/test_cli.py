@@ -37,6 +37,15 @@ def test_solve_writes_contract_files(tmp_path):
     assert quintic["peaks"]["velocity"][0] == pytest.approx(0.815625, rel=1e-12)
     header = (out / "quintic.csv").read_text().splitlines()[0]
     assert header == "t,q_theta,qd_theta,qdd_theta,qddd_theta"
+    # the CSV's columns are the written exact trajectory's position..jerk at its times
+    from scipy.interpolate import PPoly
+
+    tj = json.loads((out / "quintic.trajectory.json").read_text())
+    pp = PPoly(np.transpose(np.array(tj["coeffs"])[..., ::-1], (2, 0, 1)).copy(), tj["breaks"])
+    data = np.loadtxt(out / "quintic.csv", delimiter=",", skiprows=1)
+    for k in range(4):
+        np.testing.assert_allclose(data[:, 1 + k], pp.derivative(k)(data[:, 0])[:, 0], atol=1e-9)
+    assert data[0, 0] == 0.0 and data[-1, 0] == 10.0
     assert "Beside the paper" in (out / "summary.md").read_text()
     assert not list(tmp_path.glob(".res.*")), "temporary directory left behind"
 

@@ -193,23 +193,57 @@ def test_independent_sync_and_non_rest_early_group():
 
 
 # ------------------------------------------------------------------------- bad input
+# per bad input: the reason the exact planners give, and what each baseline does with it
+# (status, message fragment); Ruckig plans against the case's jerk limit when there is one
+_BAD = [
+    (dict(start=[[0, -1.0, 0]], end=[[2, 0, 0]]), "away from the target",
+     (Status.INVALID, "the start velocity -1 points away from the target"),
+     (Status.INVALID, "the start velocity -1 points away from the target")),
+    (dict(start=[[0, 0.5, 0]], end=[[0, 0.5, 0]]), "zero displacement",
+     (Status.INVALID, "zero displacement with nonzero boundary velocity"),
+     (Status.INVALID, "zero displacement with nonzero boundary velocity")),
+    (dict(start=[[0, 5.0, 0]], end=[[2, 0, 0]]), "exceeds its limit",
+     (Status.UNSUPPORTED, "a boundary velocity exceeds its limit; Ruckig rejects such inputs"),
+     (Status.INVALID, "start velocity 5 exceeds its limit 3")),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.5}), "do not intersect",
+     (Status.OPTIMAL, "position limits and no-overshoot are not enforced by community Ruckig (measured)"),
+     (Status.UNSUPPORTED, "TOPP-RA cannot enforce a jerk limit")),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.05}), "even allowing overshoot",
+     (Status.SOLVER_FAILED, "will inevitably have reached a velocity"),
+     (Status.UNSUPPORTED, "TOPP-RA cannot enforce a jerk limit")),
+]
+
+
 @pytest.mark.parametrize("planner", ["min_time_fast", "min_time_ipopt", "ruckig", "toppra"])
-@pytest.mark.parametrize("kw, word", [
-    (dict(start=[[0, -1.0, 0]], end=[[2, 0, 0]]), "away from the target"),
-    (dict(start=[[0, 0.5, 0]], end=[[0, 0.5, 0]]), "zero displacement"),
-    (dict(start=[[0, 5.0, 0]], end=[[2, 0, 0]]), "exceeds its limit"),
-    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.5}), "do not intersect"),
-    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.05}), "even allowing overshoot"),
-])
-def test_infeasible_inputs_give_a_reason_not_a_crash(planner, kw, word):
+@pytest.mark.parametrize("kw, word, ruckig_expect, toppra_expect", _BAD)
+def test_infeasible_inputs_give_a_reason_not_a_crash(planner, kw, word, ruckig_expect, toppra_expect):
     kw = {"limits": {"velocity": 3.0, "acceleration": 4.0}, **kw}
-    r = solve_case(MinTimeCase(name="bad", **kw), planner)
+    case = MinTimeCase(name="bad", **kw)
+    r = solve_case(case, planner)
     if planner in ("ruckig", "toppra"):
-        assert r.status in (Status.UNSUPPORTED, Status.INFEASIBLE, Status.INVALID, Status.OPTIMAL,
-                            Status.SOLVER_FAILED)
+        status, text = ruckig_expect if planner == "ruckig" else toppra_expect
+        assert r.status == status and text in r.message, (r.status, r.message)
+        if status.ok:  # a trajectory: certified exactly against the CASE's limits
+            assert r.certified and r.verification.method == "exact", r.message
+            _assert_within_case_limits(r.trajectory, case)
+        else:
+            assert r.trajectory is None and not r.certified
         return
     assert r.status == Status.INFEASIBLE, r.message
     assert word in r.message
+
+
+def _assert_within_case_limits(traj, case):
+    """Independent of optitraj.verify: dense sampling of every order vs the case's limits."""
+    lim = case.numeric_limits().for_joints(case.n_joints)
+    t = np.linspace(traj.t0, traj.tf, 200_001)
+    for k, key in ((1, "velocity"), (2, "acceleration"), (3, "jerk")):
+        L = getattr(lim, key)
+        if L is not None:
+            # jerk is piecewise constant: sample just inside every piece, not at the jumps
+            tt = t if k < 3 else 0.5 * (traj.breaks[:-1] + traj.breaks[1:])
+            peak = np.max(np.abs(traj.sample(tt, k)), axis=0)
+            assert np.all(peak <= L * (1 + 1e-9)), (key, peak, L)
 
 
 @pytest.mark.parametrize("yaml_case, field", [
