@@ -3,6 +3,8 @@
 import csv
 from pathlib import Path
 
+import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from optitraj.cli import app
@@ -34,11 +36,31 @@ families:
     assert {row["method"] for row in rows if row["family"] == "wp"} == {"min_time_rest_chain", "ruckig_chain"}
     for row in rows:
         assert row["certified"] == "True" and row["certificate"] == "exact"
-    # the fastest method on each problem has ratio 1
-    for prob in {row["problem"] for row in rows if row["family"] == "wp"}:
-        ratios = [float(row["duration_ratio"]) for row in rows if row["problem"] == prob]
-        assert min(ratios) == 1.0
+    # every ratio recomputed from the records' own durations: duration / fastest on the problem
+    # (the csv holds repr(float), so equality is to the last bit up to one division)
+    n_slower = 0
+    for prob in {row["problem"] for row in rows}:
+        mine = [row for row in rows if row["problem"] == prob]
+        best = min(float(row["duration_s"]) for row in mine if row["status"] in ("optimal", "feasible"))
+        for row in mine:
+            want = float(row["duration_s"]) / best
+            assert float(row["duration_ratio"]) == pytest.approx(want, rel=1e-15, abs=0), row
+            n_slower += want > 1 + 1e-6
+    assert n_slower >= 2  # the two methods differ on each wp problem: a real comparison
+    # headline: per (method, baseline) the medians over problems of the duration and solve-time
+    # ratios, from the csv rows; report.md prints them with 3 significant digits
     md = (out / "report.md").read_text()
+    wp = {(row["problem"], row["method"]): row for row in rows if row["family"] == "wp"}
+    probs = sorted({p for p, _ in wp})
+    d = [float(wp[p, "min_time_rest_chain"]["duration_s"]) / float(wp[p, "ruckig_chain"]["duration_s"])
+         for p in probs]
+    st = [float(wp[p, "min_time_rest_chain"]["solve_time_s"]) / float(wp[p, "ruckig_chain"]["solve_time_s"])
+          for p in probs]
+    line = f"| wp | min_time_rest_chain | ruckig_chain | 2 | {np.median(d):.3g} | {np.median(st):.3g} |"
+    assert line in md.splitlines(), md
+    assert np.median(d) != 1.0
+    # the CLI headline table prints the same medians (4 significant digits)
+    assert f"{np.median(d):.4g}" in r.output and f"{np.median(st):.4g}" in r.output
     assert "## wp" in md and "Headline" in md and "## Machine" in md
     html = (out / "report.html").read_text()
     assert "data:image/png;base64," in html and "<table>" in html
