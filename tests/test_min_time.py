@@ -3,7 +3,7 @@ the spec, bad input. Oracles: two independent formulations, optitraj.verify, den
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
@@ -269,16 +269,64 @@ def test_python_api_rejects_nan_with_the_field():
     assert "start" in str(e.value)
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(-10, 10), min_size=6, max_size=6), st.floats(0.1, 10), st.floats(0.1, 10),
-       st.booleans())
-def test_random_states_never_crash(vals, vm, am, no_ov):
-    c = MinTimeCase(name="h", start=[vals[:3]], end=[vals[3:]], no_overshoot=no_ov,
-                    limits={"velocity": vm, "acceleration": am})
-    r = solve_case(c, "min_time_fast")
-    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID)
-    if r.ok:
-        assert r.certified and (not no_ov or all(r.metrics["monotone"]))
+@st.composite
+def _p2p_states(draw):
+    """One joint's (start, end, v_max, a_max): a third arbitrary, the rest built to be plannable.
+
+    Why both: arbitrary states are almost all infeasible (boundary speeds above the
+    limits, starts pointing away), which leaves the no-overshoot optimum itself untested.
+    """
+    f = st.floats
+    if draw(st.integers(0, 2)) == 0:
+        vals = draw(st.lists(f(-10, 10), min_size=6, max_size=6))
+        return vals[:3], vals[3:], draw(f(0.1, 10)), draw(f(0.1, 10))
+    D = draw(f(0.5, 5)) * draw(st.sampled_from([-1.0, 1.0]))
+    x0 = draw(f(-2, 2))
+    v0, vf = (np.sign(D) * draw(f(0, 1.5)) for _ in range(2))
+    a0, af = draw(f(-1.5, 1.5)), draw(f(-1.5, 1.5))
+    vm = max(abs(v0), abs(vf)) * 1.1 + draw(f(0.3, 3))
+    am = max(abs(a0), abs(af)) * 1.1 + draw(f(0.3, 5))
+    return [x0, v0, a0], [x0 + D, vf, af], vm, am
+
+
+def _reverses(traj, start, end):
+    """Dense-sampling oracle: does the motion ever move against sign(end - start)?"""
+    t = np.linspace(traj.t0, traj.tf, 20_001)
+    v = traj.sample(t, 1)[:, 0] * np.sign(end[0] - start[0])
+    return bool(np.min(v) < -1e-9 * max(1.0, float(np.max(np.abs(v)))))
+
+
+def test_random_states_never_crash_and_no_overshoot_holds():
+    counts = {"ok": 0, "ok_no_overshoot": 0, "overshoots_without": 0, "total": 0}
+
+    @settings(max_examples=60, deadline=None, derandomize=True, database=None)
+    @given(_p2p_states(), st.sampled_from([True, True, False]))
+    def check(states, no_ov):
+        start, end, vm, am = states
+        c = MinTimeCase(name="h", start=[start], end=[end], no_overshoot=no_ov,
+                        limits={"velocity": vm, "acceleration": am})
+        r = solve_case(c, "min_time_fast")
+        assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID), r.message
+        counts["total"] += 1
+        event(f"{r.status.value}, no_overshoot={no_ov}")
+        if not r.ok:
+            assert r.message  # every refusal carries its reason
+            return
+        assert r.certified
+        _assert_within_case_limits(r.trajectory, c)
+        counts["ok"] += 1
+        if no_ov:
+            counts["ok_no_overshoot"] += 1
+            assert all(r.metrics["monotone"]) and not _reverses(r.trajectory, start, end)
+        else:
+            counts["overshoots_without"] += _reverses(r.trajectory, start, end)
+
+    check()
+    # a real share of the examples exercises the constrained optimum (measured: see counts)
+    assert counts["ok_no_overshoot"] >= 0.12 * counts["total"], counts  # measured 12 of 60
+    assert counts["ok"] >= 0.3 * counts["total"], counts  # measured 26 of 60
+    # ... and without the constraint some optimum does overshoot: the constraint is not idle
+    assert counts["overshoots_without"] >= 1, counts
 
 
 def test_stationary_joint_and_unattained_infimum():
