@@ -172,14 +172,44 @@ def test_compiled_window_bisection_matches_the_numpy_one(monkeypatch):
 
 
 def test_solve_time_excludes_the_baselines_and_one_time_loading():
+    """Structure of the split, not a race: the planner's own stamps bound the reported time.
+
+    The planner (the real fast path) records perf_counter stamps at the end of ``warm_up``
+    and at the start and end of ``plan``; solve_case's clock starts after warm_up and stops
+    after plan, minus the baselines' time. Those orderings hold on any machine at any load.
+    """
     import time
 
-    import optitraj as ot
+    from optitraj.formulations.min_time_overshoot import MinTimeFast
+    from optitraj.solving import solve_case
+
+    calls = []
+
+    class Stamped(MinTimeFast):
+        name = "min_time_fast"
+
+        def warm_up(self):
+            super().warm_up()
+            calls.append(("warm_up", time.perf_counter()))
+
+        def plan(self, case):
+            calls.append(("plan_in", time.perf_counter()))
+            out = super().plan(case)
+            calls.append(("plan_out", time.perf_counter()))
+            return out
 
     case = [c for c in load_spec(SPEC).cases if c.name == "paper_case"][0]  # (runs the baselines)
-    t = time.perf_counter()
-    r = ot.solve(case)
-    wall = time.perf_counter() - t
+    r = solve_case(case, Stamped())
+    t_end = time.perf_counter()
+    assert [c[0] for c in calls] == ["warm_up", "plan_in", "plan_out"]
+    st = dict(calls)
     base = r.solver_stats["baselines_s"]
-    assert base > 0 and r.metrics["baselines"]
-    assert 0 < r.solve_time_s <= wall - base
+    blk = r.metrics["baselines"]
+    assert set(blk) == {"ruckig", "toppra"} and all("solve_time_s" in e for e in blk.values())
+    # the baselines' time covers each baseline's own timed run
+    assert base >= sum(e["solve_time_s"] for e in blk.values()) > 0
+    # lower bound: the timed window contains the whole of plan() minus the baselines
+    assert r.solve_time_s >= st["plan_out"] - st["plan_in"] - base
+    # upper bound: it starts after warm_up ended (one-time loading is outside)
+    assert r.solve_time_s <= t_end - st["warm_up"] - base
+    assert r.solve_time_s > 0

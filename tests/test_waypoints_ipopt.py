@@ -87,15 +87,21 @@ def test_time_vs_smoothness_trade_off():
     assert smooth.metrics["kappa_jerk"] < fast.metrics["kappa_jerk"]
 
 
-def test_faster_than_chained_ruckig_and_structure_is_reused():
+def test_faster_than_chained_ruckig_and_structure_is_reused(monkeypatch):
+    from optitraj.formulations import waypoints_min_time_ipopt as wmi
+
+    # Why an empty cache: the first solve here must build the structure whatever ran before
+    # (the test passes alone and in any order), the next ones of the same shape reuse it
+    monkeypatch.setattr(wmi, "_CACHE", {})
     rng = np.random.default_rng(5)
-    for _ in range(2):
+    for i in range(2):
         q = rng.uniform(-1, 1, (4, 3)).round(3).tolist()
         ours = ot.solve(_case(positions=q))
         ruck = ot.solve(_case(positions=q), "ruckig_chain")
         assert ours.certified and ruck.certified
         assert ours.duration_s < ruck.duration_s
-        assert ours.solver_stats["cached_structure"]  # same (n, M, ...) as earlier tests
+        assert ours.solver_stats["cached_structure"] == (i > 0)
+        assert (ours.solver_stats["build_s"] > 0) == (i == 0)
 
 
 def test_bundled_spec_pareto_point_and_puma_case():
@@ -108,6 +114,11 @@ def test_fast_refinement_is_certified_close_to_thorough_with_fewer_solves(moving
     fast = ot.solve(_case(start_velocity=V0, start_acceleration=A0, refinement="fast"))
     assert fast.status == ot.Status.OPTIMAL and fast.certified and fast.verification.method == "exact"
     thorough = moving_start
-    # measured on the bench family: durations 0.01-0.15 % longer, ~2x fewer IPOPT solves
-    assert fast.duration_s == pytest.approx(thorough.duration_s, rel=5e-3)
+    # measured on the bench family: durations 0.01-0.15 % longer, ~2x fewer IPOPT solves (here
+    # +0.065 %). Why these bounds: both are certified for the same limits and thorough keeps the
+    # better of its polished and shrunk optima, so fast is not shorter; fast divides a limit by
+    # each violation ratio (~1e-3 above 1, measured), and scaling time by s scales v, a, j by
+    # 1/s, 1/s^2, 1/s^3, so a 1e-3 shrink costs at most 0.1 % of duration per round
+    excess = fast.duration_s / thorough.duration_s - 1
+    assert -1e-9 <= excess <= 1.5e-3, excess
     assert len(fast.solver_stats["solves"]) <= len(thorough.solver_stats["solves"])
