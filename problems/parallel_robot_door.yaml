@@ -12,33 +12,33 @@ name: parallel_robot_door
 description: "Paper 001 Tables 5-8: 5/7-degree B-spline door path, jerk/deformation allocation."
 cases:
   - {name: k5_no_opt, kind: door_bspline, degree: 5, objective: none,
-     paper: {max_v_deg_s: 2760, max_a_deg_s2: 2.32e5, max_j_deg_s3: 1.63e7, max_tau_Nm: 97.89}}
+     paper: {max_v_deg_s: 2760, max_a_deg_s2: 2.32e+5, max_j_deg_s3: 1.63e+7, max_tau_Nm: 97.89}}
   - {name: k7_no_opt, kind: door_bspline, degree: 7, objective: none,
-     paper: {max_v_deg_s: 2740, max_a_deg_s2: 1.89e5, max_j_deg_s3: 1.87e7, max_tau_Nm: 103.37}}
+     paper: {max_v_deg_s: 2740, max_a_deg_s2: 1.89e+5, max_j_deg_s3: 1.87e+7, max_tau_Nm: 103.37}}
   - {name: k3_no_opt, kind: door_bspline, degree: 3, objective: none}
   - {name: k5_min_jerk, kind: door_bspline, degree: 5, objective: min_jerk,
-     paper: {T1_s: 0.028, T2_s: 0.097, max_v_deg_s: 1730, max_a_deg_s2: 7.76e4, max_j_deg_s3: 5.48e6, max_tau_Nm: 35.62,
+     paper: {T1_s: 0.028, T2_s: 0.097, max_v_deg_s: 1730, max_a_deg_s2: 7.76e+4, max_j_deg_s3: 5.48e+6, max_tau_Nm: 35.62,
              max_j_change_pct: -66.4, max_tau_change_pct: -36.4, kappa_dz_mm: 11.4}}
   - {name: k7_min_jerk, kind: door_bspline, degree: 7, objective: min_jerk,
-     paper: {T1_s: 0.028, T2_s: 0.097, max_v_deg_s: 1890, max_a_deg_s2: 7.74e4, max_j_deg_s3: 4.25e6, max_tau_Nm: 38.84,
+     paper: {T1_s: 0.028, T2_s: 0.097, max_v_deg_s: 1890, max_a_deg_s2: 7.74e+4, max_j_deg_s3: 4.25e+6, max_tau_Nm: 38.84,
              max_j_change_pct: -77.3, max_tau_change_pct: -37.6, kappa_dz_mm: 11.9}}
   - {name: k5_min_jerk_free, kind: door_bspline, degree: 5, objective: min_jerk, allocation: free}
   - {name: k5_min_deformation, kind: door_bspline, degree: 5, objective: min_deformation,
-     paper: {T1_s: 0.054, T2_s: 0.071, max_v_deg_s: 2530, max_a_deg_s2: 1.79e5, max_j_deg_s3: 1.12e7, max_tau_Nm: 78.19}}
+     paper: {T1_s: 0.054, T2_s: 0.071, max_v_deg_s: 2530, max_a_deg_s2: 1.79e+5, max_j_deg_s3: 1.12e+7, max_tau_Nm: 78.19}}
   - {name: k7_min_deformation, kind: door_bspline, degree: 7, objective: min_deformation,
-     paper: {max_v_deg_s: 3220, max_a_deg_s2: 3.28e5, max_j_deg_s3: 2.45e7, max_tau_Nm: 132.97}}
-  - {name: k5_comprehensive, kind: door_bspline, degree: 5, objective: comprehensive, xi_def: 1.0e5,
-     paper: {T1_s: 0.029, T2_s: 0.096, max_v_deg_s: 1750, max_a_deg_s2: 7.80e4, max_j_deg_s3: 4.93e6, max_tau_Nm: 36.28, kappa_dz_mm: 10}}
-  - {name: k7_comprehensive, kind: door_bspline, degree: 7, objective: comprehensive, xi_def: 1.0e5,
-     paper: {max_v_deg_s: 1930, max_a_deg_s2: 7.81e4, max_j_deg_s3: 3.98e6, max_tau_Nm: 40.15, kappa_dz_mm: 10}}
-  # Table 8: the sweep; the returned trajectory is the paper's chosen xi (6e5 for k5, 5e5 k7),
+     paper: {max_v_deg_s: 3220, max_a_deg_s2: 3.28e+5, max_j_deg_s3: 2.45e+7, max_tau_Nm: 132.97}}
+  - {name: k5_comprehensive, kind: door_bspline, degree: 5, objective: comprehensive, xi_def: 1.0e+5,
+     paper: {T1_s: 0.029, T2_s: 0.096, max_v_deg_s: 1750, max_a_deg_s2: 7.80e+4, max_j_deg_s3: 4.93e+6, max_tau_Nm: 36.28, kappa_dz_mm: 10}}
+  - {name: k7_comprehensive, kind: door_bspline, degree: 7, objective: comprehensive, xi_def: 1.0e+5,
+     paper: {max_v_deg_s: 1930, max_a_deg_s2: 7.81e+4, max_j_deg_s3: 3.98e+6, max_tau_Nm: 40.15, kappa_dz_mm: 10}}
+  # Table 8: the sweep; the returned trajectory is the paper's chosen xi (6e+5 for k5, 5e+5 k7),
   # whose reductions vs no_opt the paper reports as -69.4 % / -72.3 % jerk, -51.4 / -38.9 % torque.
-  - {name: k5_xi_sweep, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
-     paper: {max_j_change_pct: -69.4, max_tau_change_pct: -51.4, max_j_deg_s3: 4.99e6, kappa_dz_mm: 2.4}}
-  - {name: k7_xi_sweep, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
-     paper: {max_j_change_pct: -72.3, max_tau_change_pct: -38.9, max_j_deg_s3: 5.13e6, kappa_dz_mm: 2.9}}
+  - {name: k5_xi_sweep, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
+     paper: {max_j_change_pct: -69.4, max_tau_change_pct: -51.4, max_j_deg_s3: 4.99e+6, kappa_dz_mm: 2.4}}
+  - {name: k7_xi_sweep, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
+     paper: {max_j_change_pct: -72.3, max_tau_change_pct: -38.9, max_j_deg_s3: 5.13e+6, kappa_dz_mm: 2.9}}
   - {name: k5_joint_space, kind: door_bspline, degree: 5, space: joint}
   - {name: k7_joint_space, kind: door_bspline, degree: 7, space: joint}
   # Baseline: TOPP-RA on the k5 no-opt operating-space path with the same joint v/a limits.

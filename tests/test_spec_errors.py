@@ -5,7 +5,7 @@ each must be a prefix of the corresponding reported issue (prefix, so that lists
 kinds may grow), in order, and no other issue may be reported.
 """
 
-import os
+import json
 from pathlib import Path
 
 import pytest
@@ -50,7 +50,21 @@ def test_schema_covers_every_kind():
     sch = json_schema()
     names = {b["$ref"].rsplit("/", 1)[-1] for b in sch["properties"]["cases"]["items"]["oneOf"]}
     assert names == {m.__name__ for m in CASE_MODELS.values()}
-    assert os.path.basename(__file__)  # schema is JSON-serializable
-    import json
+    assert json.loads(json.dumps(sch)) == sch  # plain JSON, nothing lost in serialization
 
-    json.dumps(sch)
+
+def test_schema_accepts_every_bundled_problem_and_rejects_bad_ones():
+    # an independent validator (jsonschema) applies the published schema to the YAML files
+    jsonschema = pytest.importorskip("jsonschema")
+    import yaml
+
+    validator = jsonschema.Draft202012Validator(json.loads(json.dumps(json_schema())))
+    root = Path(__file__).parent.parent / "problems"
+    files = sorted(root.glob("*.yaml"))
+    assert len(files) >= 5
+    for f in files:
+        errors = list(validator.iter_errors(yaml.safe_load(f.read_text())))
+        assert not errors, (f.name, [e.message for e in errors[:3]])
+    for name in ("02_unknown_field", "03_unknown_kind", "10_missing_field", "12_no_cases"):
+        data = yaml.safe_load((GOLDEN / f"{name}.yaml").read_text())
+        assert list(validator.iter_errors(data)), name

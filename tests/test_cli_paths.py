@@ -1,0 +1,165 @@
+"""CLI paths beyond the single-spec solve: a folder of specs (validated before anything is
+written), results downgraded to NOT certified, genuine solver failures, validate and schema -o.
+Real planners and solvers throughout (IPOPT, TOPP-RA, Ruckig)."""
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from optitraj.cli import app
+from optitraj.spec import json_schema
+
+runner = CliRunner()
+ROOT = Path(__file__).parent.parent
+BAD = ROOT / "tests" / "golden" / "bad"
+
+WAYPOINTS = """name: {name}
+cases:
+  - name: {case}
+    kind: waypoints
+    times: [0, 4, 6, 10]
+    positions: [0, 0.87, 1.74, 2.27]
+    degrees: 5
+    limits: {{velocity: 1.0, acceleration: 2.0}}
+"""
+
+REST = """name: rest
+cases:
+  - name: two_joints
+    kind: min_time_p2p
+    start: [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    end: [[1.0, 0.0, 0.0], [-0.5, 0.0, 0.0]]
+    limits: {velocity: 1.0, acceleration: 2.0, position: [[-0.1, 1.1], [-0.6, 1.1]]}
+"""
+
+PAPER = """name: paper
+cases:
+  - name: capped
+    kind: min_time_p2p
+    start: [[1.0, 0.5, 0.52]]
+    end: [[6.4, 2.3, 1.22]]
+    limits: {{velocity: 3.0, acceleration: 4.0{jerk}}}
+    {extra}
+"""
+
+
+def _doc(out):
+    return json.loads((out / "result.json").read_text())
+
+
+def test_solve_folder_validates_every_spec_before_writing_anything(tmp_path):
+    src = tmp_path / "specs"
+    src.mkdir()
+    (src / "a_good.yaml").write_text(WAYPOINTS.format(name="a", case="qa"))
+    (src / "b_bad.yaml").write_text((BAD / "01_negative_limit.yaml").read_text())
+    (src / "c_bad.yaml").write_text((BAD / "06_even_degree.yaml").read_text())
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out)])
+    assert r.exit_code == 2, r.output
+    assert "Traceback" not in r.output
+    # every bad spec is named, with its field: nothing solved, nothing written
+    for name in ("01_negative_limit", "06_even_degree"):
+        for want in (BAD / f"{name}.expected").read_text().splitlines():
+            assert want in r.output, (want, r.output)
+    assert "b_bad.yaml" in r.output and "c_bad.yaml" in r.output
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["specs"]
+
+
+def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
+    src = tmp_path / "specs"
+    src.mkdir()
+    (src / "first.yaml").write_text(WAYPOINTS.format(name="first", case="q1"))
+    (src / "second.yaml").write_text(WAYPOINTS.format(name="second", case="q2")
+                                     .replace("velocity: 1.0", "velocity: 0.5"))
+    (src / "notes.txt").write_text("not a spec")
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out), "--no-plots"])
+    assert r.exit_code == 1, r.output  # the second spec's 0.815625 peak exceeds v = 0.5
+    assert sorted(p.name for p in out.iterdir()) == ["first", "second", "summary.md"]
+    assert _doc(out / "first")["cases"][0]["certified"] is True
+    bad = _doc(out / "second")["cases"][0]
+    assert bad["status"] == "infeasible" and "velocity of q1 reaches 0.815625" in bad["message"]
+    index = (out / "summary.md").read_text()
+    assert "| [first](first/summary.md) | 1 | 1 | – |" in index
+    assert "| [second](second/summary.md) | 1 | 0 | q2 (infeasible) |" in index
+    assert not list(out.glob("*.png")) and not list((out / "first").glob("*.png"))
+
+
+def test_an_optimizer_result_that_fails_the_exact_check_is_not_certified_exit_1(tmp_path):
+    # TOPP-RA enforces its limits at grid points only: its spline's exact peak acceleration
+    # exceeds the limit (ratio 1.0877); status stays the tool's, the certificate says no
+    spec = tmp_path / "rest.yaml"
+    spec.write_text(REST)
+    out = tmp_path / "o"
+    r = runner.invoke(app, ["solve", str(spec), "-o", str(out), "--planner", "toppra", "--no-plots"])
+    assert r.exit_code == 1, r.output
+    c = _doc(out)["cases"][0]
+    assert c["status"] == "optimal" and c["certified"] is False
+    assert "NOT certified: acceleration of q2 reaches 2.1754" in c["message"]
+    v = c["certificate"]["violations"][0]
+    assert v["quantity"] == "acceleration" and v["joint"] == "q2" and v["limit"] == 2.0
+    assert c["max_violation"] == c["certificate"]["worst_ratio"] - 1 > 0.05
+    assert "NO" in (out / "summary.md").read_text()
+    # the same case by the default planner is certified: exit 0
+    r0 = runner.invoke(app, ["solve", str(spec), "-o", str(tmp_path / "ok"), "--no-plots"])
+    assert r0.exit_code == 0, r0.output
+
+
+def test_ipopt_that_cannot_certify_within_its_refinement_cap_is_solver_failed(tmp_path):
+    # real IPOPT on a coarse grid with no refinement round allowed: its answer violates the
+    # velocity limit between grid points, which the exact check finds -> solver_failed
+    spec = tmp_path / "capped.yaml"
+    spec.write_text(PAPER.format(jerk="", extra="grid: 12\n    max_refinements: 0"))
+    out = tmp_path / "o"
+    r = runner.invoke(app, ["solve", str(spec), "-o", str(out), "--planner", "min_time_ipopt",
+                            "--no-plots"])
+    assert r.exit_code == 1, r.output
+    c = _doc(out)["cases"][0]
+    assert c["status"] == "solver_failed" and c["certified"] is False
+    assert "not certified after 0 refinements: velocity of q1 reaches 3.0000" in c["message"]
+    # the refinement rounds are what make it work: the default cap solves and certifies it
+    spec.write_text(PAPER.format(jerk="", extra="grid: 12"))
+    r = runner.invoke(app, ["solve", str(spec), "-o", str(tmp_path / "ok"), "--planner",
+                            "min_time_ipopt", "--no-plots"])
+    assert r.exit_code == 0, r.output
+
+
+def test_an_exception_inside_a_real_baseline_is_solver_failed_with_its_message(tmp_path):
+    # jerk 0.05 cannot brake the 0.52 start acceleration before the velocity limit: Ruckig's
+    # calculate() raises RuckigError; the case becomes solver_failed, the run goes on
+    spec = tmp_path / "j.yaml"
+    spec.write_text(PAPER.format(jerk=", jerk: 0.05", extra="no_overshoot: false"))
+    out = tmp_path / "o"
+    r = runner.invoke(app, ["solve", str(spec), "-o", str(out), "--planner", "ruckig"])
+    assert r.exit_code == 1, r.output
+    c = _doc(out)["cases"][0]
+    assert c["status"] == "solver_failed" and c["certified"] is False and c["duration_s"] is None
+    assert c["message"].startswith("internal error: ruckig.RuckigError:")
+    assert "undercut its minimum velocity limit" in c["message"]
+    assert "Traceback" not in r.output
+    assert not list(out.glob("*.csv"))  # no trajectory, no CSV
+
+
+def test_validate_exit_codes_and_messages(tmp_path):
+    r = runner.invoke(app, ["validate", str(BAD / "19_many_at_once.yaml")])
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    expected = [ln for ln in (BAD / "19_many_at_once.expected").read_text().splitlines() if ln]
+    assert len(expected) == 5
+    for line in expected:  # every problem, with its field path and line (golden prefixes)
+        assert line in r.output, (line, r.output)
+    r = runner.invoke(app, ["validate", str(tmp_path / "missing.yaml")])
+    assert r.exit_code == 2 and "file not found" in r.output
+    good = tmp_path / "g.yaml"
+    good.write_text(WAYPOINTS.format(name="g", case="only"))
+    r = runner.invoke(app, ["validate", str(good)])
+    assert r.exit_code == 0 and "valid — 1 case(s): only" in r.output
+
+
+def test_schema_to_a_file(tmp_path):
+    out = tmp_path / "schema.json"
+    r = runner.invoke(app, ["schema", "-o", str(out)])
+    assert r.exit_code == 0 and "wrote" in r.output
+    assert json.loads(out.read_text()) == json.loads(json.dumps(json_schema()))
+    r = runner.invoke(app, ["schema"])
+    assert json.loads(r.output) == json.loads(out.read_text())
