@@ -1,12 +1,15 @@
 # Two commands on a fresh machine (Python 3.10+ with pip and venv):
 #   make demo   set up .venv, solve every spec in problems/, write results/ (+ summary.md)
 #   make test   set up .venv, run the whole test suite
+# Not part of CI (slow): make mutation [MUTATION_ARGS='--sample 40 -m optitraj/verify.py']
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test setup clean
+.PHONY: demo test setup clean mutation
+
+MUTATION_ARGS ?= --sample 40
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +25,9 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest tests
+
+mutation: $(STAMP)
+	$(BIN)/python scripts/mutation.py $(MUTATION_ARGS)
 
 clean:
 	rm -rf $(VENV) results

@@ -45,7 +45,8 @@ TARGETS: dict[str, list[str]] = {
                                   "certif or ruckig or toppra"],
     "optitraj/trajectory.py": ["tests/test_trajectory.py", "tests/test_certify.py",
                                "tests/test_exact_certificate.py"],
-    "optitraj/batch.py": ["tests/test_batch.py", "-k", "not dask"],
+    # (the process-pool and Dask tests take ~40 s and exercise the executors, not batch.py)
+    "optitraj/batch.py": ["tests/test_batch.py", "-k", "not dask and not killed and not local_pool"],
     "optitraj/report/writers.py": ["tests/test_cli.py", "tests/test_cli_paths.py"],
     "optitraj/spec/loader.py": ["tests/test_spec_errors.py", "tests/test_cli_paths.py",
                                 "tests/test_cli.py", "-k", "not entry_point"],
