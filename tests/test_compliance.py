@@ -67,6 +67,7 @@ def test_obstacle_stops_and_backs_off_in_that_axis_only(results):
     log = r.artifacts["log"]
     m = r.metrics
     assert m["threshold_axes"] == ["y"] and m["eq14_holds"]
+    _check_eq14_and_axes(r, wall_axis=1)
     k = int(np.argmax(log.x[:, 1]))
     assert log.x[k, 1] < 0.05 + 3.3 / 1000.0 + 1e-3  # stopped within the force it may exert
     assert log.x[-1, 1] < log.x[k, 1]  # backed off after the peak
@@ -81,6 +82,7 @@ def test_push_yields_then_rejoins_the_plan(results):
     assert r.ok
     log, m = r.artifacts["log"], r.metrics
     assert m["eq14_holds"] and m["threshold_axes"] == ["z"]
+    _check_eq14_and_axes(r, wall_axis=2)
     during = (log.t > 2.6) & (log.t < 3.45)  # force ramps down from 3.5 s
     assert np.all(np.diff(log.x[during, 2]) > -1e-4)  # moves along +z while pushed (plan: -z)
     assert m["max_yield_along_push_m"] > 0.05
@@ -94,3 +96,30 @@ def test_wall_force_is_a_one_sided_spring():
     w = Wall(axis=1, position=0.05, stiffness=1000.0, damping=0.0)
     assert np.all(w.force(np.array([0, 0.04, 0]), np.zeros(3), 0.0) == 0)
     np.testing.assert_allclose(w.force(np.array([0, 0.052, 0]), np.zeros(3), 0.0), [0, -2.0, 0])
+
+
+def _check_eq14_and_axes(r, wall_axis):
+    """eq. 14 and the threshold axes recomputed from the log, sample by sample, and shown to
+    be non-vacuous: many over-threshold samples on which the PLAN moves into the force (the
+    reference would follow it there without eq. 14)."""
+    log, m = r.artifacts["log"], r.metrics
+    f_min = 2.5  # the spec's admittance f_min (both cases)
+    over_steps, plan_into_force, against = 0, 0, 0
+    for i in range(log.t.size - 1):
+        for j in range(3):
+            f = log.f_meas[i, j]
+            if abs(f) > f_min:
+                step = log.ref[i + 1, j] - log.ref[i, j]  # the step computed from f_meas[i]
+                over_steps += 1
+                plan_into_force += (log.plan[i + 1, j] - log.plan[i, j]) * np.sign(f) < -1e-12
+                against += step * np.sign(f) < -1e-15
+    assert against == 0 and m["eq14_holds"]
+    assert over_steps >= 100 and plan_into_force >= 20, (over_steps, plan_into_force)
+    axes = sorted({"xyz"[j] for j in range(3) if np.any(np.abs(log.f_meas[:, j]) > f_min)})
+    assert m["threshold_axes"] == axes == ["xyz"[wall_axis]]
+    # the true (noise-free) contact force acts only along that axis
+    others = [j for j in range(3) if j != wall_axis]
+    assert np.all(log.f_true[:, others] == 0.0) and np.max(np.abs(log.f_true[:, wall_axis])) > f_min
+    # and the first threshold crossing is the first sample over f_min
+    first = int(np.argmax(np.any(np.abs(log.f_meas) > f_min, axis=1)))
+    assert m["t_threshold_s"] == log.t[first]

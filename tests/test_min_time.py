@@ -147,9 +147,29 @@ def test_endpoint_shift_is_identical_in_normalized_time(spec_results):
 
 def test_sweep_agrees_with_exact_window(spec_results):
     r = next(x for x in spec_results if x.name == "overshoot_sweep")
-    assert r.metrics["sweep_window_agreement"] == 1.0
-    pct = np.array(r.metrics["sweep_overshoot_percent"])
+    m = r.metrics
+    assert m["sweep_window_agreement"] == 1.0
+    pct = np.array(m["sweep_overshoot_percent"])
     assert pct[0] == 0.0 and pct[-1] > 100.0
+    # independently: each swept tm's quintic densely sampled (monotone? overshoot %), and the
+    # exact window's membership, without the planner's own numbers
+    s0, s1 = np.array(PAPER["start"]), np.array(PAPER["end"])
+    tms = np.array(m["sweep_tm_s"])
+    np.testing.assert_allclose(tms, np.geomspace(0.1, 100.0, 300), rtol=1e-15)
+    lo, hi = m["no_overshoot_window_s"]
+    D = s1[0, 0] - s0[0, 0]
+    u = np.linspace(0.0, 1.0, 20_001)
+    for T, mono, p in zip(tms, m["sweep_monotone"], pct):
+        tr = boundary_polynomial(s0, s1, T)
+        x, v = tr.sample(u * T, 0)[:, 0], tr.sample(u * T, 1)[:, 0]
+        dense_pct = 100 * max(0.0, x.max() - s1[0, 0], s0[0, 0] - x.min()) / D
+        assert p >= dense_pct - 1e-9 and p == pytest.approx(dense_pct, abs=1e-6 * max(1, p))
+        if abs(T - hi) > 1e-3 * hi:  # (away from the window's end, where v touches 0)
+            assert mono == bool(v.min() >= -1e-9 * np.abs(v).max()), T
+            assert mono == (lo <= T <= hi), T
+    agree = np.mean([(lo <= T <= hi) == mono for T, mono in zip(tms, m["sweep_monotone"])])
+    assert agree == m["sweep_window_agreement"]
+    assert 0 < sum(m["sweep_monotone"]) < len(tms)  # both sides of the window are swept
 
 
 def test_plain_quintic_overshoots_where_the_optimized_one_does_not(spec_results):

@@ -214,3 +214,31 @@ def test_require_within_limits_makes_a_violation_infeasible():
 def test_bad_motion_gets_a_clear_status(over, status, text):
     res = solve_case(parse_spec(_case(variants=["pv"], **over)).cases[0])
     assert res.status.value == status and text in res.message
+
+
+def test_within_limits_flags_agree_with_the_simulated_arrays(solved):
+    # independent of optitraj.verify: the recorded q, qd, qdd against the case's limits
+    case, res = solved
+    lim = case.numeric_limits().for_joints(3)
+    sims = res.artifacts["simulations"]
+    seen = {True: 0, False: 0}
+    for (var, scen), sim in sims.items():
+        m = res.metrics["mixing"][var][scen]
+        ratios = {"velocity": np.max(np.abs(sim.qd), axis=0) / lim.velocity,
+                  "acceleration": np.max(np.abs(sim.qdd), axis=0) / lim.acceleration}
+        lo, hi = lim.position[:, 0], lim.position[:, 1]
+        c, half = (lo + hi) / 2, (hi - lo) / 2
+        ratios["position"] = np.maximum(np.max(sim.q, axis=0) - c, c - np.min(sim.q, axis=0)) / half
+        within = all(np.all(r <= 1 + 1e-9) for r in ratios.values())
+        assert m["within_limits"] == within, (var, scen, ratios)
+        for k, r in ratios.items():
+            np.testing.assert_allclose(m["ratios"][k], r, atol=1e-6)  # (stored to 6 decimals)
+        assert m["worst_ratio"] == pytest.approx(max(float(np.max(r)) for r in ratios.values()),
+                                                 rel=1e-12)
+        late = sim.t >= sim.t[0] + m["transient_s"]
+        within_late = (np.all(np.abs(sim.qd[late]) <= lim.velocity * (1 + 1e-9))
+                       and np.all(np.abs(sim.qdd[late]) <= lim.acceleration * (1 + 1e-9))
+                       and np.all((sim.q[late] >= lo - 1e-9 * half) & (sim.q[late] <= hi + 1e-9 * half)))
+        assert m["within_limits_after_transient"] == bool(within_late), (var, scen)
+        seen[within] += 1
+    assert seen[True] >= 3 and seen[False] >= 3  # both outcomes occur: the flag is not constant
