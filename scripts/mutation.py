@@ -74,10 +74,26 @@ def _is_docstring(node: ast.AST, parent: ast.AST | None) -> bool:
             and isinstance(node.value.value, str))
 
 
+def _annotation_nodes(tree: ast.Module) -> set[int]:
+    """ids of every node inside a type annotation (never evaluated: postponed annotations)."""
+    roots = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.AnnAssign):
+            roots.append(node.annotation)
+        elif isinstance(node, ast.arg) and node.annotation is not None:
+            roots.append(node.annotation)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.returns is not None:
+            roots.append(node.returns)
+    return {id(n) for r in roots for n in ast.walk(r)}
+
+
 def _sites(tree: ast.Module) -> list[tuple[ast.AST, str, object]]:
     """Every (node, kind, replacement-maker) of the module, in a deterministic order."""
     out = []
+    skip = _annotation_nodes(tree)
     for node in ast.walk(tree):
+        if id(node) in skip:
+            continue
         if isinstance(node, ast.BinOp) and type(node.op) in _SWAP_BIN:
             out.append((node, f"binop {type(node.op).__name__}->{_SWAP_BIN[type(node.op)].__name__}",
                         lambda n: setattr(n, "op", _SWAP_BIN[type(n.op)]())))
@@ -166,18 +182,71 @@ def _copy_repo(dst: Path) -> None:
             shutil.copy2(src, dst / name)
 
 
-def _run_tests(work: Path, args: list[str], timeout: float) -> tuple[str, float]:
-    env = {**os.environ, "PYTHONPATH": str(work), "PYTHONDONTWRITEBYTECODE": "1"}
+_PRELOAD = ("numpy", "scipy.interpolate", "scipy.integrate", "scipy.optimize", "casadi", "cvxpy",
+            "pydantic", "matplotlib.pyplot", "typer", "rich", "hypothesis", "yaml", "toppra",
+            "ruckig", "pytest")
+
+
+def _preload() -> None:
+    """Import the heavy third-party packages once; each forked test run then starts warm.
+
+    Why: on a loaded machine these imports take seconds, as long as the tests themselves. The
+    project's own modules are NOT imported here, so every child imports the mutated copy.
+    """
+    import importlib
+
+    for name in _PRELOAD:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001 - an optional package simply is not preloaded
+            pass
+
+
+def _run_tests(work: Path, args: list[str], timeout: float, fork: bool = True) -> tuple[str, float]:
     t = time.perf_counter()
-    try:
-        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                            "-p", "no:randomly", *args], cwd=work, env=env, timeout=timeout,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        outcome = "survived" if r.returncode == 0 else ("killed" if r.returncode == 1 else
-                                                        f"killed (pytest exit {r.returncode})")
-    except subprocess.TimeoutExpired:
-        outcome = "killed (timeout)"
-    return outcome, time.perf_counter() - t
+    pytest_args = ["-x", "-q", "-p", "no:cacheprovider", *args]
+    env = {**os.environ, "PYTHONPATH": str(work), "PYTHONDONTWRITEBYTECODE": "1"}
+    if not fork:
+        try:
+            r = subprocess.run([sys.executable, "-m", "pytest", *pytest_args], cwd=work, env=env,
+                               timeout=timeout, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            code = r.returncode
+        except subprocess.TimeoutExpired:
+            return "killed (timeout)", time.perf_counter() - t
+    else:
+        pid = os.fork()
+        if pid == 0:  # child: own process group (its own subprocesses die with it on timeout)
+            code = 3
+            try:
+                os.setsid()
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, 1)
+                os.dup2(devnull, 2)
+                os.environ.update(env)
+                os.chdir(work)
+                sys.path.insert(0, str(work))
+                import pytest
+
+                code = int(pytest.main(pytest_args))
+            finally:
+                os._exit(code)
+        deadline = time.monotonic() + timeout
+        while True:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                code = os.waitstatus_to_exitcode(status)
+                break
+            if time.monotonic() > deadline:
+                try:
+                    os.killpg(pid, 9)
+                except ProcessLookupError:
+                    pass
+                os.waitpid(pid, 0)
+                return "killed (timeout)", time.perf_counter() - t
+            time.sleep(0.05)
+    if code == 0:
+        return "survived", time.perf_counter() - t
+    return ("killed" if code == 1 else f"killed (exit {code})"), time.perf_counter() - t
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -188,9 +257,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout-factor", type=float, default=3.0,
                     help="per-mutant timeout = factor x the unmutated run + 20 s")
     ap.add_argument("--list", action="store_true", help="list the mutants, run nothing")
+    ap.add_argument("--no-fork", action="store_true",
+                    help="a fresh interpreter per mutant (slower; default forks a preloaded one)")
     ap.add_argument("--json", type=Path, default=ROOT / "results" / "mutation" / "mutation.json")
     args = ap.parse_args(argv)
     modules = args.module or list(TARGETS)
+    fork = hasattr(os, "fork") and not args.no_fork
+    if fork and not args.list:
+        _preload()
     summary: dict[str, dict] = {}
     with tempfile.TemporaryDirectory(prefix="optitraj-mutation-") as tmp:
         work = Path(tmp)
@@ -210,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
             original = target.read_text()
             # the unmutated module as unparsed (comments dropped) must pass: else no verdicts
             target.write_text(ast.unparse(ast.parse(original)))
-            outcome, base_s = _run_tests(work, TARGETS[mod], timeout=1800)
+            outcome, base_s = _run_tests(work, TARGETS[mod], timeout=1800, fork=fork)
             if outcome != "survived":
                 target.write_text(original)
                 print(f"{mod}: the unmutated tests FAIL ({outcome}); skipped", flush=True)
@@ -223,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 for i, m in enumerate(chosen, 1):
                     target.write_text(m.source)
-                    outcome, dt = _run_tests(work, TARGETS[mod], timeout)
+                    outcome, dt = _run_tests(work, TARGETS[mod], timeout, fork=fork)
                     results.append({"line": m.line, "kind": m.kind, "index": m.index,
                                     "outcome": outcome, "seconds": round(dt, 1)})
                     mark = "." if outcome.startswith("killed") else "S"
