@@ -43,6 +43,64 @@ def test_sweep_parsing_and_validation():
     assert "limits.velocity: must be > 0" in str(info.value)
 
 
+def test_set_path_and_task_expansion():
+    from optitraj.batch import set_path
+
+    d = {"limits": {"velocity": 1.0, "acceleration": 2.0}, "positions": [[0, 1], [2, 3]]}
+    set_path(d, "limits.velocity", 0.5)
+    set_path(d, "positions[1][0]", 9)
+    set_path(d, "new.deep.value", 3)
+    assert d == {"limits": {"velocity": 0.5, "acceleration": 2.0}, "positions": [[0, 1], [9, 3]],
+                 "new": {"deep": {"value": 3}}}
+    with pytest.raises(IndexError):
+        set_path(d, "positions[5]", 1)
+    # the product of two sweeps over every selected case, each task validated and keyed
+    tasks = build_tasks(JOINT, [Sweep.parse("limits.velocity=1.0,2.0"),
+                                Sweep.parse("limits.acceleration=3.0,4.0,5.0")],
+                        cases=["quintic", "septic"])
+    assert len(tasks) == 12 and len({t.key for t in tasks}) == 12
+    q = [t for t in tasks if t.case["name"] == "quintic"]
+    assert [(t.params["limits.velocity"], t.params["limits.acceleration"]) for t in q] == \
+        [(v, a) for v in (1.0, 2.0) for a in (3.0, 4.0, 5.0)]
+    for t in q:  # the swept fields changed, nothing else
+        assert t.case["limits"] == {"position": [-2.7925268, 2.7925268],
+                                    "velocity": t.params["limits.velocity"],
+                                    "acceleration": t.params["limits.acceleration"]}
+        assert t.case["positions"] == [0, 0.87, 1.74, 2.27] and t.spec_name == "puma560_polynomial_joint"
+    with pytest.raises(UserError, match="no case named nope"):
+        build_tasks(JOINT, [], cases=["nope"])
+    with pytest.raises(SpecError, match="cannot set this path"):
+        build_tasks(JOINT, [Sweep.parse("positions[9]=1")], cases=["quintic"])
+    assert [t.params for t in build_tasks(JOINT, [], cases=["cubic"])] == [{}]
+
+
+def test_records_table_and_summary_files(tmp_path):
+    from optitraj.batch import records_table, write_summary
+
+    recs = [{"key": "a__1", "case": "a", "status": "optimal", "certified": True, "duration_s": 2.5,
+             "objective": 2.5, "solve_time_s": 0.01, "max_violation": 0.0,
+             "params": {"limits.velocity": 0.5},
+             "metrics": {"kappa_jerk": 1.25, "max_peak_velocity": 0.4,
+                         "max_peak_acceleration": 0.3, "max_peak_jerk": 0.2}},
+            {"key": "a__2", "case": "a", "status": "infeasible", "certified": False,
+             "duration_s": None, "params": {"limits.velocity": 0.25}, "metrics": {}}]
+    assert records_table(recs).splitlines() == [
+        "limits.velocity,key,case,status,certified,duration_s,objective,solve_time_s,"
+        "max_violation,kappa_jerk,max_peak_velocity,max_peak_acceleration,max_peak_jerk",
+        "0.5,a__1,a,optimal,True,2.5,2.5,0.01,0.0,1.25,0.4,0.3,0.2",
+        "0.25,a__2,a,infeasible,False,,,,,,,,"]
+    write_summary(recs, tmp_path, "spec.yaml")
+    md = (tmp_path / "batch.md").read_text().splitlines()
+    assert md[:6] == ["# batch: spec.yaml", "", "2 solves, 1 certified.", "",
+                      "| limits.velocity | case | status | duration s | κ_jerk | certified |",
+                      "|---|---|---|---|---|---|"]
+    assert md[6:8] == ["| 0.5 | a | optimal | 2.5 | 1.25 | yes |",
+                       "| 0.25 | a | infeasible | – | – | NO |"]
+    assert "![sweep](batch.png)" in md and (tmp_path / "batch.png").stat().st_size > 1000
+    assert (tmp_path / "batch.csv").read_text() == records_table(recs)
+    assert not list(tmp_path.glob(".batch.*"))  # no temporary file left behind
+
+
 def test_local_pool_equals_in_process(tmp_path):
     tasks = build_tasks(JOINT, [Sweep.parse("limits.velocity=0.5:1.5:3")])
     a = run_batch(tasks, tmp_path / "a", LocalExecutor(1))
