@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import ast
 import copy
+import hashlib
 import json
 import os
 import random
@@ -260,8 +261,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-fork", action="store_true",
                     help="a fresh interpreter per mutant (slower; default forks a preloaded one)")
     ap.add_argument("--json", type=Path, default=ROOT / "results" / "mutation" / "mutation.json")
+    ap.add_argument("--rerun", type=Path, metavar="JSON",
+                    help="re-run only the survivors of an earlier run (same module sources), "
+                         "e.g. after adding tests; the other verdicts are kept")
     args = ap.parse_args(argv)
-    modules = args.module or list(TARGETS)
+    previous = json.loads(args.rerun.read_text()) if args.rerun else {}
+    modules = args.module or (list(previous) if previous else list(TARGETS))
     fork = hasattr(os, "fork") and not args.no_fork
     if fork and not args.list:
         _preload()
@@ -272,7 +277,15 @@ def main(argv: list[str] | None = None) -> int:
         for mod in modules:
             all_m = mutants(mod)
             chosen = all_m
-            if args.sample and len(all_m) > args.sample:
+            digest = hashlib.sha1((ROOT / mod).read_bytes()).hexdigest()
+            prev = previous.get(mod)
+            if prev is not None:
+                if prev.get("sha1") not in (None, digest):
+                    print(f"{mod}: changed since the earlier run; --rerun skipped it", flush=True)
+                    continue
+                again = {r["index"] for r in prev["survivors"]}
+                chosen = [m for m in all_m if m.index in again]
+            elif args.sample and len(all_m) > args.sample:
                 chosen = sorted(random.Random(f"{args.seed}:{mod}").sample(all_m, args.sample),
                                 key=lambda m: m.index)
             if args.list:
@@ -304,9 +317,14 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"  [{i}/{len(chosen)}] {mark} line {m.line}: {m.kind} ({dt:.0f} s)", flush=True)
             finally:
                 target.write_text(original)
+            if prev is not None:  # keep the earlier verdicts of the mutants not re-run
+                redone = {r["index"] for r in results}
+                results = sorted([r for r in prev["results"] if r["index"] not in redone] + results,
+                                 key=lambda r: r["index"])
             killed = sum(r["outcome"].startswith("killed") for r in results)
-            summary[mod] = {"mutants": len(chosen), "of": len(all_m), "killed": killed,
-                            "kill_rate": killed / len(chosen) if chosen else None,
+            summary[mod] = {"mutants": len(results), "of": len(all_m), "killed": killed,
+                            "kill_rate": killed / len(results) if results else None,
+                            "sha1": digest, "seed": args.seed, "sample": args.sample,
                             "survivors": [r for r in results if r["outcome"] == "survived"],
                             "results": results}
     if args.list:
