@@ -90,3 +90,73 @@ def test_sampled_verification_is_labelled():
     v = verify(s, Limits(velocity=2.5))
     assert v.method == "sampled" and v.resolution == pytest.approx(0.01)
     assert not v.certified and v.violations[0].time == 0.0
+
+
+def test_limits_validation_broadcast_and_dict():
+    with pytest.raises(ValueError, match="lower < upper"):
+        Limits(position=[[1.0, 0.0]])
+    with pytest.raises(ValueError, match="position limits must be"):
+        Limits(position=[0.0, 1.0, 2.0])
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="velocity limits must be > 0"):
+            Limits(velocity=[1.0, bad])
+    lim = Limits(position=[-1.0, 2.0], velocity=3.0, jerk=[4.0, 5.0])
+    b = lim.for_joints(2)
+    assert b.position.tolist() == [[-1.0, 2.0], [-1.0, 2.0]] and b.velocity.tolist() == [3.0, 3.0]
+    assert b.acceleration is None and b.jerk.tolist() == [4.0, 5.0]
+    assert b.to_dict() == {"position": [[-1.0, 2.0], [-1.0, 2.0]], "velocity": [3.0, 3.0],
+                           "acceleration": None, "jerk": [4.0, 5.0]}
+    assert Limits().empty and not lim.empty
+    with pytest.raises(ValueError):  # read-only: a certificate's limits cannot be edited
+        b.velocity[0] = 10.0
+
+
+def test_violation_messages_and_the_verification_record():
+    # q1 = 3 t^2 - 2 t^3 on [0, 1] (rest to rest, peak velocity 1.5 at t = 0.5)
+    tr = Trajectory([0.0, 1.0], [[[0.0, 0.0, 3.0, -2.0], [0.5, 0.0, 0.0, 0.0]]], ("a", "b"))
+    v = verify(tr, Limits(position=[[-0.5, 0.8], [-1.0, 1.0]], velocity=[1.2, 1.0],
+                          acceleration=10.0, jerk=[20.0, 1.0]))
+    assert not v.certified and v.method == "exact" and v.resolution is None
+    msgs = [x.describe() for x in v.violations]
+    # worst first: position (1 - 0.15) / 0.65 = 1.3077 (distance from the range centre over
+    # the half-range), then velocity 1.5 / 1.2 = 1.25
+    assert msgs == ["position of a reaches 1 at t=1 s, outside its limit 0.8",
+                    "velocity of a reaches 1.5 at t=0.5 s, limit 1.2 (ratio 1.25)"]
+    pos = v.violations[0]
+    assert pos.ratio == pytest.approx((1.0 - 0.15) / 0.65) and pos.limit == 0.8
+    low = verify(tr, Limits(position=[[0.2, 2.0], [-1.0, 1.0]]))
+    assert low.violations[0].describe() == "position of a reaches 0 at t=0 s, outside its limit 0.2"
+    assert v.worst_ratio == pytest.approx(0.85 / 0.65) and v.max_violation == pytest.approx(0.2 / 0.65)
+    d = v.to_dict()
+    assert d["certified"] is False and d["method"] == "exact" and d["resolution_s"] is None
+    assert d["peaks"]["velocity"] == pytest.approx([1.5, 0.0])
+    assert d["peak_times"]["velocity"][0] == pytest.approx(0.5)
+    assert d["position_range"] == [pytest.approx([0.0, 0.5]), pytest.approx([1.0, 0.5])]
+    assert d["ratios"]["jerk"] == pytest.approx([12.0 / 20.0, 0.0])
+    assert [x["quantity"] for x in d["violations"]] == ["position", "velocity"]
+    ok = verify(tr, Limits(velocity=1.5))
+    assert ok.certified and ok.violations == () and ok.max_violation == 0.0
+    assert ok.worst_ratio == pytest.approx(1.0)
+
+
+def test_continuity_and_condition_checks():
+    # two pieces that join in position but not in velocity (1 vs 2)
+    tr = Trajectory([0.0, 1.0, 2.0], [[[0.0, 1.0]], [[1.0, 2.0]]])
+    assert verify(tr, continuity_order=0).certified
+    bad = verify(tr, continuity_order=1)
+    assert not bad.certified and bad.condition_error == pytest.approx(0.5)
+    assert bad.notes == ("conditions/continuity not met: max relative error 0.5",)
+    assert verify(tr, continuity_order=[0]).certified and not verify(tr, continuity_order=[1]).certified
+    c = [(2.0, 0, np.array([3.0])), (0.5, 1, np.array([np.nan]))]
+    assert verify(tr, conditions=c).certified
+    off = verify(tr, conditions=[(2.0, 0, np.array([3.3]))])
+    assert off.condition_error == pytest.approx(0.3 / 3.3) and not off.certified  # relative to 3.3
+
+
+def test_time_scale_to_fit_is_the_exact_stretch():
+    tr = waypoint_polynomial([0, 4, 6, 10], [0, 0.87, 1.74, 2.27], 5)
+    v = verify(tr, Limits(velocity=2.0, acceleration=0.5, jerk=0.1))
+    r = {k: float(np.max(x)) for k, x in v.ratios.items()}
+    assert time_scale_to_fit(v) == pytest.approx(max(r["velocity"], r["acceleration"] ** 0.5,
+                                                     r["jerk"] ** (1 / 3)))
+    assert time_scale_to_fit(verify(tr, Limits(velocity=10.0))) == 1.0
