@@ -93,3 +93,66 @@ def test_toppra_output_is_certified_exactly():
 def test_unsupported_object_is_a_type_error():
     with pytest.raises(TypeError, match="cannot certify"):
         certify(object(), Limits())
+
+
+def test_toppra_const_accel_is_converted_exactly_and_certified():
+    # ParametrizeConstAccel: a cubic path spline composed with piecewise-quadratic s(t),
+    # converted to degree-6 pieces; compared with toppra's own evaluation, knots included
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    from optitraj.certification import toppra_to_trajectory
+
+    way = np.array([[0.0, 0.0], [0.5, 0.3], [1.0, -0.2], [1.2, 0.4], [0.7, 0.1]])
+    path = ta.SplineInterpolator(np.linspace(0, 1, 5), way)
+    inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.array([[-1, 1], [-1, 1]])),
+                        constraint.JointAccelerationConstraint(np.array([[-2, 2], [-2, 2]]))],
+                       path, gridpoints=np.linspace(0, 1, 38), parametrizer="ParametrizeConstAccel")
+    out = inst.compute_trajectory()
+    tr = toppra_to_trajectory(out, ("a", "b"))
+    assert tr.joint_names == ("a", "b") and tr.coeffs.shape[2] == 7
+    assert tr.t0 == 0.0 and tr.tf == pytest.approx(out.duration, rel=1e-12)
+    # 37 grid intervals, 3 of them cut where s(t) crosses an interior knot of the path spline
+    assert tr.n_segments == 37 + 3
+    t = np.union1d(np.linspace(0, out.duration, 4001), tr.breaks)
+    for k in range(3):
+        np.testing.assert_allclose(tr.sample(t, k), out(t, k), atol=1e-9)
+    v = certify(out, Limits(velocity=1.0, acceleration=2.0))
+    assert v.method == "exact"
+    # the acceleration jumps at the grid points: the dense set includes the left limits
+    td = np.union1d(t, tr.breaks[1:] - 1e-11)
+    dense = [np.max(np.abs(out(td, k)), axis=0) for k in (1, 2)]
+    np.testing.assert_allclose(v.peaks["velocity"], dense[0], rtol=1e-6)
+    np.testing.assert_allclose(v.peaks["acceleration"], dense[1], rtol=1e-6)
+    assert v.peaks["velocity"].min() >= 0.0 and np.all(v.peaks["velocity"] >= dense[0] * (1 - 1e-12))
+
+
+def test_certify_accepts_every_input_form(tmp_path):
+    from optitraj.trajectory import SampledTrajectory, Trajectory
+
+    tr = Trajectory([0.0, 2.0], [[[0.0, 0.0, 0.75, -0.25]]], ("j",))  # rest to rest 0 -> 1
+    lim = Limits(velocity=0.75, acceleration=1.5)
+    direct = certify(tr, lim)
+    assert direct.method == "exact" and direct.certified
+    assert direct.peaks["velocity"][0] == pytest.approx(0.75)
+    # a dict of spec fields, and a YAML file in degrees (converted to SI)
+    assert certify(tr, {"velocity": 0.7}).violations[0].ratio == pytest.approx(0.75 / 0.7)
+    f = tmp_path / "lim.yaml"
+    f.write_text("units: deg\nvelocity: 40.0\n")  # 40 deg/s = 0.698 rad/s
+    v = certify(tr, f)
+    assert not v.certified and v.violations[0].limit == pytest.approx(40 * np.pi / 180)
+    f.write_text("velocity: [1.0, 2.0]\n")  # two values for one joint
+    with pytest.raises(Exception, match="velocity"):
+        certify(tr, f)
+    # a sampled trajectory is checked over its samples, labelled with their resolution
+    t = np.linspace(0, 2, 201)
+    s = SampledTrajectory(t, tr.sample(t, 0), tr.sample(t, 1), tr.sample(t, 2), tr.sample(t, 3))
+    vs = certify(s, lim)
+    assert vs.method == "sampled" and vs.resolution == pytest.approx(0.01)
+    assert vs.peaks["velocity"][0] == pytest.approx(0.75)  # t = 1 is a sample
+    # a CSV path
+    tr.to_csv(tmp_path / "t.csv", dt=0.01)
+    vc = certify(tmp_path / "t.csv", lim)
+    assert vc.method == "sampled" and vc.peaks["velocity"][0] == pytest.approx(0.75, rel=1e-12)
+    assert certify(tr).certified and certify(tr).ratios == {}
