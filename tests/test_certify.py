@@ -156,3 +156,31 @@ def test_certify_accepts_every_input_form(tmp_path):
     vc = certify(tmp_path / "t.csv", lim)
     assert vc.method == "sampled" and vc.peaks["velocity"][0] == pytest.approx(0.75, rel=1e-12)
     assert certify(tr).certified and certify(tr).ratios == {}
+
+
+def test_ruckig_unsynchronized_dofs_hold_their_end_state():
+    # without synchronization each DoF finishes at its own time; the short one then holds its
+    # target (at rest, or moving on at its target velocity), a DoF already there never moves
+    n = 3
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = [0.0, 0.0, 0.4], [0.2, 2.0, 0.4]
+    inp.target_velocity = [0.0, 0.0, 0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
+    inp.synchronization = ruckig.Synchronization.No
+    tr = ruckig.Trajectory(n)
+    assert ruckig.Ruckig(n).calculate(inp, tr) in (ruckig.Result.Working, ruckig.Result.Finished)
+    T = ruckig_to_trajectory(tr, ("a", "b", "c"))
+    assert T.joint_names == ("a", "b", "c") and T.tf == pytest.approx(tr.duration, rel=1e-12)
+    ts = np.union1d(np.linspace(0, tr.duration, 1999), T.breaks)
+    ref = np.array([tr.at_time(t) for t in ts])
+    for k in range(3):
+        np.testing.assert_allclose(T.sample(ts, k), ref[:, k, :], atol=1e-9)
+    t_a = float(sum(tr.profiles[0][0].t))  # DoF a (7 phases, no brake) is done long before b
+    assert t_a < 0.5 * tr.duration
+    late = ts > t_a + 1e-9
+    np.testing.assert_allclose(T.sample(ts[late], 0)[:, 0], 0.2, atol=1e-12)
+    np.testing.assert_allclose(T.sample(ts[late], 1)[:, 0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(T.sample(ts, 0)[:, 2], 0.4, atol=1e-12)
+    v = certify(tr, Limits(velocity=1.0, acceleration=2.0, jerk=10.0))
+    assert v.certified and v.method == "exact"
+    assert v.peaks["jerk"].tolist() == pytest.approx([10.0, 10.0, 0.0])
