@@ -42,7 +42,8 @@ ROOT = Path(__file__).resolve().parent.parent
 TARGETS: dict[str, list[str]] = {
     "optitraj/verify.py": ["tests/test_verify.py", "tests/test_exact_certificate.py",
                            "tests/test_certify.py"],
-    "optitraj/certification.py": ["tests/test_certify.py", "tests/test_cli.py", "-k",
+    "optitraj/certification.py": ["tests/test_certify.py", "tests/test_cli.py",
+                                  "tests/test_waypoints_min_time.py", "-k",
                                   "certif or ruckig or toppra"],
     "optitraj/trajectory.py": ["tests/test_trajectory.py", "tests/test_certify.py",
                                "tests/test_exact_certificate.py"],

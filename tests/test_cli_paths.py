@@ -163,3 +163,55 @@ def test_schema_to_a_file(tmp_path):
     assert json.loads(out.read_text()) == json.loads(json.dumps(json_schema()))
     r = runner.invoke(app, ["schema"])
     assert json.loads(r.output) == json.loads(out.read_text())
+
+
+def _g(x, nd=4):
+    return "–" if x is None else f"{x:.{nd}g}"
+
+
+def test_summary_markdown_rows_match_result_json(tmp_path):
+    spec = tmp_path / "two.yaml"
+    spec.write_text("""name: two
+cases:
+  - name: ok
+    kind: waypoints
+    paper: {max_peak_velocity: 0.8156, max_peak_acceleration: 1.2528}
+    times: [0, 4, 6, 10]
+    positions: [0, 0.87, 1.74, 2.27]
+    degrees: 5
+    limits: {velocity: 1.0, acceleration: 2.0}
+  - name: slow
+    kind: waypoints
+    times: [0, 4, 6, 10]
+    positions: [0, 0.87, 1.74, 2.27]
+    degrees: 5
+    limits: {velocity: 0.5, acceleration: 2.0}
+""")
+    out = tmp_path / "o"
+    r = runner.invoke(app, ["solve", str(spec), "-o", str(out)])
+    assert r.exit_code == 1, r.output
+    doc = _doc(out)
+    md = (out / "summary.md").read_text().splitlines()
+    assert md[0] == "# two" and md[2].startswith(f"Spec: `{spec}` — optitraj ")
+    for c in doc["cases"]:
+        m = c["metrics"]
+        cert = "yes" if c["certified"] else "NO"
+        row = (f"| {c['name']} | {c['method']} | {c['status']} | {_g(c['duration_s'])} | "
+               f"{_g(m['max_peak_velocity'])} | {_g(m['max_peak_acceleration'])} | "
+               f"{_g(m['max_peak_jerk'])} | {_g(m['kappa_jerk'])} | {cert} | exact |")
+        assert row in md, (row, md)
+        assert f"![{c['name']}]({c['name']}.png)" in md
+        assert (out / f"{c['name']}.png").stat().st_size > 1000
+    ok = doc["cases"][0]
+    ours = ok["metrics"]["max_peak_velocity"]
+    diff = 100.0 * (ours - 0.8156) / 0.8156
+    assert f"| ok | max_peak_velocity | 0.8156 | {ours:.6g} | {diff:+.3g} % |" in md
+    slow = doc["cases"][1]
+    assert f"- **slow**: {slow['message']} — suggestion: {slow['suggestion']}" in md
+    assert "## Notes" in md and "## Beside the paper's printed numbers" in md
+    # the exact coefficients are written beside the CSV and reload to the same peaks
+    from optitraj.trajectory import Trajectory
+    from optitraj.verify import exact_peaks
+
+    tj = Trajectory.from_dict(json.loads((out / "ok.trajectory.json").read_text()))
+    assert float(exact_peaks(tj)["velocity"][0]) == ok["peaks"]["velocity"][0]
