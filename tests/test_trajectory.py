@@ -131,3 +131,106 @@ def test_sampled_estimates_derivatives():
     assert s.estimated == ("velocity", "acceleration", "jerk")
     np.testing.assert_allclose(s.velocity[:, 0], np.cos(t), atol=1e-6)
     assert s.resolution == pytest.approx(1 / 2000)
+
+
+def test_concatenate_pads_shifts_and_checks_joints():
+    from optitraj.trajectory import concatenate
+
+    a = Trajectory([0.0, 1.0], [[[0.0, 1.0], [1.0, 0.0]]], ("x", "y"))               # linear
+    b = Trajectory([5.0, 6.0, 8.0], np.arange(2 * 2 * 4, dtype=float).reshape(2, 2, 4))  # cubic
+    c = concatenate([a, b])
+    assert c.joint_names == ("x", "y") and c.coeffs.shape == (3, 2, 4)
+    np.testing.assert_array_equal(c.breaks, [0.0, 1.0, 2.0, 4.0])
+    np.testing.assert_array_equal(c.coeffs[0], [[0.0, 1.0, 0, 0], [1.0, 0.0, 0, 0]])
+    np.testing.assert_array_equal(c.coeffs[1:], b.coeffs)
+    t = np.linspace(0.0, 0.99, 7)
+    np.testing.assert_allclose(c.sample(t), a.sample(t))
+    np.testing.assert_allclose(c.sample(t + 1.0 + 0.001), b.sample(t + 5.001))
+    with pytest.raises(ValueError, match="same number of joints"):
+        concatenate([a, Trajectory([0.0, 1.0], np.zeros((1, 1, 2)))])
+    with pytest.raises(ValueError, match="nothing"):
+        concatenate([])
+
+
+def test_sampled_trajectory_validation_grid_shift_and_dict():
+    t = np.linspace(0.0, 2.0, 21)
+    s = SampledTrajectory(t, np.c_[t, t**2], joint_names=("a", "b"))
+    assert s.n_joints == 2 and s.t0 == 0.0 and s.tf == 2.0 and s.duration == 2.0
+    with pytest.raises(ValueError, match="3 joint names for 2 joints"):
+        SampledTrajectory(t, np.c_[t, t], joint_names=("a", "b", "c"))
+    with pytest.raises(ValueError, match="rows"):
+        SampledTrajectory(t, np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="shape"):
+        SampledTrajectory(t, np.c_[t, t], np.zeros((21, 3)))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        SampledTrajectory([0.0, 0.0, 1.0], [0.0, 1.0, 2.0])
+    np.testing.assert_array_equal(s.time_grid(), t)
+    g = s.time_grid(dt=0.3)
+    assert g.size == 8 and g[0] == 0.0 and g[-1] == 2.0  # ceil(2 / 0.3) + 1
+    assert s.time_grid(n=5).tolist() == [0.0, 0.5, 1.0, 1.5, 2.0]
+    sh = s.shifted(3.0)
+    np.testing.assert_allclose(sh.t, t + 3.0)
+    np.testing.assert_array_equal(sh.position, s.position)
+    np.testing.assert_array_equal(sh.velocity, s.velocity)
+    assert sh.joint_names == ("a", "b")
+    d = s.to_dict()
+    assert d["type"] == "sampled" and d["joint_names"] == ["a", "b"]
+    assert d["estimated"] == ["velocity", "acceleration", "jerk"]
+    np.testing.assert_allclose(d["velocity"], np.c_[np.ones(21), 2 * t], atol=1e-12)
+    # interpolation between samples, held outside (derivatives 0 there)
+    np.testing.assert_allclose(s.sample(0.05), [0.05, 0.005])  # halfway between 0 and 0.01
+    np.testing.assert_allclose(s.sample(np.array([-1.0, 3.0]), 1), 0.0)
+    np.testing.assert_allclose(s(np.array([3.0])), [[2.0, 4.0]])
+    with pytest.raises(ValueError, match="orders 0..3"):
+        s.sample(0.5, 4)
+
+
+def test_trajectory_properties_grid_and_segments():
+    tr = Trajectory([1.0, 2.0, 4.0], [[[1.0, 2.0, 0.0, 0.0]], [[3.0, 0.0, 0.0, 5.0]]])
+    assert (tr.n_joints, tr.n_segments, tr.t0, tr.tf, tr.duration) == (1, 2, 1.0, 4.0, 3.0)
+    np.testing.assert_array_equal(tr.durations, [1.0, 2.0])
+    np.testing.assert_array_equal(tr.segment_degrees, [1, 3])
+    np.testing.assert_array_equal(tr.segment_index(np.array([0.0, 1.0, 1.99, 2.0, 4.0, 9.0])),
+                                  [0, 0, 0, 1, 1, 1])
+    g = tr.time_grid(dt=0.7)
+    assert g[0] == 1.0 and g[-1] == 4.0 and 2.0 in g and np.max(np.diff(g)) <= 0.7
+    assert tr.time_grid(n=4).tolist() == [1.0, 2.0, 3.0, 4.0]
+    g0 = tr.time_grid()  # default: 1000 steps over the duration (+1 from rounding up)
+    assert g0.size in (1001, 1002) and np.max(np.diff(g0)) <= 3e-3 * (1 + 1e-9) and 2.0 in g0
+    st = tr.states(np.array([1.5, 3.0]))
+    assert set(st) == {"position", "velocity", "acceleration", "jerk"}
+    np.testing.assert_allclose(st["position"][:, 0], [2.0, 3.0 + 5.0])
+    np.testing.assert_allclose(st["jerk"][:, 0], [0.0, 30.0])
+    np.testing.assert_allclose(tr(np.array([1.5]), 1), [[2.0]])
+    assert tr.sample(10.0, clip=False)[0] == pytest.approx(3.0 + 5.0 * 8.0**3)
+    with pytest.raises(ValueError, match="order"):
+        tr.sample(1.0, -1)
+    with pytest.raises(ValueError, match="joint names"):
+        Trajectory([0.0, 1.0], np.zeros((1, 2, 2)), ("a",))
+    with pytest.raises(ValueError, match="at least 2"):
+        Trajectory([0.0], np.zeros((0, 1, 2)))
+    d = tr.to_dict()
+    assert d["type"] == "piecewise_polynomial" and d["joint_names"] == ["q1"]
+    assert Trajectory.from_dict(json_round_trip(tr)).coeffs.tolist() == tr.coeffs.tolist()
+
+
+def json_round_trip(tr):
+    import json
+
+    return json.loads(tr.to_json())
+
+
+def test_from_ppoly_drops_zero_length_intervals_and_checks_shape():
+    from scipy.interpolate import PPoly
+
+    from optitraj.trajectory import TrajectoryInputError
+
+    c = np.array([[1.0, 9.0, 2.0], [0.0, 9.0, 1.0]])  # descending powers, 3 intervals
+    pp = PPoly(c, [0.0, 1.0, 1.0, 3.0])               # the middle one has zero length
+    tr = Trajectory.from_ppoly(pp)
+    np.testing.assert_array_equal(tr.breaks, [0.0, 1.0, 3.0])
+    np.testing.assert_array_equal(tr.coeffs[:, 0, :], [[0.0, 1.0], [1.0, 2.0]])
+    t = np.linspace(0, 3, 31)
+    np.testing.assert_allclose(tr.sample(t)[:, 0], pp(t))
+    with pytest.raises(TrajectoryInputError, match="shape"):
+        Trajectory.from_ppoly(type("P", (), {"c": np.zeros((2, 2, 2, 2)), "x": np.arange(3.0)})())
