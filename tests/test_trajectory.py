@@ -211,6 +211,8 @@ def test_trajectory_properties_grid_and_segments():
         Trajectory([0.0], np.zeros((0, 1, 2)))
     d = tr.to_dict()
     assert d["type"] == "piecewise_polynomial" and d["joint_names"] == ["q1"]
+    # exactness is what decides exact certificates and the written coefficient file
+    assert tr.exact is True and SampledTrajectory([0.0, 1.0], [0.0, 1.0]).exact is False
     assert Trajectory.from_dict(json_round_trip(tr)).coeffs.tolist() == tr.coeffs.tolist()
 
 
