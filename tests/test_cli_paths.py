@@ -215,3 +215,22 @@ cases:
 
     tj = Trajectory.from_dict(json.loads((out / "ok.trajectory.json").read_text()))
     assert float(exact_peaks(tj)["velocity"][0]) == ok["peaks"]["velocity"][0]
+
+
+def test_solving_again_replaces_the_output_folder_and_writes_method_artifacts(tmp_path):
+    # an existing output folder is replaced as a whole (no stale file, no leftover), and a
+    # method's own artifact writers (here the overshoot sweep's plot) write into it
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "stale.csv").write_text("from an earlier run")
+    spec = ROOT / "problems" / "power_cable_min_time.yaml"
+    r = runner.invoke(app, ["solve", str(spec), "-c", "overshoot_sweep", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert f"wrote {out.resolve()}/result.json" in r.output.replace("\n", "")
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["overshoot_sweep.csv", "overshoot_sweep.png", "overshoot_sweep.trajectory.json",
+                     "overshoot_sweep_sweep.png", "result.json", "summary.md"]
+    assert (out / "overshoot_sweep_sweep.png").stat().st_size > 1000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no temporary or .old folder
+    text = (out / "result.json").read_text()
+    assert json.loads(text)["cases"][0]["name"] == "overshoot_sweep" and "NaN" not in text
