@@ -137,6 +137,14 @@ def test_violation_messages_and_the_verification_record():
     ok = verify(tr, Limits(velocity=1.5))
     assert ok.certified and ok.violations == () and ok.max_violation == 0.0
     assert ok.worst_ratio == pytest.approx(1.0)
+    none = verify(tr)  # no limits: nothing to exceed
+    assert none.certified and none.ratios == {} and none.worst_ratio == 0.0 and none.max_violation == 0.0
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):  # a certificate cannot be edited
+        v.violations[0].ratio = 0.5
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        v.certified = True
 
 
 def test_continuity_and_condition_checks():
