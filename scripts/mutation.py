@@ -50,7 +50,8 @@ TARGETS: dict[str, list[str]] = {
     # (the process-pool and Dask tests take ~40 s and exercise the executors, not batch.py)
     "optitraj/batch.py": ["tests/test_batch.py", "-k", "not dask and not killed and not local_pool"],
     "optitraj/report/writers.py": ["tests/test_cli.py", "tests/test_cli_paths.py"],
-    "optitraj/spec/loader.py": ["tests/test_spec_errors.py", "tests/test_cli_paths.py",
+    "optitraj/spec/loader.py": ["tests/test_spec_errors.py", "tests/test_spec_loader.py",
+                                "tests/test_cli_paths.py",
                                 "tests/test_cli.py", "-k", "not entry_point"],
 }
 
