@@ -91,3 +91,18 @@ def test_load_model_reports_every_problem_with_its_line(tmp_path):
         load_model(tmp_path / "none.yaml", LimitsFile)
     f.write_text("")
     assert load_model(f, LimitsFile).velocity is None  # an empty file: no limits
+
+
+def test_schema_top_level_rejects_what_the_loader_rejects():
+    jsonschema = pytest.importorskip("jsonschema")
+    from optitraj.spec import json_schema
+
+    v = jsonschema.Draft202012Validator(json_schema())
+    ok = {"name": "s", "description": "d", "cases": [dict(CASE)]}
+    assert not list(v.iter_errors(ok))
+    parse_spec(ok)  # and the loader agrees
+    for bad in ({**ok, "extra": 1}, {"cases": [dict(CASE)]}, {"name": "s", "cases": []},
+                {"name": 3, "cases": [dict(CASE)]}):
+        assert list(v.iter_errors(bad)), bad
+        with pytest.raises(SpecError):
+            parse_spec(bad)
