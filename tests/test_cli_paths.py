@@ -193,6 +193,9 @@ cases:
     doc = _doc(out)
     md = (out / "summary.md").read_text().splitlines()
     assert md[0] == "# two" and md[2].startswith(f"Spec: `{spec}` — optitraj ")
+    assert md[4:6] == ["| case | method | status | duration [s] | max \\|v\\| | max \\|a\\| | "
+                       "max \\|j\\| | κ_jerk | certified | check |",
+                       "|---|---|---|---|---|---|---|---|---|---|"]
     for c in doc["cases"]:
         m = c["metrics"]
         cert = "yes" if c["certified"] else "NO"
