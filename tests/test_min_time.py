@@ -289,23 +289,25 @@ def test_python_api_rejects_nan_with_the_field():
     assert "start" in str(e.value)
 
 
-@st.composite
-def _p2p_states(draw):
-    """One joint's (start, end, v_max, a_max): a third arbitrary, the rest built to be plannable.
+def _states(u, plannable):
+    """One joint's (start, end, v_max, a_max) from 9 numbers in [0, 1].
 
-    Why both: arbitrary states are almost all infeasible (boundary speeds above the
-    limits, starts pointing away), which leaves the no-overshoot optimum itself untested.
+    ``plannable=False``: arbitrary states (almost all infeasible: boundary speeds above the
+    limits, starts pointing away). ``plannable=True``: boundary velocities towards the target
+    and below the limits; whether the no-overshoot optimum exists is still open.
+    Why both: the arbitrary ones alone leave the no-overshoot optimum itself untested.
     """
-    f = st.floats
-    if draw(st.integers(0, 2)) == 0:
-        vals = draw(st.lists(f(-10, 10), min_size=6, max_size=6))
-        return vals[:3], vals[3:], draw(f(0.1, 10)), draw(f(0.1, 10))
-    D = draw(f(0.5, 5)) * draw(st.sampled_from([-1.0, 1.0]))
-    x0 = draw(f(-2, 2))
-    v0, vf = (np.sign(D) * draw(f(0, 1.5)) for _ in range(2))
-    a0, af = draw(f(-1.5, 1.5)), draw(f(-1.5, 1.5))
-    vm = max(abs(v0), abs(vf)) * 1.1 + draw(f(0.3, 3))
-    am = max(abs(a0), abs(af)) * 1.1 + draw(f(0.3, 5))
+    if not plannable:
+        vals = [-10 + 20 * x for x in u[:6]]
+        return vals[:3], vals[3:], 0.1 + 9.9 * u[6], 0.1 + 9.9 * u[7]
+    # (fast boundary states with a small velocity margin: about one free optimum in five
+    # then overshoots, measured)
+    D = (0.5 + 4.5 * u[0]) * (1.0 if u[1] < 0.5 else -1.0)
+    x0, sg = -2 + 4 * u[2], np.sign(D)
+    v0, vf = sg * 5.0 * u[3], sg * 5.0 * u[4]
+    a0, af = -5.0 + 10.0 * u[5], -5.0 + 10.0 * u[6]
+    vm = max(abs(v0), abs(vf)) * 1.1 + 0.3 + 0.5 * u[7]
+    am = max(abs(a0), abs(af)) * 1.1 + 0.3 + 4.7 * u[8]
     return [x0, v0, a0], [x0 + D, vf, af], vm, am
 
 
@@ -316,37 +318,44 @@ def _reverses(traj, start, end):
     return bool(np.min(v) < -1e-9 * max(1.0, float(np.max(np.abs(v)))))
 
 
-def test_random_states_never_crash_and_no_overshoot_holds():
-    counts = {"ok": 0, "ok_no_overshoot": 0, "overshoots_without": 0, "total": 0}
+def _check_random_case(start, end, vm, am, no_ov) -> str:
+    """Solve, check the properties, return the outcome label."""
+    c = MinTimeCase(name="h", start=[start], end=[end], no_overshoot=no_ov,
+                    limits={"velocity": vm, "acceleration": am})
+    r = solve_case(c, "min_time_fast")
+    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID), r.message
+    if not r.ok:
+        assert r.message  # every refusal carries its reason
+        return r.status.value
+    assert r.certified
+    _assert_within_case_limits(r.trajectory, c)
+    if no_ov:
+        assert all(r.metrics["monotone"]) and not _reverses(r.trajectory, start, end)
+        return "ok, no overshoot"
+    return "ok, overshoots" if _reverses(r.trajectory, start, end) else "ok, free but monotone"
 
-    @settings(max_examples=60, deadline=None, derandomize=True, database=None)
-    @given(_p2p_states(), st.sampled_from([True, True, False]))
-    def check(states, no_ov):
-        start, end, vm, am = states
-        c = MinTimeCase(name="h", start=[start], end=[end], no_overshoot=no_ov,
-                        limits={"velocity": vm, "acceleration": am})
-        r = solve_case(c, "min_time_fast")
-        assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID), r.message
-        counts["total"] += 1
-        event(f"{r.status.value}, no_overshoot={no_ov}")
-        if not r.ok:
-            assert r.message  # every refusal carries its reason
-            return
-        assert r.certified
-        _assert_within_case_limits(r.trajectory, c)
-        counts["ok"] += 1
-        if no_ov:
-            counts["ok_no_overshoot"] += 1
-            assert all(r.metrics["monotone"]) and not _reverses(r.trajectory, start, end)
-        else:
-            counts["overshoots_without"] += _reverses(r.trajectory, start, end)
 
-    check()
-    # a real share of the examples exercises the constrained optimum (measured: see counts)
-    assert counts["ok_no_overshoot"] >= 0.12 * counts["total"], counts  # measured 12 of 60
-    assert counts["ok"] >= 0.3 * counts["total"], counts  # measured 26 of 60
-    # ... and without the constraint some optimum does overshoot: the constraint is not idle
-    assert counts["overshoots_without"] >= 1, counts
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0, 1), min_size=9, max_size=9), st.booleans(), st.booleans())
+def test_random_states_never_crash(u, plannable, no_ov):
+    start, end, vm, am = _states(u, plannable)
+    event(_check_random_case(start, end, vm, am, no_ov))
+
+
+def test_random_states_include_feasible_no_overshoot_optima():
+    # a deterministic sample through the same generator and checks; each plannable state is
+    # solved with and without the constraint: a real share exercises the constrained optimum,
+    # and without the constraint some optimum does overshoot (the constraint is not idle)
+    rng = np.random.default_rng(2024)
+    counts: dict[str, int] = {}
+    for i in range(60):
+        plannable = i % 3 != 0
+        start, end, vm, am = _states(rng.uniform(size=9), plannable)
+        for no_ov in (True, False) if plannable else (i % 2 == 0,):
+            out = _check_random_case(start, end, vm, am, no_ov)
+            counts[out] = counts.get(out, 0) + 1
+    assert counts.get("ok, no overshoot", 0) >= 25, counts  # measured 33 of 100 solves
+    assert counts.get("ok, overshoots", 0) >= 3, counts  # measured 5
 
 
 def test_stationary_joint_and_unattained_infimum():
