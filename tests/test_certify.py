@@ -158,21 +158,25 @@ def test_certify_accepts_every_input_form(tmp_path):
     assert certify(tr).certified and certify(tr).ratios == {}
 
 
-def test_ruckig_unsynchronized_dofs_hold_their_end_state():
-    # without synchronization each DoF finishes at its own time; the short one then holds its
-    # target (at rest, or moving on at its target velocity), a DoF already there never moves
-    n = 3
+def _unsynchronized(target_velocity_d):
+    n = 4
     inp = ruckig.InputParameter(n)
-    inp.current_position, inp.target_position = [0.0, 0.0, 0.4], [0.2, 2.0, 0.4]
-    inp.target_velocity = [0.0, 0.0, 0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
+    inp.current_position, inp.target_position = [0.0, 0.0, 0.4, 0.0], [0.2, 2.0, 0.4, 0.3]
+    inp.target_velocity = [0.0, 0.0, 0.0, target_velocity_d]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * 4, [2.0] * 4, [10.0] * 4
     inp.synchronization = ruckig.Synchronization.No
     tr = ruckig.Trajectory(n)
     assert ruckig.Ruckig(n).calculate(inp, tr) in (ruckig.Result.Working, ruckig.Result.Finished)
-    T = ruckig_to_trajectory(tr, ("a", "b", "c"))
-    assert T.joint_names == ("a", "b", "c") and T.tf == pytest.approx(tr.duration, rel=1e-12)
+    T = ruckig_to_trajectory(tr, ("a", "b", "c", "d"))
     ts = np.union1d(np.linspace(0, tr.duration, 1999), T.breaks)
-    ref = np.array([tr.at_time(t) for t in ts])
+    return tr, T, ts, np.array([tr.at_time(t) for t in ts])
+
+
+def test_ruckig_unsynchronized_dofs_hold_their_end_state():
+    # without synchronization each DoF finishes at its own time and then holds its target at
+    # rest (a, d); a DoF already there (c) never moves
+    tr, T, ts, ref = _unsynchronized(0.0)
+    assert T.joint_names == ("a", "b", "c", "d") and T.tf == pytest.approx(tr.duration, rel=1e-12)
     for k in range(3):
         np.testing.assert_allclose(T.sample(ts, k), ref[:, k, :], atol=1e-9)
     t_a = float(sum(tr.profiles[0][0].t))  # DoF a (7 phases, no brake) is done long before b
@@ -183,4 +187,17 @@ def test_ruckig_unsynchronized_dofs_hold_their_end_state():
     np.testing.assert_allclose(T.sample(ts, 0)[:, 2], 0.4, atol=1e-12)
     v = certify(tr, Limits(velocity=1.0, acceleration=2.0, jerk=10.0))
     assert v.certified and v.method == "exact"
-    assert v.peaks["jerk"].tolist() == pytest.approx([10.0, 10.0, 0.0])
+    assert v.peaks["jerk"].tolist() == pytest.approx([10.0, 10.0, 0.0, 10.0])
+
+
+@pytest.mark.xfail(strict=True, reason="known bug: ruckig_to_trajectory restarts a DoF that "
+                   "finished MOVING from its end state at every later breakpoint (the hold is "
+                   "not advanced by the time since the DoF finished)")
+def test_ruckig_unsynchronized_dof_that_arrives_moving_keeps_its_velocity():
+    tr, T, ts, ref = _unsynchronized(0.25)
+    t_d = float(sum(tr.profiles[0][3].t))
+    after = ts > t_d + 1e-9
+    assert t_d < tr.duration and after.sum() > 100
+    np.testing.assert_allclose(ref[after, 1, 3], 0.25, atol=1e-12)  # Ruckig: constant velocity
+    np.testing.assert_allclose(T.sample(ts[after], 1)[:, 3], 0.25, atol=1e-12)
+    np.testing.assert_allclose(T.sample(ts, 0), ref[:, 0, :], atol=1e-9)

@@ -155,6 +155,10 @@ def test_continuity_and_condition_checks():
     assert not bad.certified and bad.condition_error == pytest.approx(0.5)
     assert bad.notes == ("conditions/continuity not met: max relative error 0.5",)
     assert verify(tr, continuity_order=[0]).certified and not verify(tr, continuity_order=[1]).certified
+    # three C2 pieces: each join is checked against ITS next piece
+    smooth = waypoint_polynomial([0, 1, 3, 4], [0.0, 1.0, -0.5, 0.2], 5)
+    assert smooth.n_segments == 3 and verify(smooth, continuity_order=2).certified
+    assert verify(smooth, continuity_order=[2, 2]).condition_error < 1e-9
     c = [(2.0, 0, np.array([3.0])), (0.5, 1, np.array([np.nan]))]
     assert verify(tr, conditions=c).certified
     off = verify(tr, conditions=[(2.0, 0, np.array([3.3]))])
