@@ -175,7 +175,7 @@ def test_summary_markdown_rows_match_result_json(tmp_path):
 cases:
   - name: ok
     kind: waypoints
-    paper: {max_peak_velocity: 0.8156, max_peak_acceleration: 1.2528}
+    paper: {max_peak_velocity: 0.8156, max_peak_acceleration: 1.2528, no_such_metric: 2.0}
     times: [0, 4, 6, 10]
     positions: [0, 0.87, 1.74, 2.27]
     degrees: 5
@@ -209,6 +209,11 @@ cases:
     ours = ok["metrics"]["max_peak_velocity"]
     diff = 100.0 * (ours - 0.8156) / 0.8156
     assert f"| ok | max_peak_velocity | 0.8156 | {ours:.6g} | {diff:+.3g} % |" in md
+    acc = ok["metrics"]["max_peak_acceleration"]
+    assert len(f"{acc:.7g}") > len(f"{acc:.6g}")  # (so that the printed precision matters)
+    da = 100.0 * (acc - 1.2528) / 1.2528
+    assert f"| ok | max_peak_acceleration | 1.2528 | {acc:.6g} | {da:+.3g} % |" in md
+    assert "| ok | no_such_metric | 2 | – | n/a |" in md  # a paper number we do not compute
     slow = doc["cases"][1]
     assert f"- **slow**: {slow['message']} — suggestion: {slow['suggestion']}" in md
     assert "## Notes" in md and "## Beside the paper's printed numbers" in md
