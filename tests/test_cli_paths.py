@@ -100,7 +100,9 @@ def test_an_optimizer_result_that_fails_the_exact_check_is_not_certified_exit_1(
     v = c["certificate"]["violations"][0]
     assert v["quantity"] == "acceleration" and v["joint"] == "q2" and v["limit"] == 2.0
     assert c["max_violation"] == c["certificate"]["worst_ratio"] - 1 > 0.05
-    assert "NO" in (out / "summary.md").read_text()
+    md = (out / "summary.md").read_text()
+    assert "| NO | exact |" in md
+    assert f"- **two_joints**: {c['message']}" in md.splitlines()  # a note without a suggestion
     # the same case by the default planner is certified: exit 0
     r0 = runner.invoke(app, ["solve", str(spec), "-o", str(tmp_path / "ok"), "--no-plots"])
     assert r0.exit_code == 0, r0.output
@@ -242,3 +244,11 @@ def test_solving_again_replaces_the_output_folder_and_writes_method_artifacts(tm
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no temporary or .old folder
     text = (out / "result.json").read_text()
     assert json.loads(text)["cases"][0]["name"] == "overshoot_sweep" and "NaN" not in text
+
+
+def test_table_number_format():
+    from optitraj.report.writers import fmt
+
+    assert fmt(None) == "–" and fmt(3) == "3" and fmt("x") == "x" and fmt(True) == "True"
+    assert fmt(0.123456) == "0.1235" and fmt(1234567.0) == "1.235e+06"
+    assert fmt(0.123456, 6) == "0.123456" and fmt(2.0) == "2"
