@@ -96,6 +96,8 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
             if piece is None:  # hold the final state
                 last = pieces[-1] if pieces else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                 p0, v0, a0, jj = _advance(last, last[1])
+                # a DoF that arrived moving goes on from its end state: advance it to this break
+                p0, v0, a0, jj = _advance((0.0, 0.0, p0, v0, a0, 0.0), ts - last[0] - last[1])
                 if pieces:
                     coeffs[s, j] = [p0, 0.0, 0.0, 0.0] if abs(v0) < 1e-9 and abs(a0) < 1e-9 \
                         else [p0, v0, a0 / 2, 0.0]

@@ -29,17 +29,17 @@ cases:
      paper: {T1_s: 0.054, T2_s: 0.071, max_j_change_pct: -31.3, max_tau_change_pct: -20.1}}
   - {name: k7_min_deformation, kind: door_bspline, degree: 7, objective: min_deformation,
      paper: {max_j_change_pct: 31.0, max_tau_change_pct: 28.6}}
-  - {name: k5_comprehensive, kind: door_bspline, degree: 5, objective: comprehensive, xi_def: 1.0e5,
+  - {name: k5_comprehensive, kind: door_bspline, degree: 5, objective: comprehensive, xi_def: 1.0e+5,
      paper: {T1_s: 0.029, T2_s: 0.096, max_j_change_pct: -69.8, max_tau_change_pct: -62.9, kappa_dz_mm: 10}}
-  - {name: k7_comprehensive, kind: door_bspline, degree: 7, objective: comprehensive, xi_def: 1.0e5,
+  - {name: k7_comprehensive, kind: door_bspline, degree: 7, objective: comprehensive, xi_def: 1.0e+5,
      paper: {max_j_change_pct: -78.7, max_tau_change_pct: -61.2, kappa_dz_mm: 10}}
   # Table 8: the sweep; the returned trajectory is the paper's chosen xi (6e5 for k5, 5e5 k7),
   # whose reductions vs no_opt the paper reports as -69.4 % / -72.3 % jerk, -51.4 / -38.9 % torque.
-  - {name: k5_xi_sweep, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
+  - {name: k5_xi_sweep, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
      paper: {max_j_change_pct: -69.4, max_tau_change_pct: -51.4, kappa_dz_mm: 2.4}}
-  - {name: k7_xi_sweep, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
+  - {name: k7_xi_sweep, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
      paper: {max_j_change_pct: -72.3, max_tau_change_pct: -38.9, kappa_dz_mm: 2.9}}
   - {name: k5_joint_space, kind: door_bspline, degree: 5, space: joint}
   - {name: k7_joint_space, kind: door_bspline, degree: 7, space: joint}
@@ -69,11 +69,11 @@ cases:
      paper: {T1_s: 0.054, T2_s: 0.071, max_j_change_pct: -31.3, max_tau_change_pct: -20.1}}
   - {name: k7_min_deformation_no_rotation, kind: door_bspline, degree: 7, objective: min_deformation,
      path: {blend: 0.02, rotations_deg: [[0, 0, 0, 0, 0], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0]]}}
-  - {name: k5_xi_sweep_no_rotation, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
+  - {name: k5_xi_sweep_no_rotation, kind: door_bspline, degree: 5, objective: comprehensive, xi_report: 6.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
      path: {blend: 0.02, rotations_deg: [[0, 0, 0, 0, 0], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0]]},
      paper: {max_j_change_pct: -69.4, max_tau_change_pct: -51.4, kappa_dz_mm: 2.4}}
-  - {name: k7_xi_sweep_no_rotation, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e5,
-     xi_def: [1.0e5, 2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.0e5, 7.0e5, 8.0e5, 9.0e5, 1.0e6],
+  - {name: k7_xi_sweep_no_rotation, kind: door_bspline, degree: 7, objective: comprehensive, xi_report: 5.0e+5,
+     xi_def: [1.0e+5, 2.0e+5, 3.0e+5, 4.0e+5, 5.0e+5, 6.0e+5, 7.0e+5, 8.0e+5, 9.0e+5, 1.0e+6],
      path: {blend: 0.02, rotations_deg: [[0, 0, 0, 0, 0], [0, 0, 0, 0, 0], [0, 0, 0, 0, 0]]},
      paper: {max_j_change_pct: -72.3, max_tau_change_pct: -38.9, kappa_dz_mm: 2.9}}

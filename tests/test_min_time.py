@@ -3,7 +3,7 @@ the spec, bad input. Oracles: two independent formulations, optitraj.verify, den
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
@@ -147,9 +147,29 @@ def test_endpoint_shift_is_identical_in_normalized_time(spec_results):
 
 def test_sweep_agrees_with_exact_window(spec_results):
     r = next(x for x in spec_results if x.name == "overshoot_sweep")
-    assert r.metrics["sweep_window_agreement"] == 1.0
-    pct = np.array(r.metrics["sweep_overshoot_percent"])
+    m = r.metrics
+    assert m["sweep_window_agreement"] == 1.0
+    pct = np.array(m["sweep_overshoot_percent"])
     assert pct[0] == 0.0 and pct[-1] > 100.0
+    # independently: each swept tm's quintic densely sampled (monotone? overshoot %), and the
+    # exact window's membership, without the planner's own numbers
+    s0, s1 = np.array(PAPER["start"]), np.array(PAPER["end"])
+    tms = np.array(m["sweep_tm_s"])
+    np.testing.assert_allclose(tms, np.geomspace(0.1, 100.0, 300), rtol=1e-15)
+    lo, hi = m["no_overshoot_window_s"]
+    D = s1[0, 0] - s0[0, 0]
+    u = np.linspace(0.0, 1.0, 20_001)
+    for T, mono, p in zip(tms, m["sweep_monotone"], pct):
+        tr = boundary_polynomial(s0, s1, T)
+        x, v = tr.sample(u * T, 0)[:, 0], tr.sample(u * T, 1)[:, 0]
+        dense_pct = 100 * max(0.0, x.max() - s1[0, 0], s0[0, 0] - x.min()) / D
+        assert p >= dense_pct - 1e-9 and p == pytest.approx(dense_pct, abs=1e-6 * max(1, p))
+        if abs(T - hi) > 1e-3 * hi:  # (away from the window's end, where v touches 0)
+            assert mono == bool(v.min() >= -1e-9 * np.abs(v).max()), T
+            assert mono == (lo <= T <= hi), T
+    agree = np.mean([(lo <= T <= hi) == mono for T, mono in zip(tms, m["sweep_monotone"])])
+    assert agree == m["sweep_window_agreement"]
+    assert 0 < sum(m["sweep_monotone"]) < len(tms)  # both sides of the window are swept
 
 
 def test_plain_quintic_overshoots_where_the_optimized_one_does_not(spec_results):
@@ -193,23 +213,57 @@ def test_independent_sync_and_non_rest_early_group():
 
 
 # ------------------------------------------------------------------------- bad input
+# per bad input: the reason the exact planners give, and what each baseline does with it
+# (status, message fragment); Ruckig plans against the case's jerk limit when there is one
+_BAD = [
+    (dict(start=[[0, -1.0, 0]], end=[[2, 0, 0]]), "away from the target",
+     (Status.INVALID, "the start velocity -1 points away from the target"),
+     (Status.INVALID, "the start velocity -1 points away from the target")),
+    (dict(start=[[0, 0.5, 0]], end=[[0, 0.5, 0]]), "zero displacement",
+     (Status.INVALID, "zero displacement with nonzero boundary velocity"),
+     (Status.INVALID, "zero displacement with nonzero boundary velocity")),
+    (dict(start=[[0, 5.0, 0]], end=[[2, 0, 0]]), "exceeds its limit",
+     (Status.UNSUPPORTED, "a boundary velocity exceeds its limit; Ruckig rejects such inputs"),
+     (Status.INVALID, "start velocity 5 exceeds its limit 3")),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.5}), "do not intersect",
+     (Status.OPTIMAL, "position limits and no-overshoot are not enforced by community Ruckig (measured)"),
+     (Status.UNSUPPORTED, "TOPP-RA cannot enforce a jerk limit")),
+    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.05}), "even allowing overshoot",
+     (Status.SOLVER_FAILED, "will inevitably have reached a velocity"),
+     (Status.UNSUPPORTED, "TOPP-RA cannot enforce a jerk limit")),
+]
+
+
 @pytest.mark.parametrize("planner", ["min_time_fast", "min_time_ipopt", "ruckig", "toppra"])
-@pytest.mark.parametrize("kw, word", [
-    (dict(start=[[0, -1.0, 0]], end=[[2, 0, 0]]), "away from the target"),
-    (dict(start=[[0, 0.5, 0]], end=[[0, 0.5, 0]]), "zero displacement"),
-    (dict(start=[[0, 5.0, 0]], end=[[2, 0, 0]]), "exceeds its limit"),
-    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.5}), "do not intersect"),
-    (dict(**PAPER, limits={"velocity": 3.0, "acceleration": 4.0, "jerk": 0.05}), "even allowing overshoot"),
-])
-def test_infeasible_inputs_give_a_reason_not_a_crash(planner, kw, word):
+@pytest.mark.parametrize("kw, word, ruckig_expect, toppra_expect", _BAD)
+def test_infeasible_inputs_give_a_reason_not_a_crash(planner, kw, word, ruckig_expect, toppra_expect):
     kw = {"limits": {"velocity": 3.0, "acceleration": 4.0}, **kw}
-    r = solve_case(MinTimeCase(name="bad", **kw), planner)
+    case = MinTimeCase(name="bad", **kw)
+    r = solve_case(case, planner)
     if planner in ("ruckig", "toppra"):
-        assert r.status in (Status.UNSUPPORTED, Status.INFEASIBLE, Status.INVALID, Status.OPTIMAL,
-                            Status.SOLVER_FAILED)
+        status, text = ruckig_expect if planner == "ruckig" else toppra_expect
+        assert r.status == status and text in r.message, (r.status, r.message)
+        if status.ok:  # a trajectory: certified exactly against the CASE's limits
+            assert r.certified and r.verification.method == "exact", r.message
+            _assert_within_case_limits(r.trajectory, case)
+        else:
+            assert r.trajectory is None and not r.certified
         return
     assert r.status == Status.INFEASIBLE, r.message
     assert word in r.message
+
+
+def _assert_within_case_limits(traj, case):
+    """Independent of optitraj.verify: dense sampling of every order vs the case's limits."""
+    lim = case.numeric_limits().for_joints(case.n_joints)
+    t = np.linspace(traj.t0, traj.tf, 200_001)
+    for k, key in ((1, "velocity"), (2, "acceleration"), (3, "jerk")):
+        L = getattr(lim, key)
+        if L is not None:
+            # jerk is piecewise constant: sample just inside every piece, not at the jumps
+            tt = t if k < 3 else 0.5 * (traj.breaks[:-1] + traj.breaks[1:])
+            peak = np.max(np.abs(traj.sample(tt, k)), axis=0)
+            assert np.all(peak <= L * (1 + 1e-9)), (key, peak, L)
 
 
 @pytest.mark.parametrize("yaml_case, field", [
@@ -235,16 +289,73 @@ def test_python_api_rejects_nan_with_the_field():
     assert "start" in str(e.value)
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(-10, 10), min_size=6, max_size=6), st.floats(0.1, 10), st.floats(0.1, 10),
-       st.booleans())
-def test_random_states_never_crash(vals, vm, am, no_ov):
-    c = MinTimeCase(name="h", start=[vals[:3]], end=[vals[3:]], no_overshoot=no_ov,
+def _states(u, plannable):
+    """One joint's (start, end, v_max, a_max) from 9 numbers in [0, 1].
+
+    ``plannable=False``: arbitrary states (almost all infeasible: boundary speeds above the
+    limits, starts pointing away). ``plannable=True``: boundary velocities towards the target
+    and below the limits; whether the no-overshoot optimum exists is still open.
+    Why both: the arbitrary ones alone leave the no-overshoot optimum itself untested.
+    """
+    if not plannable:
+        vals = [-10 + 20 * x for x in u[:6]]
+        return vals[:3], vals[3:], 0.1 + 9.9 * u[6], 0.1 + 9.9 * u[7]
+    # (fast boundary states with a small velocity margin: about one free optimum in five
+    # then overshoots, measured)
+    D = (0.5 + 4.5 * u[0]) * (1.0 if u[1] < 0.5 else -1.0)
+    x0, sg = -2 + 4 * u[2], np.sign(D)
+    v0, vf = sg * 5.0 * u[3], sg * 5.0 * u[4]
+    a0, af = -5.0 + 10.0 * u[5], -5.0 + 10.0 * u[6]
+    vm = max(abs(v0), abs(vf)) * 1.1 + 0.3 + 0.5 * u[7]
+    am = max(abs(a0), abs(af)) * 1.1 + 0.3 + 4.7 * u[8]
+    return [x0, v0, a0], [x0 + D, vf, af], vm, am
+
+
+def _reverses(traj, start, end):
+    """Dense-sampling oracle: does the motion ever move against sign(end - start)?"""
+    t = np.linspace(traj.t0, traj.tf, 20_001)
+    v = traj.sample(t, 1)[:, 0] * np.sign(end[0] - start[0])
+    return bool(np.min(v) < -1e-9 * max(1.0, float(np.max(np.abs(v)))))
+
+
+def _check_random_case(start, end, vm, am, no_ov) -> str:
+    """Solve, check the properties, return the outcome label."""
+    c = MinTimeCase(name="h", start=[start], end=[end], no_overshoot=no_ov,
                     limits={"velocity": vm, "acceleration": am})
     r = solve_case(c, "min_time_fast")
-    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID)
-    if r.ok:
-        assert r.certified and (not no_ov or all(r.metrics["monotone"]))
+    assert r.status in (Status.OPTIMAL, Status.INFEASIBLE, Status.INVALID), r.message
+    if not r.ok:
+        assert r.message  # every refusal carries its reason
+        return r.status.value
+    assert r.certified
+    _assert_within_case_limits(r.trajectory, c)
+    if no_ov:
+        assert all(r.metrics["monotone"]) and not _reverses(r.trajectory, start, end)
+        return "ok, no overshoot"
+    return "ok, overshoots" if _reverses(r.trajectory, start, end) else "ok, free but monotone"
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0, 1), min_size=9, max_size=9), st.booleans(), st.booleans())
+def test_random_states_never_crash(u, plannable, no_ov):
+    start, end, vm, am = _states(u, plannable)
+    event(_check_random_case(start, end, vm, am, no_ov))
+
+
+def test_random_states_include_feasible_no_overshoot_optima():
+    # a deterministic sample through the same generator and checks; each plannable state is
+    # solved with and without the constraint: a real share exercises the constrained optimum,
+    # and without the constraint some optimum does overshoot (the constraint is not idle)
+    rng = np.random.default_rng(2024)
+    counts: dict[str, int] = {}
+    for i in range(60):
+        plannable = i % 3 != 0
+        start, end, vm, am = _states(rng.uniform(size=9), plannable)
+        for no_ov in (True, False) if plannable else (i % 2 == 0,):
+            out = _check_random_case(start, end, vm, am, no_ov)
+            counts[out] = counts.get(out, 0) + 1
+    assert counts.get("ok, no overshoot", 0) >= 25, counts  # measured 33 of 100 solves
+    assert counts.get("ok, overshoots", 0) >= 3, counts  # measured 5
 
 
 def test_stationary_joint_and_unattained_infimum():
