@@ -42,16 +42,22 @@ ROOT = Path(__file__).resolve().parent.parent
 TARGETS: dict[str, list[str]] = {
     "optitraj/verify.py": ["tests/test_verify.py", "tests/test_exact_certificate.py",
                            "tests/test_certify.py"],
-    "optitraj/certification.py": ["tests/test_certify.py", "tests/test_cli.py",
+    "optitraj/certification.py": ["tests/test_certify.py", "tests/test_certify_files.py",
+                                  "tests/test_cli.py", "tests/test_hostile_input.py",
                                   "tests/test_waypoints_min_time.py", "-k",
                                   "certif or ruckig or toppra"],
     "optitraj/trajectory.py": ["tests/test_trajectory.py", "tests/test_certify.py",
-                               "tests/test_exact_certificate.py"],
+                               "tests/test_exact_certificate.py", "tests/test_units.py"],
+    "optitraj/trajectory_io.py": ["tests/test_trajectory.py", "tests/test_certify.py",
+                                  "tests/test_certify_files.py", "tests/test_hostile_input.py",
+                                  "tests/test_units.py", "-k", "csv or certify or json or units"],
     # (the process-pool and Dask tests take ~40 s and exercise the executors, not batch.py)
     "optitraj/batch.py": ["tests/test_batch.py", "-k", "not dask and not killed and not local_pool"],
-    "optitraj/report/writers.py": ["tests/test_cli.py", "tests/test_cli_paths.py"],
+    "optitraj/report/writers.py": ["tests/test_cli.py", "tests/test_cli_paths.py",
+                                   "tests/test_output_safety.py", "tests/test_user_messages.py",
+                                   "-k", "not kill and not interrupt"],
     "optitraj/spec/loader.py": ["tests/test_spec_errors.py", "tests/test_spec_loader.py",
-                                "tests/test_cli_paths.py",
+                                "tests/test_cli_paths.py", "tests/test_hostile_input.py",
                                 "tests/test_cli.py", "-k", "not entry_point"],
 }
 
