@@ -181,6 +181,7 @@ def test_solve_time_excludes_the_baselines_and_one_time_loading():
     import time
 
     from optitraj.formulations.min_time_overshoot import MinTimeFast
+
     from optitraj.solving import solve_case
 
     calls = []
