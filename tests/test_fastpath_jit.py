@@ -176,12 +176,12 @@ def test_solve_time_excludes_the_baselines_and_one_time_loading():
 
     The planner (the real fast path) records perf_counter stamps at the end of ``warm_up``
     and at the start and end of ``plan``; solve_case's clock starts after warm_up and stops
-    after plan, minus the baselines' time. Those orderings hold on any machine at any load.
+    after plan; the baselines run after it (composed by solve_case, not by the method). Those
+    orderings hold on any machine at any load.
     """
     import time
 
-    from optitraj.formulations.min_time_overshoot import MinTimeFast
-
+    from optitraj.methods.min_time import MinTimeFast
     from optitraj.solving import solve_case
 
     calls = []
@@ -209,8 +209,8 @@ def test_solve_time_excludes_the_baselines_and_one_time_loading():
     assert set(blk) == {"ruckig", "toppra"} and all("solve_time_s" in e for e in blk.values())
     # the baselines' time covers each baseline's own timed run
     assert base >= sum(e["solve_time_s"] for e in blk.values()) > 0
-    # lower bound: the timed window contains the whole of plan() minus the baselines
-    assert r.solve_time_s >= st["plan_out"] - st["plan_in"] - base
+    # lower bound: the timed window contains the whole of plan() (the baselines are not in it)
+    assert r.solve_time_s >= st["plan_out"] - st["plan_in"]
     # upper bound: it starts after warm_up ended (one-time loading is outside)
     assert r.solve_time_s <= t_end - st["warm_up"] - base
     assert r.solve_time_s > 0
