@@ -86,6 +86,15 @@ class WaypointsMinTimeCase(CaseBase):
     grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per piece inside IPOPT.")
     refine_slots: int = Field(6, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
     max_refinements: int = Field(8, ge=0, le=50, description="waypoints_ipopt: refine-and-resolve rounds.")
+    bounds: Literal["bernstein", "grid"] = Field(
+        "bernstein", description="waypoints_ipopt: 'bernstein' bounds the Bernstein control points of every "
+        "piece's derivatives on `subdivisions` sub-intervals (limits hold by construction, one IPOPT solve; "
+        "falls back to fewer sub-intervals, then to 'grid'); 'grid' enforces the limits at grid points and "
+        "refines where the exact check finds violations (many solves).")
+    subdivisions: int = Field(2, ge=1, le=4, description="waypoints_ipopt, bounds 'bernstein': sub-intervals per "
+                              "piece (more: tighter bounds, shorter motions, more constraints).")
+    ipopt_max_iter: int = Field(1000, ge=1, le=10000, description="waypoints_ipopt, bounds 'bernstein': IPOPT "
+                                "iteration cap per solve; a capped solve hands over to the next in the fallback chain.")
     refinement: Literal["thorough", "fast"] = Field(
         "thorough", description="waypoints_ipopt: 'fast' also tightens a violated limit by its measured excess from "
         "the first round on (about 2x fewer IPOPT solves, durations up to ~0.15 % longer; both certified); "

@@ -36,6 +36,7 @@ from ..status import Status
 from ..trajectory import Trajectory
 from ..verify import verify
 from .base import Planner, PlanOutput, planner
+from .waypoints_bernstein import _gram, plan_bernstein
 
 BACKOFF = 1e-7
 
@@ -48,18 +49,6 @@ def _basis(u: np.ndarray, degree: int, order: int) -> np.ndarray:
         coef = coef * np.maximum(p - k, 0)
     powr = np.maximum(p - order, 0)
     return coef[None, :] * np.asarray(u, float)[:, None] ** powr[None, :]
-
-
-def _gram(degree: int, order: int) -> np.ndarray:
-    """G[p, r] = int_0^1 (u^p)^(order) (u^r)^(order) du."""
-    p = np.arange(degree + 1)
-    c = np.ones(degree + 1)
-    for k in range(order):
-        c = c * np.maximum(p - k, 0)
-    e = np.maximum(p - order, 0)
-    G = np.outer(c, c) / (e[:, None] + e[None, :] + 1.0)
-    G[(c[:, None] * c[None, :]) == 0] = 0.0
-    return G
 
 
 @dataclass
@@ -183,6 +172,11 @@ def precheck(case) -> tuple[str, str] | None:
             if abs(v[j]) > lim.velocity[j] * (1 + 1e-12):
                 return (f"{label} velocity of {names[j]} is {v[j]:.6g}, above its limit "
                         f"{lim.velocity[j]:.6g}", f"raise the velocity limit of {names[j]} to {abs(v[j]):.6g}")
+            acc = case.boundary(f"{label}_acceleration")[j]
+            if abs(acc) > lim.acceleration[j] * (1 + 1e-12):
+                return (f"{label} acceleration of {names[j]} is {acc:.6g}, above its limit "
+                        f"{lim.acceleration[j]:.6g}",
+                        f"raise the acceleration limit of {names[j]} to {abs(acc):.6g}")
             if lim.position is not None and v[j] != 0:
                 # moving toward a bound (forward in time at the start, backward at the end)
                 toward = np.sign(v[j]) * t_sign
@@ -218,7 +212,8 @@ def _coeffs(sol_T, states, q, degree):
 @planner("waypoints_ipopt", default_for=("waypoints_min_time",))
 class WaypointsIpopt(Planner):
     kinds = ("waypoints_min_time",)
-    description = "Piecewise quintic/septic, free durations and interior states, IPOPT + exact refinement."
+    description = ("Piecewise quintic/septic, free durations and interior states, IPOPT with Bernstein "
+                   "control-point limits (fallback: grid + exact refinement).")
 
     def plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
@@ -229,6 +224,48 @@ class WaypointsIpopt(Planner):
         issue = case.position_issue()
         if issue:
             return PlanOutput(Status.INFEASIBLE, None, limits=lim, message=issue)
+        if case.bounds == "grid":
+            return self._plan_grid(case, lim)
+        # Fallback chain (docs/waypoints.md): Bernstein bounds on S, S-1, ..., 1 sub-intervals,
+        # then the grid + refinement method; every answer is certified exactly or says it is not.
+        q = case.q()
+        m = (case.degree - 1) // 2
+        b0, b1 = np.zeros((m, q.shape[1])), np.zeros((m, q.shape[1]))
+        b0[0], b1[0] = case.boundary("start_velocity"), case.boundary("end_velocity")
+        if m >= 2:
+            b0[1], b1[1] = case.boundary("start_acceleration"), case.boundary("end_acceleration")
+        t0 = time.perf_counter()
+        r, attempts, notes = plan_bernstein(case, lim, q, b0, b1)
+        if r is None or r.get("fallback_only"):
+            out = self._plan_grid(case, lim)
+            out.solver_stats["fallback"] = notes + ["grid"]
+            out.solver_stats["bernstein_attempts"] = attempts
+            out.metrics["bounds"] = "grid (fallback)"
+            grid_cert = out.trajectory is not None and verify(out.trajectory, lim).certified
+            if r is None or (grid_cert and out.trajectory.tf <= r["traj"].tf):
+                out.metrics["ipopt_iterations"] += sum(a["iterations"] for a in attempts)
+                return out
+            notes = notes + ["grid: " + ("longer" if grid_cert else "not certified")]
+        traj, pieces = r["traj"], case.pieces_per_segment
+        t_way = traj.breaks[::pieces]
+        stats = {"build_s": sum(a["build_s"] for a in attempts), "cached_structure": attempts[-1]["cached_structure"],
+                 "solves": attempts, "refinements": 0, "fallback": notes,
+                 "ipopt_options": {"nlp_scaling_method": "none", "mu_strategy": "adaptive",
+                                   "max_iter": case.ipopt_max_iter}}
+        msg = "; ".join(notes)
+        if r.get("fallback_only"):
+            msg += "; kept the certified point of a capped solve"
+        return PlanOutput(
+            r["status"], traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
+            conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
+            metrics={"segment_durations_s": np.diff(t_way), "degree": case.degree, "pieces_per_segment": pieces,
+                     "bounds": attempts[-1]["bounds"], "ipopt_iterations": sum(a["iterations"] for a in attempts),
+                     "refinements": 0, "build_s": stats["build_s"], "constraints": attempts[-1]["constraints"],
+                     "solve_s": time.perf_counter() - t0 - stats["build_s"]},
+        )
+
+    def _plan_grid(self, case, lim) -> PlanOutput:
+        """Grid points inside IPOPT + exact refinement (``bounds: grid``; last fallback)."""
         q = case.q()
         M, n = q.shape[0] - 1, q.shape[1]
         deg, pieces = case.degree, case.pieces_per_segment

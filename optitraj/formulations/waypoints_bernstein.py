@@ -1,0 +1,335 @@
+"""Limits that hold by construction for ``waypoints_ipopt``: Bernstein control-point bounds.
+
+Same representation and variables as :mod:`.waypoints_min_time_ipopt` (piecewise odd-degree
+polynomials in normalized time u, free piece durations ``T`` and free knot states), but each
+limit is imposed on the Bernstein control points of the piece's k-th derivative on ``S`` equal
+sub-intervals of [0, 1] instead of on grid points. By the convex-hull property a polynomial lies
+between the smallest and largest of its Bernstein control points, so bounding them bounds the
+polynomial at EVERY instant: one IPOPT solve, no refinement. The control points of a fixed
+sub-interval are a constant linear map of the monomial coefficients, hence of the normalized
+boundary data ``rhs``; in physical units the k-th derivative is ``y^(k)(u) / T^k``, so every
+rate limit is the pair of rows ``C_k rhs - L T^k <= 0 <= C_k rhs + L T^k`` (polynomial in T and
+the knot states; ``L`` is a parameter, so nothing is rebuilt for new limits). Position rows are
+linear with numeric bounds.
+Why not the single two-sided row ``-L <= C_k rhs / T^k <= L`` (half the rows, numeric bounds):
+measured on the W = 20 bench problem (seed 7), the ``1/T^k`` terms made IPOPT wander (the
+barrier first pushed the durations up by 30 %, then infeasibilities of 1e2): 300 iterations
+without convergence, vs 83 iterations and certified with the pair of polynomial rows.
+
+The bound is conservative (control points overestimate the peak; ``S = 2`` costs ~0.4-2 % of
+duration, ``S = 1`` ~1-6 %, measured in the issue) and the exact root-based certificate runs
+afterwards, independently of it. The program is a plain CasADi SX ``nlpsol`` built once per
+structure; a new problem only changes the parameter vector and the numeric bounds.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from math import comb, factorial
+
+import numpy as np
+
+from ..backends import IPOPT_DEFAULTS, ipopt_status
+from ..curves.piecewise import waypoint_polynomial
+from ..curves.polynomial import _normalized_inverse, min_time_rest_to_rest
+from ..status import Status
+from ..trajectory import Trajectory
+from ..verify import Limits, verify
+
+BACKOFF = 1e-7  # relative, position rows and knot bounds: solver tolerances never cross a limit
+# relative, rate rows: their slack is in units of L T^k (small for short pieces) while IPOPT's
+# tolerances are absolute, so the margin is larger there
+BACKOFF_MUL = 1e-6
+
+
+def bernstein_matrix(degree: int, order: int, subdivisions: int, ends: bool = True) -> np.ndarray:
+    """Control points of the ``order``-th derivative of a polynomial on S equal sub-intervals.
+
+    Parameters
+    ----------
+    degree : int
+        Degree D of ``y(u) = sum_p b_p u^p`` on u in [0, 1].
+    order : int
+        Derivative order k (0 = the polynomial itself).
+    subdivisions : int
+        Number S of equal sub-intervals of [0, 1].
+    ends : bool
+        Keep the control points at u = 0 and u = 1 (they equal ``y^(k)(0)`` and ``y^(k)(1)``).
+
+    Returns
+    -------
+    array, shape (R, D+1)
+        ``C @ b`` are the control points (the shared point of neighbouring sub-intervals once),
+        each multiplying the monomial coefficients ``b``.
+    """
+    d = degree - order
+    # derivative: c_r = b_{r+k} (r+k)!/r!
+    Dk = np.zeros((d + 1, degree + 1))
+    for r in range(d + 1):
+        Dk[r, r + order] = factorial(r + order) / factorial(r)
+    # monomial -> Bernstein on [0, 1]: beta_i = sum_{j<=i} C(i,j)/C(d,j) c_j
+    Bm = np.array([[comb(i, j) / comb(d, j) if j <= i else 0.0 for j in range(d + 1)] for i in range(d + 1)])
+    rows = []
+    h = 1.0 / subdivisions
+    for s in range(subdivisions):
+        a = s * h
+        # restriction to [a, a+h]: c'_j = sum_{r>=j} c_r C(r,j) a^(r-j) h^j
+        Rs = np.array([[comb(r, j) * a ** (r - j) * h ** j if r >= j else 0.0 for r in range(d + 1)]
+                       for j in range(d + 1)])
+        ctrl = Bm @ Rs @ Dk
+        rows.append(ctrl if s == 0 else ctrl[1:])
+    C = np.vstack(rows)
+    return C if ends else C[1:-1]
+
+
+def control_point_peaks(traj: Trajectory, subdivisions: int, max_order: int = 3) -> dict[int, np.ndarray]:
+    """Per order k, the largest |control point| of each joint's k-th derivative (physical units).
+
+    An upper bound of the exact peak by the convex-hull property (used by the warm start and by
+    the property test that checks the bound against :func:`optitraj.verify.exact_peaks`).
+    """
+    h = traj.durations
+    D = traj.coeffs.shape[2] - 1
+    cu = traj.coeffs * h[:, None, None] ** np.arange(D + 1)[None, None, :]  # normalized u
+    out = {}
+    for k in range(max_order + 1):
+        if k > D:
+            out[k] = np.zeros(traj.n_joints)
+            continue
+        C = bernstein_matrix(D, k, subdivisions)
+        ctrl = np.einsum("rp,snp->snr", C, cu) / h[:, None, None] ** k
+        out[k] = np.abs(ctrl).max(axis=(0, 2))
+    return out
+
+
+def _gram(degree: int, order: int) -> np.ndarray:
+    """G[p, r] = int_0^1 (u^p)^(order) (u^r)^(order) du."""
+    p = np.arange(degree + 1)
+    c = np.ones(degree + 1)
+    for k in range(order):
+        c = c * np.maximum(p - k, 0)
+    e = np.maximum(p - order, 0)
+    G = np.outer(c, c) / (e[:, None] + e[None, :] + 1.0)
+    G[(c[:, None] * c[None, :]) == 0] = 0.0
+    return G
+
+
+@dataclass
+class _Program:
+    solver: object
+    g_kind: np.ndarray  # per constraint row: 0 position, 1 velocity, 2 acceleration, 3 jerk
+    g_joint: np.ndarray
+    g_sign: np.ndarray  # 0: numeric two-sided row; +1 / -1: row ctrl -/+ L T^k <= 0 / >= 0
+    nx: int
+    build_s: float
+
+
+_CACHE: dict[tuple, _Program] = {}
+IPOPT_OPTIONS = {"ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-8,
+                 "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5}
+QUANT = ("position", "velocity", "acceleration", "jerk")
+
+
+def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has_pos: bool,
+           has_jerk: bool, max_iter: int) -> _Program:
+    """The SX program for one structure. x = [T (K), free knot positions, free knot derivatives];
+    p = [waypoints, start derivatives, end derivatives, jerk weight]."""
+    import casadi as ca
+    t0 = time.perf_counter()
+    m = (degree - 1) // 2
+    K = M * pieces
+    nq, nd = M * (pieces - 1), K - 1
+    T = ca.SX.sym("T", K)
+    Q = ca.SX.sym("qf", nq * n)
+    Dv = ca.SX.sym("df", nd * m * n)
+    qw = ca.SX.sym("q", (M + 1) * n)
+    b0, b1 = ca.SX.sym("b0", m * n), ca.SX.sym("b1", m * n)
+    w = ca.SX.sym("w")
+
+    def row(vec, i, rows=1):  # block i of a flat vector as a (rows, n) matrix, row-major
+        return ca.reshape(vec[i * rows * n:(i + 1) * rows * n], n, rows).T
+
+    def knot_q(k):
+        return row(qw, k // pieces) if k % pieces == 0 else row(Q, (k // pieces) * (pieces - 1) + k % pieces - 1)
+
+    def knot_d(k):
+        return row(b0, 0, m) if k == 0 else (row(b1, 0, m) if k == K else row(Dv, k - 1, m))
+
+    Minv = _normalized_inverse(degree)
+    orders = [0] if has_pos else []
+    orders += [1, 2] + ([3] if has_jerk else [])
+    # Why drop the end control points for k <= m: they are knot states, bounded as variables
+    # (interior knots) or checked as data (precheck), so the rows would be duplicates.
+    maps = {k: ca.DM(bernstein_matrix(degree, k, S, ends=k > m) @ Minv) for k in orders}
+    G3 = ca.DM(Minv.T @ _gram(degree, 3) @ Minv)
+    g, kinds, joints, signs = [], [], [], []
+    Lp = ca.SX.sym("L", 3, n)
+    jerk_sq = 0
+    for i in range(K):
+        Ti = T[i]
+        d0, d1 = knot_d(i), knot_d(i + 1)
+        rhs = ca.vertcat(knot_q(i), *[d0[k, :] * Ti ** (k + 1) for k in range(m)],
+                         knot_q(i + 1), *[d1[k, :] * Ti ** (k + 1) for k in range(m)])
+        for k in orders:
+            ctrl = ca.mtimes(maps[k], rhs)  # (R, n)
+            R = ctrl.shape[0]
+            if k == 0:
+                g.append(ca.vec(ctrl))
+                kinds.append(np.full(R * n, k))
+                joints.append(np.repeat(np.arange(n), R))
+                signs.append(np.zeros(R * n))
+            else:
+                bound = ca.repmat(Lp[k - 1, :] * Ti ** k, R, 1)
+                g += [ca.vec(ctrl - bound), ca.vec(ctrl + bound)]
+                kinds += [np.full(R * n, k)] * 2
+                joints += [np.repeat(np.arange(n), R)] * 2
+                signs += [np.ones(R * n), -np.ones(R * n)]
+        if weighted:
+            jerk_sq = jerk_sq + ca.sum2(ca.sum1(rhs * ca.mtimes(G3, rhs))) / Ti ** 5
+    f = ca.sum1(T) + (w * jerk_sq / n if weighted else 0)
+    nlp = {"x": ca.vertcat(T, Q, Dv), "p": ca.vertcat(qw, b0, b1, w, ca.vec(Lp)), "f": f, "g": ca.vertcat(*g)}
+    # Why these options (measured in issue 12): automatic gradient scaling off (the rows are in
+    # physical units already), adaptive mu (monotone stalls on these rows), an iteration cap so a
+    # wandering solve hands over to the fallback chain instead of running for minutes.
+    opts = {**IPOPT_DEFAULTS, **IPOPT_OPTIONS, "ipopt.max_iter": int(max_iter)}
+    solver = ca.nlpsol("waypoints_bernstein", "ipopt", nlp, opts)
+    return _Program(solver, np.concatenate(kinds), np.concatenate(joints), np.concatenate(signs), K + nq * n + nd * m * n,
+                    time.perf_counter() - t0)
+
+
+def warm_start(case, lim: Limits, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, S: int):
+    """Chained minimum-time polynomials through the waypoints (rest at interior waypoints, the
+    case's states at the ends), stretched until their control points satisfy the limits.
+
+    Returns (segment durations, chain trajectory)."""
+    deg = case.degree
+    m = (deg - 1) // 2
+    T0 = min_time_rest_to_rest(np.diff(q, axis=0), lim.velocity, lim.acceleration, lim.jerk, deg).max(axis=1)
+    T_seg = np.maximum(T0, 1e-2) * 1.05
+    Vw, Aw = np.zeros_like(q), np.zeros_like(q)
+    Vw[0], Vw[-1] = b0[0], b1[0]
+    if m >= 2:
+        Aw[0], Aw[-1] = b0[1], b1[1]
+    caps = {1: lim.velocity, 2: lim.acceleration, 3: lim.jerk}
+    for _ in range(40):
+        chain = waypoint_polynomial(np.concatenate([[0.0], np.cumsum(T_seg)]), q, deg, Vw, Aw)
+        pk = control_point_peaks(chain, S * case.pieces_per_segment)
+        ok = all(caps[k] is None or np.all(pk[k] <= caps[k] * (1 - 2 * BACKOFF)) for k in (1, 2, 3))
+        if ok:
+            break
+        T_seg = T_seg * 1.1
+    return T_seg, chain
+
+
+def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
+    """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
+
+    Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
+    build_s, cached)."""
+    M, n = q.shape[0] - 1, q.shape[1]
+    deg, pieces = case.degree, case.pieces_per_segment
+    m = (deg - 1) // 2
+    K = M * pieces
+    has_pos, has_jerk = lim.position is not None, lim.jerk is not None
+    key = (n, M, pieces, deg, S, case.objective == "time_jerk", has_pos, has_jerk, case.ipopt_max_iter)
+    cached = key in _CACHE
+    if not cached:
+        _CACHE[key] = _build(*key)
+    P = _CACHE[key]
+    back = 1.0 - BACKOFF
+    # numeric bounds per row, from the (kind, joint) tables
+    half = np.zeros((4, n))
+    centre = np.zeros((4, n))
+    if has_pos:
+        centre[0] = lim.position.mean(axis=1)
+        half[0] = np.diff(lim.position, axis=1)[:, 0] / 2
+    half[1], half[2] = lim.velocity, lim.acceleration
+    if has_jerk:
+        half[3] = lim.jerk
+    c_row = centre[P.g_kind, P.g_joint]
+    h_row = half[P.g_kind, P.g_joint] * back
+    lbg, ubg = c_row - h_row, c_row + h_row
+    lbg[P.g_sign > 0], ubg[P.g_sign > 0] = -np.inf, 0.0
+    lbg[P.g_sign < 0], ubg[P.g_sign < 0] = 0.0, np.inf
+    # warm start and variable bounds
+    T_seg, chain = warm_start(case, lim, q, b0, b1, S)
+    Tp = np.repeat(T_seg / pieces, pieces)
+    t_knots = np.concatenate([[0.0], np.cumsum(Tp)])
+    free_q = [k for k in range(1, K) if k % pieces]
+    x0_q = chain.sample(t_knots[free_q]).reshape(-1) if free_q else np.zeros(0)
+    x0_d = np.stack([chain.sample(t_knots[1:-1], o) for o in range(1, m + 1)], axis=1).reshape(-1)
+    x0 = np.concatenate([Tp, x0_q, x0_d])
+    inf = np.inf
+    lbx, ubx = np.full(P.nx, -inf), np.full(P.nx, inf)
+    lbx[:K], ubx[:K] = 1e-3, 20.0 * Tp  # a cap far above any sensible duration
+    if has_pos and free_q:
+        lbx[K:K + len(free_q) * n] = np.tile(lim.position[:, 0] * back, len(free_q))
+        ubx[K:K + len(free_q) * n] = np.tile(lim.position[:, 1] * back, len(free_q))
+    dcap = [lim.velocity, lim.acceleration, lim.jerk if has_jerk else np.full(n, inf)][:m]
+    cap = np.tile(np.concatenate(dcap), K - 1) * back
+    lbx[K + len(free_q) * n:], ubx[K + len(free_q) * n:] = -cap, cap
+    p = np.concatenate([q.reshape(-1), b0.reshape(-1), b1.reshape(-1), [float(case.jerk_weight)],
+                        (half[1:] * (1.0 - BACKOFF_MUL)).reshape(-1, order="F")])
+    t0 = time.perf_counter()
+    sol = P.solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    st = P.solver.stats()
+    rs = st.get("return_status", "?")
+    stats = {"bounds": f"bernstein S={S}", "return_status": rs, "time_s": time.perf_counter() - t0,
+             "iterations": int(st.get("iter_count", -1)), "build_s": 0.0 if cached else P.build_s,
+             "cached_structure": cached, "constraints": int(P.g_kind.size), "variables": P.nx}
+    x = np.asarray(sol["x"], float).reshape(-1)
+    T = x[:K]
+    qf = x[K:K + len(free_q) * n].reshape(-1, n)
+    dv = x[K + len(free_q) * n:].reshape(K - 1, m, n)
+    knots_q, it = [], iter(qf)
+    for k in range(K + 1):
+        knots_q.append(q[k // pieces] if k % pieces == 0 else next(it))
+    states = [b0] + list(dv) + [b1]
+    traj = Trajectory(np.concatenate([[0.0], np.cumsum(T)]), piece_coeffs(T, states, np.array(knots_q), deg),
+                      case.joint_names) if np.all(T > 0) and np.all(np.isfinite(x)) else None
+    ver = verify(traj, lim) if traj is not None else None
+    return {"status": ipopt_status(rs), "traj": traj, "ver": ver, "stats": stats}
+
+
+def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) -> np.ndarray:
+    """Local-time coefficients (K, n, degree+1) from durations, knot positions and knot
+    derivatives (each (m, n))."""
+    Minv = _normalized_inverse(degree)
+    m = (degree - 1) // 2
+    K, n = len(T), knots_q.shape[1]
+    out = np.zeros((K, n, degree + 1))
+    for s in range(K):
+        Ts = T[s]
+        rhs = np.vstack([knots_q[s]] + [states[s][k] * Ts ** (k + 1) for k in range(m)] +
+                        [knots_q[s + 1]] + [states[s + 1][k] * Ts ** (k + 1) for k in range(m)])
+        out[s] = (Minv @ rhs).T / Ts ** np.arange(degree + 1)[None, :]
+    return out
+
+
+def fallback_chain(case) -> list[int | str]:
+    """The solves tried in order: S = subdivisions, ..., 1, then the grid method."""
+    return list(range(case.subdivisions, 0, -1)) + ["grid"]
+
+
+def plan_bernstein(case, lim: Limits, q, b0, b1) -> tuple[dict | None, list[dict], list[str]]:
+    """Run the Bernstein part of the fallback chain.
+
+    Returns (accepted attempt or None, stats of every attempt, one line per rejected attempt).
+    An attempt is accepted when IPOPT converged (optimal or acceptable) and the exact check
+    certifies it; a certified answer of a capped solve is kept as ``best`` for the caller."""
+    attempts, notes = [], []
+    best = None
+    for S in range(case.subdivisions, 0, -1):
+        r = solve_bernstein(case, lim, q, b0, b1, S)
+        attempts.append(r["stats"])
+        cert = r["ver"] is not None and r["ver"].certified
+        if r["status"].ok and cert:
+            r["status"] = Status.OPTIMAL if r["status"] == Status.OPTIMAL else Status.FEASIBLE
+            return r, attempts, notes
+        why = (f"IPOPT {r['stats']['return_status']}" if not r["status"].ok else
+               f"not certified (worst ratio {r['ver'].worst_ratio:.9g})" if r["ver"] else "no trajectory")
+        notes.append(f"bernstein S={S}: {why}")
+        if cert and (best is None or r["traj"].tf < best["traj"].tf):
+            best = r
+    return (None if best is None else {**best, "fallback_only": True}), attempts, notes
