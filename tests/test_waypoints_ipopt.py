@@ -1,5 +1,7 @@
 """waypoints_ipopt (issue 8): pass-through, boundary states, limit activity, agreement with the
-paper-000 point-to-point solver, infeasibility diagnosis, time-vs-smoothness."""
+paper-000 point-to-point solver, infeasibility diagnosis, time-vs-smoothness. The default bounds
+are Bernstein control points (issue 12, tests/test_waypoints_bernstein.py); the grid + refinement
+method (``bounds: grid``, the last fallback) keeps its tests here."""
 
 import numpy as np
 import pytest
@@ -23,6 +25,11 @@ def moving_start():
     return ot.solve(_case(start_velocity=V0, start_acceleration=A0))
 
 
+@pytest.fixture(scope="module")
+def moving_start_grid():
+    return ot.solve(_case(start_velocity=V0, start_acceleration=A0, bounds="grid"))
+
+
 def test_certified_exactly_and_passes_through_to_1e9(moving_start):
     r = moving_start
     assert r.status == ot.Status.OPTIMAL and r.certified and r.verification.method == "exact"
@@ -41,11 +48,16 @@ def test_certified_exactly_and_passes_through_to_1e9(moving_start):
             np.testing.assert_allclose(left, right, atol=1e-6)
 
 
-def test_some_limit_is_active_at_the_optimum(moving_start):
-    # active up to the certification back-off (limits shrunk by the measured excess of the
-    # last refinement rounds, ~1e-6 relative): never above, and within 1e-4 of the limit
-    assert moving_start.verification.worst_ratio == pytest.approx(1.0, abs=1e-4)
-    assert moving_start.verification.worst_ratio <= 1.0 + 1e-9
+def test_some_limit_is_active_at_the_optimum(moving_start_grid, moving_start):
+    # grid method: active up to the certification back-off (limits shrunk by the measured excess
+    # of the last refinement rounds, ~1e-6 relative): never above, and within 1e-4 of the limit
+    grid = moving_start_grid
+    assert grid.certified and grid.metrics["bounds"] == "grid"
+    assert grid.verification.worst_ratio == pytest.approx(1.0, abs=1e-4)
+    assert grid.verification.worst_ratio <= 1.0 + 1e-9
+    # Bernstein bounds are conservative: a little longer than the exact-limit optimum (S = 2:
+    # 0.4-2 % measured on the bench family), never shorter than it by more than round-off
+    assert grid.duration_s * (1 - 1e-6) <= moving_start.duration_s <= grid.duration_s * 1.03
 
 
 def test_agrees_with_paper_000_solver_without_interior_waypoints():
@@ -60,10 +72,13 @@ def test_agrees_with_paper_000_solver_without_interior_waypoints():
         "name": "w", "kind": "waypoints_min_time", "positions": [[s[0] for s in start], [e[0] for e in end]],
         "start_velocity": [s[1] for s in start], "start_acceleration": [s[2] for s in start],
         "end_velocity": [e[1] for e in end], "end_acceleration": [e[2] for e in end],
-        "limits": lim, "pieces_per_segment": 1}]}).cases[0]
+        "limits": lim, "pieces_per_segment": 1, "bounds": "grid"}]}).cases[0]
     ours = ot.solve(wp)
     assert ref.certified and ours.certified
     assert ours.duration_s == pytest.approx(ref.duration_s, abs=1e-6)
+    # one piece per segment: S = 2 is coarse here (19 % longer, measured); S = 4 is within 1.2 %
+    bern = ot.solve(wp.model_copy(update={"bounds": "bernstein", "subdivisions": 4}))
+    assert bern.certified and ref.duration_s * (1 - 1e-6) <= bern.duration_s <= ref.duration_s * 1.03
 
 
 def test_infeasible_start_is_diagnosed_with_the_smallest_fix():
@@ -104,10 +119,10 @@ def test_bundled_spec_pareto_point_and_puma_case():
     assert r.certified and r.trajectory.n_joints == 6
 
 
-def test_fast_refinement_is_certified_close_to_thorough_with_fewer_solves(moving_start):
-    fast = ot.solve(_case(start_velocity=V0, start_acceleration=A0, refinement="fast"))
+def test_fast_refinement_is_certified_close_to_thorough_with_fewer_solves(moving_start_grid):
+    fast = ot.solve(_case(start_velocity=V0, start_acceleration=A0, refinement="fast", bounds="grid"))
     assert fast.status == ot.Status.OPTIMAL and fast.certified and fast.verification.method == "exact"
-    thorough = moving_start
+    thorough = moving_start_grid
     # measured on the bench family: durations 0.01-0.15 % longer, ~2x fewer IPOPT solves
     assert fast.duration_s == pytest.approx(thorough.duration_s, rel=5e-3)
     assert len(fast.solver_stats["solves"]) <= len(thorough.solver_stats["solves"])

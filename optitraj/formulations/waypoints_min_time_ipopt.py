@@ -427,7 +427,7 @@ class WaypointsIpopt(Planner):
             status, traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
             conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
             metrics={"segment_durations_s": np.diff(t_way), "degree": deg, "pieces_per_segment": pieces,
-                     "ipopt_iterations": sum(s["iterations"] for s in stats["solves"]),
+                     "bounds": "grid", "ipopt_iterations": sum(s["iterations"] for s in stats["solves"]),
                      "refinements": stats["refinements"], "build_s": stats["build_s"],
                      "solve_s": sum(s["time_s"] for s in stats["solves"])},
         )
