@@ -126,8 +126,10 @@ class _Program:
 
 
 _CACHE: dict[tuple, _Program] = {}
+# Why mumps_pivot_order 0 (AMD) instead of MUMPS's automatic choice: the same iterates, 2.2x less
+# CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
 IPOPT_OPTIONS = {"ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-8,
-                 "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5}
+                 "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5, "ipopt.mumps_pivot_order": 0}
 QUANT = ("position", "velocity", "acceleration", "jerk")
 
 
