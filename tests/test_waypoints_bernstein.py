@@ -73,13 +73,13 @@ def test_default_is_one_bernstein_solve_certified_exactly():
 def test_fallback_chain_reaches_the_grid_method_and_is_certified():
     # a one-iteration cap makes every Bernstein solve stop early: the chain goes S=2 -> S=1 ->
     # grid + refinement, and says so
-    r = ot.solve(_case(ipopt_max_iter=1))
+    r = ot.solve(_case(positions=Q[:2], ipopt_max_iter=1))  # one segment: the grid part is quick
     assert r.certified and r.status.ok
     fb = r.solver_stats["fallback"]
     assert fb[:2] == ["bernstein S=2: IPOPT Maximum_Iterations_Exceeded",
                       "bernstein S=1: IPOPT Maximum_Iterations_Exceeded"]
     assert fb[2] == "grid" and r.metrics["bounds"] == "grid (fallback)"
-    ref = ot.solve(_case())
+    ref = ot.solve(_case(positions=Q[:2]))
     assert r.duration_s <= ref.duration_s * (1 + 1e-6)  # the exact-limit method is not worse
 
 

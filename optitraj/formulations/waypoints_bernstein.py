@@ -167,6 +167,7 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
     G3 = ca.DM(Minv.T @ _gram(degree, 3) @ Minv)
     g, kinds, joints, signs = [], [], [], []
     Lp = ca.SX.sym("L", 3, n)
+    sc = ca.SX.sym("sc", K)  # 1 / warm-start piece durations
     jerk_sq = 0
     for i in range(K):
         Ti = T[i]
@@ -183,14 +184,17 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
                 signs.append(np.zeros(R * n))
             else:
                 bound = ca.repmat(Lp[k - 1, :] * Ti ** k, R, 1)
-                g += [ca.vec(ctrl - bound), ca.vec(ctrl + bound)]
+                # Why the constant 1/T0^k: the rows then measure the limit in its own units for the
+                # warm start's durations (IPOPT's tolerances are absolute); unscaled rows let a
+                # piece shrink to ~1 ms and end 33 % above the jerk limit (measured, W = 20)
+                g += [ca.vec(ctrl - bound) * sc[i] ** k, ca.vec(ctrl + bound) * sc[i] ** k]
                 kinds += [np.full(R * n, k)] * 2
                 joints += [np.repeat(np.arange(n), R)] * 2
                 signs += [np.ones(R * n), -np.ones(R * n)]
         if weighted:
             jerk_sq = jerk_sq + ca.sum2(ca.sum1(rhs * ca.mtimes(G3, rhs))) / Ti ** 5
     f = ca.sum1(T) + (w * jerk_sq / n if weighted else 0)
-    nlp = {"x": ca.vertcat(T, Q, Dv), "p": ca.vertcat(qw, b0, b1, w, ca.vec(Lp)), "f": f, "g": ca.vertcat(*g)}
+    nlp = {"x": ca.vertcat(T, Q, Dv), "p": ca.vertcat(qw, b0, b1, w, ca.vec(Lp), sc), "f": f, "g": ca.vertcat(*g)}
     # Why these options (measured in issue 12): automatic gradient scaling off (the rows are in
     # physical units already), adaptive mu (monotone stalls on these rows), an iteration cap so a
     # wandering solve hands over to the fallback chain instead of running for minutes.
@@ -264,7 +268,9 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
     x0 = np.concatenate([Tp, x0_q, x0_d])
     inf = np.inf
     lbx, ubx = np.full(P.nx, -inf), np.full(P.nx, inf)
-    lbx[:K], ubx[:K] = 1e-3, 20.0 * Tp  # a cap far above any sensible duration
+    # Why a floor of 5 % of the warm start's piece: a collapsing piece adds nothing to the motion
+    # but makes its rows ill-scaled; a cap far above any sensible duration
+    lbx[:K], ubx[:K] = 0.05 * Tp, 20.0 * Tp
     if has_pos and free_q:
         lbx[K:K + len(free_q) * n] = np.tile(lim.position[:, 0] * back, len(free_q))
         ubx[K:K + len(free_q) * n] = np.tile(lim.position[:, 1] * back, len(free_q))
@@ -272,7 +278,7 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
     cap = np.tile(np.concatenate(dcap), K - 1) * back
     lbx[K + len(free_q) * n:], ubx[K + len(free_q) * n:] = -cap, cap
     p = np.concatenate([q.reshape(-1), b0.reshape(-1), b1.reshape(-1), [float(case.jerk_weight)],
-                        (half[1:] * (1.0 - BACKOFF_MUL)).reshape(-1, order="F")])
+                        (half[1:] * (1.0 - BACKOFF_MUL)).reshape(-1, order="F"), 1.0 / Tp])
     t0 = time.perf_counter()
     sol = P.solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     st = P.solver.stats()

@@ -253,10 +253,11 @@ class WaypointsIpopt(Planner):
                  "ipopt_options": {"nlp_scaling_method": "none", "mu_strategy": "adaptive",
                                    "max_iter": case.ipopt_max_iter}}
         msg = "; ".join(notes)
-        if r.get("fallback_only"):
-            msg += "; kept the certified point of a capped solve"
+        status = r["status"]
+        if r.get("fallback_only"):  # certified, but IPOPT did not converge: feasible, not optimal
+            msg, status = msg + "; kept the certified point of a capped solve", Status.FEASIBLE
         return PlanOutput(
-            r["status"], traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
+            status, traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
             conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
             metrics={"segment_durations_s": np.diff(t_way), "degree": case.degree, "pieces_per_segment": pieces,
                      "bounds": attempts[-1]["bounds"], "ipopt_iterations": sum(a["iterations"] for a in attempts),
