@@ -6,6 +6,9 @@
 # jerk limits are our documented choice, well below the Panda's datasheet, so that the jerk limit
 # shapes the motion: a = 4 rad/s^2, j = 20 rad/s^3 on every joint.
 # PUMA560 example: joint waypoints from numeric IK of 4 Cartesian poses (docs/waypoints.md).
+# Limits hold by construction (default `bounds: bernstein`, `subdivisions: 2`: Bernstein control
+# points bounded on 2 sub-intervals per piece, one IPOPT solve, fallback S=1 then `bounds: grid`);
+# every answer is certified exactly. `bounds: grid` selects the grid + refinement method.
 name: waypoints_min_time
 description: "Minimum-time motion through waypoints with full boundary states and v/a/j limits."
 cases:
