@@ -243,7 +243,8 @@ class WaypointsIpopt(Planner):
             out.metrics["bounds"] = "grid (fallback)"
             grid_cert = out.trajectory is not None and verify(out.trajectory, lim).certified
             if r is None or (grid_cert and out.trajectory.tf <= r["traj"].tf):
-                out.metrics["ipopt_iterations"] += sum(a["iterations"] for a in attempts)
+                out.metrics["ipopt_iterations"] = (out.metrics.get("ipopt_iterations", 0)
+                                                   + sum(a["iterations"] for a in attempts))
                 return out
             notes = notes + ["grid: " + ("longer" if grid_cert else "not certified")]
         traj, pieces = r["traj"], case.pieces_per_segment
@@ -260,8 +261,8 @@ class WaypointsIpopt(Planner):
             status, traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
             conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
             metrics={"segment_durations_s": np.diff(t_way), "degree": case.degree, "pieces_per_segment": pieces,
-                     "bounds": attempts[-1]["bounds"], "ipopt_iterations": sum(a["iterations"] for a in attempts),
-                     "refinements": 0, "build_s": stats["build_s"], "constraints": attempts[-1]["constraints"],
+                     "bounds": r["stats"]["bounds"], "ipopt_iterations": sum(a["iterations"] for a in attempts),
+                     "refinements": 0, "build_s": stats["build_s"], "constraints": r["stats"]["constraints"],
                      "solve_s": time.perf_counter() - t0 - stats["build_s"]},
         )
 
