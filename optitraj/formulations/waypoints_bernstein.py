@@ -40,7 +40,9 @@ from ..verify import Limits, verify
 BACKOFF = 1e-7  # relative, position rows and knot bounds: solver tolerances never cross a limit
 # relative, rate rows: their slack is in units of L T^k (small for short pieces) while IPOPT's
 # tolerances are absolute, so the margin is larger there
-BACKOFF_MUL = 1e-6
+# (1e-6 left a 2.4e-7 excess of a jerk limit at W = 100 where a piece had shrunk to 6 % of its
+# warm-start duration: measured; 1e-5 costs at most 1e-5 of the duration)
+BACKOFF_MUL = 1e-5
 
 
 def bernstein_matrix(degree: int, order: int, subdivisions: int, ends: bool = True) -> np.ndarray:
