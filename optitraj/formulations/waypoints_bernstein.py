@@ -132,14 +132,15 @@ _CACHE: dict[tuple, _Program] = {}
 # CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
 IPOPT_OPTIONS = {"ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-8,
                  "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5, "ipopt.mumps_pivot_order": 0}
-QUANT = ("position", "velocity", "acceleration", "jerk")
 
 
 def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has_pos: bool,
            has_jerk: bool, max_iter: int) -> _Program:
     """The SX program for one structure. x = [T (K), free knot positions, free knot derivatives];
-    p = [waypoints, start derivatives, end derivatives, jerk weight]."""
+    p = [waypoints, start derivatives, end derivatives, jerk weight, rate limits (3, n) backed
+    off, 1 / warm-start piece durations]."""
     import casadi as ca
+
     t0 = time.perf_counter()
     m = (degree - 1) // 2
     K = M * pieces
@@ -198,8 +199,8 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
     f = ca.sum1(T) + (w * jerk_sq / n if weighted else 0)
     nlp = {"x": ca.vertcat(T, Q, Dv), "p": ca.vertcat(qw, b0, b1, w, ca.vec(Lp), sc), "f": f, "g": ca.vertcat(*g)}
     # Why these options (measured in issue 12): automatic gradient scaling off (the rows are in
-    # physical units already), adaptive mu (monotone stalls on these rows), an iteration cap so a
-    # wandering solve hands over to the fallback chain instead of running for minutes.
+    # physical units already), adaptive mu (monotone, also with mu_init 1e-3, was no better), an
+    # iteration cap so a wandering solve hands over to the fallback chain instead of running on.
     opts = {**IPOPT_DEFAULTS, **IPOPT_OPTIONS, "ipopt.max_iter": int(max_iter)}
     solver = ca.nlpsol("waypoints_bernstein", "ipopt", nlp, opts)
     return _Program(solver, np.concatenate(kinds), np.concatenate(joints), np.concatenate(signs), K + nq * n + nd * m * n,

@@ -12,7 +12,11 @@ septics) are the decision variables. In normalized time the k-th derivative is
 ``y^(k)(u) / T^k`` with ``y = A(u) [q0, T v0, T^2 a0, ..., q1, T v1, ...]``, so every limit
 becomes a smooth polynomial inequality ``|y^(k)(u_g)| <= lim_k T^k`` at grid points ``u_g``.
 
-Semi-infinite constraints: enforced on a grid inside IPOPT (with a relative back-off of 1e-7
+Limits, default (``bounds: bernstein``, :mod:`.waypoints_bernstein`): Bernstein control points of
+every piece's derivatives bounded on S sub-intervals, so the limits hold by construction after
+ONE solve; fallback chain S, ..., 1, then the grid method below (``bounds: grid``).
+
+Semi-infinite constraints (``bounds: grid``): enforced on a grid inside IPOPT (with a relative back-off of 1e-7
 so solver tolerances never cross a limit), then the solution is certified EXACTLY (roots of
 the next derivative); violating instants are written into reserved refinement slots (grid
 points that are parameters, so nothing is rebuilt) and IPOPT re-solves warm-started, until
