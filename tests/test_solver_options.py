@@ -64,3 +64,18 @@ def test_cli_time_limit_sets_every_case(tmp_path):
     assert doc["cases"][0]["status"] == "time_limit"
     bad = CliRunner().invoke(app, ["solve", str(spec), "--time-limit", "-1"])
     assert bad.exit_code == 2
+
+
+def test_waypoints_ipopt_takes_the_case_options():
+    case = ot.parse_spec({"name": "s", "cases": [{
+        "name": "w", "kind": "waypoints_min_time", "positions": [[0, 0], [0.5, 0.3], [1.0, 0.2]],
+        "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0},
+        "solver_options": {"max_iter": 2}}]}).cases[0]
+    r = ot.solve(case)
+    # 2 IPOPT iterations cannot converge: every attempt of the chain stops at its cap, and
+    # the result says so instead of claiming an optimum
+    assert "not used" not in r.message
+    assert not (r.status.value == "optimal" and not r.certified)
+    free = ot.solve(case.model_copy(update={"solver_options": {}}))
+    assert free.certified and free.status.value == "optimal"
+    assert r.solver_stats != free.solver_stats

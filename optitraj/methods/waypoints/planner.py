@@ -5,7 +5,7 @@ same inputs: pass exactly through ``positions`` (M+1 waypoints, n joints), start
 given states, respect position/velocity/acceleration(/jerk) limits at every instant, as fast as
 possible. Planners differ in what they can represent:
 
-- ``waypoints_ipopt`` (default, :mod:`.waypoints_min_time_ipopt`): free segment durations and
+- ``waypoints_ipopt`` (default, :mod:`.ipopt`): free segment durations and
   interior waypoint velocities/accelerations, jerk limits, exact certification (issue 8).
 - ``min_time_rest_chain`` (here): one synchronized rest-to-rest polynomial (odd degree, quintic
   by default) per segment, each of the smallest duration its limits allow (closed form: the
@@ -86,6 +86,15 @@ class WaypointsMinTimeCase(CaseBase):
     grid: int = Field(16, ge=4, le=200, description="waypoints_ipopt: grid points per piece inside IPOPT.")
     refine_slots: int = Field(6, ge=1, le=32, description="waypoints_ipopt: refinement points per segment.")
     max_refinements: int = Field(8, ge=0, le=50, description="waypoints_ipopt: refine-and-resolve rounds.")
+    bounds: Literal["bernstein", "grid"] = Field(
+        "bernstein", description="waypoints_ipopt: 'bernstein' bounds the Bernstein control points of every "
+        "piece's derivatives on `subdivisions` sub-intervals (limits hold by construction, one IPOPT solve; "
+        "falls back to fewer sub-intervals, then to 'grid'); 'grid' enforces the limits at grid points and "
+        "refines where the exact check finds violations (many solves).")
+    subdivisions: int = Field(2, ge=1, le=4, description="waypoints_ipopt, bounds 'bernstein': sub-intervals per "
+                              "piece (more: tighter bounds, shorter motions, more constraints).")
+    ipopt_max_iter: int = Field(1000, ge=1, le=10000, description="waypoints_ipopt, bounds 'bernstein': IPOPT "
+                                "iteration cap per solve; a capped solve hands over to the next in the fallback chain.")
     refinement: Literal["thorough", "fast"] = Field(
         "thorough", description="waypoints_ipopt: 'fast' also tightens a violated limit by its measured excess from "
         "the first round on (about 2x fewer IPOPT solves, durations up to ~0.15 % longer; both certified); "
