@@ -56,7 +56,8 @@ families:
          for p in probs]
     st = [float(wp[p, "min_time_rest_chain"]["solve_time_s"]) / float(wp[p, "ruckig_chain"]["solve_time_s"])
           for p in probs]
-    line = f"| wp | min_time_rest_chain | ruckig_chain | 2 | {np.median(d):.3g} | {np.median(st):.3g} |"
+    line = (f"| wp | min_time_rest_chain | ruckig_chain | 2 | {np.median(d):.3g} | {np.median(st):.3g} "
+            "| 100 | 100 |")
     assert line in md.splitlines(), md
     assert np.median(d) != 1.0
     # the CLI headline table prints the same medians (4 significant digits)
