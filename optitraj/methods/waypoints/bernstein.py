@@ -208,19 +208,28 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
                     time.perf_counter() - t0)
 
 
+def chain_start(q: np.ndarray, lim: Limits, b0: np.ndarray, b1: np.ndarray, deg: int):
+    """First guess of the chained warm start: per-segment rest-to-rest minimum times (+5 %),
+    and the waypoint velocities / accelerations (rest inside, the case's states at the ends).
+
+    Returns (segment durations (M,), velocities (M+1, n), accelerations (M+1, n)).
+    """
+    m = (deg - 1) // 2
+    T0 = min_time_rest_to_rest(np.diff(q, axis=0), lim.velocity, lim.acceleration, lim.jerk, deg).max(axis=1)
+    Vw, Aw = np.zeros_like(q), np.zeros_like(q)
+    Vw[0], Vw[-1] = b0[0], b1[0]
+    if m >= 2:
+        Aw[0], Aw[-1] = b0[1], b1[1]
+    return np.maximum(T0, 1e-2) * 1.05, Vw, Aw
+
+
 def warm_start(case, lim: Limits, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, S: int):
     """Chained minimum-time polynomials through the waypoints (rest at interior waypoints, the
     case's states at the ends), stretched until their control points satisfy the limits.
 
     Returns (segment durations, chain trajectory)."""
     deg = case.degree
-    m = (deg - 1) // 2
-    T0 = min_time_rest_to_rest(np.diff(q, axis=0), lim.velocity, lim.acceleration, lim.jerk, deg).max(axis=1)
-    T_seg = np.maximum(T0, 1e-2) * 1.05
-    Vw, Aw = np.zeros_like(q), np.zeros_like(q)
-    Vw[0], Vw[-1] = b0[0], b1[0]
-    if m >= 2:
-        Aw[0], Aw[-1] = b0[1], b1[1]
+    T_seg, Vw, Aw = chain_start(q, lim, b0, b1, deg)
     caps = {1: lim.velocity, 2: lim.acceleration, 3: lim.jerk}
     for _ in range(40):
         chain = waypoint_polynomial(np.concatenate([[0.0], np.cumsum(T_seg)]), q, deg, Vw, Aw)

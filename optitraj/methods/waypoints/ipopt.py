@@ -35,12 +35,12 @@ import numpy as np
 
 from ...backends import IPOPT_DEFAULTS, ipopt_status
 from ...curves.piecewise import waypoint_polynomial
-from ...curves.polynomial import _normalized_inverse, min_time_rest_to_rest
+from ...curves.polynomial import _normalized_inverse
 from ...planners import Planner, PlanOutput, planner
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import verify
-from .bernstein import _gram, plan_bernstein
+from .bernstein import _gram, chain_start, plan_bernstein
 
 BACKOFF = 1e-7
 
@@ -318,12 +318,7 @@ class WaypointsIpopt(Planner):
         # interior ones, the case's boundary states at the ends), stretched until they satisfy
         # the limits, then split into the pieces. Why consistent boundary states: an initial
         # point that violates them sends IPOPT far away (observed on septic pieces).
-        T0 = min_time_rest_to_rest(np.diff(q, axis=0), lim.velocity, lim.acceleration, lim.jerk, deg).max(axis=1)
-        T_seg = np.maximum(T0, 1e-2) * 1.05
-        Vw, Aw = np.zeros_like(q), np.zeros_like(q)
-        Vw[0], Vw[-1] = b0[0], b1[0]
-        if m >= 2:
-            Aw[0], Aw[-1] = b0[1], b1[1]
+        T_seg, Vw, Aw = chain_start(q, lim, b0, b1, deg)
         for _ in range(30):
             chain = waypoint_polynomial(np.concatenate([[0.0], np.cumsum(T_seg)]), q, deg, Vw, Aw)
             if verify(chain, lim).certified:
