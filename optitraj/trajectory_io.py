@@ -66,8 +66,6 @@ def read_csv(path: str | Path) -> SampledTrajectory:
         data = np.array([[float(x) for x in r] for r in rows[1:]])
     except ValueError as exc:
         raise TrajectoryInputError(f"{path}: non-numeric value ({exc})") from None
-    if data.shape[1] != len(header):
-        raise TrajectoryInputError(f"{path}: rows have {data.shape[1]} columns, header {len(header)}")
     if not np.all(np.isfinite(data)):
         bad = np.argwhere(~np.isfinite(data))[0]
         raise TrajectoryInputError(

@@ -183,7 +183,7 @@ def mutants(module: str) -> list[Mutant]:
 
 
 def _copy_repo(dst: Path) -> None:
-    for name in ("optitraj", "tests", "problems", "benchmarks", "pyproject.toml"):
+    for name in ("optitraj", "tests", "problems", "benchmarks", "docs", "README.md", "pyproject.toml"):
         src = ROOT / name
         if src.is_dir():
             shutil.copytree(src, dst / name, ignore=shutil.ignore_patterns("__pycache__", ".hypothesis"))

@@ -57,3 +57,56 @@ def test_finite_difference_note_names_only_checked_quantities(tmp_path):
     assert not any("finite differences" in n for n in v.notes)
     v = ot.certify(tmp_path / "p.csv", {"velocity": 2.0, "jerk": 5.0})
     assert [n for n in v.notes if "finite" in n] == ["estimated by finite differences: velocity, jerk"]
+
+
+def _csv(tmp_path, text, name="x.csv"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_csv_time_must_strictly_increase_and_the_row_is_named(tmp_path):
+    import pytest
+
+    from optitraj.errors import TrajectoryInputError
+
+    # rows: header = 1, then data rows 2, 3, 4; the repeated time is on file row 4
+    p = _csv(tmp_path, "t,q_a\n0,0\n0.5,1\n0.5,2\n1.0,3\n")
+    with pytest.raises(TrajectoryInputError, match=r"time must strictly increase \(row 4\)$"):
+        ot.read_csv(p)
+    p = _csv(tmp_path, "t,q_a\n0,0\n1.0,1\n0.5,2\n", "y.csv")
+    with pytest.raises(TrajectoryInputError, match=r"\(row 4\)$"):
+        ot.read_csv(p)
+
+
+def test_csv_with_plain_position_columns_reads_every_column(tmp_path):
+    p = _csv(tmp_path, "t,shoulder,elbow\n0,0.0,1.0\n0.5,0.25,1.5\n1.0,1.0,3.0\n")
+    tr = ot.read_csv(p)
+    assert tr.joint_names == ("shoulder", "elbow")
+    np.testing.assert_array_equal(tr.sample(tr.t, 0), [[0.0, 1.0], [0.25, 1.5], [1.0, 3.0]])
+    assert tr.estimated == ("velocity", "acceleration", "jerk")
+
+
+def test_certify_routes_each_toppra_output_to_its_exact_form():
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    from toppra.parametrizer import ParametrizeConstAccel
+
+    from optitraj.certification import as_trajectory, toppra_to_trajectory
+
+    ss = np.linspace(0, 1, 4)
+    path = ta.SplineInterpolator(ss, np.array([[0, 0], [0.3, 0.5], [0.8, 0.4], [1.0, 1.0]]))
+    cons = [constraint.JointVelocityConstraint(np.array([[-1.0, 1.0]] * 2)),
+            constraint.JointAccelerationConstraint(np.array([[-2.0, 2.0]] * 2))]
+    inst = algo.TOPPRA(cons, path, gridpoints=np.linspace(0, 1, 41), parametrizer="ParametrizeSpline")
+    spl = inst.compute_trajectory(0, 0)
+    sd = inst.problem_data.sd_vec
+    ca_ = ParametrizeConstAccel(path, inst.problem_data.gridpoints, sd)
+    a, b = as_trajectory(spl), as_trajectory(ca_)
+    # the spline parametrizer is its cubic spline in time; the const-accel one its composition
+    ts = np.linspace(0, spl.duration, 57)
+    np.testing.assert_allclose(a.sample(ts, 0), spl(ts), atol=1e-9)
+    tb = np.linspace(0, float(ca_.duration), 57)
+    np.testing.assert_allclose(b.sample(tb, 0), ca_(tb), atol=1e-9)
+    assert b.n_segments == toppra_to_trajectory(ca_).n_segments != a.n_segments
