@@ -89,3 +89,26 @@ def test_degrees_that_look_like_radians_warn_and_still_solve(tmp_path):
     f.write_text(yaml.safe_dump(_deg_case([0, 0.5, 1.2], 2.0)))
     res = CliRunner().invoke(app, ["validate", str(f)])
     assert res.exit_code == 0 and "warning:" in res.output and "look like radians" in res.output
+
+
+def test_paper_numbers_print_with_six_significant_digits():
+    spec = ot.load_spec(ROOT / "problems" / "puma560_polynomial_joint.yaml")
+    rec = ot.solve(spec.case("quintic")).to_dict()
+    md = summary_markdown([rec], "x.yaml", papers={"quintic": {"max_peak_velocity": 1.23456789}})
+    assert "| quintic | max_peak_velocity | 1.23457 | 0.815625 |" in md
+
+
+def test_case_merge_refuses_a_result_json_whose_cases_are_not_records(tmp_path):
+    import json
+
+    spec = ROOT / "problems" / "puma560_polynomial_joint.yaml"
+    out = tmp_path / "o"
+    assert CliRunner().invoke(app, ["solve", str(spec), "-c", "cubic", "-o", str(out),
+                                    "--no-plots"]).exit_code == 0
+    for bad in ({"cases": [1, 2]}, {"cases": "x"}, {"cases": [{"no_name": 1}]}, {"other": 1}):
+        (out / "result.json").write_text(json.dumps(bad))
+        res = CliRunner().invoke(app, ["solve", str(spec), "-c", "quintic", "-o", str(out),
+                                       "--no-plots"])
+        assert res.exit_code == 2, (bad, res.output)
+        assert "result.json is missing or unreadable" in res.output
+        assert json.loads((out / "result.json").read_text()) == bad  # nothing was written

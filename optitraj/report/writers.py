@@ -143,13 +143,15 @@ def _previous_cases(out: Path, man: dict, spec_path: str | Path) -> list[dict]:
     if man.get("spec_path") != str(Path(spec_path).resolve()):
         raise OutputError(f"-o {out}: holds results of {man.get('spec_path')}; --case merges only "
                           "into results of the same spec (solve every case, or use another folder)")
+    unreadable = OutputError(f"-o {out}: result.json is missing or unreadable, so --case cannot "
+                             "merge into it; solve every case")
     try:
-        doc = json.loads((out / "result.json").read_text())
-        cases = doc["cases"]
-        assert isinstance(cases, list) and all(isinstance(c, dict) and "name" in c for c in cases)
-    except (OSError, ValueError, KeyError, TypeError, AssertionError):
-        raise OutputError(f"-o {out}: result.json is missing or unreadable, so --case cannot merge "
-                          "into it; solve every case") from None
+        cases = json.loads((out / "result.json").read_text())["cases"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise unreadable from None
+    # Why explicit checks, not an assert: asserts vanish under python -O
+    if not isinstance(cases, list) or not all(isinstance(c, dict) and "name" in c for c in cases):
+        raise unreadable
     return cases
 
 
