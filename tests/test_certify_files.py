@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 import optitraj as ot
@@ -87,7 +88,8 @@ def test_csv_with_plain_position_columns_reads_every_column(tmp_path):
     assert tr.estimated == ("velocity", "acceleration", "jerk")
 
 
-def test_certify_routes_each_toppra_output_to_its_exact_form():
+@pytest.mark.parametrize("grid", [41, 31, 7])  # 31, 7: the path's knots 1/3, 2/3 are grid points
+def test_certify_routes_each_toppra_output_to_its_exact_form(grid):
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
@@ -99,7 +101,7 @@ def test_certify_routes_each_toppra_output_to_its_exact_form():
     path = ta.SplineInterpolator(ss, np.array([[0, 0], [0.3, 0.5], [0.8, 0.4], [1.0, 1.0]]))
     cons = [constraint.JointVelocityConstraint(np.array([[-1.0, 1.0]] * 2)),
             constraint.JointAccelerationConstraint(np.array([[-2.0, 2.0]] * 2))]
-    inst = algo.TOPPRA(cons, path, gridpoints=np.linspace(0, 1, 41), parametrizer="ParametrizeSpline")
+    inst = algo.TOPPRA(cons, path, gridpoints=np.linspace(0, 1, grid), parametrizer="ParametrizeSpline")
     spl = inst.compute_trajectory(0, 0)
     sd = inst.problem_data.sd_vec
     ca_ = ParametrizeConstAccel(path, inst.problem_data.gridpoints, sd)
@@ -109,4 +111,9 @@ def test_certify_routes_each_toppra_output_to_its_exact_form():
     np.testing.assert_allclose(a.sample(ts, 0), spl(ts), atol=1e-9)
     tb = np.linspace(0, float(ca_.duration), 57)
     np.testing.assert_allclose(b.sample(tb, 0), ca_(tb), atol=1e-9)
-    assert b.n_segments == toppra_to_trajectory(ca_).n_segments != a.n_segments
+    assert b.n_segments == toppra_to_trajectory(ca_).n_segments >= grid - 1
+    assert np.all(np.diff(b.breaks) > 0)  # no zero-length piece where a knot is a grid point
+    # every piece of the composition lies in ONE spline interval: its exact velocity agrees
+    # with TOPP-RA's own evaluation inside every piece, also next to the knots
+    tm = 0.5 * (b.breaks[:-1] + b.breaks[1:])
+    np.testing.assert_allclose(b.sample(tm, 1), ca_(tm, 1), atol=1e-9)
