@@ -327,9 +327,10 @@ def bench(
         path = write_bench(s, records, notes, out, quick, root, overwrite=overwrite)
     except UserError as exc:
         _user_error(exc)
+    from .bench.report import headline
     from .report.console import headline_table
 
-    console.print(headline_table(records))
+    console.print(headline_table(headline(records), len(records)))
     for n in notes:
         console.print(f"  {n}", highlight=False)
     console.print(f"wrote {path}/results.csv, report.md, report.html", highlight=False)

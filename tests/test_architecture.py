@@ -15,8 +15,9 @@ MAX_LINES = 450
 
 # lower number = lower layer; a module may import its own layer or lower ones
 LAYERS = [
-    ("optitraj.cli", 4),
-    ("optitraj.report", 3), ("optitraj.bench", 3), ("optitraj.batch", 3), ("optitraj.execute", 3),
+    ("optitraj.cli", 5),
+    ("optitraj.bench", 4), ("optitraj.batch", 4), ("optitraj.execute", 4),
+    ("optitraj.report", 3),  # writers, figures, console: used by bench and batch, never the reverse
     ("optitraj.solving", 2), ("optitraj.comparison", 2),
     ("optitraj.methods", 1), ("optitraj.baselines", 1),
     ("optitraj", 0),  # the core: status, errors, trajectory, verify, metrics, certification,

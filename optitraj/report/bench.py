@@ -5,8 +5,15 @@ from __future__ import annotations
 import io
 from typing import Any
 
-from ..bench.report import _med
+import numpy as np
+
 from .figures import mpl
+
+
+def _med(xs):
+    """Median of the finite values (None when there are none)."""
+    xs = [x for x in xs if x is not None and np.isfinite(x)]
+    return float(np.median(xs)) if xs else None
 
 
 def _png(fig) -> bytes:

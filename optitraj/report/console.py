@@ -46,16 +46,15 @@ def notes(results) -> list[Text]:
     return out
 
 
-def headline_table(records: list[dict]) -> Table:
-    """The benchmark headline: median ratios per family and method."""
-    from ..bench.report import headline
-
-    t = Table(title=f"benchmark headline ({len(records)} runs): optitraj / baseline on the same "
+def headline_table(rows: list[dict], n_runs: int) -> Table:
+    """The benchmark headline (:func:`optitraj.bench.report.headline` rows, medians per family
+    and method) for ``n_runs`` runs."""
+    t = Table(title=f"benchmark headline ({n_runs} runs): optitraj / baseline on the same "
                     "problems, medians; < 1: optitraj shorter or faster", title_justify="left")
     for col in ("family", "optitraj method", "baseline (the 1.0)", "problems", "duration ratio",
                 "solve-time ratio", "certified: ours / baseline"):
         t.add_column(col)
-    for h in headline(records):
+    for h in rows:
         t.add_row(Text(h["family"]), Text(h["method"]), Text(h["baseline"]), str(h["problems"]),
                   _fmt(h["median_duration_ratio"], 4), _fmt(h["median_solve_time_ratio"], 4),
                   f"{h['certified_pct']:.0f} % / {h['baseline_certified_pct']:.0f} %")
