@@ -209,6 +209,10 @@ def _leaves_workspace(mot: dict) -> str | None:
     return None
 
 
+#: IPOPT stops that mean "out of time" (the case's time_limit_s), not a solver failure
+WALL_LIMITS = ("Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded")
+
+
 def _optimize(case: DoorCase, P, jet, h0, ref):
     """IPOPT over the allocation for every xi; returns (h, runs, sweep) or a failure message."""
     lim = _limits_dict(case.limits)
@@ -230,10 +234,11 @@ def _optimize(case: DoorCase, P, jet, h0, ref):
                          "iterations": r.iterations, "objective": r.objective,
                          "durations_s": r.durations.tolist()})
             if not r.success:
-                return None, runs, sweep, f"IPOPT: {r.return_status} (xi={xi}, kappa branch {br})"
+                st = Status.TIME_LIMIT if r.return_status in WALL_LIMITS else Status.SOLVER_FAILED
+                return None, runs, sweep, (st, f"IPOPT: {r.return_status} (xi={xi}, kappa branch {br})")
             if deadline is not None and time.perf_counter() > deadline:
-                return None, runs, sweep, (f"time limit of {case.time_limit_s:g} s reached after "
-                                           f"{len(runs)} IPOPT solve(s)")
+                return None, runs, sweep, (Status.TIME_LIMIT, f"time limit of {case.time_limit_s:g} s "
+                                           f"reached after {len(runs)} IPOPT solve(s)")
             if best is None or r.objective < best.objective:
                 best = r
         h = best.durations  # warm start of the next xi
@@ -246,7 +251,7 @@ def _optimize(case: DoorCase, P, jet, h0, ref):
                                                     "kappa_dz_mm", "kappa_def", "kappa_1",
                                                     "kappa_2")}
                          | {"xi_def": xi})
-    return chosen, runs, sweep, ""
+    return chosen, runs, sweep, None
 
 
 @planner("bspline_jerk_deformation", default_for=("door_bspline",))
@@ -282,9 +287,8 @@ class BSplineJerkDeformation(Planner):
         if case.objective != "none":
             h, runs, sweep, fail = _optimize(case, P, jet, h0, ev0["metrics"]["kappa_jerk"])
             if h is None:
-                timed_out = "time limit" in fail or "WallTime" in fail or "CpuTime" in fail
-                return PlanOutput(Status.TIME_LIMIT if timed_out else Status.SOLVER_FAILED, None,
-                                  solver="ipopt", message=fail, solver_stats={"runs": runs})
+                status, why = fail
+                return PlanOutput(status, None, solver="ipopt", message=why, solver_stats={"runs": runs})
         ev = evaluate_allocation(case, P, h, jet) if runs else ev0
         mot, m = ev["motion"], dict(ev["metrics"])
         m0 = ev0["metrics"]

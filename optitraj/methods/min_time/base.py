@@ -69,9 +69,9 @@ class MinTimeBase(Planner):
                      "no_overshoot_windows_s": _fmt_window(w_no), "feasible_window_s": _fmt_window(w_all),
                      "min_feasible_time_s": (float(w_all[0][0]) if w_all else None)}
             if not w_all:
-                msg = explain_empty(w_no, w_all, s0[idx], s1[idx], gl, case.degree)
+                msg, overshoot_would = explain_empty(w_no, w_all, s0[idx], s1[idx], gl, case.degree)
                 # the limits alone would allow a motion: only the no-overshoot requirement stops it
-                hint = NO_OVERSHOOT_HINT if case.no_overshoot and "even allowing" not in msg else ""
+                hint = NO_OVERSHOOT_HINT if case.no_overshoot and overshoot_would else ""
                 return PlanOutput(Status.INFEASIBLE, None, lim, message=f"group {entry['joints']}: {msg}",
                                   metrics={"groups": [entry]}, suggestion=hint)
             still = np.all(s0[idx] == s1[idx]) and np.all(s0[idx, 1:] == 0)

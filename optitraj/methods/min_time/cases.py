@@ -204,14 +204,15 @@ def windows(s0, s1, jl: fp.JointLimits, sgn, degree):
     return w_no, fp.feasible_window(s0, s1, jl, sgn, degree)
 
 
-def explain_empty(w_no, w_all, s0, s1, jl, degree) -> str:
+def explain_empty(w_no, w_all, s0, s1, jl, degree) -> tuple[str, bool]:
+    """Why no motion time is feasible, and whether allowing overshoot would give one."""
     if not w_no:
-        return "no motion time avoids overshoot for these boundary states"
+        return "no motion time avoids overshoot for these boundary states", True
     w_lim = fp.feasible_window(s0, s1, jl, np.zeros(s0.shape[0]), degree)
     if not w_lim:
-        return "no motion time satisfies the limits (even allowing overshoot)"
+        return "no motion time satisfies the limits (even allowing overshoot)", False
     return (f"the no-overshoot window {_fmt_window(w_no)} s and the limits' window "
-            f"{_fmt_window(w_lim)} s do not intersect")
+            f"{_fmt_window(w_lim)} s do not intersect"), True
 
 
 def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):

@@ -55,7 +55,7 @@ def min_time_fast(start, end, limits: Limits, no_overshoot: bool = True, degree:
     w_no, w_all = windows(s0, s1, jl, sgn, degree)
     info = {"no_overshoot_windows_s": _fmt_window(w_no), "feasible_window_s": _fmt_window(w_all)}
     if not w_all:
-        info["message"] = explain_empty(w_no, w_all, s0, s1, jl, degree)
+        info["message"] = explain_empty(w_no, w_all, s0, s1, jl, degree)[0]
         return None, Status.INFEASIBLE, info
     T, st, stats = MinTimeFast().solve_group(s0, s1, jl, sgn, degree, None, w_all)
     return T, st, {**info, **stats}
