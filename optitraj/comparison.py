@@ -24,12 +24,12 @@ REFERENCE_PLANNER = {"min_time_p2p": "min_time_fast"}
 
 
 def reference_trajectory(case) -> Trajectory:
-    """The optimized polynomial of ``case`` (its kind's reference planner, baselines off)."""
+    """The optimized polynomial of ``case`` (its kind's reference planner; planners never run
+    the baselines themselves, so the case is passed as it is)."""
     name = REFERENCE_PLANNER.get(case.kind)
     if name is None:
         raise ValueError(f"no reference planner for case kind {case.kind!r}")
-    plain = case.model_copy(update={"baselines": []}) if hasattr(case, "baselines") else case
-    out = load_planners()[name].plan(plain)
+    out = load_planners()[name].plan(case)
     if out.trajectory is None:
         raise ValueError(f"the optimized polynomial does not exist: {out.message}")
     return out.trajectory

@@ -5,14 +5,14 @@ from __future__ import annotations
 import base64
 import csv
 import platform
-import statistics
 from collections import defaultdict
 from importlib import metadata, resources
 from pathlib import Path
 
 import jinja2
-import numpy as np
 from markdown_it import MarkdownIt
+
+from ..report.bench import median_finite
 
 FIELDS = ("family", "problem", "size", "method", "status", "duration_s", "duration_ratio",
           "certified", "certificate", "worst_ratio", "position_ratio", "velocity_ratio",
@@ -26,11 +26,6 @@ def method_group(name: str) -> str:
     if name.startswith("toppra"):
         return "TOPP-RA"
     return "optitraj"
-
-
-def _med(xs):
-    xs = [x for x in xs if x is not None and np.isfinite(x)]
-    return statistics.median(xs) if xs else None
 
 
 def _f(x, nd=3):
@@ -72,12 +67,12 @@ def family_summary(records: list[dict]) -> dict[str, list[dict]]:
             rows.append({
                 "method": m, "problems": len(mr),
                 "certified_pct": 100.0 * sum(r["certified"] for r in mr) / len(mr),
-                "median_duration_ratio": _med([r.get("duration_ratio") for r in mr]),
-                "median_solve_ms": None if _med([r["solve_time_s"] for r in mr]) is None
-                else 1000 * _med([r["solve_time_s"] for r in mr]),
+                "median_duration_ratio": median_finite([r.get("duration_ratio") for r in mr]),
+                "median_solve_ms": None if median_finite([r["solve_time_s"] for r in mr]) is None
+                else 1000 * median_finite([r["solve_time_s"] for r in mr]),
                 "worst_ratio": max((r.get("worst_ratio") or 0.0) for r in mr),
-                "median_kappa_jerk": _med([r.get("kappa_jerk") for r in mr]),
-                "median_path_deviation": _med([r.get("path_deviation") for r in mr]),
+                "median_kappa_jerk": median_finite([r.get("kappa_jerk") for r in mr]),
+                "median_path_deviation": median_finite([r.get("path_deviation") for r in mr]),
             })
         out[fam] = rows
     return out
@@ -107,7 +102,7 @@ def headline(records: list[dict]) -> list[dict]:
                             cb.append(bool(p[b]["certified"]))
                     if d:
                         rows.append({"family": fam, "method": m, "baseline": b, "problems": len(d),
-                                     "median_duration_ratio": _med(d), "median_solve_time_ratio": _med(s),
+                                     "median_duration_ratio": median_finite(d), "median_solve_time_ratio": median_finite(s),
                                      "certified_pct": 100.0 * sum(cm) / len(cm),
                                      "baseline_certified_pct": 100.0 * sum(cb) / len(cb)})
     return rows

@@ -10,7 +10,7 @@ import numpy as np
 from .figures import mpl
 
 
-def _med(xs):
+def median_finite(xs):
     """Median of the finite values (None when there are none)."""
     xs = [x for x in xs if x is not None and np.isfinite(x)]
     return float(np.median(xs)) if xs else None
@@ -46,7 +46,7 @@ def bench_plots(records: list[dict], examples: dict[str, dict[str, Any]]) -> dic
                 rs = [r for r in records if r["family"] == fam]
                 for m in sorted({r["method"] for r in rs}):
                     sizes = sorted({r["size"] for r in rs})
-                    ys = [_med([r.get(key) for r in rs if r["method"] == m and r["size"] == s]) for s in sizes]
+                    ys = [median_finite([r.get(key) for r in rs if r["method"] == m and r["size"] == s]) for s in sizes]
                     ax.plot(sizes, ys, "o-", label=m)
                 ax.set_title(fam)
                 ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sizes are integers

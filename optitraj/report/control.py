@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .figures import drawer
+from .figures import drawer, mpl
 
 
 @drawer("tracking")
@@ -17,11 +17,7 @@ def plot_tracking(path: str | Path, *, result, title: str | None = None) -> Path
     path : str or Path
         PNG file to write.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = mpl()
     t = result.t
     n = result.q.shape[1]
     names = result.joint_names or tuple(f"q{j + 1}" for j in range(n))

@@ -8,15 +8,7 @@ import numpy as np
 
 from ..trajectory import ORDER_NAMES, Trajectory
 from ..units import UNKNOWN, unit
-
-
-def _mpl():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .figures import mpl
 
 
 def plot_result(result, path: str | Path, title: str | None = None) -> Path:
@@ -24,7 +16,7 @@ def plot_result(result, path: str | Path, title: str | None = None) -> Path:
 
     Exact peaks found by the verifier are marked with a dot on each curve.
     """
-    plt = _mpl()
+    plt = mpl()
     traj = result.trajectory
     t = traj.time_grid(n=2000) if isinstance(traj, Trajectory) else traj.t
     lim = result.limits.for_joints(traj.n_joints)
