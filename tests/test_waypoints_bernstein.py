@@ -61,24 +61,37 @@ def test_exact_peaks_never_exceed_limits_satisfied_by_the_control_points(seed, S
 
 def test_default_is_one_bernstein_solve_certified_exactly():
     r = ot.solve(_case(start_velocity=[0.3, -0.2, 0.1], start_acceleration=[0.4, 0.0, -0.3]))
-    assert r.status == ot.Status.OPTIMAL and r.certified and r.verification.method == "exact"
-    assert r.metrics["bounds"] == "bernstein S=2" and len(r.solver_stats["solves"]) == 1
+    assert r.status.ok and r.certified and r.verification.method == "exact"
+    assert r.metrics["bounds"] == "bernstein S=1 fast" and len(r.solver_stats["solves"]) == 1
+    assert r.solver_stats["solves"][0]["polish"]["duration_scale"] == 1.0
     # conservative by construction: never above a limit, but some limit close to active
     assert 0.97 <= r.verification.worst_ratio <= 1.0
-    one = ot.solve(_case(start_velocity=[0.3, -0.2, 0.1], start_acceleration=[0.4, 0.0, -0.3], subdivisions=1))
-    assert one.certified and one.metrics["bounds"] == "bernstein S=1"
-    assert one.metrics["constraints"] < r.metrics["constraints"]
+    two = ot.solve(_case(start_velocity=[0.3, -0.2, 0.1], start_acceleration=[0.4, 0.0, -0.3], subdivisions=2,
+                         accuracy="tight"))
+    assert two.status == ot.Status.OPTIMAL and two.certified and two.metrics["bounds"] == "bernstein S=2"
+    assert two.metrics["constraints"] > r.metrics["constraints"]
+
+
+def test_fast_and_tight_agree_on_the_duration():
+    # the fast mode stops IPOPT early and takes the states from the LP: its duration is the
+    # tight solve's up to the loose tolerance (measured 0.0-0.3 % on the bench family)
+    kw = {"start_velocity": [0.3, -0.2, 0.1], "start_acceleration": [0.4, 0.0, -0.3]}
+    fast, tight = ot.solve(_case(**kw)), ot.solve(_case(accuracy="tight", **kw))
+    assert fast.certified and tight.certified and tight.metrics["bounds"] == "bernstein S=1"
+    assert tight.duration_s * (1 - 1e-3) <= fast.duration_s <= tight.duration_s * 1.005
+    assert fast.metrics["constraints"] < tight.metrics["constraints"]  # no position rows in the NLP
 
 
 def test_fallback_chain_reaches_the_grid_method_and_is_certified():
-    # a one-iteration cap makes every Bernstein solve stop early: the chain goes S=2 -> S=1 ->
-    # grid + refinement, and says so
-    r = ot.solve(_case(positions=Q[:2], ipopt_max_iter=1))  # one segment: the grid part is quick
+    # a one-iteration cap makes every Bernstein solve stop early: the chain goes S=2 fast ->
+    # S=2 -> S=1 -> grid + refinement, and says so
+    r = ot.solve(_case(positions=Q[:2], ipopt_max_iter=1, subdivisions=2))  # one segment: the grid part is quick
     assert r.certified and r.status.ok
     fb = r.solver_stats["fallback"]
-    assert fb[:2] == ["bernstein S=2: IPOPT Maximum_Iterations_Exceeded",
+    assert fb[:3] == ["bernstein S=2 fast: IPOPT Maximum_Iterations_Exceeded",
+                      "bernstein S=2: IPOPT Maximum_Iterations_Exceeded",
                       "bernstein S=1: IPOPT Maximum_Iterations_Exceeded"]
-    assert fb[2] == "grid" and r.metrics["bounds"] == "grid (fallback)"
+    assert fb[3] == "grid" and r.metrics["bounds"] == "grid (fallback)"
     ref = ot.solve(_case(positions=Q[:2]))
     assert r.duration_s <= ref.duration_s * (1 + 1e-6)  # the exact-limit method is not worse
 

@@ -26,16 +26,17 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from math import comb, factorial
 
 import numpy as np
 
 from ...backends import IPOPT_DEFAULTS, case_ipopt_options, ipopt_status
+from ...curves.bernstein import bernstein_matrix
 from ...curves.piecewise import waypoint_polynomial
 from ...curves.polynomial import _normalized_inverse, min_time_rest_to_rest
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits, verify
+from .polish import polish_states
 
 BACKOFF = 1e-7  # relative, position rows and knot bounds: solver tolerances never cross a limit
 # relative, rate rows: their slack is in units of L T^k (small for short pieces) while IPOPT's
@@ -43,46 +44,6 @@ BACKOFF = 1e-7  # relative, position rows and knot bounds: solver tolerances nev
 # (1e-6 left a 2.4e-7 excess of a jerk limit at W = 100 where a piece had shrunk to 6 % of its
 # warm-start duration: measured; 1e-5 costs at most 1e-5 of the duration)
 BACKOFF_MUL = 1e-5
-
-
-def bernstein_matrix(degree: int, order: int, subdivisions: int, ends: bool = True) -> np.ndarray:
-    """Control points of the ``order``-th derivative of a polynomial on S equal sub-intervals.
-
-    Parameters
-    ----------
-    degree : int
-        Degree D of ``y(u) = sum_p b_p u^p`` on u in [0, 1].
-    order : int
-        Derivative order k (0 = the polynomial itself).
-    subdivisions : int
-        Number S of equal sub-intervals of [0, 1].
-    ends : bool
-        Keep the control points at u = 0 and u = 1 (they equal ``y^(k)(0)`` and ``y^(k)(1)``).
-
-    Returns
-    -------
-    array, shape (R, D+1)
-        ``C @ b`` are the control points (the shared point of neighbouring sub-intervals once),
-        each multiplying the monomial coefficients ``b``.
-    """
-    d = degree - order
-    # derivative: c_r = b_{r+k} (r+k)!/r!
-    Dk = np.zeros((d + 1, degree + 1))
-    for r in range(d + 1):
-        Dk[r, r + order] = factorial(r + order) / factorial(r)
-    # monomial -> Bernstein on [0, 1]: beta_i = sum_{j<=i} C(i,j)/C(d,j) c_j
-    Bm = np.array([[comb(i, j) / comb(d, j) if j <= i else 0.0 for j in range(d + 1)] for i in range(d + 1)])
-    rows = []
-    h = 1.0 / subdivisions
-    for s in range(subdivisions):
-        a = s * h
-        # restriction to [a, a+h]: c'_j = sum_{r>=j} c_r C(r,j) a^(r-j) h^j
-        Rs = np.array([[comb(r, j) * a ** (r - j) * h ** j if r >= j else 0.0 for r in range(d + 1)]
-                       for j in range(d + 1)])
-        ctrl = Bm @ Rs @ Dk
-        rows.append(ctrl if s == 0 else ctrl[1:])
-    C = np.vstack(rows)
-    return C if ends else C[1:-1]
 
 
 def control_point_peaks(traj: Trajectory, subdivisions: int, max_order: int = 3) -> dict[int, np.ndarray]:
@@ -132,13 +93,24 @@ _CACHE: dict[tuple, _Program] = {}
 # CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
 IPOPT_OPTIONS = {"ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-8,
                  "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5, "ipopt.mumps_pivot_order": 0}
+# ``accuracy: fast``: IPOPT only has to find near-optimal durations (the states then come from
+# the LP of :mod:`.polish`), so it stops at a loose tolerance, or when the objective changed by
+# less than 3e-4 (relative) over 2 iterations with the rest loosely met. Measured (W = 20, 50):
+# 28-38 iterations instead of 47-121, durations 0.0-0.3 % longer than at tol 1e-8.
+FAST_OPTIONS = {"ipopt.tol": 1e-3, "ipopt.constr_viol_tol": 1e-2, "ipopt.compl_inf_tol": 1e-2,
+                "ipopt.acceptable_iter": 2, "ipopt.acceptable_tol": 1e-1, "ipopt.acceptable_constr_viol_tol": 1e-1,
+                "ipopt.acceptable_dual_inf_tol": 1e10, "ipopt.acceptable_compl_inf_tol": 1e-1,
+                "ipopt.acceptable_obj_change_tol": 3e-4}
+# durations tried by the LP, as multiples of the NLP's (the first almost always answers)
+POLISH_SCALES = (1.0, 1.001, 1.005)
 
 
 def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has_pos: bool,
-           has_jerk: bool, max_iter: int, extra: tuple = ()) -> _Program:
+           has_jerk: bool, max_iter: int, extra: tuple = (), fast: bool = False) -> _Program:
     """The SX program for one structure. x = [T (K), free knot positions, free knot derivatives];
     p = [waypoints, start derivatives, end derivatives, jerk weight, rate limits (3, n) backed
-    off, 1 / warm-start piece durations]."""
+    off, 1 / warm-start piece durations]. ``fast``: loose termination and no position rows (the
+    LP of :mod:`.polish` imposes them; the free knot positions keep their bounds)."""
     import casadi as ca
 
     t0 = time.perf_counter()
@@ -162,7 +134,10 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
         return row(b0, 0, m) if k == 0 else (row(b1, 0, m) if k == K else row(Dv, k - 1, m))
 
     Minv = _normalized_inverse(degree)
-    orders = [0] if has_pos else []
+    # Why no position rows when fast: they are rarely active (position limits away from the
+    # waypoints) and 20 % of the rows; the LP checks them for the NLP's durations and the chain
+    # falls back to the full program if they bind (measured: 15 % less time per iteration)
+    orders = [0] if has_pos and not fast else []
     orders += [1, 2] + ([3] if has_jerk else [])
     # Why drop the end control points for k <= m: they are knot states, bounded as variables
     # (interior knots) or checked as data (precheck), so the rows would be duplicates.
@@ -202,7 +177,8 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
     # physical units already), adaptive mu (monotone, also with mu_init 1e-3, was no better), an
     # iteration cap so a wandering solve hands over to the fallback chain instead of running on.
     # the case's solver_options / time_limit_s come last (``extra``: their sorted items)
-    opts = {**IPOPT_DEFAULTS, **IPOPT_OPTIONS, "ipopt.max_iter": int(max_iter), **dict(extra)}
+    opts = {**IPOPT_DEFAULTS, **IPOPT_OPTIONS, **(FAST_OPTIONS if fast else {}), "ipopt.max_iter": int(max_iter),
+            **dict(extra)}
     solver = ca.nlpsol("waypoints_bernstein", "ipopt", nlp, opts)
     return _Program(solver, np.concatenate(kinds), np.concatenate(joints), np.concatenate(signs), K + nq * n + nd * m * n,
                     time.perf_counter() - t0)
@@ -241,8 +217,11 @@ def warm_start(case, lim: Limits, q: np.ndarray, b0: np.ndarray, b1: np.ndarray,
     return T_seg, chain
 
 
-def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
+def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) -> dict:
     """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
+
+    ``fast``: the loose program of :func:`_build`, then the knot states for its durations by
+    the LP of :func:`.polish.polish_states` (every Bernstein row, position rows included).
 
     Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
     build_s, cached)."""
@@ -252,7 +231,7 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
     K = M * pieces
     has_pos, has_jerk = lim.position is not None, lim.jerk is not None
     key = (n, M, pieces, deg, S, case.objective == "time_jerk", has_pos, has_jerk, case.ipopt_max_iter,
-           tuple(sorted(case_ipopt_options(case).items())))
+           tuple(sorted(case_ipopt_options(case).items())), fast)
     cached = key in _CACHE
     if not cached:
         _CACHE[key] = _build(*key)
@@ -297,13 +276,28 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
     sol = P.solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     st = P.solver.stats()
     rs = st.get("return_status", "?")
-    stats = {"bounds": f"bernstein S={S}", "return_status": rs, "time_s": time.perf_counter() - t0,
+    stats = {"bounds": f"bernstein S={S}" + (" fast" if fast else ""), "return_status": rs,
+             "time_s": time.perf_counter() - t0,
              "iterations": int(st.get("iter_count", -1)), "build_s": 0.0 if cached else P.build_s,
              "cached_structure": cached, "constraints": int(P.g_kind.size), "variables": P.nx}
     x = np.asarray(sol["x"], float).reshape(-1)
     T = x[:K]
     qf = x[K:K + len(free_q) * n].reshape(-1, n)
     dv = x[K + len(free_q) * n:].reshape(K - 1, m, n)
+    status = ipopt_status(rs)
+    if fast and np.all(T > 0) and np.all(np.isfinite(x)):
+        t1 = time.perf_counter()
+        fixed = None
+        for scale in POLISH_SCALES:
+            fixed = polish_states(T * scale, q, b0, b1, lim, deg, pieces, S, qf, dv, BACKOFF, BACKOFF_MUL)
+            if fixed is not None:
+                T, (qf, dv) = T * scale, fixed
+                break
+        stats["polish"] = {"lp_s": time.perf_counter() - t1, "duration_scale": scale if fixed else None}
+        stats["time_s"] = time.perf_counter() - t0
+        if fixed is None:
+            status = Status.SOLVER_FAILED
+            stats["return_status"] = rs + "; LP: no states within the limits for these durations"
     knots_q, it = [], iter(qf)
     for k in range(K + 1):
         knots_q.append(q[k // pieces] if k % pieces == 0 else next(it))
@@ -311,7 +305,7 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int) -> dict:
     traj = Trajectory(np.concatenate([[0.0], np.cumsum(T)]), piece_coeffs(T, states, np.array(knots_q), deg),
                       case.joint_names) if np.all(T > 0) and np.all(np.isfinite(x)) else None
     ver = verify(traj, lim) if traj is not None else None
-    return {"status": ipopt_status(rs), "traj": traj, "ver": ver, "stats": stats}
+    return {"status": status, "traj": traj, "ver": ver, "stats": stats}
 
 
 def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) -> np.ndarray:
@@ -329,9 +323,16 @@ def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) 
     return out
 
 
-def fallback_chain(case) -> list[int | str]:
-    """The solves tried in order: S = subdivisions, ..., 1, then the grid method."""
-    return list(range(case.subdivisions, 0, -1)) + ["grid"]
+def fallback_chain(case) -> list[tuple[int, bool] | str]:
+    """The solves tried in order: (S, fast) pairs, then the grid method.
+
+    ``accuracy: fast`` (min_time objective) first tries the loose program with the LP polish at
+    S = subdivisions, then the full program at S = subdivisions, ..., 1; ``tight`` only the full
+    ones. Why the fast step is skipped for ``time_jerk``: the LP would change the jerk integral
+    that the objective weighs."""
+    fast = case.accuracy == "fast" and case.objective == "min_time"
+    steps: list = [(case.subdivisions, True)] if fast else []
+    return steps + [(S, False) for S in range(case.subdivisions, 0, -1)] + ["grid"]
 
 
 def plan_bernstein(case, lim: Limits, q, b0, b1) -> tuple[dict | None, list[dict], list[str]]:
@@ -342,8 +343,8 @@ def plan_bernstein(case, lim: Limits, q, b0, b1) -> tuple[dict | None, list[dict
     certifies it; a certified answer of a capped solve is kept as ``best`` for the caller."""
     attempts, notes = [], []
     best = None
-    for S in range(case.subdivisions, 0, -1):
-        r = solve_bernstein(case, lim, q, b0, b1, S)
+    for S, fast in fallback_chain(case)[:-1]:
+        r = solve_bernstein(case, lim, q, b0, b1, S, fast)
         attempts.append(r["stats"])
         cert = r["ver"] is not None and r["ver"].certified
         if r["status"].ok and cert:
@@ -351,7 +352,7 @@ def plan_bernstein(case, lim: Limits, q, b0, b1) -> tuple[dict | None, list[dict
             return r, attempts, notes
         why = (f"IPOPT {r['stats']['return_status']}" if not r["status"].ok else
                f"not certified (worst ratio {r['ver'].worst_ratio:.9g})" if r["ver"] else "no trajectory")
-        notes.append(f"bernstein S={S}: {why}")
+        notes.append(f"{r['stats']['bounds']}: {why}")
         if cert and (best is None or r["traj"].tf < best["traj"].tf):
             best = r
     return (None if best is None else {**best, "fallback_only": True}), attempts, notes

@@ -91,8 +91,14 @@ class WaypointsMinTimeCase(CaseBase):
         "piece's derivatives on `subdivisions` sub-intervals (limits hold by construction, one IPOPT solve; "
         "falls back to fewer sub-intervals, then to 'grid'); 'grid' enforces the limits at grid points and "
         "refines where the exact check finds violations (many solves).")
-    subdivisions: int = Field(2, ge=1, le=4, description="waypoints_ipopt, bounds 'bernstein': sub-intervals per "
-                              "piece (more: tighter bounds, shorter motions, more constraints).")
+    subdivisions: int = Field(1, ge=1, le=4, description="waypoints_ipopt, bounds 'bernstein': sub-intervals per "
+                              "piece (more: tighter bounds, slightly shorter motions, more constraints; 2 costs "
+                              "~2-3x the solve time for ~0.3 % of duration on the bench family).")
+    accuracy: Literal["fast", "tight"] = Field(
+        "fast", description="waypoints_ipopt, bounds 'bernstein', objective min_time: 'fast' stops IPOPT at a loose "
+        "tolerance and takes the knot states for its durations from one LP with every control-point bound "
+        "(limits still hold by construction; ~2x faster, durations within ~0.3 % of 'tight'); 'tight' solves "
+        "to IPOPT's tolerance 1e-8. Both are certified exactly.")
     ipopt_max_iter: int = Field(1000, ge=1, le=10000, description="waypoints_ipopt, bounds 'bernstein': IPOPT "
                                 "iteration cap per solve; a capped solve hands over to the next in the fallback chain.")
     refinement: Literal["thorough", "fast"] = Field(

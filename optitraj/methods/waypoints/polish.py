@@ -1,0 +1,141 @@
+"""Knot states for given piece durations by ONE linear program (``accuracy: fast``).
+
+For fixed piece durations ``T`` every Bernstein row of :mod:`.bernstein` is LINEAR in the knot
+states (the normalized boundary data is ``(q0, T v0, T^2 a0, q1, T v1, T^2 a1)`` and the bound
+``L T^k`` is a number), and the joints decouple. So once the NLP has found near-optimal
+durations, the states that satisfy every control-point bound exactly (to the LP's tolerance,
+covered by the back-off) come from one LP, solved by HiGHS (scipy ``milp`` without integers).
+The LP keeps the states as close as it can to the NLP's (weighted L1 distance), so the shape
+is the NLP's wherever that was already feasible.
+
+Why: measured on the bench family (7 joints, W = 20 and 50), IPOPT reaches durations within
+~0.1 % of its final optimum in about half its iterations, but its iterates then still violate
+the nonlinear rows by up to ~10 %: stopping IPOPT at a loose tolerance and repairing the
+states by this LP (17-60 ms at W = 20) halves the solve time and loses 0.0-0.3 % of duration
+(docs/waypoints.md). The exact root-based certificate still runs afterwards, independently.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.sparse import bmat, coo_matrix
+
+from ...curves.bernstein import bernstein_matrix
+from ...curves.polynomial import _normalized_inverse
+from ...verify import Limits
+
+
+def _local_rows(degree: int, S: int, orders: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked control-point maps of one piece (rows x (2m+2) normalized boundary data) and
+    the derivative order of every row."""
+    m = (degree - 1) // 2
+    Minv = _normalized_inverse(degree)
+    blocks = [bernstein_matrix(degree, k, S, ends=k > m) @ Minv for k in orders]
+    return np.vstack(blocks), np.concatenate([np.full(b.shape[0], k) for b, k in zip(blocks, orders)])
+
+
+def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, lim: Limits, degree: int,
+                  pieces: int, S: int, target_q: np.ndarray, target_d: np.ndarray, backoff: float,
+                  backoff_rate: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """Knot states satisfying every control-point bound for the durations ``T``, or None.
+
+    Parameters
+    ----------
+    T : array (K,)
+        Piece durations (K = pieces * segments).
+    q : array (M+1, n)
+        Waypoints; ``b0``, ``b1`` (m, n): the start / end derivatives (velocity, acceleration, ...).
+    lim : Limits
+        Joint limits (position optional, jerk optional).
+    degree, pieces, S : int
+        Odd degree, pieces per segment, Bernstein sub-intervals per piece.
+    target_q : array (F, n)
+        The NLP's free knot positions (the knots between waypoints), kept as close as possible.
+    target_d : array (K-1, m, n)
+        The NLP's interior knot derivatives.
+    backoff, backoff_rate : float
+        Relative back-off of the position rows / knot bounds and of the rate rows (the NLP's).
+
+    Returns
+    -------
+    (free knot positions (F, n), interior knot derivatives (K-1, m, n)), or None if the LP is
+    infeasible for these durations.
+    """
+    K, n = T.size, q.shape[1]
+    m = (degree - 1) // 2
+    has_pos = lim.position is not None
+    orders = ([0] if has_pos else []) + [1, 2] + ([3] if lim.jerk is not None else [])
+    C, row_k = _local_rows(degree, S, orders)
+    R = C.shape[0]
+    free_q = [k for k in range(1, K) if k % pieces]
+    F = len(free_q)
+    nv = F + (K - 1) * m  # per joint: free knot positions, then interior derivatives (knot-major)
+    fq_index = {k: i for i, k in enumerate(free_q)}
+    # local column c of piece i: side (0 start, 1 end) x (position, derivative 1..m)
+    col = np.full((K, 2 * m + 2), -1)
+    fix = np.zeros((K, 2 * m + 2, n))
+    for i in range(K):
+        for side, kn in ((0, i), (1, i + 1)):
+            base = side * (m + 1)
+            if kn % pieces:
+                col[i, base] = fq_index[kn]
+            else:
+                fix[i, base] = q[kn // pieces]
+            for r in range(m):
+                if kn == 0:
+                    fix[i, base + 1 + r] = b0[r]
+                elif kn == K:
+                    fix[i, base + 1 + r] = b1[r]
+                else:
+                    col[i, base + 1 + r] = F + (kn - 1) * m + r
+    powers = np.tile(np.arange(m + 1), 2)
+    vals = C[None, :, :] * (T[:, None] ** powers[None, :])[:, None, :]  # (K, R, 2m+2)
+    const = np.einsum("irc,icn->irn", vals, fix)  # fixed data's share of every row
+    # row bounds (K, R, n)
+    half = np.zeros((4, n))
+    centre = np.zeros((4, n))
+    if has_pos:
+        centre[0] = lim.position.mean(axis=1)
+        half[0] = np.diff(lim.position, axis=1)[:, 0] / 2 * (1.0 - backoff)
+    half[1] = lim.velocity * (1.0 - backoff_rate)
+    half[2] = lim.acceleration * (1.0 - backoff_rate)
+    if lim.jerk is not None:
+        half[3] = lim.jerk * (1.0 - backoff_rate)
+    scale_t = np.where(row_k[None, :] > 0, T[:, None] ** row_k[None, :], 1.0)  # (K, R)
+    hw = half[row_k][None, :, :] * scale_t[:, :, None]
+    lo = centre[row_k][None, :, :] - hw - const
+    hi = centre[row_k][None, :, :] + hw - const
+    # the same matrix for every joint (it depends on T only); rows ordered (piece, row)
+    ii, rr, cc = np.nonzero(col[:, None, :].repeat(R, 1) >= 0)
+    A = coo_matrix((vals[ii, rr, cc], (ii * R + rr, col[ii, cc])), shape=(K * R, nv)).tocsr()
+    lo_j = lo.reshape(K * R, n)
+    hi_j = hi.reshape(K * R, n)
+    caps = [lim.velocity, lim.acceleration, lim.jerk if lim.jerk is not None else np.full(n, np.inf)]
+    eye = coo_matrix((np.ones(nv), (np.arange(nv), np.arange(nv))), shape=(nv, nv))
+    A_l1 = bmat([[A, None], [eye, -eye], [eye, eye]], format="csr")
+    q_out = np.array(target_q, float).reshape(F, n).copy()
+    d_out = np.array(target_d, float).reshape(K - 1, m, n).copy()
+    for j in range(n):
+        xl, xu = np.zeros(nv), np.zeros(nv)
+        x0 = np.concatenate([q_out[:, j], d_out[:, :, j].reshape(-1)])
+        w = np.zeros(nv)
+        if F:
+            xl[:F], xu[:F] = (lim.position[j] * (1.0 - backoff)) if has_pos else (-np.inf, np.inf)
+            w[:F] = 1.0 / max(float(np.ptp(q[:, j])), 1e-6)
+        d_caps = np.array([caps[r][j] * (1.0 - backoff) for r in range(m)])
+        xl[F:], xu[F:] = np.tile(-d_caps, K - 1), np.tile(d_caps, K - 1)
+        w[F:] = np.tile(1.0 / np.where(np.isfinite(d_caps), d_caps, 1.0), K - 1)
+        g = A @ x0
+        if np.all(g >= lo_j[:, j]) and np.all(g <= hi_j[:, j]) and np.all(x0 >= xl) and np.all(x0 <= xu):
+            continue  # the NLP's states of this joint already satisfy every row
+        # L1 distance to the NLP's states: x - e <= x0 <= x + e, e >= 0
+        res = milp(np.concatenate([np.zeros(nv), w]),
+                   constraints=LinearConstraint(A_l1, np.concatenate([lo_j[:, j], np.full(nv, -np.inf), x0]),
+                                                np.concatenate([hi_j[:, j], x0, np.full(nv, np.inf)])),
+                   bounds=Bounds(np.concatenate([xl, np.zeros(nv)]), np.concatenate([xu, np.full(nv, np.inf)])))
+        if res.status != 0 or res.x is None:
+            return None
+        q_out[:, j] = res.x[:F]
+        d_out[:, :, j] = res.x[F:nv].reshape(K - 1, m)
+    return q_out, d_out
