@@ -17,7 +17,7 @@ from .metrics import overshoot
 from .planners import load_planners
 from .status import Status
 from .trajectory import Trajectory
-from .verify import Limits, verify
+from .verify import Limits, verify, with_sampled
 
 #: planner whose result is the reference of a baseline, per case kind
 REFERENCE_PLANNER = {"min_time_p2p": "min_time_fast"}
@@ -61,6 +61,9 @@ def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
                  "refused_by_accepts": reason, **po.metrics, **po.solver_stats}
         if po.trajectory is not None:
             v = verify(po.trajectory, lim, conditions=po.conditions)
+            sampled = getattr(case, "sampled_checks", None)
+            if sampled is not None:  # the same sampled checks as the method's result
+                v = with_sampled(v, sampled(po.trajectory), po.trajectory.joint_names)
             ov = overshoot(po.trajectory, breaks=[po.trajectory.t0, po.trajectory.tf])
             entry.update({
                 "duration_s": po.trajectory.duration,
@@ -71,6 +74,7 @@ def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
                 "certified": bool(v.certified), "check": v.method, "resolution_s": v.resolution,
                 "worst_ratio": v.worst_ratio, "condition_error": v.condition_error,
                 "violations": [x.describe() for x in v.violations],
+                "sampled_checks": [c.to_dict() for c in v.sampled],
             })
         out[name] = entry
     return out

@@ -21,7 +21,7 @@ from .spec.loader import Spec, _ensure_registered
 from .status import Status
 from .trajectory import SampledTrajectory, Trajectory
 from .units import UNKNOWN, by_unit, si_units
-from .verify import Limits, Verification, time_scale_to_fit, verify
+from .verify import Limits, Verification, time_scale_to_fit, verify, with_sampled
 
 log = logging.getLogger("optitraj")
 
@@ -99,7 +99,8 @@ class SolveResult:
                              "worst_ratio": v.worst_ratio,
                              "condition_error": v.condition_error,
                              "violations": [x.__dict__ for x in v.violations],
-                             "notes": list(v.notes)}),
+                             "notes": list(v.notes),
+                             "sampled": [c.to_dict() for c in v.sampled]}),
             "max_violation": None if v is None else v.max_violation,
             "solve_time_s": self.solve_time_s,
             "objective": self.objective,
@@ -199,6 +200,10 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
     if traj is not None:
         ver = verify(traj, out.limits, conditions=out.conditions,
                      continuity_order=out.continuity_order)
+        # limits the exact check cannot see (joint torque): the case samples them
+        sampled = getattr(case, "sampled_checks", None)
+        if sampled is not None:
+            ver = with_sampled(ver, sampled(traj), traj.joint_names)
         metrics = {**_common_metrics(traj, ver, out.conditions, units), **metrics}
         if status.ok and ver.violations:
             worst = ver.violations[0]

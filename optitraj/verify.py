@@ -146,6 +146,7 @@ class Verification:
     condition_error: float
     certified: bool
     notes: tuple[str, ...] = field(default=())
+    sampled: tuple["SampledCheck", ...] = field(default=())
 
     @property
     def peaks(self) -> dict[str, np.ndarray]:
@@ -166,7 +167,75 @@ class Verification:
             "ratios": {k: v.tolist() for k, v in self.ratios.items()},
             "violations": [v.__dict__ for v in self.violations],
             "notes": list(self.notes),
+            "sampled": [c.to_dict() for c in self.sampled],
         }
+
+
+@dataclass(frozen=True)
+class SampledCheck:
+    """A limit the exact check cannot see (e.g. joint torque), checked on samples.
+
+    Attributes
+    ----------
+    quantity : str
+        What was checked (``"torque"``).
+    unit : str
+    resolution : float
+        Largest time step between samples [s]; not a proof between samples.
+    samples : int
+    peak, peak_time, limit, ratio : arrays, shape (n,)
+        Max |value| over the samples per joint, when, the bound, and ``peak / limit``.
+    """
+
+    quantity: str
+    unit: str
+    resolution: float
+    samples: int
+    peak: np.ndarray
+    peak_time: np.ndarray
+    limit: np.ndarray
+    ratio: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"quantity": self.quantity, "unit": self.unit, "method": "sampled",
+                "resolution_s": self.resolution, "samples": self.samples,
+                "worst_ratio": float(np.max(self.ratio)), "peaks": self.peak.tolist(),
+                "peak_times": self.peak_time.tolist(), "limits": self.limit.tolist(),
+                "ratios": self.ratio.tolist()}
+
+
+def with_sampled(ver: Verification, checks: list[SampledCheck], joint_names: tuple[str, ...] = (),
+                 rtol: float = 1e-9) -> Verification:
+    """``ver`` with sampled checks added: their violations, ratios, worst ratio and a note.
+
+    The exact part stays exact (``method``); the note says which quantities were sampled and
+    at which resolution, so a result never claims an exact certificate for them.
+    """
+    if not checks:
+        return ver
+    from dataclasses import replace
+
+    n = ver.extrema.peak["position"].size
+    joints = list(joint_names) or [f"q{j + 1}" for j in range(n)]
+    viol = list(ver.violations)
+    ratios = dict(ver.ratios)
+    notes = list(ver.notes)
+    excess = [ver.max_violation]
+    for c in checks:
+        ratios[c.quantity] = c.ratio
+        excess.append(float(np.max(c.ratio - 1.0)))
+        for j in np.nonzero(c.ratio > 1.0 + rtol)[0]:
+            viol.append(Violation(c.quantity, joints[j], float(c.peak_time[j]), float(c.peak[j]),
+                                  float(c.limit[j]), float(c.ratio[j])))
+        notes.append(f"{c.quantity} checked by sampling ({c.samples} samples, every "
+                     f"{c.resolution:.3g} s at most; not a proof between samples), worst ratio "
+                     f"{float(np.max(c.ratio)):.6g}; the other limits exactly")
+    viol.sort(key=lambda v: -v.ratio)
+    worst = max([ver.worst_ratio] + [float(np.max(c.ratio)) for c in checks])
+    ok = ver.certified and all(float(np.max(c.ratio)) <= 1.0 + rtol for c in checks)
+    return replace(ver, violations=tuple(viol), ratios=ratios, notes=tuple(notes),
+                   worst_ratio=worst, max_violation=max(0.0, max(excess)), certified=ok,
+                   sampled=tuple(ver.sampled) + tuple(checks))
 
 
 # ---------------------------------------------------------------------------- root finding

@@ -9,6 +9,10 @@ constant-acceleration parametrizer, whose output is converted exactly
 every method. TOPP-RA enforces the limits at its grid points only (the certificate shows by how
 much it exceeds them in between) and has no jerk limit: ``accepts`` refuses a case with one,
 but the comparison runs it anyway (``relaxable``) and the certificate reports the jerk.
+
+With ``limits.torque``: toppra's ``JointTorqueConstraint`` (no dry friction), with the SAME
+inverse dynamics as the method (the case's robot model, :mod:`optitraj.robots.rne`), and the
+same sampled torque check in the certificate.
 """
 
 from __future__ import annotations
@@ -51,10 +55,15 @@ class ToppraPathMinTime(Planner):
         else:
             path = case.path()  # one exact cubic (toppra has no Bezier class)
         v, a = lim.velocity, lim.acceleration
+        cons = [constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
+                constraint.JointAccelerationConstraint(np.stack([-a, a], 1))]
+        tl = case.torque_limits()
+        if tl is not None:
+            model = case.dynamics()
+            cons.append(constraint.JointTorqueConstraint(
+                lambda q, qd, qdd: model.rne(q, qd, qdd), np.stack([-tl, tl], 1), np.zeros(tl.size)))
         t0 = time.perf_counter()
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
-                            constraint.JointAccelerationConstraint(np.stack([-a, a], 1))],
-                           path, parametrizer="ParametrizeConstAccel")
+        inst = algo.TOPPRA(cons, path, parametrizer="ParametrizeConstAccel")
         out = inst.compute_trajectory(case.start_path_velocity, case.end_path_velocity)
         compute_s = time.perf_counter() - t0
         if out is None:

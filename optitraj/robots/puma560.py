@@ -195,3 +195,51 @@ def xyz_rpy_from_pose(T: ArrayLike) -> tuple[FloatArray, FloatArray]:
     yaw_lock = np.arctan2(-R[..., 0, 1], R[..., 1, 1])
     yaw = np.where(lock, yaw_lock, np.arctan2(R[..., 1, 0], R[..., 0, 0]))
     return T[..., :3, 3].copy(), np.stack([roll, pitch, yaw], axis=-1)
+
+
+#: Corke's PUMA 560 dynamic parameters, as carried by roboticstoolbox-python 1.5.0
+#: ``rtb.models.DH.Puma560()`` (``roboticstoolbox/models/DH/Puma560.py``), from P. Corke and
+#: B. Armstrong-Helouvry, "A search for consensus among model parameters reported for the
+#: PUMA 560 robot", Proc. IEEE ICRA 1994, pp. 1608-1613. Per link: mass [kg], centre of mass
+#: in the link frame [m], inertia about the centre of mass ``[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]``
+#: [kg m^2], motor inertia ``Jm`` [kg m^2] and gear ratio ``G``. (m1 = 0: Armstrong found no
+#: value, it does not enter tau1.) The toolbox's friction (B, Tc) is not used here.
+PUMA560_DYNAMICS: dict[str, tuple] = {
+    "mass": (0.0, 17.4, 4.8, 0.82, 0.34, 0.09),
+    "com": ((0, 0, 0), (-0.3638, 0.006, 0.2275), (-0.0203, -0.0141, 0.070),
+            (0, 0.019, 0), (0, 0, 0), (0, 0, 0.032)),
+    "inertia": ((0, 0.35, 0, 0, 0, 0), (0.13, 0.524, 0.539, 0, 0, 0),
+                (0.066, 0.086, 0.0125, 0, 0, 0), (1.8e-3, 1.3e-3, 1.8e-3, 0, 0, 0),
+                (0.3e-3, 0.4e-3, 0.3e-3, 0, 0, 0), (0.15e-3, 0.15e-3, 0.04e-3, 0, 0, 0)),
+    "Jm": (200e-6, 200e-6, 200e-6, 33e-6, 33e-6, 33e-6),
+    "G": (-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686),
+}
+
+
+def puma560_dynamics(*, armature: bool = True, gravity: float = 9.81):
+    """The PUMA 560 (standard DH, Table 1 / Corke) with Corke's dynamic parameters.
+
+    Parameters
+    ----------
+    armature : bool
+        Include the reflected motor inertia ``Jm G^2`` (as roboticstoolbox's ``rne`` does).
+    gravity : float
+        Magnitude of gravity along -z of the base [m/s^2] (the toolbox's default 9.81).
+
+    Returns
+    -------
+    optitraj.robots.rne.DHDynamics
+        No friction (see :mod:`optitraj.robots.rne`). The pedestal height does not change
+        joint torques, so ``d1 = 0`` as in :func:`puma560`.
+    """
+    from .rne import DHDynamics
+
+    kin = puma560()
+    P = PUMA560_DYNAMICS
+    inertia = np.zeros((6, 3, 3))
+    for i, (xx, yy, zz, xy, yz, xz) in enumerate(P["inertia"]):
+        inertia[i] = [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
+    arm = np.array(P["Jm"]) * np.array(P["G"]) ** 2 if armature else np.zeros(6)
+    return DHDynamics(alpha=kin.alpha, a=kin.a, d=kin.d, offset=kin.offset,
+                      mass=np.array(P["mass"]), com=np.array(P["com"], float), inertia=inertia,
+                      armature=arm, gravity=np.array([0.0, 0.0, -gravity]), name="PUMA560")

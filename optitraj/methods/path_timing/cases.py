@@ -12,6 +12,13 @@ The geometric path ``p(s)``, ``s`` in [0, 1], is a piecewise cubic in ``s`` (a s
 
 Only the time law ``s(t)`` is planned, so the motion ``q(t) = p(s(t))`` deviates from the path
 by zero by construction (the planners report ``path_deviation: 0``).
+
+Torque limits (``limits.torque``, N m per joint) need a dynamic model: the case names its
+robot (``robot: puma560``, see :data:`ROBOTS`); the torque along the path is
+``tau = a(s) s'' + b(s) s'^2 + c(s)`` from our own recursive Newton-Euler
+(:mod:`optitraj.robots.rne`). The certificate checks torque by sampled inverse dynamics on the
+exact composed motion (:meth:`PathMinTimeCase.sampled_checks`), every
+``torque_check_resolution_s`` seconds: sampled, not exact (``tau(t)`` is not a polynomial).
 """
 
 from __future__ import annotations
@@ -22,9 +29,21 @@ import numpy as np
 from pydantic import Field, model_validator
 from scipy.interpolate import CubicSpline, PPoly
 
-from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, NumberOrList, raise_problems
+from ...robots.puma560 import puma560_dynamics
+from ...spec.common import (
+    UNIT_SCALE,
+    CaseBase,
+    LimitsSpec,
+    NumberOrList,
+    PositiveOrList,
+    raise_problems,
+)
 from ...spec.loader import register_case
-from ...verify import Limits
+from ...verify import Limits, SampledCheck
+from .dynamics import torque_check
+
+#: robots with a dynamic model a ``path_min_time`` case can name (``robot:``), and their joints
+ROBOTS = {"puma560": (puma560_dynamics, 6)}
 
 
 class GeometricPath:
@@ -51,6 +70,15 @@ class GeometricPath:
 
     def __call__(self, s, order: int = 0) -> np.ndarray:
         return self._d[order](s)
+
+    def eval(self, s) -> np.ndarray:  # the older toppra path interface (JointTorqueConstraint)
+        return self._d[0](s)
+
+    def evald(self, s) -> np.ndarray:
+        return self._d[1](s)
+
+    def evaldd(self, s) -> np.ndarray:
+        return self._d[2](s)
 
     @property
     def dof(self) -> int:
@@ -91,6 +119,19 @@ def path_parameter(q: np.ndarray, how: str) -> np.ndarray:
     return chord / chord[-1]
 
 
+class PathLimitsSpec(LimitsSpec):
+    """Kinematic limits plus joint torque (which needs the case's ``robot``)."""
+
+    torque: PositiveOrList | None = Field(
+        default=None, description="|joint torque| bound [N m], one value or one per joint (needs robot)")
+
+    def joint_count_issues(self, n: int) -> list[tuple[tuple, str]]:
+        out = super().joint_count_issues(n)
+        if isinstance(self.torque, list) and len(self.torque) != n:
+            out.append((("torque",), f"{len(self.torque)} values for {n} joints"))
+        return out
+
+
 @register_case
 class PathMinTimeCase(CaseBase):
     """Follow a fixed geometric path (TOPP-RA's problem), optionally under a jerk limit."""
@@ -104,7 +145,11 @@ class PathMinTimeCase(CaseBase):
         "chord", description="Path position of each waypoint: normalized chord length or equal steps.")
     bezier: list[list[float]] | None = Field(
         None, description="Instead of positions: 4 control points (rows) of one cubic Bezier path.")
-    limits: LimitsSpec = Field(description="velocity and acceleration required; jerk and position optional.")
+    limits: PathLimitsSpec = Field(description="velocity and acceleration required; jerk, position, torque optional.")
+    robot: Literal["puma560"] | None = Field(
+        None, description="Robot whose dynamic model gives the joint torques (needed by limits.torque).")
+    torque_check_resolution_s: float = Field(
+        1e-3, ge=1e-4, le=0.1, description="Time step of the certificate's sampled torque check [s].")
     start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
     end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
     grid_per_segment: int = Field(40, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law).")
@@ -148,6 +193,16 @@ class PathMinTimeCase(CaseBase):
             if getattr(self.limits, key) is None:
                 problems.append((("limits", key), "required for a minimum-time problem"))
         problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(n)]
+        if self.limits.torque is not None and self.robot is None:
+            problems.append((("limits", "torque"), "needs a dynamic model: name the robot "
+                             "(robot: puma560)"))
+        if self.robot is not None:
+            if self.units not in ("rad", "deg"):
+                problems.append((("units",), f"robot {self.robot} has revolute joints: "
+                                 "units rad or deg"))
+            if n != ROBOTS[self.robot][1]:
+                problems.append((("robot",), f"{self.robot} has {ROBOTS[self.robot][1]} "
+                                 f"joints, the path {n}"))
         raise_problems(problems)
         return self
 
@@ -182,6 +237,22 @@ class PathMinTimeCase(CaseBase):
 
     def numeric_limits(self) -> Limits:
         return self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
+
+    def dynamics(self):
+        """The robot's dynamic model (:class:`optitraj.robots.rne.DHDynamics`), or None."""
+        return None if self.robot is None else ROBOTS[self.robot][0]()
+
+    def torque_limits(self) -> np.ndarray | None:
+        """|tau| bound per joint [N m], shape (n,), or None."""
+        t = self.limits.torque
+        return None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
+
+    def sampled_checks(self, traj) -> list[SampledCheck]:
+        """The limits the exact check cannot see, checked on samples: joint torque (if limited)."""
+        tl = self.torque_limits()
+        if tl is None or not hasattr(traj, "coeffs"):
+            return []
+        return [torque_check(self.dynamics(), traj, tl, self.torque_check_resolution_s)]
 
     def end_conditions(self, traj) -> list:
         """Start/end positions and velocities the motion must take (path speed x tangent)."""

@@ -49,7 +49,14 @@ class PathTopp(Planner):
                    "optional jerk limit (IPOPT).")
 
     def accepts(self, case) -> str | None:
-        return super().accepts(case)
+        r = super().accepts(case)
+        if r is None and case.limits.torque is not None and case.limits.jerk is not None:
+            # Why not yet: the jerk NLP states every limit as a polynomial of its cubic time
+            # pieces; the torque a(s) s'' + b(s) s'^2 + c(s) needs the inverse dynamics at
+            # symbolic s (RNE in CasADi) and a sampled re-check inside the NLP loop
+            return ("limits.torque together with limits.jerk is not supported: the jerk-limited "
+                    "law (IPOPT) has no torque constraint; drop one of the two")
+        return r
 
     def plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
@@ -60,7 +67,10 @@ class PathTopp(Planner):
         names = case.joint_names
         sd0, sd1 = case.start_path_velocity, case.end_path_velocity
         va = Limits(None, lim.velocity, lim.acceleration)
-        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names)
+        tl = case.torque_limits()
+        torque = None if tl is None else (case.dynamics(), tl, case.torque_check_resolution_s)
+        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names,
+                                  torque)
         if traj is None:
             return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
                               message="no time law reaches the end: the boundary path speeds are "
@@ -70,6 +80,11 @@ class PathTopp(Planner):
                    "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
                    "no_jerk_time_stretch": info.get("time_stretch", 1.0),
                    "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
+        if torque is not None:
+            metrics.update(torque_ratio_sampled=info.get("torque_ratio"),
+                           limits_checked={"velocity": "exact", "acceleration": "exact",
+                                           "position": "exact", "torque": "sampled, every "
+                                           f"{case.torque_check_resolution_s:g} s at most"})
         solver = "toppra-reachability (collocated limits)"
         law = info["s_law"]
         if lim.jerk is not None:
@@ -97,7 +112,8 @@ class PathTopp(Planner):
                                               "extrapolated cubic is followed there")
         status = Status.OPTIMAL
         msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
-               "(exact check)" if lim.jerk is None else
+               "(exact check)" + ("; torque checked by sampled inverse dynamics" if torque else "")
+               if lim.jerk is None else
                "locally optimal (IPOPT) jerk-limited law; limits hold in continuous time (exact check)")
         return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
                           conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,

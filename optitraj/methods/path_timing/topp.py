@@ -34,6 +34,7 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
+from .dynamics import collocated_torque_constraint, torque_check
 from .exact import compose, peaks, stretch
 
 THETAS = (0.0, 0.5, 1.0)  # collocation points per grid interval (fractions of ds)
@@ -92,13 +93,19 @@ def collocated_constraint(vmax: np.ndarray, amax: np.ndarray, thetas=THETAS):
 
 
 def solve_topp(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
-               sd0: float, sd1: float) -> np.ndarray | None:
-    """One TOPP-RA solve with the collocated limits: path speeds ``sd`` at the grid, or None."""
+               sd0: float, sd1: float, torque=None) -> np.ndarray | None:
+    """One TOPP-RA solve with the collocated limits: path speeds ``sd`` at the grid, or None.
+
+    ``torque``: optional ``(model, tmax)``, the dynamic model and |tau| bound (n,).
+    """
     import toppra as ta
     import toppra.algorithm as algo
 
     ta.setup_logging("WARNING")
-    inst = algo.TOPPRA([collocated_constraint(vmax, amax)], path, gridpoints=grid)
+    cons = [collocated_constraint(vmax, amax)]
+    if torque is not None:
+        cons.append(collocated_torque_constraint(torque[0], torque[1], THETAS))
+    inst = algo.TOPPRA(cons, path, gridpoints=grid)
     _, sd, _ = inst.compute_parameterization(sd0, sd1)
     if sd is None:
         return None
@@ -133,8 +140,12 @@ def backoff(ratio: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
 
 
 def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
-                 per_segment: int, max_backoff: int, names: tuple[str, ...]):
+                 per_segment: int, max_backoff: int, names: tuple[str, ...], torque=None):
     """The certified time-optimal law without a jerk limit.
+
+    ``torque``: optional ``(model, tmax, resolution_s)``; torque is collocated like the other
+    limits and checked by :func:`.dynamics.torque_check` (sampled) on each composed result; a
+    joint whose sampled torque exceeds its limit has that limit backed off and the law re-solved.
 
     Returns
     -------
@@ -145,12 +156,14 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
     grid = path_grid(path, per_segment)
     vf = np.ones(lim.velocity.size)
     af = np.ones(lim.velocity.size)
+    tf = np.ones(lim.velocity.size)
     info: dict = {"grid_points": int(grid.size), "rounds": 0}
     t0 = time.perf_counter()
     traj: Trajectory | None = None
     for rnd in range(max_backoff + 1):
         info["rounds"] = rnd + 1
-        sd = solve_topp(path, grid, lim.velocity * vf, lim.acceleration * af, sd0, sd1)
+        tq = None if torque is None else (torque[0], torque[1] * tf)
+        sd = solve_topp(path, grid, lim.velocity * vf, lim.acceleration * af, sd0, sd1, tq)
         if sd is None:
             info.update(compute_s=time.perf_counter() - t0, sd=None)
             return None, info
@@ -158,18 +171,34 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
         traj = compose_on_path(path, breaks, law, names)
         pv, pa = peaks(traj, 2)
         rv, ra = pv / lim.velocity, pa / lim.acceleration
-        info.update(sd=sd, grid=grid, s_law=(breaks, law), worst_ratio=float(max(rv.max(), ra.max())))
-        if rv.max() <= 1 + 1e-9 and ra.max() <= 1 + 1e-9:
+        rt = _torque_ratio(torque, traj)
+        info.update(sd=sd, grid=grid, s_law=(breaks, law), worst_ratio=float(max(rv.max(), ra.max())),
+                    torque_ratio=float(rt.max()) if torque is not None else None)
+        if rv.max() <= 1 + 1e-9 and ra.max() <= 1 + 1e-9 and rt.max() <= 1 + 1e-9:
             break
         lam = max(rv.max(), np.sqrt(ra.max())) * (1 + 1e-9)
-        if sd0 == 0 and sd1 == 0 and lam <= 1 + STRETCH_MAX:
+        if sd0 == 0 and sd1 == 0 and lam <= 1 + STRETCH_MAX and rt.max() <= 1 + 1e-9:
             # Why: a small excess costs less duration as an exact uniform slow-down than a
-            # re-solve costs time; the end speeds are 0, so the slow-down keeps them
-            breaks, law = stretch(breaks, law, lam)
-            traj = compose_on_path(path, breaks, law, names)
-            info.update(sd=sd / lam, s_law=(breaks, law), time_stretch=float(lam))
-            break
-        vf, af = vf * backoff(rv), af * backoff(ra)
+            # re-solve costs time; the end speeds are 0, so the slow-down keeps them. Torque
+            # does not scale with the slow-down (gravity does not), so it is checked again.
+            sb, sl = stretch(breaks, law, lam)
+            st = compose_on_path(path, sb, sl, names)
+            rt2 = _torque_ratio(torque, st)
+            if rt2.max() <= 1 + 1e-9:
+                traj, breaks, law = st, sb, sl
+                info.update(sd=sd / lam, s_law=(breaks, law), time_stretch=float(lam),
+                            torque_ratio=float(rt2.max()) if torque is not None else None)
+                break
+        vf, af, tf = vf * backoff(rv), af * backoff(ra), tf * backoff(rt)
     info.update(compute_s=time.perf_counter() - t0,
                 backoff={"velocity": vf.tolist(), "acceleration": af.tolist()})
+    if torque is not None:
+        info["backoff"]["torque"] = tf.tolist()
     return traj, info
+
+
+def _torque_ratio(torque, traj: Trajectory) -> np.ndarray:
+    """Sampled |tau| / limit per joint (zeros without a torque limit)."""
+    if torque is None:
+        return np.zeros(1)
+    return torque_check(torque[0], traj, torque[1], torque[2]).ratio
