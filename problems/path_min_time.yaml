@@ -11,8 +11,14 @@
 #   problems/lightweight_arm_bezier.yaml) under 1 m/s, 2 m/s^2 and a 10 m/s^3 jerk limit (our
 #   choice); the path speed at both ends gives the paper's 0.2 m/s at B and C
 #   (|dP/ds| = 3 k 0.2 = 0.21 m, so ds/dt = 0.2 / 0.21).
-# Torque limits (a PUMA560 path) are not in this spec: the project has no PUMA560 inverse
-# dynamics model of its own (roboticstoolbox is a test-only dependency); see docs/path_timing.md.
+# - puma560_torque: a PUMA560 joint path (4 waypoints) under velocity, acceleration AND joint
+#   torque limits; torque from our own recursive Newton-Euler with Corke's PUMA560 dynamic
+#   parameters (those of roboticstoolbox-python's rtb.models.DH.Puma560(), armature inertia
+#   included, no friction). The v/a/torque values are our choice, low enough that torque binds
+#   on joints 1 and 2 at the optimum (the torque ratio there is 1 - 1e-6); position limits are
+#   Corke's (Wang & Chen 1991). Torque is certified by sampled inverse dynamics (every 1 ms),
+#   the other limits exactly. TOPP-RA runs on the same path with JointTorqueConstraint on the
+#   same inverse dynamics.
 name: path_min_time
 description: "Time-optimal path following with and without jerk limits, certified exactly; TOPP-RA on the same path."
 cases:
@@ -50,3 +56,19 @@ cases:
     start_path_velocity: 0.952381
     end_path_velocity: 0.952381
     limits: {velocity: 1.0, acceleration: 2.0, jerk: 10.0}
+  - name: puma560_torque
+    kind: path_min_time
+    robot: puma560
+    positions:
+      - [0.0, 0.6, -2.6, 0.0, 0.4, 0.0]
+      - [0.6, 0.9, -2.2, 0.5, 0.8, 0.6]
+      - [1.2, 0.5, -2.8, 1.0, 0.3, 1.2]
+      - [1.8, 0.7, -2.4, 0.6, 0.6, 0.6]
+    limits:
+      position: [[-2.7925, 2.7925], [-0.7854, 3.927], [-3.927, 0.7854], [-1.9199, 2.9671],
+                 [-1.7453, 1.7453], [-4.6426, 4.6426]]
+      velocity: [2.5, 2.5, 2.5, 5.0, 5.0, 5.0]
+      acceleration: [20.0, 20.0, 20.0, 40.0, 40.0, 40.0]
+      torque: [40.0, 80.0, 30.0, 5.0, 5.0, 5.0]
+    torque_check_resolution_s: 0.001
+    baselines: [toppra_path_min_time]

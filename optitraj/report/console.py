@@ -26,7 +26,8 @@ def results_table(results, title: str) -> Table:
     for r in results:
         m, v = r.metrics, r.verification
         style = "green" if r.ok else ("yellow" if r.status.ok else "red")
-        cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({v.method})"
+        how = "" if v is None else v.method + "".join(f" + {c.quantity} sampled" for c in v.sampled)
+        cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({how})"
         t.add_row(Text(r.name), Text(r.method), Text(r.status.value, style=style), _fmt(r.duration_s),
                   peak_text(m, "velocity", 1), peak_text(m, "acceleration", 2),
                   peak_text(m, "jerk", 3),

@@ -86,6 +86,8 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
         c = d.get("certificate")
         check = "–" if c is None else (c["method"] if c.get("resolution_s") is None
                                        else f"{c['method']} @ {c['resolution_s']:.3g} s")
+        if c is not None and c.get("sampled"):
+            check += "".join(f" + {x['quantity']} sampled @ {x['resolution_s']:.3g} s" for x in c["sampled"])
         lines.append(
             f"| {d['name']} | {d.get('method')} | {d.get('status')} | {fmt(d.get('duration_s'))} | "
             f"{peak_text(m, 'velocity', 1, 4)} | {peak_text(m, 'acceleration', 2, 4)} | "
