@@ -119,7 +119,7 @@ def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory
 
     TOPP-RA's constant-acceleration parametrization gives ``s(t)`` piecewise quadratic between
     its grid points; composed with a ``SplineInterpolator`` path (a cubic spline in ``s``) the
-    joint motion is piecewise polynomial of degree 6 in ``t``. Each grid interval is split
+    joint motion is piecewise polynomial of degree 6 in ``t`` (``2 d`` for a path of degree ``d``). Each grid interval is split
     where ``s(t)`` crosses a knot of the path spline, and the composition is expanded exactly.
     """
     from numpy.polynomial import polynomial as P
@@ -129,7 +129,7 @@ def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory
     if pp is None:
         raise TypeError("toppra path must be a SplineInterpolator (cubic spline in s)")
     knots = np.asarray(pp.x, float)
-    c = np.asarray(pp.c, float)  # (4, K-1, n) descending
+    c = np.asarray(pp.c, float)  # (D, K-1, n) descending; D = 4 for a cubic spline
     if c.ndim == 2:
         c = c[:, :, None]
     ss, vs, ts, us = (np.asarray(a, float) for a in (param._ss, param._velocities, param._ts, param._us))
@@ -158,9 +158,9 @@ def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory
             rows = []
             for j in range(c.shape[2]):
                 q = np.zeros(1)
-                for m in range(4):  # Horner in sigma with descending coefficients
+                for m in range(c.shape[0]):  # Horner in sigma with descending coefficients
                     q = P.polyadd(P.polymul(q, sigma), [c[m, seg, j]])
-                rows.append(np.pad(q, (0, 7 - q.size)))
+                rows.append(np.pad(q, (0, 2 * c.shape[0] - 1 - q.size)))
             coeffs.append(rows)
             breaks.append(ts[i] + b)
     return Trajectory(np.array(breaks), np.array(coeffs), joint_names)

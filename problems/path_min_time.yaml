@@ -19,6 +19,13 @@
 #   Corke's (Wang & Chen 1991). Torque is certified by sampled inverse dynamics (every 1 ms),
 #   the other limits exactly. TOPP-RA runs on the same path with JointTorqueConstraint on the
 #   same inverse dynamics.
+# - door_bspline_*: paper 001's door-type pick-and-place pose path (x, y, z, alpha, beta, gamma
+#   of the 6-RSS platform; m and rad) as a B-spline: the quintic through the five key poses of
+#   problems/parallel_robot_door.yaml case k5_no_opt (T1 = 0.06 s, T2 = 0.065 s, knots at
+#   t_i / T, zero end derivatives), control points from optitraj.curves.bspline.interpolate
+#   (10 significant digits). Only the time law along this fixed path is re-planned, under
+#   pose-space limits of our choice (2 m/s, 40 m/s^2, 1000 m/s^3 on x, y, z; 20 rad/s,
+#   400 rad/s^2, 1e4 rad/s^3 on the angles): not the paper's joint-space limits of eq. 19.
 name: path_min_time
 description: "Time-optimal path following with and without jerk limits, certified exactly; TOPP-RA on the same path."
 cases:
@@ -72,3 +79,33 @@ cases:
       torque: [40.0, 80.0, 30.0, 5.0, 5.0, 5.0]
     torque_check_resolution_s: 0.001
     baselines: [toppra_path_min_time]
+  - name: door_bspline_no_jerk
+    kind: path_min_time
+    units: m
+    joints: [x, y, z, alpha, beta, gamma]
+    bspline: &door
+      degree: 5
+      knots: [0, 0, 0, 0, 0, 0, 0.24, 0.5, 0.76, 1, 1, 1, 1, 1, 1]
+      control_points:
+        - [-0.35, 0.0, -1.0, -0.3490658504, 0.436332313, -0.0872664626]
+        - [-0.35, 0.0, -1.0, -0.3490658504, 0.436332313, -0.0872664626]
+        - [-0.35, 0.0, -1.0, -0.3490658504, 0.436332313, -0.0872664626]
+        - [-0.4564044743, 0.0, -0.9670014897, 0.7386190005, -1.057070287, -1.494116336]
+        - [1.023507195e-16, 0.0, -0.9821262174, -0.1856813408, 0.2933673816, 2.071346504]
+        - [0.4564044743, 0.0, -0.9670014897, -1.082177227, -0.8294632393, -1.380329008]
+        - [0.35, 0.0, -1.0, 0.1745329252, 0.0872664626, 0.3490658504]
+        - [0.35, 0.0, -1.0, 0.1745329252, 0.0872664626, 0.3490658504]
+        - [0.35, 0.0, -1.0, 0.1745329252, 0.0872664626, 0.3490658504]
+    limits: &door_va
+      velocity: [2.0, 2.0, 2.0, 20.0, 20.0, 20.0]
+      acceleration: [40.0, 40.0, 40.0, 400.0, 400.0, 400.0]
+    baselines: [toppra_path_min_time]
+  - name: door_bspline_jerk
+    kind: path_min_time
+    units: m
+    joints: [x, y, z, alpha, beta, gamma]
+    bspline: *door
+    pieces_per_segment: 2  # see docs/path_timing.md: with 3, IPOPT's outcome here hinges on 1e-16 in a control point
+    limits:
+      <<: *door_va
+      jerk: [1000.0, 1000.0, 1000.0, 10000.0, 10000.0, 10000.0]

@@ -1,7 +1,7 @@
 """TOPP-RA on a ``path_min_time`` case: the same path, the same velocity/acceleration limits.
 
 ``toppra_path_min_time`` builds the path with toppra's own ``SplineInterpolator`` through the
-case's waypoints at the case's path parameter (for a Bezier path, the case's exact cubic),
+case's waypoints at the case's path parameter (for a Bezier or B-spline path, the case's exact polynomial pieces),
 ``JointVelocityConstraint`` + ``JointAccelerationConstraint`` with the case's limits,
 toppra's default grid (``propose_gridpoints``: what a user gets without choosing one) and the
 constant-acceleration parametrizer, whose output is converted exactly
@@ -50,10 +50,10 @@ class ToppraPathMinTime(Planner):
 
         ta.setup_logging("WARNING")
         lim = case.numeric_limits()
-        if case.bezier is None:
+        if case.positions is not None:
             path = ta.SplineInterpolator(case.ss(), case.q())
         else:
-            path = case.path()  # one exact cubic (toppra has no Bezier class)
+            path = case.path()  # the exact pieces (toppra has no Bezier or B-spline class)
         v, a = lim.velocity, lim.acceleration
         cons = [constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
                 constraint.JointAccelerationConstraint(np.stack([-a, a], 1))]

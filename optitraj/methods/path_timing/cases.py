@@ -9,6 +9,9 @@ The geometric path ``p(s)``, ``s`` in [0, 1], is a piecewise cubic in ``s`` (a s
   the waypoint baselines) or equal steps (``uniform``).
 - ``bezier`` (4 control points, rows): one cubic Bezier ``B(s)``, e.g. a paper-004 position
   path; a single polynomial piece.
+- ``bspline`` (``degree``, clamped ``knots``, ``control_points`` rows): a B-spline, e.g. paper
+  001's door-type pick-and-place pose path; converted exactly to its polynomial pieces with
+  scipy's ``PPoly.from_spline`` and its parameter mapped linearly onto [0, 1].
 
 Only the time law ``s(t)`` is planned, so the motion ``q(t) = p(s(t))`` deviates from the path
 by zero by construction (the planners report ``path_deviation: 0``).
@@ -36,6 +39,7 @@ from ...spec.common import (
     LimitsSpec,
     NumberOrList,
     PositiveOrList,
+    StrictModel,
     raise_problems,
 )
 from ...spec.loader import register_case
@@ -62,6 +66,7 @@ class GeometricPath:
     """
 
     def __init__(self, pp: PPoly) -> None:
+        """``pp``: pieces of any degree on [0, 1] (cubic for splines and Bezier curves)."""
         c = np.asarray(pp.c, float)
         if c.ndim == 2:
             pp = PPoly(c[:, :, None], pp.x)
@@ -111,6 +116,27 @@ def bezier_path(points: np.ndarray) -> GeometricPath:
     return GeometricPath(PPoly(asc[::-1][:, None, :], np.array([0.0, 1.0])))
 
 
+def bspline_path(knots: np.ndarray, control: np.ndarray, degree: int) -> GeometricPath:
+    """A clamped B-spline (knots (M,), control points (M-degree-1, n)) as a path on [0, 1].
+
+    Exact: scipy's ``PPoly.from_spline`` gives the polynomial of every non-empty knot span; the
+    spline parameter ``u`` in ``[knots[0], knots[-1]]`` maps to ``s = (u - u0) / (u1 - u0)``,
+    so the coefficient of power ``m`` is multiplied by ``(u1 - u0)^m``.
+    """
+    from scipy.interpolate import BSpline
+
+    t, c = np.asarray(knots, float), np.asarray(control, float)
+    cols = [PPoly.from_spline(BSpline(t, c[:, j], degree)) for j in range(c.shape[1])]
+    x = cols[0].x
+    keep = np.flatnonzero((np.diff(x) > 0) & (x[:-1] >= t[0]) & (x[1:] <= t[-1]))
+    L = t[-1] - t[0]
+    coef = np.stack([pp.c[:, keep] for pp in cols], axis=2)  # (degree+1, K, n), descending
+    coef = coef * (L ** np.arange(degree, -1, -1.0))[:, None, None]
+    brk = (np.append(x[keep], x[keep[-1] + 1]) - t[0]) / L
+    brk[0], brk[-1] = 0.0, 1.0
+    return GeometricPath(PPoly(coef, brk))
+
+
 def path_parameter(q: np.ndarray, how: str) -> np.ndarray:
     """Path positions of the waypoints in [0, 1]: normalized chord length, or equal steps."""
     if how == "uniform":
@@ -132,6 +158,31 @@ class PathLimitsSpec(LimitsSpec):
         return out
 
 
+class BSplinePathSpec(StrictModel):
+    """A clamped B-spline path: ``len(knots) = len(control_points) + degree + 1``."""
+
+    degree: int = Field(ge=1, le=7, description="Polynomial degree of the spline.")
+    knots: list[float] = Field(description="Clamped knot vector (degree + 1 equal values at each end), non-decreasing.")
+    control_points: list[list[float]] = Field(description="Control points (rows), one value per joint or coordinate.")
+
+    def issues(self) -> list[tuple[tuple, str]]:
+        k, t, c = self.degree, np.asarray(self.knots, float), self.control_points
+        out: list[tuple[tuple, str]] = []
+        n = len(c[0]) if c else 0
+        out += [(("control_points", i), f"{len(r)} values; other rows have {n}")
+                for i, r in enumerate(c) if len(r) != n]
+        if len(c) < k + 1:
+            out.append((("control_points",), f"{len(c)} control points; degree {k} needs at least {k + 1}"))
+        if t.size != len(c) + k + 1:
+            out.append((("knots",), f"{t.size} knots; {len(c)} control points of degree {k} need "
+                        f"{len(c) + k + 1}"))
+        elif np.any(np.diff(t) < 0) or t[-1] <= t[0]:
+            out.append((("knots",), "must be non-decreasing with knots[-1] > knots[0]"))
+        elif np.any(t[: k + 1] != t[0]) or np.any(t[-k - 1:] != t[-1]):
+            out.append((("knots",), f"must be clamped: the first and the last {k + 1} knots equal"))
+        return out
+
+
 @register_case
 class PathMinTimeCase(CaseBase):
     """Follow a fixed geometric path (TOPP-RA's problem), optionally under a jerk limit."""
@@ -145,6 +196,8 @@ class PathMinTimeCase(CaseBase):
         "chord", description="Path position of each waypoint: normalized chord length or equal steps.")
     bezier: list[list[float]] | None = Field(
         None, description="Instead of positions: 4 control points (rows) of one cubic Bezier path.")
+    bspline: BSplinePathSpec | None = Field(
+        None, description="Instead of positions: a clamped B-spline path (degree, knots, control_points).")
     limits: PathLimitsSpec = Field(description="velocity and acceleration required; jerk, position, torque optional.")
     robot: Literal["puma560"] | None = Field(
         None, description="Robot whose dynamic model gives the joint torques (needed by limits.torque).")
@@ -166,9 +219,12 @@ class PathMinTimeCase(CaseBase):
     @model_validator(mode="after")
     def _check(self):
         problems: list[tuple[tuple, str]] = []
-        if (self.positions is None) == (self.bezier is None):
-            raise_problems([(("positions",), "give either positions or bezier (exactly one)")])
-        if self.bezier is not None:
+        if sum(x is not None for x in (self.positions, self.bezier, self.bspline)) != 1:
+            raise_problems([(("positions",), "give exactly one of positions, bezier, bspline")])
+        if self.bspline is not None:
+            problems += [(("bspline",) + p, m) for p, m in self.bspline.issues()]
+            n = len(self.bspline.control_points[0]) if self.bspline.control_points else 0
+        elif self.bezier is not None:
             rows = self.bezier
             if len(rows) != 4:
                 problems.append((("bezier",), f"{len(rows)} control points; a cubic Bezier has 4"))
@@ -208,6 +264,8 @@ class PathMinTimeCase(CaseBase):
 
     @property
     def n_joints(self) -> int:
+        if self.bspline is not None:
+            return len(self.bspline.control_points[0])
         if self.bezier is not None:
             return len(self.bezier[0])
         return max(len(r) if isinstance(r, list) else 1 for r in self.positions)
@@ -221,7 +279,9 @@ class PathMinTimeCase(CaseBase):
         return tuple(f"q{i + 1}" for i in range(self.n_joints))
 
     def q(self) -> np.ndarray:
-        """Waypoints (M+1, n) in SI units (or the Bezier control points)."""
+        """Waypoints (M+1, n) in SI units (or the Bezier / B-spline control points)."""
+        if self.bspline is not None:
+            return np.asarray(self.bspline.control_points, float) * UNIT_SCALE[self.units]
         a = np.asarray(self.positions if self.bezier is None else self.bezier, float)
         return (a[:, None] if a.ndim == 1 else a) * UNIT_SCALE[self.units]
 
@@ -231,6 +291,8 @@ class PathMinTimeCase(CaseBase):
 
     def path(self) -> GeometricPath:
         """The geometric path p(s) on [0, 1] (SI units)."""
+        if self.bspline is not None:
+            return bspline_path(np.asarray(self.bspline.knots, float), self.q(), self.bspline.degree)
         if self.bezier is not None:
             return bezier_path(self.q())
         return spline_path(self.ss(), self.q())

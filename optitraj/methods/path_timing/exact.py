@@ -3,7 +3,7 @@
 Composition: on a time piece whose ``s(t)`` stays inside one cubic piece ``k`` of the path,
 ``p_k(sigma) = sum_m c_km sigma^m`` with ``sigma(tau) = s(tau) - knot_k`` a polynomial in local
 time, so ``q`` is the polynomial ``sum_m c_km sigma(tau)^m`` (degree ``3 deg(s)``), expanded
-here exactly for all pieces at once.
+here exactly for all pieces at once (any path degree ``d_p``: degree ``d_p deg(s)``).
 
 Peaks: the planner decides whether to back off its limits from the exact peaks of the composed
 motion (roots of the next derivative, all pieces and joints in one batched eigenvalue call).
@@ -34,7 +34,7 @@ def compose(path_coeffs: np.ndarray, knots: np.ndarray, seg: np.ndarray, law: np
 
     Parameters
     ----------
-    path_coeffs : (K, n, 4) ascending coefficients of the path pieces in ``s - knot``.
+    path_coeffs : (K, n, d_p+1) ascending coefficients of the path pieces in ``s - knot``.
     knots : (K+1,) path knots.
     seg : (P,) index of the path piece each time piece lies in.
     law : (P, d+1) ascending coefficients of ``s`` in local time on each piece.
@@ -43,11 +43,11 @@ def compose(path_coeffs: np.ndarray, knots: np.ndarray, seg: np.ndarray, law: np
     sig = np.array(law, float)
     sig[:, 0] -= knots[seg]
     c = path_coeffs[seg]  # (P, n, 4)
-    deg = 3 * (sig.shape[1] - 1)
+    deg = (c.shape[2] - 1) * (sig.shape[1] - 1)
     P, n = sig.shape[0], c.shape[1]
     out = np.zeros((P, n, deg + 1))
     pw = np.ones((P, 1))
-    for m in range(4):
+    for m in range(c.shape[2]):
         out[:, :, : pw.shape[1]] += c[:, :, m, None] * pw[:, None, :]
         pw = _polymul_rows(pw, sig)
     return Trajectory(np.asarray(breaks, float), out, names)

@@ -46,12 +46,23 @@ EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
 TAU = tuple(np.linspace(0.0, 1.0, 5))
 
 
-def _piece_function(n: int):
-    """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'."""
+def _piece_function(n: int, D: int = 4):
+    """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
+
+    ``D``: number of coefficients of a path piece (degree + 1; 4 for the cubic splines).
+    """
     import casadi as ca
 
     h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
-    c = ca.SX.sym("c", n, 4)  # ascending coefficients of p_k in (s - knot)
+    c = ca.SX.sym("c", n, D)  # ascending coefficients of p_k in (s - knot)
+
+    def dp(sg, order):  # d^order p_k / ds^order at sg = s - knot
+        out = ca.SX.zeros(n, 1)
+        for m in range(order, D):
+            fac = float(np.prod(np.arange(m - order + 1, m + 1)))
+            out += fac * c[:, m] * sg ** (m - order)
+        return out
+
     vel, acc, jrk, sdv = [], [], [], []
     for th in TAU:
         t = th * h
@@ -59,9 +70,7 @@ def _piece_function(n: int):
         sd = v0 + a0 * t + j * t**2 / 2
         sdd = a0 + j * t
         sg = s - kn
-        p1 = c[:, 1] + 2 * c[:, 2] * sg + 3 * c[:, 3] * sg**2
-        p2 = 2 * c[:, 2] + 6 * c[:, 3] * sg
-        p3 = 6 * c[:, 3]
+        p1, p2, p3 = dp(sg, 1), dp(sg, 2), dp(sg, 3)
         vel.append(p1 * sd)
         acc.append(p1 * sdd + p2 * sd**2)
         jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
@@ -73,7 +82,7 @@ def _piece_function(n: int):
 _SOLVERS: dict = {}
 
 
-def _solver(n: int, P: int, warm: bool = False):
+def _solver(n: int, P: int, warm: bool = False, D: int = 4):
     """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
     Why cached by size: building and expanding the NLP costs about as much as a solve; a
@@ -81,7 +90,7 @@ def _solver(n: int, P: int, warm: bool = False):
     """
     import casadi as ca
 
-    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm)
+    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm, D)
     if key in _SOLVERS:
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
@@ -89,10 +98,10 @@ def _solver(n: int, P: int, warm: bool = False):
     V = ca.MX.sym("v", P + 1)
     A = ca.MX.sym("a", P + 1)
     J = ca.MX.sym("j", P)
-    par = ca.MX.sym("p", 4 * n * P + P)  # path coefficients (n x 4P, column-major), knots
-    cs = ca.reshape(par[: 4 * n * P], n, 4 * P)
-    kn = par[4 * n * P:]
-    cols = _piece_function(n).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    par = ca.MX.sym("p", D * n * P + P)  # path coefficients (n x DP, column-major), knots
+    cs = ca.reshape(par[: D * n * P], n, D * P)
+    kn = par[D * n * P:]
+    cols = _piece_function(n, D).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
     # exact integration of the cubic s(t) across each piece
     dyn = ca.vertcat(
         S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
@@ -137,16 +146,16 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law."""
 
     t0 = time.perf_counter()
-    knots, C = path.knots, path.ascending()  # C (K, n, 4)
-    K, n = C.shape[0], C.shape[1]
+    knots, C = path.knots, path.ascending()  # C (K, n, D)
+    K, n, D = C.shape
     P = K * m
     seg = np.repeat(np.arange(K), m)
     h0, X0 = initial_guess(warm[0], warm[1], knots, m)
 
     tb = time.perf_counter()
-    solver = _solver(n, P)
+    solver = _solver(n, P, D=D)
     info_build = time.perf_counter() - tb
-    cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, 4 * P)  # block k: piece k
+    cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg]])
 
     # variable bounds: knots pinned, boundary speeds, zero path acceleration at the ends
@@ -183,11 +192,11 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         if rnd == 0:
             sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         else:
-            sol = _solver(n, P, warm=True)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+            sol = _solver(n, P, warm=True, D=D)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
                                            lam_x0=mult[0], lam_g0=mult[1])
         mult = (sol["lam_x"], sol["lam_g"])
         info.setdefault("solve_s", []).append(time.perf_counter() - ts)
-        st = (solver if rnd == 0 else _solver(n, P, warm=True)).stats()
+        st = (solver if rnd == 0 else _solver(n, P, warm=True, D=D)).stats()
         info["ipopt_iterations"] += int(st.get("iter_count", 0))
         info["ipopt_status"] = st.get("return_status", "")
         if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
