@@ -18,7 +18,8 @@
 #   on joints 1 and 2 at the optimum (the torque ratio there is 1 - 1e-6); position limits are
 #   Corke's (Wang & Chen 1991). Torque is certified by sampled inverse dynamics (every 1 ms),
 #   the other limits exactly. TOPP-RA runs on the same path with JointTorqueConstraint on the
-#   same inverse dynamics.
+#   same inverse dynamics. puma560_torque_jerk: the same path and limits plus a jerk limit
+#   (our choice), solved by the jerk-limited NLP with the torque at its collocation points.
 # - door_bspline_*: paper 001's door-type pick-and-place pose path (x, y, z, alpha, beta, gamma
 #   of the 6-RSS platform; m and rad) as a B-spline: the quintic through the five key poses of
 #   problems/parallel_robot_door.yaml case k5_no_opt (T1 = 0.06 s, T2 = 0.065 s, knots at
@@ -66,12 +67,12 @@ cases:
   - name: puma560_torque
     kind: path_min_time
     robot: puma560
-    positions:
+    positions: &puma_path
       - [0.0, 0.6, -2.6, 0.0, 0.4, 0.0]
       - [0.6, 0.9, -2.2, 0.5, 0.8, 0.6]
       - [1.2, 0.5, -2.8, 1.0, 0.3, 1.2]
       - [1.8, 0.7, -2.4, 0.6, 0.6, 0.6]
-    limits:
+    limits: &puma_limits
       position: [[-2.7925, 2.7925], [-0.7854, 3.927], [-3.927, 0.7854], [-1.9199, 2.9671],
                  [-1.7453, 1.7453], [-4.6426, 4.6426]]
       velocity: [2.5, 2.5, 2.5, 5.0, 5.0, 5.0]
@@ -79,6 +80,13 @@ cases:
       torque: [40.0, 80.0, 30.0, 5.0, 5.0, 5.0]
     torque_check_resolution_s: 0.001
     baselines: [toppra_path_min_time]
+  - name: puma560_torque_jerk
+    kind: path_min_time
+    robot: puma560
+    positions: *puma_path
+    limits:
+      <<: *puma_limits
+      jerk: [200.0, 200.0, 200.0, 800.0, 800.0, 800.0]
   - name: door_bspline_no_jerk
     kind: path_min_time
     units: m

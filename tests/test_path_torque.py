@@ -85,11 +85,14 @@ def test_sampled_check_catches_an_over_limit_law(puma_case, result):
     assert ver.worst_ratio > 1.0
 
 
-def test_jerk_with_torque_is_unsupported_with_reason(puma_case):
-    c = puma_case.model_copy(update={"limits": puma_case.limits.model_copy(update={"jerk": 500.0}),
-                                     "baselines": []})
-    r = optitraj.solve(c)
-    assert r.status.value == "unsupported" and "limits.torque together with limits.jerk" in r.message
+def test_jerk_and_torque_together(result):
+    (r,) = optitraj.solve(SPEC, cases=["puma560_torque_jerk"])
+    assert r.certified, r.message
+    (tq,) = r.verification.sampled
+    assert tq.ratio.max() <= 1 + 1e-9 and tq.ratio.max() >= 0.99  # torque still binds
+    jmax = np.array([200.0, 200.0, 200.0, 800.0, 800.0, 800.0])
+    assert np.all(r.verification.peaks["jerk"] <= jmax * (1 + 1e-9))  # exact peaks
+    assert r.duration_s > result.duration_s  # the jerk limit costs time
 
 
 def test_robot_needs_joint_angles():

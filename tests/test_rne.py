@@ -63,3 +63,14 @@ def test_path_coefficients_give_the_torque_along_a_path(robots):
     sd, sdd = RNG.uniform(0, 2, (2, 10, 1))
     a, b, c = ours.path_coefficients(p, ps, pss)
     assert np.allclose(a * sdd + b * sd**2 + c, ours.rne(p, ps * sd, pss * sd**2 + ps * sdd), atol=1e-10)
+
+
+def test_symbolic_copy_agrees(robots):
+    ca = pytest.importorskip("casadi")
+    from optitraj.robots.rne import rne_symbolic
+
+    ours, _ = robots
+    q, qd, qdd = (ca.SX.sym(x, 6) for x in ("q", "qd", "qdd"))
+    f = ca.Function("tau", [q, qd, qdd], [rne_symbolic(ours, q, qd, qdd)])
+    for a, b, c in RNG.uniform(-2, 2, (5, 3, 6)):
+        assert np.allclose(np.asarray(f(a, b, c)).ravel(), ours.rne(a, b, c), rtol=0, atol=1e-11)

@@ -174,3 +174,53 @@ class DHDynamics:
 def _mv(R: FloatArray, v: FloatArray) -> FloatArray:
     """Batched matrix-vector product: (N, 3, 3) @ (N, 3) -> (N, 3)."""
     return np.einsum("nij,nj->ni", R, v)
+
+
+def rne_symbolic(model: DHDynamics, q, qd, qdd):
+    """The same recursion on CasADi symbols: ``q, qd, qdd`` (n, 1) SX/MX -> tau (n, 1).
+
+    Why a second copy: the jerk-limited path NLP states torque at its collocation points as
+    an expression of its decision variables; ``tests/test_rne.py`` checks that both copies agree.
+    """
+    import casadi as ca
+
+    n = model.n
+    g = model.gravity
+    ca_, sa_ = np.cos(model.alpha), np.sin(model.alpha)
+    Rs, ps = [], []
+    for i in range(n):
+        th = q[i] + model.offset[i]
+        ct, st = ca.cos(th), ca.sin(th)
+        R = ca.vertcat(ca.horzcat(ct, -st * ca_[i], st * sa_[i]),
+                       ca.horzcat(st, ct * ca_[i], -ct * sa_[i]),
+                       ca.horzcat(0, sa_[i], ca_[i]))
+        Rs.append(R)
+        ps.append(ca.DM([model.a[i], model.d[i] * sa_[i], model.d[i] * ca_[i]]))
+    z0 = ca.DM([0.0, 0.0, 1.0])
+    w = ca.DM.zeros(3, 1)
+    wd = ca.DM.zeros(3, 1)
+    vd = ca.DM(-g)
+    F, Nm = [], []
+    for i in range(n):
+        Rt = Rs[i].T
+        zq = z0 * qd[i]
+        wd = Rt @ (wd + z0 * qdd[i] + ca.cross(w, zq))
+        w = Rt @ (w + zq)
+        vd = ca.cross(wd, ps[i]) + ca.cross(w, ca.cross(w, ps[i])) + Rt @ vd
+        r = ca.DM(model.com[i])
+        vc = ca.cross(wd, r) + ca.cross(w, ca.cross(w, r)) + vd
+        Ii = ca.DM(model.inertia[i])
+        F.append(model.mass[i] * vc)
+        Nm.append(Ii @ wd + ca.cross(w, Ii @ w))
+    f = ca.DM.zeros(3, 1)
+    nn = ca.DM.zeros(3, 1)
+    tau = [None] * n
+    for i in range(n - 1, -1, -1):
+        if i < n - 1:
+            f = Rs[i + 1] @ f
+            nn = Rs[i + 1] @ nn
+        r = ca.DM(model.com[i])
+        nn = nn + ca.cross(ps[i], f) + ca.cross(ps[i] + r, F[i]) + Nm[i]
+        f = f + F[i]
+        tau[i] = ca.dot(nn, Rs[i][2, :].T) + model.armature[i] * qdd[i]
+    return ca.vertcat(*tau)

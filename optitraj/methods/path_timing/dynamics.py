@@ -55,12 +55,12 @@ def collocated_torque_constraint(model, tmax: np.ndarray, thetas):
     return CollocatedTorque()
 
 
-def sample_motion(traj, resolution: float):
+def sample_motion(traj, resolution: float, with_pieces: bool = False):
     """Times and ``q, q', q''`` (each (M, n)) at both ends of every piece and <= resolution apart.
 
     Returns
     -------
-    t (M,), q, qd, qdd (M, n), actual largest step [s]
+    t (M,), q, qd, qdd (M, n), actual largest step [s] (and the piece of each sample (M,))
     """
     h = np.asarray(traj.durations, float)
     m = np.maximum(np.ceil(h / resolution - 1e-9).astype(int), 1)
@@ -75,7 +75,18 @@ def sample_motion(traj, resolution: float):
     qd = np.einsum("mnk,mk->mn", c[..., 1:] * k[1:], pw[:, :-1])
     qdd = np.einsum("mnk,mk->mn", c[..., 2:] * (k[2:] * (k[2:] - 1)), pw[:, :-2])
     t = np.asarray(traj.breaks, float)[seg] + tau
+    if with_pieces:
+        return t, q, qd, qdd, float(np.max(h / m)), seg
     return t, q, qd, qdd, float(np.max(h / m))
+
+
+def piece_torque_peaks(model, traj, resolution: float) -> np.ndarray:
+    """Sampled max |tau| per piece and joint, shape (S, n) (the jerk law's back-off)."""
+    _, q, qd, qdd, _, seg = sample_motion(traj, resolution, with_pieces=True)
+    tau = np.abs(model.rne(q, qd, qdd))
+    out = np.zeros((traj.durations.size, tau.shape[1]))
+    np.maximum.at(out, seg, tau)
+    return out
 
 
 def torque_check(model, traj, limit: np.ndarray, resolution: float) -> SampledCheck:

@@ -34,6 +34,7 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
+from .dynamics import piece_torque_peaks
 from .exact import compose, piece_peaks, stretch
 from .topp import backoff, const_accel_law
 
@@ -46,10 +47,12 @@ EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
 TAU = tuple(np.linspace(0.0, 1.0, 5))
 
 
-def _piece_function(n: int, D: int = 4):
+def _piece_function(n: int, D: int = 4, dyn=None):
     """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
 
     ``D``: number of coefficients of a path piece (degree + 1; 4 for the cubic splines).
+    ``dyn``: a dynamic model (:class:`optitraj.robots.rne.DHDynamics`); then the joint torques
+    at the collocation points follow (RNE on the symbols).
     """
     import casadi as ca
 
@@ -63,7 +66,7 @@ def _piece_function(n: int, D: int = 4):
             out += fac * c[:, m] * sg ** (m - order)
         return out
 
-    vel, acc, jrk, sdv = [], [], [], []
+    vel, acc, jrk, sdv, trq = [], [], [], [], []
     for th in TAU:
         t = th * h
         s = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
@@ -75,14 +78,18 @@ def _piece_function(n: int, D: int = 4):
         acc.append(p1 * sdd + p2 * sd**2)
         jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
         sdv.append(sd)
-    out = ca.vertcat(*vel, *acc, *jrk, *sdv)
+        if dyn is not None:
+            from ...robots.rne import rne_symbolic
+
+            trq.append(rne_symbolic(dyn, dp(sg, 0), vel[-1], acc[-1]))
+    out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
     return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
 
 
 _SOLVERS: dict = {}
 
 
-def _solver(n: int, P: int, warm: bool = False, D: int = 4):
+def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None):
     """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
     Why cached by size: building and expanding the NLP costs about as much as a solve; a
@@ -90,7 +97,8 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4):
     """
     import casadi as ca
 
-    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm, D)
+    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm, D,
+           None if dyn is None else (dyn.name, dyn.armature.tobytes()))
     if key in _SOLVERS:
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
@@ -101,7 +109,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4):
     par = ca.MX.sym("p", D * n * P + P)  # path coefficients (n x DP, column-major), knots
     cs = ca.reshape(par[: D * n * P], n, D * P)
     kn = par[D * n * P:]
-    cols = _piece_function(n, D).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    cols = _piece_function(n, D, dyn).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
     # exact integration of the cubic s(t) across each piece
     dyn = ca.vertcat(
         S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
@@ -142,8 +150,14 @@ def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
 
 def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
-               names: tuple[str, ...] = ()) -> tuple[Trajectory | None, dict]:
-    """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law."""
+               names: tuple[str, ...] = (), torque=None) -> tuple[Trajectory | None, dict]:
+    """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law.
+
+    ``torque``: optional ``(model, tmax, resolution_s)``: |tau| <= tmax at the collocation
+    points (RNE on the NLP's symbols), checked after each solve by the sampled torque check
+    per piece and joint and backed off like the other limits. The final uniform slow-down is
+    kept only if the slowed law still passes the torque check (gravity does not scale).
+    """
 
     t0 = time.perf_counter()
     knots, C = path.knots, path.ascending()  # C (K, n, D)
@@ -153,7 +167,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     h0, X0 = initial_guess(warm[0], warm[1], knots, m)
 
     tb = time.perf_counter()
-    solver = _solver(n, P, D=D)
+    dyn = None if torque is None else torque[0]
+    solver = _solver(n, P, D=D, dyn=dyn)
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg]])
@@ -175,28 +190,31 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     xk = np.concatenate([h0, X0[:, 0], X0[:, 1], X0[:, 2], j0])
 
     # per piece and joint factor on each limit (v, a, j): a violation is backed off where it is
-    factors = [np.ones((P, n)) for _ in range(3)]
+    nq = 3 if torque is None else 4
+    factors = [np.ones((P, n)) for _ in range(nq)]
     info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
     traj = None
     T = len(TAU)
     ratios, mult = None, None
-    lims = (lim.velocity, lim.acceleration, lim.jerk)
+    lims = (lim.velocity, lim.acceleration, lim.jerk) + (() if torque is None else (torque[1],))
     for rnd in range(resolves + 1):
         info["rounds"] = rnd + 1
-        b = [lims[q][None, :] * factors[q] for q in range(3)]  # (P, n)
-        hi = np.hstack([np.tile(b[q], (1, T)) for q in range(3)] + [np.full((P, T), inf)])
-        lo = np.hstack([-hi[:, :-T], np.zeros((P, T))])
+        b = [lims[q][None, :] * factors[q] for q in range(nq)]  # (P, n)
+        kin = np.hstack([np.tile(b[q], (1, T)) for q in range(3)])
+        tq = [np.tile(b[3], (1, T))] if torque is not None else []
+        hi = np.hstack([kin, np.full((P, T), inf)] + tq)
+        lo = np.hstack([-kin, np.zeros((P, T))] + [-x for x in tq])
         lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
         ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
         ts = time.perf_counter()
         if rnd == 0:
             sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         else:
-            sol = _solver(n, P, warm=True, D=D)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
+            sol = _solver(n, P, warm=True, D=D, dyn=dyn)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
                                            lam_x0=mult[0], lam_g0=mult[1])
         mult = (sol["lam_x"], sol["lam_g"])
         info.setdefault("solve_s", []).append(time.perf_counter() - ts)
-        st = (solver if rnd == 0 else _solver(n, P, warm=True, D=D)).stats()
+        st = (solver if rnd == 0 else _solver(n, P, warm=True, D=D, dyn=dyn)).stats()
         info["ipopt_iterations"] += int(st.get("iter_count", 0))
         info["ipopt_status"] = st.get("return_status", "")
         if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
@@ -205,7 +223,9 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
         info["s_law"] = s_law
         pk = piece_peaks(traj, 3)
-        ratios = [pk[q] / lims[q][None, :] for q in range(3)]  # (P, n)
+        if torque is not None:
+            pk.append(piece_torque_peaks(torque[0], traj, torque[2]))
+        ratios = [pk[q] / lims[q][None, :] for q in range(nq)]  # (P, n)
         info["worst_ratio"] = float(max(r.max() for r in ratios))
         info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
         if info["worst_ratio"] <= 1 + 1e-9:
@@ -215,12 +235,18 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         # Why: with the path at rest at both ends, slowing the whole law down by lam scales
         # v, a, j by 1/lam, 1/lam^2, 1/lam^3 -- exactly, so the measured ratios give the
         # smallest lam that certifies, at a known duration cost (no further IPOPT solve).
-        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max())) * (1 + 1e-9)
+        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max()), 1.0) * (1 + 1e-9)
         breaks, law = stretch(*info["s_law"], lam)
-        traj = compose(path.ascending(), path.knots, seg, law, breaks, names)
-        info.update(s_law=(breaks, law), time_stretch=float(lam))
+        st = compose(path.ascending(), path.knots, seg, law, breaks, names)
+        tr = 0.0 if torque is None else float((piece_torque_peaks(torque[0], st, torque[2])
+                                               / torque[1][None, :]).max())
+        if tr <= 1 + 1e-9:
+            traj = st
+            info.update(s_law=(breaks, law), time_stretch=float(lam))
+        else:  # a torque excess the slow-down does not remove: reported, not hidden
+            info["stretch_refused"] = f"torque ratio {tr:.6g} after the slow-down"
     info["compute_s"] = time.perf_counter() - t0
-    info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk"), factors)}
+    info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk", "torque"), factors)}
     return traj, info
 
 

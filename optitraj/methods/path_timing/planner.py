@@ -49,14 +49,7 @@ class PathTopp(Planner):
                    "optional jerk limit (IPOPT).")
 
     def accepts(self, case) -> str | None:
-        r = super().accepts(case)
-        if r is None and case.limits.torque is not None and case.limits.jerk is not None:
-            # Why not yet: the jerk NLP states every limit as a polynomial of its cubic time
-            # pieces; the torque a(s) s'' + b(s) s'^2 + c(s) needs the inverse dynamics at
-            # symbolic s (RNE in CasADi) and a sampled re-check inside the NLP loop
-            return ("limits.torque together with limits.jerk is not supported: the jerk-limited "
-                    "law (IPOPT) has no torque constraint; drop one of the two")
-        return r
+        return super().accepts(case)
 
     def plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
@@ -92,7 +85,7 @@ class PathTopp(Planner):
             if resolves is None:
                 resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
-                                   (info["grid"], info["sd"]), resolves, names)
+                                   (info["grid"], info["sd"]), resolves, names, torque)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
                          ipopt_status=jinfo.get("ipopt_status", ""))
@@ -104,6 +97,10 @@ class PathTopp(Planner):
             metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
                            time_stretch=jinfo.get("time_stretch", 1.0),
                            jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
+            if "stretch_refused" in jinfo:
+                metrics["time_stretch_refused"] = jinfo["stretch_refused"]
+            if torque is not None:
+                metrics["limits_checked"]["jerk"] = "exact"
         dev = law_stays_on_path(path, *law)
         metrics["s_outside_piece"] = dev
         if dev > 1e-12:
@@ -112,9 +109,10 @@ class PathTopp(Planner):
                                               "extrapolated cubic is followed there")
         status = Status.OPTIMAL
         msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
-               "(exact check)" + ("; torque checked by sampled inverse dynamics" if torque else "")
-               if lim.jerk is None else
+               "(exact check)" if lim.jerk is None else
                "locally optimal (IPOPT) jerk-limited law; limits hold in continuous time (exact check)")
+        if torque is not None:
+            msg += "; torque checked by sampled inverse dynamics"
         return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
                           conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,
                           metrics=metrics, solver_stats=stats,
