@@ -220,6 +220,28 @@ def traj_pos_duration(otg, inp, traj, S, i) -> float:
     return float(t3.duration)
 
 
+def path_following(points: np.ndarray, v0: np.ndarray, v1: np.ndarray, t_law: float) -> tuple:
+    """``path_topp`` on one cubic Bezier position curve with the bench's per-axis limits.
+
+    The path speeds at the ends are those of the boundary velocities (``|v| / |B'(s)|``);
+    returns (duration, ``t_law``, certified 0/1, solve time s).
+    """
+    import optitraj
+    from optitraj.spec.loader import parse_spec
+
+    P = np.asarray(points, float)
+    d0, d1 = 3 * (P[1] - P[0]), 3 * (P[3] - P[2])
+    sd = [float(np.linalg.norm(v) / np.linalg.norm(d)) if np.linalg.norm(d) > 1e-12 else 0.0
+          for v, d in ((v0, d0), (v1, d1))]
+    case = parse_spec({"name": "b", "cases": [{
+        "name": "bezier", "kind": "path_min_time", "units": "m", "bezier": P.tolist(),
+        "start_path_velocity": sd[0], "end_path_velocity": sd[1],
+        "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0}}]}).cases[0]
+    r = optitraj.solve(case, planner="path_topp")
+    return (r.duration_s if r.trajectory is not None else np.nan, t_law, float(r.certified),
+            r.solve_time_s)
+
+
 def complete(quick: bool = False) -> None:
     """Complete replanning (geometry + jerk-limited laws) vs Ruckig, like for like.
 
@@ -277,6 +299,8 @@ def complete(quick: bool = False) -> None:
     limits = Limits(velocity=1.0, acceleration=2.0, jerk=10.0)
     n_ok = n_plan = ori_ok = 0
     ratios, ratios_pos, ratios_ns, worst, steps = [], [], [], 0.0, 0
+    path_rows: list[tuple] = []
+    n_path = 5 if quick else 20
     from ruckig import InputParameter, Ruckig, Trajectory
 
     o3, i3, t3 = Ruckig(3), InputParameter(3), Trajectory(3)
@@ -309,6 +333,8 @@ def complete(quick: bool = False) -> None:
         p0 = mj.best_law(row[30], row[32], *c)
         pr = mj.refined(row, 0, p0, lim["vmax"], lim["amax"], lim["jmax"])
         ratios_pos.append(mj._dur(pr) / t3.duration)
+        if len(path_rows) < n_path:  # the same curve, time-optimal path following (not timed above)
+            path_rows.append(path_following(r.control_points, S["v0"][i], S["v1"][i], mj._dur(pr)))
         i3.current_position, i3.current_velocity = cp[3:], cv[3:]
         i3.target_position, i3.target_velocity = tp[3:], tv[3:]
         i3.max_velocity, i3.max_acceleration, i3.max_jerk = ([x / 3 ** 0.5] * 3 for x in (1.0, 2.0, 10.0))
@@ -331,8 +357,15 @@ def complete(quick: bool = False) -> None:
           f"{np.median(ratios_pos):.3f}")
     print(f"  duration / Ruckig with orientation limits / sqrt(3) per axis (so that its |w|, "
           f"|dw|, |ddw| stay within ours, which are norms): median {np.median(ratios_ns):.3f}")
-    print("  time-optimal path-following planner on the same Bezier: not in optitraj yet "
-          "(no comparison)")
+    if path_rows:
+        pr_ = np.array(path_rows, float)  # (T path_topp, T position law, certified, solve s)
+        ok = pr_[:, 2] > 0
+        rr = pr_[ok, 0] / pr_[ok, 1]
+        print(f"  time-optimal path following (path_topp, jerk-limited, IPOPT) on the same "
+              f"Bezier curve and per-axis v/a/j limits, {len(path_rows)} plans: certified "
+              f"{int(ok.sum())}/{len(path_rows)}; duration / the position law alone: median "
+              + (f"{np.median(rr):.3f} (min {rr.min():.3f}, max {rr.max():.3f})" if ok.any() else "-")
+              + f"; solve median {np.median(pr_[:, 3]) * 1e3:.0f} ms")
     print(f"complete replanning / Ruckig: {t_c / t_rk:.3f}")
     print(f"batched complete / Ruckig: {t_b / t_rk:.3f}")
     print(f"complete plans certified (v, a, j): {n_ok}/{M}")
