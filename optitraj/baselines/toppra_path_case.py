@@ -1,7 +1,7 @@
 """TOPP-RA on a ``path_min_time`` case: the same path, the same velocity/acceleration limits.
 
 ``toppra_path_min_time`` builds the path with toppra's own ``SplineInterpolator`` through the
-case's waypoints at the case's path parameter (for a Bezier path, the case's exact cubic),
+case's waypoints at the case's path parameter (for a Bezier or B-spline path, the case's exact polynomial pieces),
 ``JointVelocityConstraint`` + ``JointAccelerationConstraint`` with the case's limits,
 toppra's default grid (``propose_gridpoints``: what a user gets without choosing one) and the
 constant-acceleration parametrizer, whose output is converted exactly
@@ -9,6 +9,10 @@ constant-acceleration parametrizer, whose output is converted exactly
 every method. TOPP-RA enforces the limits at its grid points only (the certificate shows by how
 much it exceeds them in between) and has no jerk limit: ``accepts`` refuses a case with one,
 but the comparison runs it anyway (``relaxable``) and the certificate reports the jerk.
+
+With ``limits.torque``: toppra's ``JointTorqueConstraint`` (no dry friction), with the SAME
+inverse dynamics as the method (the case's robot model, :mod:`optitraj.robots.rne`), and the
+same sampled torque check in the certificate.
 """
 
 from __future__ import annotations
@@ -46,15 +50,20 @@ class ToppraPathMinTime(Planner):
 
         ta.setup_logging("WARNING")
         lim = case.numeric_limits()
-        if case.bezier is None:
+        if case.positions is not None:
             path = ta.SplineInterpolator(case.ss(), case.q())
         else:
-            path = case.path()  # one exact cubic (toppra has no Bezier class)
+            path = case.path()  # the exact pieces (toppra has no Bezier or B-spline class)
         v, a = lim.velocity, lim.acceleration
+        cons = [constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
+                constraint.JointAccelerationConstraint(np.stack([-a, a], 1))]
+        tl = case.torque_limits()
+        if tl is not None:
+            model = case.dynamics()
+            cons.append(constraint.JointTorqueConstraint(
+                lambda q, qd, qdd: model.rne(q, qd, qdd), np.stack([-tl, tl], 1), np.zeros(tl.size)))
         t0 = time.perf_counter()
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
-                            constraint.JointAccelerationConstraint(np.stack([-a, a], 1))],
-                           path, parametrizer="ParametrizeConstAccel")
+        inst = algo.TOPPRA(cons, path, parametrizer="ParametrizeConstAccel")
         out = inst.compute_trajectory(case.start_path_velocity, case.end_path_velocity)
         compute_s = time.perf_counter() - t0
         if out is None:

@@ -60,7 +60,10 @@ class PathTopp(Planner):
         names = case.joint_names
         sd0, sd1 = case.start_path_velocity, case.end_path_velocity
         va = Limits(None, lim.velocity, lim.acceleration)
-        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names)
+        tl = case.torque_limits()
+        torque = None if tl is None else (case.dynamics(), tl, case.torque_check_resolution_s)
+        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names,
+                                  torque)
         if traj is None:
             return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
                               message="no time law reaches the end: the boundary path speeds are "
@@ -70,6 +73,11 @@ class PathTopp(Planner):
                    "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
                    "no_jerk_time_stretch": info.get("time_stretch", 1.0),
                    "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
+        if torque is not None:
+            metrics.update(torque_ratio_sampled=info.get("torque_ratio"),
+                           limits_checked={"velocity": "exact", "acceleration": "exact",
+                                           "position": "exact", "torque": "sampled, every "
+                                           f"{case.torque_check_resolution_s:g} s at most"})
         solver = "toppra-reachability (collocated limits)"
         law = info["s_law"]
         if lim.jerk is not None:
@@ -77,7 +85,7 @@ class PathTopp(Planner):
             if resolves is None:
                 resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
-                                   (info["grid"], info["sd"]), resolves, names)
+                                   (info["grid"], info["sd"]), resolves, names, torque)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
                          ipopt_status=jinfo.get("ipopt_status", ""))
@@ -89,6 +97,10 @@ class PathTopp(Planner):
             metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
                            time_stretch=jinfo.get("time_stretch", 1.0),
                            jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
+            if "stretch_refused" in jinfo:
+                metrics["time_stretch_refused"] = jinfo["stretch_refused"]
+            if torque is not None:
+                metrics["limits_checked"]["jerk"] = "exact"
         dev = law_stays_on_path(path, *law)
         metrics["s_outside_piece"] = dev
         if dev > 1e-12:
@@ -99,6 +111,8 @@ class PathTopp(Planner):
         msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
                "(exact check)" if lim.jerk is None else
                "locally optimal (IPOPT) jerk-limited law; limits hold in continuous time (exact check)")
+        if torque is not None:
+            msg += "; torque checked by sampled inverse dynamics"
         return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
                           conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,
                           metrics=metrics, solver_stats=stats,
