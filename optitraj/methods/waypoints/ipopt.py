@@ -257,9 +257,13 @@ class WaypointsIpopt(Planner):
         stats = {"build_s": sum(a["build_s"] for a in attempts), "cached_structure": attempts[-1]["cached_structure"],
                  "solves": attempts, "refinements": 0, "fallback": notes,
                  "ipopt_options": {"nlp_scaling_method": "none", "mu_strategy": "adaptive",
-                                   "max_iter": case.ipopt_max_iter}}
+                                   "max_iter": case.ipopt_max_iter},
+                 "accuracy": case.accuracy if case.objective == "min_time" else "tight"}
         msg = "; ".join(notes)
         status = r["status"]
+        if status == Status.FEASIBLE and r["stats"]["bounds"].endswith("fast"):
+            msg = "; ".join(notes + ["accuracy fast: IPOPT stopped when the duration changed by < 0.03 % over 2 "
+                                     "iterations (accuracy: tight solves to 1e-8)"])
         if r.get("fallback_only"):  # certified, but IPOPT did not converge: feasible, not optimal
             msg, status = msg + "; kept the certified point of a capped solve", Status.FEASIBLE
         return PlanOutput(
