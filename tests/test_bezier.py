@@ -182,3 +182,18 @@ def test_deceleration_angle_matches_an_integrated_stop(w, dec, jerk):
     assert v[-1] == pytest.approx(0.0, abs=1e-8)
     ang = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)))
     assert deceleration_angle(w, dec, jerk) == pytest.approx(ang, rel=1e-6)
+
+
+def test_qp_answers_where_clarabel_cannot_reach_its_tight_tolerance():
+    # found by the property test above: Clarabel failed at 1e-12 on this input (a SolverError
+    # escaped); the QP now retries with Clarabel's default tolerances and still agrees with the
+    # closed form
+    p0, p1 = np.array([-1.0, 0.0, 0.0]), np.array([-0.6875, 0.75, 0.0])
+    v0, v1 = np.array([-0.6875, 0.75, 0.0]), np.array([0.41015625, 0.0, 0.0])
+    kc = optimal_k(p0, p1, v0, v1, 0.96875)
+    one = solve_k_qp(p0, p1, v0, v1, 0.96875)
+    two = solve_k_qp(p0, p1, v0, v1, 0.96875, two=True)
+    assert one.status == "optimal" and one.k[0] == pytest.approx(kc.k, abs=1e-6)
+    assert two.status.startswith("optimal") and two.J <= one.J + 1e-7
+    curve = position_bezier(p0, p1, v0, v1, *two.k)
+    assert curve.bending_energy() == pytest.approx(two.J, rel=1e-6, abs=1e-9)

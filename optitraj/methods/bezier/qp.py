@@ -75,7 +75,18 @@ def solve_k_qp(p0, p1, v0, v1, k_min: float, two: bool = False,
     D.value, V0.value, V1.value, kmin.value = p1 - p0, v0, v1, float(k_min)
     if kmax is not None:
         kmax.value = float(k_max)
-    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    # Why a second try: Clarabel sometimes cannot reach 1e-12 and then reports a failure (found by
+    # the property test: p0 = (-1, 0, 0), p1 = v0 = (-0.6875, 0.75, 0), v1 = (0.41015625, 0, 0),
+    # k_min = 0.96875, two handles); its default tolerances (1e-8) solve those
+    for tol in (1e-12, None):
+        try:
+            prob.solve(solver=cp.CLARABEL, **({} if tol is None else
+                                             {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol}))
+            break
+        except cp.error.SolverError:
+            if tol is None:
+                return QPResult("solver_failed", np.full(2 if two else 1, np.nan), float("nan"), 0.0,
+                                {"solver": "clarabel", "iterations": None})
     st = prob.solver_stats
     stats = {"solver": "clarabel", "iterations": getattr(st, "num_iters", None)}
     kval = np.atleast_1d(np.asarray(k.value, float)) if k.value is not None else np.full(2 if two else 1, np.nan)
