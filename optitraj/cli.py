@@ -27,6 +27,7 @@ err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160, m
                       emoji=False)
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_WORKERS_LOST = 0, 1, 2, 3
+EXIT_INTERRUPTED = 130  # the shell's convention for a command ended by SIGINT
 
 
 @app.callback()
@@ -265,6 +266,8 @@ def batch(
         except WorkersLost as exc:
             records = None
             lost = exc
+        except KeyboardInterrupt:
+            records, lost = None, "interrupted (Ctrl-C)"
         finally:
             executor.close()
     if records is None:
@@ -274,7 +277,7 @@ def batch(
                           soft_wrap=True)
         cmd = resume_command(spec, out, sweep, case, planner, workers, scheduler)
         err_console.print(f"  {cmd}", highlight=False, markup=False, soft_wrap=True)
-        raise typer.Exit(EXIT_WORKERS_LOST)
+        raise typer.Exit(EXIT_INTERRUPTED if isinstance(lost, str) else EXIT_WORKERS_LOST)
     write_summary(records, out, str(spec))
     console.print(f"{len(records)} solves: {counts['ok']} certified, {counts['bad']} not; "
                   f"wrote {out}/records/, batch.csv, batch.md", highlight=False)

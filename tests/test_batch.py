@@ -297,3 +297,17 @@ def test_cli_batch_on_a_dask_scheduler_started_from_the_command_line(dask_cli_cl
     b = {p.name: _strip(json.loads(p.read_text())) for p in (local / "records").glob("*.json")}
     assert len(a) == 6 and a == b
     assert (out / "batch.csv").read_text().splitlines()[0] == (local / "batch.csv").read_text().splitlines()[0]
+
+
+def test_cli_scheduler_address_with_nothing_listening_fails_at_once_with_exit_2(tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a port nothing listens on (bound, never listening)
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        r = CliRunner().invoke(app, ["batch", str(JOINT), "-o", str(tmp_path / "x"), "--sweep",
+                                     "limits.acceleration=1.0:2.0:2", "--scheduler", f"tcp://127.0.0.1:{port}"])
+    assert r.exit_code == 2, r.output
+    assert "--scheduler: cannot connect (" in r.output and "refused" in r.output.lower()
+    assert "Traceback" not in r.output
+    assert not (tmp_path / "x" / "records").exists()  # nothing written

@@ -16,6 +16,7 @@ import psutil
 ROOT = Path(__file__).parent.parent
 CART = ROOT / "problems" / "puma560_polynomial_cartesian.yaml"
 SWEEP = ["-c", "quintic", "--sweep", "duration=5:12:10", "--sweep", "samples=201", "--workers", "2"]
+LONG = ["-c", "quintic", "--sweep", "duration=5:12:40", "--sweep", "samples=201", "--workers", "2"]
 
 
 def _batch(out, log):
@@ -121,3 +122,36 @@ def test_workers_dying_past_max_restarts_exit_3_keep_records_and_resume(tmp_path
     assert len(list(records.glob("*.json"))) == 10
     assert {p.name: p.stat().st_mtime_ns for p in kept} == mtimes  # kept records not redone
     assert len((out / "batch.csv").read_text().splitlines()) == 11
+
+
+def test_ctrl_c_stops_the_batch_with_exit_130_no_traceback_and_a_resume_command(tmp_path):
+    # Ctrl-C in a terminal sends SIGINT to the whole process group: the parent AND its workers.
+    # 40 tasks (~5-10 s): the signal lands while solves are running, not after the last one
+    out = tmp_path / "b"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    with open(tmp_path / "log", "w") as log:
+        proc = subprocess.Popen([sys.executable, "-m", "optitraj.cli", "batch", str(CART), "-o", str(out), *LONG],
+                                env=env, stdout=subprocess.DEVNULL, stderr=log, start_new_session=True)
+    records = out / "records"
+    try:
+        assert _wait_for(lambda: len(_workers(proc)) == 2 and records.is_dir()
+                         and any(records.glob("*.json"))), "workers never got going"
+        kids = _workers(proc)
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    stderr = (tmp_path / "log").read_text()
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr, stderr
+    assert "batch stopped: interrupted (Ctrl-C)" in stderr
+    gone, alive = psutil.wait_procs(kids, timeout=10)
+    assert not _alive(alive), "workers outlived the interrupted batch"
+    line = [x for x in stderr.splitlines() if x.strip().startswith("optitraj batch")]
+    assert len(line) == 1 and line[0].strip().endswith("--resume")
+    done = subprocess.run([sys.executable, "-m", "optitraj.cli", *shlex.split(line[0])[1:]], env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert len(list(records.glob("*.json"))) == 40

@@ -6,6 +6,23 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail at once (OSError) when nothing listens at a ``tcp://host:port`` address.
+
+    Why: ``Client`` retries a refused connection until its 30 s timeout, so a mistyped address
+    took half a minute to report; a plain socket connect answers in milliseconds."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if "://" not in address:
+        address = "tcp://" + address
+    u = urlsplit(address)
+    if u.scheme != "tcp" or not u.hostname or u.port is None:
+        return  # other protocols (tls, ucx, inproc): leave the check to distributed
+    with socket.create_connection((u.hostname, u.port), timeout=timeout):
+        pass
+
+
 class DaskExecutor:
     """Submit tasks to a Dask ``distributed`` scheduler at ``address`` (``tcp://host:port``).
 
@@ -20,6 +37,7 @@ class DaskExecutor:
             from distributed import Client
         except ImportError:  # pragma: no cover - depends on the environment
             raise RuntimeError("--scheduler needs dask distributed: pip install 'optitraj[dask]'") from None
+        _reachable(address)
         self.client = Client(address, timeout=timeout)
         self.workers = len(self.client.scheduler_info().get("workers", {}))
 

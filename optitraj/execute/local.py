@@ -48,6 +48,9 @@ def _die_with_parent(parent: int, period: float = 0.5) -> None:
             pass
     if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
+    # Why: Ctrl-C in a terminal signals the whole process group; the parent decides (it stops
+    # the pool and prints how to resume), so the workers must not die with a traceback each
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(target=_watch_parent, args=(parent, period), daemon=True,
                      name="optitraj-parent-watch").start()
 
@@ -91,11 +94,20 @@ class LocalExecutor:
                 with cf.ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_die_with_parent,
                                             initargs=(os.getpid(),)) as pool:
                     futures = {pool.submit(fn, it): i for i, it in enumerate(pending)}
-                    for fut in cf.as_completed(futures):
-                        i = futures[fut]
-                        res = fut.result()
-                        done_ids.add(i)
-                        yield pending[i], res
+                    try:
+                        for fut in cf.as_completed(futures):
+                            i = futures[fut]
+                            res = fut.result()
+                            done_ids.add(i)
+                            yield pending[i], res
+                    except KeyboardInterrupt:
+                        # Why end the workers here: leaving the ``with`` waits for running solves
+                        # (minutes); their records are simply not written, and --resume redoes them
+                        procs = list((getattr(pool, "_processes", None) or {}).values())
+                        pool.shutdown(wait=False, cancel_futures=True)
+                        for proc in procs:
+                            proc.terminate()
+                        raise
             except BrokenProcessPool:
                 restarts += 1
                 if restarts > self.max_restarts:
