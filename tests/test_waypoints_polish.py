@@ -17,18 +17,18 @@ from optitraj.methods.waypoints.bernstein import (
 from optitraj.methods.waypoints.polish import polish_states
 
 
-def _case(q, lim):
+def _case(q, lim, degree=5):
     return ot.parse_spec({"name": "t", "cases": [{"name": "c", "kind": "waypoints_min_time", "positions": q,
-                                                    "limits": lim}]}).cases[0]
+                                                    "limits": lim, "degree": degree}]}).cases[0]
 
 
-def _random(seed, W, n):
+def _random(seed, W, n, degree=5):
     rng = np.random.default_rng(seed)
     q = np.clip(np.cumsum(rng.uniform(-0.6, 0.6, (W, n)), axis=0), -1.5, 1.5).round(4)
     v = rng.uniform(0.8, 2.0, n)
     lim = {"velocity": v.round(3).tolist(), "acceleration": (2.5 * v).round(3).tolist(),
            "jerk": (15 * v).round(3).tolist(), "position": [-2.0, 2.0]}
-    return q, _case(q.tolist(), lim), rng
+    return q, _case(q.tolist(), lim, degree), rng
 
 
 def _assemble(T, q, qf, dv, b0, b1, pieces, deg=5):
@@ -40,23 +40,24 @@ def _assemble(T, q, qf, dv, b0, b1, pieces, deg=5):
     return ot.Trajectory(np.concatenate([[0.0], np.cumsum(T)]), piece_coeffs(T, states, np.array(knots), deg))
 
 
-@given(seed=st.integers(0, 2**31 - 1), W=st.integers(2, 6), shrink=st.floats(0.6, 1.0), S=st.integers(1, 2))
-@settings(max_examples=25, deadline=None)
-def test_polished_states_satisfy_every_control_point_bound_and_the_exact_limits(seed, W, shrink, S):
-    q, case, rng = _random(seed, W, 3)
+@given(seed=st.integers(0, 2**31 - 1), W=st.integers(2, 6), shrink=st.floats(0.6, 1.0), S=st.integers(1, 2),
+       degree=st.sampled_from([5, 7]))
+@settings(max_examples=30, deadline=None)
+def test_polished_states_satisfy_every_control_point_bound_and_the_exact_limits(seed, W, shrink, S, degree):
+    q, case, rng = _random(seed, W, 3, degree)
     lim = case.numeric_limits()
-    n, pieces, m = 3, case.pieces_per_segment, 2
+    n, pieces, m = 3, case.pieces_per_segment, (degree - 1) // 2
     b0, b1 = np.zeros((m, n)), np.zeros((m, n))
     T_seg, _ = warm_start(case, lim, q, b0, b1, S)
     T = np.repeat(T_seg / pieces, pieces) * shrink  # some of these are infeasible, most are not
     K = T.size
     target_q = rng.uniform(-1, 1, (sum(1 for k in range(1, K) if k % pieces), n))
     target_d = rng.normal(size=(K - 1, m, n))  # far from feasible on purpose
-    out = polish_states(T, q, b0, b1, lim, 5, pieces, S, target_q, target_d, BACKOFF, BACKOFF_MUL)
+    out = polish_states(T, q, b0, b1, lim, degree, pieces, S, target_q, target_d, BACKOFF, BACKOFF_MUL)
     event("infeasible durations" if out is None else "polished")
     if out is None:
         return
-    traj = _assemble(T, q, *out, b0, b1, pieces)
+    traj = _assemble(T, q, *out, b0, b1, pieces, degree)
     # oracle 1: the control points (convex hull) respect the limits
     cp = control_point_peaks(traj, S)
     for k, cap in ((1, lim.velocity), (2, lim.acceleration), (3, lim.jerk)):
