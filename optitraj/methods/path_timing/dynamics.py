@@ -22,37 +22,26 @@ from __future__ import annotations
 import numpy as np
 
 from ...verify import SampledCheck
+from .collocation import collocation_points, toppra_collocated
 
 
 def collocated_torque_constraint(model, tmax: np.ndarray, thetas):
     """TOPP-RA canonical linear constraint ``|tau| <= tmax`` at each collocation point."""
-    from toppra.constraint import DiscretizationType, LinearConstraint
-
     n, T = tmax.size, len(thetas)
 
-    class CollocatedTorque(LinearConstraint):
-        def __init__(self) -> None:
-            super().__init__()
-            self.identical = True
-            self.discretization_type = DiscretizationType.Collocation
-            self.dof = n
+    def params(path, gridpoints):
+        A, B, C = [], [], []
+        for _th, sig, s in collocation_points(gridpoints, thetas):
+            a, b, c = model.path_coefficients(path(s), path(s, 1), path(s, 2))
+            A.append(a + 2 * sig * b)
+            B.append(b)
+            C.append(c)
+        m = n * T
+        F = np.vstack([np.eye(m), -np.eye(m)])
+        g = np.tile(tmax, 2 * T)
+        return np.hstack(A), np.hstack(B), np.hstack(C), F, g, None, None
 
-        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-            ds = np.append(np.diff(gridpoints), 0.0)
-            A, B, C = [], [], []
-            for th in thetas:
-                sig = (th * ds)[:, None]
-                s = np.minimum(gridpoints + sig[:, 0], gridpoints[-1])
-                a, b, c = model.path_coefficients(path(s), path(s, 1), path(s, 2))
-                A.append(a + 2 * sig * b)
-                B.append(b)
-                C.append(c)
-            m = n * T
-            F = np.vstack([np.eye(m), -np.eye(m)])
-            g = np.tile(tmax, 2 * T)
-            return np.hstack(A), np.hstack(B), np.hstack(C), F, g, None, None
-
-    return CollocatedTorque()
+    return toppra_collocated(n, params)
 
 
 def sample_motion(traj, resolution: float, with_pieces: bool = False):

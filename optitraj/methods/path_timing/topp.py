@@ -34,6 +34,7 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
+from .collocation import collocation_points, toppra_collocated
 from .dynamics import collocated_torque_constraint, torque_check
 from .exact import compose, peaks, stretch
 
@@ -49,47 +50,35 @@ def path_grid(path: GeometricPath, per_segment: int) -> np.ndarray:
 
 def collocated_constraint(vmax: np.ndarray, amax: np.ndarray, thetas=THETAS):
     """TOPP-RA canonical linear constraint: |q'| <= vmax, |q''| <= amax at each collocation point."""
-    from toppra.constraint import DiscretizationType, LinearConstraint
-
     n, T = vmax.size, len(thetas)
 
-    class CollocatedJointLimits(LinearConstraint):
-        def __init__(self) -> None:
-            super().__init__()
-            self.identical = True
-            self.discretization_type = DiscretizationType.Collocation
-            self.dof = n
+    def params(path, gridpoints):
+        acc_a, acc_b, vel_a, vel_b = [], [], [], []
+        for th, sig, s in collocation_points(gridpoints, thetas):
+            ps, pss = path(s, 1), path(s, 2)
+            acc_a.append(ps + 2 * sig * pss)
+            acc_b.append(pss)
+            if th > 0:  # theta = 0 is the plain bound on x below
+                vel_a.append(2 * sig * ps**2)
+                vel_b.append(ps**2)
+        a = np.hstack(acc_a + vel_a)
+        b = np.hstack(acc_b + vel_b)
+        na, nv = n * T, n * len(vel_a)
+        F = np.zeros((2 * na + nv, na + nv))
+        F[:na, :na] = np.eye(na)
+        F[na: 2 * na, :na] = -np.eye(na)
+        F[2 * na:, na:] = np.eye(nv)
+        g = np.concatenate([np.tile(amax, T), np.tile(amax, T), np.tile(vmax**2, len(vel_a))])
+        # Why a bound and not rows: parallel rows (0, b_j) x <= v_j^2 made toppra's Seidel
+        # LP return NaN near a zero end speed; the bound is the same constraint.
+        ps0 = np.abs(path(gridpoints, 1))
+        big = ps0 > 1e-150
+        ratio = np.divide(vmax**2, ps0**2, out=np.full(ps0.shape, np.inf), where=big)
+        xmax = np.minimum(np.min(ratio, axis=1), 1e300)
+        xbound = np.stack([np.zeros_like(xmax), xmax], axis=1)
+        return a, b, np.zeros_like(a), F, g, None, xbound
 
-        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-            ds = np.append(np.diff(gridpoints), 0.0)  # the last stage: the end point only
-            acc_a, acc_b, vel_a, vel_b = [], [], [], []
-            for th in thetas:
-                sig = (th * ds)[:, None]
-                s = np.minimum(gridpoints + sig[:, 0], gridpoints[-1])
-                ps, pss = path(s, 1), path(s, 2)
-                acc_a.append(ps + 2 * sig * pss)
-                acc_b.append(pss)
-                if th > 0:  # theta = 0 is the plain bound on x below
-                    vel_a.append(2 * sig * ps**2)
-                    vel_b.append(ps**2)
-            a = np.hstack(acc_a + vel_a)
-            b = np.hstack(acc_b + vel_b)
-            na, nv = n * T, n * len(vel_a)
-            F = np.zeros((2 * na + nv, na + nv))
-            F[:na, :na] = np.eye(na)
-            F[na: 2 * na, :na] = -np.eye(na)
-            F[2 * na:, na:] = np.eye(nv)
-            g = np.concatenate([np.tile(amax, T), np.tile(amax, T), np.tile(vmax**2, len(vel_a))])
-            # Why a bound and not rows: parallel rows (0, b_j) x <= v_j^2 made toppra's Seidel
-            # LP return NaN near a zero end speed; the bound is the same constraint.
-            ps0 = np.abs(path(gridpoints, 1))
-            big = ps0 > 1e-150
-            ratio = np.divide(vmax**2, ps0**2, out=np.full(ps0.shape, np.inf), where=big)
-            xmax = np.minimum(np.min(ratio, axis=1), 1e300)
-            xbound = np.stack([np.zeros_like(xmax), xmax], axis=1)
-            return a, b, np.zeros_like(a), F, g, None, xbound
-
-    return CollocatedJointLimits()
+    return toppra_collocated(n, params)
 
 
 def solve_topp(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
