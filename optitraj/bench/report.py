@@ -134,7 +134,7 @@ FAMILY_LABELS = {
     "median_duration_ratio": "duration / shortest on the problem (1 = shortest)",
     "median_solve_ms": "solve time [ms]", "worst_ratio": "worst peak/limit (> 1: a limit exceeded)",
     "median_kappa_jerk": "κ_jerk [u/s^2.5] (lower: smoother)",
-    "median_path_deviation": "path deviation",
+    "median_path_deviation": "max distance from the straight chords between waypoints [u]",
 }
 
 

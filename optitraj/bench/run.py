@@ -29,7 +29,10 @@ class BenchProblem:
 
 
 def _polyline_deviation(samples: np.ndarray, waypoints: np.ndarray) -> float:
-    """Largest joint-space distance of the samples from the polyline through the waypoints."""
+    """Largest joint-space distance of the samples from the polyline through the waypoints.
+
+    How far a motion bulges away from the straight chords (a shape measure, not a tracking
+    error: path-following planners follow their spline exactly and still score > 0 here)."""
     best = np.full(samples.shape[0], np.inf)
     for a, b in zip(waypoints[:-1], waypoints[1:]):
         d = b - a
