@@ -79,3 +79,18 @@ def test_waypoints_ipopt_takes_the_case_options():
     free = ot.solve(case.model_copy(update={"solver_options": {}}))
     assert free.certified and free.status.value == "optimal"
     assert r.solver_stats != free.solver_stats
+
+
+def test_scara_no_stop_takes_the_case_options():
+    from pathlib import Path
+
+    spec = ot.load_spec(Path(__file__).parent.parent / "problems" / "scara_lab.yaml")
+    case = next(c for c in spec.cases if c.kind == "multipoint_no_stop")
+    free = ot.solve(case)
+    capped = ot.solve(case.model_copy(update={"solver_options": {"max_iter": 1}}))
+    assert "not used" not in capped.message and "not used" not in free.message
+    # one IPOPT iteration per grid solve: the cap reached IPOPT (the free run needs more)
+    rounds = capped.metrics.get("refinements", 0) + 1
+    assert capped.solver_stats["ipopt_iterations"] <= rounds * 1
+    assert free.solver_stats["ipopt_iterations"] > capped.solver_stats["ipopt_iterations"]
+    assert not (capped.status.value == "optimal" and not capped.certified)

@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from ...backends import case_ipopt_options
 from ...planners import Planner, PlanOutput, planner
 from ...spec.common import raise_problems
 from ...spec.loader import register_case
@@ -72,7 +73,7 @@ def degree6_trajectory(q1, q2, q3, T: float, t1: float,
 
 
 def _solve_grid(q1, q2, q3, kv, ka, grid: np.ndarray, T0: float, t10: float,
-                max_iter: int = 500):
+                max_iter: int = 500, extra: dict | None = None):
     """One IPOPT solve on the grid ``u_k``; returns (T, t1, stats dict)."""
     import casadi as ca
 
@@ -98,9 +99,13 @@ def _solve_grid(q1, q2, q3, kv, ka, grid: np.ndarray, T0: float, t10: float,
     opti.minimize(T)
     opti.set_initial(T, T0)
     opti.set_initial(t1, t10)
-    opti.solver("ipopt", {"print_time": False},
+    # the case's solver_options / time_limit_s (``extra``, CasADi form) go last: IPOPT's own
+    # options without their prefix in the second dict, CasADi's in the first
+    extra = extra or {}
+    opti.solver("ipopt", {"print_time": False, **{k: v for k, v in extra.items() if not k.startswith("ipopt.")}},
                 {"print_level": 0, "sb": "yes", "tol": 1e-12, "max_iter": max_iter,
-                 "bound_relax_factor": 0.0, "constr_viol_tol": 1e-12})
+                 "bound_relax_factor": 0.0, "constr_viol_tol": 1e-12,
+                 **{k[6:]: v for k, v in extra.items() if k.startswith("ipopt.")}})
     try:
         sol = opti.solve()
         ok = True
@@ -127,7 +132,7 @@ def _peak_locations(traj: Trajectory, order: int) -> np.ndarray:
 
 
 def min_time_degree6(q1, q2, q3, kv, ka, grid_points: int = 41, max_refinements: int = 10,
-                     joint_names: tuple[str, ...] = ()):
+                     joint_names: tuple[str, ...] = (), ipopt_options: dict | None = None):
     """Minimize ``T`` over ``(T, t1)`` for the degree-6 no-stop motion (module docstring).
 
     Returns
@@ -142,7 +147,7 @@ def min_time_degree6(q1, q2, q3, kv, ka, grid_points: int = 41, max_refinements:
     grid = np.linspace(0.0, 1.0, grid_points)
     history, ok_all, iters = [], True, 0
     for it in range(max_refinements + 1):
-        T, t1, ok, stats = _solve_grid(q1, q2, q3, kv, ka, grid, T, t1)
+        T, t1, ok, stats = _solve_grid(q1, q2, q3, kv, ka, grid, T, t1, extra=ipopt_options)
         ok_all &= ok
         iters += int(stats.get("iter_count", 0))
         traj = degree6_trajectory(q1, q2, q3, T, t1, joint_names)
@@ -196,6 +201,7 @@ class MultipointNoStopCase(_AngleCase):
 @planner("degree6_min_time_ipopt", default_for=("multipoint_no_stop",))
 class Degree6MinTime(Planner):
     kinds = ("multipoint_no_stop",)
+    uses_solver_options = True
     description = "Minimum-time degree-6 no-stop motion, T and t1 by IPOPT, exact refinement."
 
     def plan(self, case: MultipointNoStopCase) -> PlanOutput:
@@ -204,7 +210,8 @@ class Degree6MinTime(Planner):
         lim = case.numeric_limits(n)
         names = case.names(n)
         traj, info = min_time_degree6(q1, q2, q3, lim.velocity, lim.acceleration,
-                                      case.grid_points, case.max_refinements, names)
+                                      case.grid_points, case.max_refinements, names,
+                                      ipopt_options=case_ipopt_options(case))
         rv, ra = _ratios(traj, lim.velocity, lim.acceleration)
         active = [f"{names[j]} {q}" for q, r in (("velocity", rv), ("acceleration", ra))
                   for j in range(n) if r[j] >= 1.0 - 1e-6]
