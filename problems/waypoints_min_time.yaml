@@ -6,9 +6,11 @@
 # jerk limits are our documented choice, well below the Panda's datasheet, so that the jerk limit
 # shapes the motion: a = 4 rad/s^2, j = 20 rad/s^3 on every joint.
 # PUMA560 example: joint waypoints from numeric IK of 4 Cartesian poses (docs/waypoints.md).
-# Limits hold by construction (default `bounds: bernstein`, `subdivisions: 2`: Bernstein control
-# points bounded on 2 sub-intervals per piece, one IPOPT solve, fallback S=1 then `bounds: grid`);
-# every answer is certified exactly. `bounds: grid` selects the grid + refinement method.
+# Limits hold by construction (default `bounds: bernstein`, `subdivisions: 1`, `accuracy: fast`:
+# Bernstein control points of every piece bounded, one IPOPT solve to a loose tolerance, then the
+# knot states for its durations by one LP per joint; fallback: the tight solve, then
+# `bounds: grid`); every answer is certified exactly. `accuracy: tight` solves IPOPT to 1e-8;
+# `subdivisions: 2` bounds 2 sub-intervals per piece (slower, ~0.3 % shorter motions).
 name: waypoints_min_time
 description: "Minimum-time motion through waypoints with full boundary states and v/a/j limits."
 cases:
