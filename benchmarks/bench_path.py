@@ -8,7 +8,9 @@ bench suite), prints per size:
 * certified %: every result goes through ``optitraj.solve``'s exact check (TOPP-RA's too);
 * duration cost of the jerk limit: jerk-limited ``path_topp`` vs TOPP-RA and vs our no-jerk law;
 * median solve-time ratio vs TOPP-RA's own computation (``compute_trajectory``, without the
-  exact conversion we add) -- target <= 10x; the jerk-limited solve separately.
+  exact conversion we add) -- target <= 10x; the jerk-limited solve separately (median and
+  max: the first path of a size also builds the NLP), its NLP iterations over all rounds and
+  how many paths needed the IPOPT fallback.
 
 Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 50] [--per-size 3]``
 """
@@ -45,8 +47,11 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17) -> list[dic
                    "ours_s": r0.solve_time_s, "ours_T": r0.duration_s, "ours_cert": r0.certified}
             if jerk:
                 rj = optitraj.solve(cj, "path_topp")
+                st = rj.solver_stats or {}
                 rec.update(jerk_s=rj.solve_time_s, jerk_T=rj.duration_s, jerk_cert=rj.certified,
-                           jerk_stretch=rj.metrics.get("time_stretch"), jerk_status=rj.status.value)
+                           jerk_stretch=rj.metrics.get("time_stretch"), jerk_status=rj.status.value,
+                           jerk_iters=st.get("ipopt_iterations"), jerk_rounds=st.get("jerk_rounds"),
+                           jerk_fallback=bool(st.get("nlp_fallback")))
             rows.append(rec)
             print(f"  {size:3d} waypoints #{i}: TOPP-RA {rec['toppra_T']:.4f} s "
                   f"(worst ratio {rec['toppra_worst']:.4f}), ours {rec['ours_T']:.4f} s, "
@@ -57,7 +62,8 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17) -> list[dic
 
 def report(rows: list[dict], jerk: bool) -> None:
     print("\nsize | T ours/TOPP-RA (no jerk) | certified ours / TOPP-RA | solve ours/TOPP-RA (median)"
-          + (" | T jerk/TOPP-RA | T jerk/ours no-jerk | jerk certified | solve jerk/TOPP-RA" if jerk else ""))
+          + (" | T jerk/TOPP-RA | T jerk/ours no-jerk | jerk certified | solve jerk/TOPP-RA (median, max)"
+             " | NLP iterations (median) | IPOPT fallbacks" if jerk else ""))
     for size in sorted({r["size"] for r in rows}):
         rs = [r for r in rows if r["size"] == size]
         ratio = [r["ours_T"] / r["toppra_T"] for r in rs]
@@ -71,7 +77,10 @@ def report(rows: list[dict], jerk: bool) -> None:
                 line += (f" | {statistics.median(r['jerk_T'] / r['toppra_T'] for r in ok):.4f}"
                          f" | {statistics.median(r['jerk_T'] / r['ours_T'] for r in ok):.4f}"
                          f" | {100 * np.mean([r['jerk_cert'] for r in rs]):.0f} %"
-                         f" | {statistics.median(r['jerk_s'] / r['toppra_s'] for r in ok):.1f}x")
+                         f" | {statistics.median(r['jerk_s'] / r['toppra_s'] for r in ok):.1f}x,"
+                         f" {max(r['jerk_s'] / r['toppra_s'] for r in ok):.1f}x"
+                         f" | {statistics.median(r['jerk_iters'] or 0 for r in ok):.0f}"
+                         f" | {sum(r['jerk_fallback'] for r in ok)}/{len(ok)}")
             else:
                 line += " | no jerk-limited result"
         print(line)

@@ -209,8 +209,10 @@ class PathMinTimeCase(CaseBase):
     pieces_per_segment: int = Field(3, ge=1, le=32, description="Time pieces per spline piece (jerk-limited law).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
-        None, ge=0, le=10, description="Jerk-limited law: IPOPT re-solves with limits backed off by the measured "
+        None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
         "excess; default 1 when the path is at rest at both ends (then an exact time stretch repairs any excess left), else 2.")
+    jerk_nlp_solver: Literal["fatrop", "ipopt"] = Field(
+        "fatrop", description="Jerk-limited law: NLP solver (fatrop, stage-structured; falls back to IPOPT if it fails).")
     method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
         None, description="Planner for this case (default path_topp).")
     baselines: list[Literal["toppra_path_min_time"]] = Field(

@@ -8,16 +8,23 @@ non-convex in any choice of path states. We pose it as a direct NLP in TIME:
   ``h``), integrated exactly from the node states ``(s, s', s'')``, which are continuous;
 - the node between two path pieces is pinned at ``s = knot``, so every time piece lies inside
   one path piece and ``q(t) = p_k(s(t))`` is an exact polynomial (degree 9) -- no splitting;
-- ``|q'|, |q''|, |q'''|`` are bounded at 4 collocation points of every piece (both ends
-  included), ``s' >= 0`` there; ``s'`` at the ends is given and ``s'' = 0`` at both ends (the
+- ``|q'''|`` is bounded at 5 collocation points of every piece (both ends included),
+  ``|q'|, |q''|`` at the first 4 (the 5th is the next piece's first), ``s' >= 0`` at the 3
+  interior ones (a bound at the nodes); ``s'`` at the ends is given and ``s'' = 0`` at both ends (the
   motion starts and ends with a continuous acceleration); objective: the sum of durations.
 
 Why this and not sequential convex programming on a path grid (Lee et al. 2024) or
 third-order TOPP: with the time law polynomial in t the composed motion stays an exact
 piecewise polynomial, so the SAME exact certificate as everywhere else applies; an NLP in
 ``(h, s, s', s'', s''')`` expresses the jerk exactly (no linearization to iterate on) and is
-warm-started from the certified no-jerk law, which fixes the shape of the solution; IPOPT
-converges in tens of iterations at these sizes (see docs/path_timing.md for measured times).
+warm-started from the certified no-jerk law, which fixes the shape of the solution; the
+interior-point solvers converge in 20-250 iterations at these sizes (see docs/path_timing.md for measured times).
+
+Solver: fatrop by default (:mod:`.jerk_fatrop`: the same NLP in stage order, Newton steps by a
+Riccati recursion), IPOPT as the fallback when fatrop fails (and on request). fatrop meets the
+node equations only to its tolerance, so its answer goes through :func:`exact_law` (the
+nearest law with the same durations that meets them exactly: one sparse linear solve) before
+the certificate sees it.
 
 The certificate is independent of the formulation: after each solve the composed motion's
 exact peaks are compared with the limits, any excess is backed off by its measured ratio and
@@ -40,11 +47,27 @@ from .topp import backoff, const_accel_law
 
 PRINT = 0  # IPOPT print level (debugging)
 EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
+# Why these fatrop options (measured on the bench paths, docs/path_timing.md): with its default
+# tolerance 1e-8 fatrop stalled at a dual infeasibility ~2e-8 and ran to max_iter on converged
+# laws; 1e-4 is enough because exact_law, the exact peaks and the back-off/stretch follow. With
+# the default mu_init (0.1) it first walked away from the warm start (and once did not return
+# within minutes); 1e-2 halved the iterations. Re-solves start almost at the answer: small mu
+# and bound push keep them there (without them the re-solve landed in another local optimum
+# whose excess between collocation points was no smaller).
+FATROP_OPTS: dict = {"fatrop.max_iter": 600, "fatrop.tolerance": 1e-4, "fatrop.mu_init": 1e-2}
+FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.bound_frac": 1e-8}
+BACKEND = "fatrop"  # NLP solver of the jerk law (see .jerk_fatrop for why)
 # collocation points (fractions of a piece). Why 5 points and 3 pieces per path piece: on one
 # 10-waypoint 7-joint path, (pieces, points) = (3, 5) gave a certified 7.44 s in 3.6 s of solve,
 # (2, 5) 7.85 s in 5.1 s, (2, 7) 7.57 s in 4.6 s, (4, 5) 7.44 s in 19 s (IPOPT needed 43 to
 # 452 iterations: its iteration count, not the problem size, sets the time)
 TAU = tuple(np.linspace(0.0, 1.0, 5))
+# Why fewer rows than points: v, a (and torque) at a piece's end are those at the next piece's
+# start (s, s', s'' are continuous), and s' >= 0 at both ends is a variable bound: duplicated
+# rows are degenerate for an interior-point method and cost evaluations. The last node's v, a
+# are data (end speed given, s'' = 0), checked by the certificate like everything else.
+TAU_STATE = TAU[:-1]  # points of the v, a, torque rows; the jerk rows use every point
+TAU_SPEED = TAU[1:-1]  # points of the s' >= 0 rows
 
 
 def _piece_function(n: int, D: int = 4, dyn=None):
@@ -74,14 +97,17 @@ def _piece_function(n: int, D: int = 4, dyn=None):
         sdd = a0 + j * t
         sg = s - kn
         p1, p2, p3 = dp(sg, 1), dp(sg, 2), dp(sg, 3)
-        vel.append(p1 * sd)
-        acc.append(p1 * sdd + p2 * sd**2)
+        qd, qdd = p1 * sd, p1 * sdd + p2 * sd**2
         jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
-        sdv.append(sd)
-        if dyn is not None:
-            from ...robots.rne import rne_symbolic
+        if th in TAU_STATE:
+            vel.append(qd)
+            acc.append(qdd)
+            if dyn is not None:
+                from ...robots.rne import rne_symbolic
 
-            trq.append(rne_symbolic(dyn, dp(sg, 0), vel[-1], acc[-1]))
+                trq.append(rne_symbolic(dyn, dp(sg, 0), qd, qdd))
+        if th in TAU_SPEED:
+            sdv.append(sd)
     out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
     return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
 
@@ -89,17 +115,29 @@ def _piece_function(n: int, D: int = 4, dyn=None):
 _SOLVERS: dict = {}
 
 
-def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None):
-    """The IPOPT solver for ``n`` joints and ``P`` time pieces (path data are parameters).
+def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: str = "ipopt"):
+    """The NLP solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
+    ``backend``: ``"fatrop"`` (:class:`.jerk_fatrop.StageSolver`, the default of
+    :func:`solve_jerk`) or ``"ipopt"``; both take the same layout of variables and rows.
     Why cached by size: building and expanding the NLP costs about as much as a solve; a
     path of the same size (replanning, a benchmark family) reuses it. At most 16 are kept.
     """
     import casadi as ca
 
-    key = (n, P, TAU, PRINT, tuple(sorted(EXTRA.items())), warm, D,
-           None if dyn is None else (dyn.name, dyn.armature.tobytes()))
+    key = (n, P, TAU, TAU_STATE, TAU_SPEED, PRINT, tuple(sorted(EXTRA.items())), warm, D,
+           None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend)
     if key in _SOLVERS:
+        return _SOLVERS[key]
+    if len(_SOLVERS) >= 16:
+        _SOLVERS.pop(next(iter(_SOLVERS)))
+    if backend == "fatrop":
+        from .jerk_fatrop import StageSolver
+
+        opts = {"expand": True, "print_time": False, "fatrop.print_level": PRINT,
+                **FATROP_OPTS, **(FATROP_WARM if warm else {}),
+                **{k: v for k, v in EXTRA.items() if not k.startswith("ipopt.")}}
+        _SOLVERS[key] = StageSolver(_piece_function(n, D, dyn), n, P, D, opts)
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
     S = ca.MX.sym("s", P + 1)
@@ -119,13 +157,12 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None):
            "g": ca.vertcat(dyn, ca.vec(cols))}
     opts = {"ipopt.print_level": PRINT, "print_time": False, "ipopt.sb": "yes",
             "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6,
-            "ipopt.mu_strategy": "adaptive", "expand": True, **EXTRA}
+            "ipopt.mu_strategy": "adaptive", "expand": True,
+            **{k: v for k, v in EXTRA.items() if not k.startswith("fatrop.")}}
     if warm:  # a re-solve from the previous solution and its multipliers
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
                      "ipopt.mu_strategy": "monotone"})
-    if len(_SOLVERS) >= 16:
-        _SOLVERS.pop(next(iter(_SOLVERS)))
     _SOLVERS[key] = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
     return _SOLVERS[key]
 
@@ -150,13 +187,16 @@ def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
 
 def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
-               names: tuple[str, ...] = (), torque=None) -> tuple[Trajectory | None, dict]:
+               names: tuple[str, ...] = (), torque=None,
+               backend: str | None = None) -> tuple[Trajectory | None, dict]:
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law.
 
     ``torque``: optional ``(model, tmax, resolution_s)``: |tau| <= tmax at the collocation
     points (RNE on the NLP's symbols), checked after each solve by the sampled torque check
     per piece and joint and backed off like the other limits. The final uniform slow-down is
     kept only if the slowed law still passes the torque check (gravity does not scale).
+    ``backend``: ``"fatrop"`` or ``"ipopt"`` (default :data:`BACKEND`); a fatrop failure is
+    retried with IPOPT from the same point (``info["fallback"]``).
     """
 
     t0 = time.perf_counter()
@@ -168,7 +208,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
 
     tb = time.perf_counter()
     dyn = None if torque is None else torque[0]
-    solver = _solver(n, P, D=D, dyn=dyn)
+    backend = BACKEND if backend is None else backend
+    _solver(n, P, D=D, dyn=dyn, backend=backend)
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg]])
@@ -194,33 +235,55 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     factors = [np.ones((P, n)) for _ in range(nq)]
     info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
     traj = None
-    T = len(TAU)
+    T, Ts, Tv = len(TAU), len(TAU_STATE), len(TAU_SPEED)
     ratios, mult = None, None
     lims = (lim.velocity, lim.acceleration, lim.jerk) + (() if torque is None else (torque[1],))
     for rnd in range(resolves + 1):
         info["rounds"] = rnd + 1
         b = [lims[q][None, :] * factors[q] for q in range(nq)]  # (P, n)
-        kin = np.hstack([np.tile(b[q], (1, T)) for q in range(3)])
-        tq = [np.tile(b[3], (1, T))] if torque is not None else []
-        hi = np.hstack([kin, np.full((P, T), inf)] + tq)
-        lo = np.hstack([-kin, np.zeros((P, T))] + [-x for x in tq])
+        kin = np.hstack([np.tile(b[q], (1, T if q == 2 else Ts)) for q in range(3)])
+        tq = [np.tile(b[3], (1, Ts))] if torque is not None else []
+        hi = np.hstack([kin, np.full((P, Tv), inf)] + tq)
+        lo = np.hstack([-kin, np.zeros((P, Tv))] + [-x for x in tq])
         lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
         ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
         ts = time.perf_counter()
-        if rnd == 0:
-            sol = solver(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-        else:
-            sol = _solver(n, P, warm=True, D=D, dyn=dyn)(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
-                                           lam_x0=mult[0], lam_g0=mult[1])
+        sol, st = _run(backend, rnd, mult, n, P, D, dyn,
+                       dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
+        if backend == "fatrop" and not st.get("success", False):
+            # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
+            # restoration phase recovers; the answer is certified the same way either way
+            info.setdefault("fallback", []).append(f"round {rnd + 1}: fatrop {st.get('return_status')}")
+            backend = "ipopt"
+            sol, st = _run(backend, 0, None, n, P, D, dyn,
+                           dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
         mult = (sol["lam_x"], sol["lam_g"])
         info.setdefault("solve_s", []).append(time.perf_counter() - ts)
-        st = (solver if rnd == 0 else _solver(n, P, warm=True, D=D, dyn=dyn)).stats()
         info["ipopt_iterations"] += int(st.get("iter_count", 0))
         info["ipopt_status"] = st.get("return_status", "")
+        info["nlp_solver"] = backend
         if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
             break
         xk = np.asarray(sol["x"]).ravel()
+        if backend == "fatrop":
+            # Why: fatrop meets the node equations and pinned states to its tolerance only
+            # (~1e-6); the nearest exactly continuous law for the same durations is one
+            # sparse linear solve, and the exact peaks below see the repaired law
+            try:
+                xk, dz = exact_law(xk, P, lbx, ubx)
+            except ValueError as e:
+                info.setdefault("fallback", []).append(f"round {rnd + 1}: {e}")
+                backend = "ipopt"
+                sol, st = _run(backend, 0, None, n, P, D, dyn,
+                               dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
+                info["nlp_solver"] = backend
+                if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+                    break
+                xk = np.asarray(sol["x"]).ravel()
+            else:
+                info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
         traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
+
         info["s_law"] = s_law
         pk = piece_peaks(traj, 3)
         if torque is not None:
@@ -248,6 +311,68 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     info["compute_s"] = time.perf_counter() - t0
     info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk", "torque"), factors)}
     return traj, info
+
+
+def _run(backend: str, rnd: int, mult, n: int, P: int, D: int, dyn, args: dict):
+    """One NLP solve: (solution dict, stats). IPOPT re-solves start from the multipliers."""
+    if backend == "ipopt" and rnd > 0 and mult is not None and mult[0] is not None:
+        solver = _solver(n, P, warm=True, D=D, dyn=dyn)
+        sol = solver(**args, lam_x0=mult[0], lam_g0=mult[1])
+    elif backend == "fatrop" and rnd > 0:
+        solver = _solver(n, P, warm=True, D=D, dyn=dyn, backend=backend)
+        sol = solver(**args)
+    else:
+        solver = _solver(n, P, D=D, dyn=dyn, backend=backend)
+        sol = solver(**args)
+    return sol, solver.stats()
+
+
+def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
+    """The law nearest to ``xk`` (same durations) that meets the node equations exactly.
+
+    With the durations ``h`` fixed, the node equations (exact cubic integration) and the
+    pinned states (``lbx == ubx``: knots, end speeds, end accelerations) are LINEAR in
+    ``z = (s, s', s'', s''')`` at the nodes: the minimum-norm correction ``dz`` with
+    ``A (z + dz) = b`` is one sparse KKT solve. Returns the corrected vector (``xk``'s layout)
+    and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    h = xk[:P]
+    nz = 4 * P + 3  # s (P+1), v (P+1), a (P+1), j (P)
+    k = np.arange(P)
+    iS, iV, iA, iJ = k, P + 1 + k, 2 * P + 2 + k, 3 * P + 3 + k
+    rows, cols, vals = [], [], []
+
+    def put(r, c, v):
+        rows.append(np.asarray(r).ravel())
+        cols.append(np.asarray(c).ravel())
+        vals.append(np.asarray(v, float).ravel())
+
+    one = np.ones(P)
+    # s_{k+1} - s_k - v_k h - a_k h^2/2 - j_k h^3/6 = 0, then the v and the a rows
+    for c, v in ((iS + 1, one), (iS, -one), (iV, -h), (iA, -h**2 / 2), (iJ, -h**3 / 6)):
+        put(k, c, v)
+    for c, v in ((iV + 1, one), (iV, -one), (iA, -h), (iJ, -h**2 / 2)):
+        put(P + k, c, v)
+    for c, v in ((iA + 1, one), (iA, -one), (iJ, -h)):
+        put(2 * P + k, c, v)
+    pinned = np.flatnonzero(lbx[P:] == ubx[P:])  # indices into z (same order as xk[P:])
+    put(3 * P + np.arange(pinned.size), pinned, np.ones(pinned.size))
+    m = 3 * P + pinned.size
+    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(m, nz))
+    b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
+    z = xk[P:].copy()
+    kkt = sp.bmat([[sp.identity(nz), A.T], [A, None]], format="csc")
+    with np.errstate(all="ignore"):
+        dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]
+    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
+        raise ValueError("the node equations cannot be met for these durations")
+    z += dz
+    z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
+    return np.concatenate([h, z]), dz
 
 
 def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,

@@ -46,7 +46,7 @@ def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) 
 class PathTopp(Planner):
     kinds = ("path_min_time",)
     description = ("Time-optimal following of a fixed path (TOPP-RA's problem), exact certificate, "
-                   "optional jerk limit (IPOPT).")
+                   "optional jerk limit (fatrop/IPOPT NLP).")
 
     def accepts(self, case) -> str | None:
         return super().accepts(case)
@@ -85,15 +85,21 @@ class PathTopp(Planner):
             if resolves is None:
                 resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
-                                   (info["grid"], info["sd"]), resolves, names, torque)
+                                   (info["grid"], info["sd"]), resolves, names, torque,
+                                   backend=case.jerk_nlp_solver)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
-                         ipopt_status=jinfo.get("ipopt_status", ""))
+                         ipopt_status=jinfo.get("ipopt_status", ""),
+                         nlp_solver=jinfo.get("nlp_solver", ""), exact_repair=jinfo.get("repair"))
+            if "fallback" in jinfo:
+                stats["nlp_fallback"] = jinfo["fallback"]
             if jt is None:
-                return PlanOutput(Status.SOLVER_FAILED, None, lim, solver="ipopt",
-                                  message=f"jerk-limited law: IPOPT {jinfo.get('ipopt_status', '')}",
+                return PlanOutput(Status.SOLVER_FAILED, None, lim, solver=jinfo.get("nlp_solver", "ipopt"),
+                                  message=f"jerk-limited law: {jinfo.get('nlp_solver', 'ipopt')} "
+                                  f"{jinfo.get('ipopt_status', '')}",
                                   metrics=metrics, solver_stats=stats)
-            traj, solver, law = jt, "ipopt (after toppra-reachability warm start)", jinfo["s_law"]
+            traj, law = jt, jinfo["s_law"]
+            solver = f"{jinfo['nlp_solver']} (after toppra-reachability warm start)"
             metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
                            time_stretch=jinfo.get("time_stretch", 1.0),
                            jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
@@ -110,7 +116,8 @@ class PathTopp(Planner):
         status = Status.OPTIMAL
         msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
                "(exact check)" if lim.jerk is None else
-               "locally optimal (IPOPT) jerk-limited law; limits hold in continuous time (exact check)")
+               "locally optimal (interior-point NLP) jerk-limited law; limits hold in continuous time "
+               "(exact check)")
         if torque is not None:
             msg += "; torque checked by sampled inverse dynamics"
         return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,

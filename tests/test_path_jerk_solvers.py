@@ -1,0 +1,81 @@
+"""The jerk-limited path timing solved by fatrop (stage-ordered NLP) and by IPOPT.
+
+Oracles: the stage permutation checked against the layout it claims (index arithmetic), the
+two solvers' durations on the same case (independent interior-point codes), scipy PPoly root
+finding of the composed motion's jerk (not the planner's own peak finder), and a forced fatrop
+failure that must be reported and repaired by the IPOPT fallback.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import PPoly
+
+import optitraj
+from optitraj.methods.path_timing import jerk as jerk_mod
+from optitraj.methods.path_timing.jerk import _piece_function
+from optitraj.methods.path_timing.jerk_fatrop import StageSolver
+from optitraj.spec.loader import parse_spec
+
+Q = [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]]
+LIM = {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}
+
+
+def case(**kw):
+    base = {"name": "c", "kind": "path_min_time", "positions": Q, "limits": LIM}
+    base.update(kw)
+    return parse_spec({"name": "t", "cases": [base]}).cases[0]
+
+
+def scipy_jerk_peak(traj) -> float:
+    """Max |q'''| per the exact piecewise polynomial, by scipy's roots of q''''."""
+    c = np.asarray(traj.coeffs)[:, :, ::-1]  # descending powers
+    pp = PPoly(np.transpose(c, (2, 0, 1)), traj.breaks)
+    jerk = pp.derivative(3)
+    worst = 0.0
+    for j in range(c.shape[1]):
+        one = PPoly(jerk.c[:, :, j], jerk.x)
+        cand = np.concatenate([jerk.x, one.derivative().roots(extrapolate=False)])
+        worst = max(worst, float(np.max(np.abs(one(cand)))))
+    return worst
+
+
+@pytest.fixture(scope="module")
+def both():
+    return {b: optitraj.solve(case(jerk_nlp_solver=b)) for b in ("fatrop", "ipopt")}
+
+
+def test_stage_permutation_matches_the_layout():
+    P, n = 4, 2
+    st = StageSolver(_piece_function(n), n, P, 4, {"expand": True, "print_time": False,
+                                                     "fatrop.print_level": 0})
+    assert sorted(st._ix) == list(range(5 * P + 3))
+    assert sorted(st._ig) == list(range(len(st._ig)))
+    # a vector in jerk.py's layout [h, s, v, a, j], each entry labelled by (name, index)
+    lab = ([("h", k) for k in range(P)] + [("s", k) for k in range(P + 1)]
+           + [("v", k) for k in range(P + 1)] + [("a", k) for k in range(P + 1)]
+           + [("j", k) for k in range(P)])
+    stage = [lab[i] for i in st._ix]
+    for k in range(P):
+        assert stage[5 * k: 5 * k + 5] == [("s", k), ("v", k), ("a", k), ("h", k), ("j", k)]
+    assert stage[5 * P:] == [("s", P), ("v", P), ("a", P)]
+
+
+def test_fatrop_and_ipopt_agree_and_certify(both):
+    f, i = both["fatrop"], both["ipopt"]
+    for r in (f, i):
+        assert r.certified and r.status.value == "optimal"
+        assert scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
+    assert f.solver_stats["nlp_solver"] == "fatrop" and i.solver_stats["nlp_solver"] == "ipopt"
+    # two local solvers of the same NLP: durations within a few per cent (measured: 0.6 %)
+    assert f.duration_s == pytest.approx(i.duration_s, rel=0.03)
+
+
+def test_fatrop_failure_falls_back_to_ipopt(monkeypatch):
+    monkeypatch.setitem(jerk_mod.FATROP_OPTS, "fatrop.max_iter", 2)  # fatrop cannot converge
+    monkeypatch.setattr(jerk_mod, "_SOLVERS", {})
+    r = optitraj.solve(case())
+    assert r.solver_stats["nlp_fallback"][0].startswith("round 1: fatrop")
+    assert r.solver_stats["nlp_solver"] == "ipopt"
+    assert r.certified and scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
