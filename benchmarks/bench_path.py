@@ -55,7 +55,8 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17) -> list[dic
             rows.append(rec)
             print(f"  {size:3d} waypoints #{i}: TOPP-RA {rec['toppra_T']:.4f} s "
                   f"(worst ratio {rec['toppra_worst']:.4f}), ours {rec['ours_T']:.4f} s, "
-                  + (f"jerk {rec['jerk_T']:.4f} s [{rec['jerk_status']}]" if jerk and rec["jerk_T"] else ""),
+                  + (f"jerk {rec['jerk_T']:.4f} s [{rec['jerk_status']}]; solve TOPP-RA {rec['toppra_s']:.3f} s, "
+                     f"jerk {rec['jerk_s']:.3f} s" if jerk and rec["jerk_T"] else ""),
                   flush=True)
     return rows
 
