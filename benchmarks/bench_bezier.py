@@ -361,7 +361,7 @@ def complete(quick: bool = False) -> None:
         pr_ = np.array(path_rows, float)  # (T path_topp, T position law, certified, solve s)
         ok = pr_[:, 2] > 0
         rr = pr_[ok, 0] / pr_[ok, 1]
-        print(f"  time-optimal path following (path_topp, jerk-limited, IPOPT) on the same "
+        print(f"  time-optimal path following (path_topp, jerk-limited NLP) on the same "
               f"Bezier curve and per-axis v/a/j limits, {len(path_rows)} plans: certified "
               f"{int(ok.sum())}/{len(path_rows)}; duration / the position law alone: median "
               + (f"{np.median(rr):.3f} (min {rr.min():.3f}, max {rr.max():.3f})" if ok.any() else "-")
