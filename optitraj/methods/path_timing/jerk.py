@@ -126,6 +126,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     import casadi as ca
 
     key = (n, P, TAU, TAU_STATE, TAU_SPEED, PRINT, tuple(sorted(EXTRA.items())), warm, D,
+           tuple(sorted(FATROP_OPTS.items())), tuple(sorted(FATROP_WARM.items())),
            None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend)
     if key in _SOLVERS:
         return _SOLVERS[key]
