@@ -79,3 +79,50 @@ def test_fatrop_failure_falls_back_to_ipopt(monkeypatch):
     assert r.solver_stats["nlp_fallback"][0].startswith("round 1: fatrop")
     assert r.solver_stats["nlp_solver"] == "ipopt"
     assert r.certified and scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
+
+
+def _consistent_law(rng, P):
+    """A law that meets the node equations exactly (forward integration), in jerk.py's layout."""
+    h = rng.uniform(0.1, 0.5, P)
+    j = rng.uniform(-2, 2, P)
+    s, v, a = [0.0], [0.0], [0.0]
+    for k in range(P):
+        s.append(s[-1] + v[-1] * h[k] + a[-1] * h[k] ** 2 / 2 + j[k] * h[k] ** 3 / 6)
+        v.append(v[-1] + a[-1] * h[k] + j[k] * h[k] ** 2 / 2)
+        a.append(a[-1] + j[k] * h[k])
+    return np.concatenate([h, s, v, a, j])
+
+
+def test_exact_law_meets_node_equations_and_is_a_minimal_correction():
+    from optitraj.methods.path_timing.jerk import exact_law
+
+    rng = np.random.default_rng(3)
+    P = 6
+    x = _consistent_law(rng, P)
+    lbx, ubx = np.full(x.size, -np.inf), np.full(x.size, np.inf)
+    pins = [P, P + 3, 2 * P + 1]  # s at nodes 0 and 3, s' at node 0 (consistent with x)
+    lbx[pins] = ubx[pins] = x[pins]
+    noisy = x.copy()
+    noisy[P:] += 1e-6 * rng.standard_normal(x.size - P)
+    y, dz = exact_law(noisy, P, lbx, ubx)
+    h, s, v, a, j = y[:P], y[P:2 * P + 1], y[2 * P + 1:3 * P + 2], y[3 * P + 2:4 * P + 3], y[4 * P + 3:]
+    assert np.allclose(y[:P], x[:P], rtol=0, atol=0)  # durations untouched
+    assert np.abs(s[1:] - (s[:-1] + v[:-1] * h + a[:-1] * h**2 / 2 + j * h**3 / 6)).max() < 1e-14
+    assert np.abs(v[1:] - (v[:-1] + a[:-1] * h + j * h**2 / 2)).max() < 1e-14
+    assert np.abs(a[1:] - (a[:-1] + j * h)).max() < 1e-14
+    assert np.array_equal(y[pins], x[pins])
+    # minimum-norm: no larger than the distance to the consistent law we perturbed
+    assert np.linalg.norm(dz) <= np.linalg.norm(noisy[P:] - x[P:]) * (1 + 1e-9)
+
+
+def test_exact_law_refuses_impossible_pins():
+    from optitraj.methods.path_timing.jerk import exact_law
+
+    rng = np.random.default_rng(4)
+    P = 2
+    x = _consistent_law(rng, P)
+    lbx, ubx = np.full(x.size, -np.inf), np.full(x.size, np.inf)
+    idx = np.arange(P, x.size - P)  # every node state pinned, to values no law reaches
+    lbx[idx] = ubx[idx] = x[idx] + 0.1 * np.arange(idx.size)
+    with pytest.raises(ValueError, match="node equations"):
+        exact_law(x, P, lbx, ubx)

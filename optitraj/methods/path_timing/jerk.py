@@ -35,6 +35,7 @@ rest at both ends, the whole law is slowed down by the exact factor that certifi
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
 
@@ -338,7 +339,7 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
     """
     import scipy.sparse as sp
-    from scipy.sparse.linalg import spsolve
+    from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
     h = xk[:P]
     nz = 4 * P + 3  # s (P+1), v (P+1), a (P+1), j (P)
@@ -367,7 +368,8 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
     z = xk[P:].copy()
     kkt = sp.bmat([[sp.identity(nz), A.T], [A, None]], format="csc")
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", MatrixRankWarning)  # singular: reported just below
         dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]
     if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
         raise ValueError("the node equations cannot be met for these durations")
