@@ -75,14 +75,19 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
                     t += dt
         per_dof.append(pieces)
     if not per_dof:
-        raise ValueError("empty Ruckig trajectory")
+        raise ValueError("empty Ruckig trajectory (no degrees of freedom)")
+    if not duration > 0:
+        # Why a message of its own: a trajectory already at its target has no piece to check,
+        # and the piecewise form would fail with an internal message about its breakpoints
+        raise ValueError("the Ruckig trajectory has zero duration (already at its target): "
+                         "there is no motion to certify")
     # common breakpoints: the union of every DoF's phase boundaries
     cuts = sorted({0.0, duration, *[p[0] for d in per_dof for p in d],
                    *[p[0] + p[1] for d in per_dof for p in d]})
     cuts = [c for c in cuts if c <= duration + 1e-12]
     breaks = np.array(cuts)
     breaks = breaks[np.concatenate([[True], np.diff(breaks) > 1e-12])]
-    breaks[-1] = max(breaks[-1], duration)
+    breaks[-1] = duration  # the last kept cut is within 1e-12 of it (or is it)
     S, n = breaks.size - 1, len(per_dof)
     coeffs = np.zeros((S, n, 4))
     for j, pieces in enumerate(per_dof):
@@ -93,16 +98,17 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
                 if pc[0] - 1e-12 <= ts < pc[0] + pc[1] - 1e-12:
                     piece = pc
                     break
-            if piece is None:  # hold the final state
-                last = pieces[-1] if pieces else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            if piece is None and not pieces:  # a DoF that never moves
+                coeffs[s, j] = [float(traj.at_time(0.0)[0][j]), 0, 0, 0]
+                continue
+            if piece is None:  # after its last phase
+                last = pieces[-1]
                 p0, v0, a0, jj = _advance(last, last[1])
-                # a DoF that arrived moving goes on from its end state: advance it to this break
+                # a DoF that arrived moving goes on from its end state (constant acceleration,
+                # as Ruckig's own evaluation): advance it to this break
                 p0, v0, a0, jj = _advance((0.0, 0.0, p0, v0, a0, 0.0), ts - last[0] - last[1])
-                if pieces:
-                    coeffs[s, j] = [p0, 0.0, 0.0, 0.0] if abs(v0) < 1e-9 and abs(a0) < 1e-9 \
-                        else [p0, v0, a0 / 2, 0.0]
-                else:
-                    coeffs[s, j] = [float(traj.at_time(0.0)[0][j]), 0, 0, 0]
+                coeffs[s, j] = [p0, 0.0, 0.0, 0.0] if abs(v0) < 1e-9 and abs(a0) < 1e-9 \
+                    else [p0, v0, a0 / 2, 0.0]
                 continue
             p0, v0, a0, jj = _advance(piece, ts - piece[0])
             coeffs[s, j] = [p0, v0, a0 / 2.0, jj / 6.0]

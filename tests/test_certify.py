@@ -199,3 +199,125 @@ def test_ruckig_unsynchronized_dof_that_arrives_moving_keeps_its_velocity():
     np.testing.assert_allclose(ref[after, 1, 3], 0.25, atol=1e-12)  # Ruckig: constant velocity
     np.testing.assert_allclose(T.sample(ts[after], 1)[:, 3], 0.25, atol=1e-12)
     np.testing.assert_allclose(T.sample(ts, 0), ref[:, 0, :], atol=1e-9)
+
+
+def test_ruckig_dof_arriving_with_acceleration_goes_on_as_ruckig_evaluates_it():
+    # an unsynchronized DoF whose target has a velocity AND an acceleration: after its last
+    # phase Ruckig continues it at constant acceleration; the exact form must do the same
+    n = 2
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = [0.0, 0.0], [0.2, 1.0]
+    inp.target_velocity, inp.target_acceleration = [0.3, 0.0], [0.5, 0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * n, [2.0] * n, [10.0] * n
+    inp.synchronization = ruckig.Synchronization.No
+    tr = ruckig.Trajectory(n)
+    assert ruckig.Ruckig(n).calculate(inp, tr) in (ruckig.Result.Working, ruckig.Result.Finished)
+    t_a = float(sum(tr.profiles[0][0].t))
+    assert t_a < 0.5 * tr.duration  # DoF 0 has long finished when DoF 1 arrives
+    T = ruckig_to_trajectory(tr)
+    ts = np.union1d(np.linspace(0, tr.duration, 999), T.breaks)
+    ref = np.array([tr.at_time(t) for t in ts])
+    for k in range(3):
+        np.testing.assert_allclose(T.sample(ts, k), ref[:, k, :], atol=1e-9)
+    late = ts > t_a
+    # independent of both: constant acceleration 0.5 from (0.2, 0.3) at t_a
+    dt = ts[late] - t_a
+    np.testing.assert_allclose(T.sample(ts[late], 0)[:, 0], 0.2 + 0.3 * dt + 0.25 * dt**2, atol=1e-9)
+
+
+def test_ruckig_without_motion_is_refused_with_a_clear_message():
+    n = 2
+    inp = ruckig.InputParameter(n)
+    inp.current_position = inp.target_position = [0.1, 0.2]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * n, [1.0] * n, [1.0] * n
+    tr = ruckig.Trajectory(n)
+    ruckig.Ruckig(n).calculate(inp, tr)
+    assert tr.duration == 0.0
+    with pytest.raises(ValueError, match="zero duration .*no motion to certify"):
+        certify(tr, Limits(velocity=1.0))
+    with pytest.raises(ValueError, match="empty Ruckig trajectory"):
+        certify(ruckig.Trajectory(0), Limits(velocity=1.0))
+
+
+@pytest.mark.parametrize("attrs", [("at_time",), ("profiles",), ("x",), ("c",), ("_path",), ("_us",)])
+def test_certify_refuses_an_object_with_only_part_of_an_interface(attrs):
+    # e.g. a user's own class with an at_time() method: the documented TypeError, not an
+    # AttributeError from inside a converter it was mistaken for
+    from types import SimpleNamespace
+
+    obj = SimpleNamespace(**{a: (lambda t: ([0.0], [0.0], [0.0])) for a in attrs})
+    with pytest.raises(TypeError, match="cannot certify an object of type SimpleNamespace"):
+        certify(obj, Limits(velocity=1.0))
+
+
+def _toppra_vs_own_evaluation(out, tr):
+    """Largest |difference| of q, q', q'' between the exact form and TOPP-RA's evaluation."""
+    t = np.union1d(np.linspace(0, float(out.duration), 1501), tr.breaks)
+    t = np.union1d(t, 0.5 * (tr.breaks[:-1] + tr.breaks[1:]))  # inside every piece
+    return [float(np.max(np.abs(tr.sample(t, k) - np.asarray(out(t, k)).reshape(t.size, -1))))
+            for k in range(3)]
+
+
+# Why natural/clamped splines and coarse grids: under scipy's default not-a-knot condition the
+# first two and last two spline intervals are ONE cubic, so picking the wrong interval there
+# goes unnoticed; a coarse grid puts several knots (and a slow start) inside one grid interval
+@pytest.mark.parametrize("knots, bc, grid", [
+    ([0.0, 0.04, 0.5, 1.0], "natural", [0.0, 0.5, 1.0]),       # a knot just after a start at rest
+    ([0.0, 0.1, 0.2, 0.3, 0.55, 0.8, 1.0], "clamped", [0.0, 0.45, 1.0]),  # 3 knots per interval
+    ([0.0, 0.3, 0.6, 0.7, 0.96, 1.0], "natural", [0.0, 0.5, 0.9, 1.0]),   # a knot before the stop
+])
+def test_toppra_const_accel_picks_the_spline_interval_of_every_piece(knots, bc, grid):
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    from optitraj.certification import toppra_to_trajectory
+
+    rng = np.random.default_rng(len(knots))
+    way = np.cumsum(rng.uniform(0.05, 0.4, (len(knots), 2)), axis=0)
+    path = ta.SplineInterpolator(np.array(knots), way, bc_type=bc)
+    inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.array([[-1, 1]] * 2)),
+                        constraint.JointAccelerationConstraint(np.array([[-2, 2]] * 2))],
+                       path, gridpoints=np.array(grid), parametrizer="ParametrizeConstAccel")
+    out = inst.compute_trajectory(0, 0)
+    tr = toppra_to_trajectory(out)
+    # one piece per spline interval crossed in each grid interval
+    crossings = sum(np.sum((np.array(knots) > a) & (np.array(knots) < b)) for a, b in zip(grid[:-1], grid[1:]))
+    assert tr.n_segments == len(grid) - 1 + crossings
+    assert max(_toppra_vs_own_evaluation(out, tr)) < 1e-8
+
+
+def test_toppra_const_accel_cruise_and_one_joint_paths_are_exact():
+    # a grid interval at constant path speed (zero path acceleration: s(t) is linear there and
+    # the knot crossings solve a linear equation), on a 2-joint path and on a 1-D path
+    from toppra import SplineInterpolator
+    from toppra.parametrizer import ParametrizeConstAccel
+
+    from optitraj.certification import toppra_to_trajectory
+
+    knots = np.linspace(0, 1, 7)
+    way = np.array([[0, 0], [0.2, 0.1], [0.3, 0.5], [0.6, 0.4], [0.7, 0.9], [0.9, 0.8], [1, 1]])
+    grid, sd = np.array([0.0, 0.1, 0.9, 1.0]), np.array([0.0, 0.8, 0.8, 0.0])
+    ca = ParametrizeConstAccel(SplineInterpolator(knots, way, bc_type="clamped"), grid, sd)
+    assert ca._us[1] == 0.0
+    tr = toppra_to_trajectory(ca)
+    assert tr.n_segments == 3 + 5  # knots 1/6 .. 5/6 all lie in the cruise interval
+    assert max(_toppra_vs_own_evaluation(ca, tr)) < 1e-8
+    # 1-D waypoints (one joint): the same as the same path given as one column. (TOPP-RA's own
+    # derivatives of a 1-D path broadcast to a matrix, so the column form is the reference.)
+    q = np.array([0.0, 0.3, 0.5, 0.2, 0.1])
+    one = toppra_to_trajectory(ParametrizeConstAccel(SplineInterpolator(knots[:5] * 1.5, q, bc_type="natural"),
+                                                     grid * 1.5, sd))
+    col = ParametrizeConstAccel(SplineInterpolator(knots[:5] * 1.5, q[:, None], bc_type="natural"), grid * 1.5, sd)
+    assert one.n_joints == 1
+    assert max(_toppra_vs_own_evaluation(col, one)) < 1e-8
+
+
+def test_toppra_path_that_is_not_a_spline_is_refused_clearly():
+    import toppra as ta
+    from toppra.parametrizer import ParametrizeConstAccel
+
+    out = ParametrizeConstAccel(ta.PolynomialPath(np.array([[0, 1, -0.5], [0, 0.5, 0.2]])),
+                                np.linspace(0, 1, 4), np.array([0.0, 0.5, 0.7, 0.0]))
+    with pytest.raises(TypeError, match="toppra path must be a SplineInterpolator"):
+        certify(out, Limits(velocity=1.0))

@@ -48,6 +48,35 @@ def _doc(out):
     return json.loads((out / "result.json").read_text())
 
 
+def _rendered_markdown(path: Path, links: bool = False) -> list[str]:
+    """The images of a summary.md as a CommonMark+tables renderer reads it (markdown-it-py).
+
+    Each image must be a paragraph of images at top level (not swallowed by the table, the list
+    or the paragraph above it) and name a file beside summary.md; with ``links`` every relative
+    link must name an existing file too. The file ends with one newline.
+    """
+    from markdown_it import MarkdownIt
+
+    text = path.read_text()
+    assert text.endswith("\n") and not text.endswith("\n\n\n"), repr(text[-20:])
+    blocks, images = [], []
+    for tok in MarkdownIt("commonmark").enable("table").parse(text):
+        if tok.nesting == 1:
+            blocks.append(tok.type)
+        elif tok.nesting == -1:
+            blocks.pop()
+        for child in tok.children or []:
+            if child.type == "image":
+                assert blocks == ["paragraph_open"], (blocks, child.attrs)
+                assert {c.type for c in tok.children} <= {"image", "softbreak"}, tok.content
+                images.append(child.attrs["src"])
+            elif child.type == "link_open" and links:
+                assert (path.parent / child.attrs["href"]).is_file(), child.attrs["href"]
+    for src in images:
+        assert (path.parent / src).is_file(), src
+    return images
+
+
 def test_solve_folder_validates_every_spec_before_writing_anything(tmp_path):
     src = tmp_path / "specs"
     src.mkdir()
@@ -85,6 +114,35 @@ def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
     assert "| [first](first/summary.md) | 1 | 1 | – |" in index
     assert "| [second](second/summary.md) | 1 | 0 | q2 (infeasible) |" in index
     assert not list(out.glob("*.png")) and not list((out / "first").glob("*.png"))
+    # --no-plots: no image links (to files never drawn); the index links every spec's summary
+    assert _rendered_markdown(out / "first" / "summary.md") == []
+    assert _rendered_markdown(out / "summary.md", links=True) == []
+    # a spec gone from the folder: its results stay and the index still lists them, as
+    # written by the earlier run
+    first_run = json.loads((out / ".optitraj-manifest.json").read_text())["run_id"]
+    (src / "second.yaml").unlink()
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out), "--no-plots"])
+    assert r.exit_code == 0, r.output
+    index = (out / "summary.md").read_text()
+    assert "1 of 1 specs written by this run" in index
+    assert f"| [second](second/summary.md) | 1 | 0 | q2 (infeasible) | EARLIER run `{first_run}` at " in index
+    assert _doc(out / "second")["cases"][0]["status"] == "infeasible"
+    _rendered_markdown(out / "summary.md", links=True)
+
+
+def test_solve_folder_into_a_folder_of_someone_else_refuses_before_solving(tmp_path):
+    src = tmp_path / "specs"
+    src.mkdir()
+    (src / "first.yaml").write_text(WAYPOINTS.format(name="first", case="q1"))
+    out = tmp_path / "theirs"
+    out.mkdir()
+    (out / "notes.txt").write_text("their notes")
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out)])
+    assert r.exit_code == 2, (r.output, r.exception)
+    lines = [x for x in r.output.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error:") and "--overwrite" in lines[0], r.output
+    assert "q1" not in r.output  # nothing solved
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
 
 
 def test_an_optimizer_result_that_fails_the_exact_check_is_not_certified_exit_1(tmp_path):
@@ -209,6 +267,8 @@ cases:
         assert row in md, (row, md)
         assert f"![{c['name']}]({c['name']}.png)" in md
         assert (out / f"{c['name']}.png").stat().st_size > 1000
+    # rendered: the plots are paragraphs of their own after the notes, nothing links elsewhere
+    assert _rendered_markdown(out / "summary.md") == [f"{c['name']}.png" for c in doc["cases"]]
     ok = doc["cases"][0]
     ours = ok["metrics"]["max_peak_velocity"]
     diff = 100.0 * (ours - 0.8156) / 0.8156

@@ -112,3 +112,19 @@ def test_case_merge_refuses_a_result_json_whose_cases_are_not_records(tmp_path):
         assert res.exit_code == 2, (bad, res.output)
         assert "result.json is missing or unreadable" in res.output
         assert json.loads((out / "result.json").read_text()) == bad  # nothing was written
+
+
+def test_summary_of_solve_results_shows_a_plot_only_for_cases_with_a_trajectory():
+    # summary_markdown's default images: every SolveResult that has a trajectory (a case with
+    # no trajectory, here one whose waypoints break its position limits, has no plot to show)
+    def case(name, **lim):
+        limits = {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0, **lim}
+        return ot.parse_spec({"name": "w", "cases": [{"name": name, "kind": "waypoints_min_time",
+                                                       "positions": [[0.0], [0.8], [0.2]],
+                                                       "limits": limits}]}).cases[0]
+
+    ok = ot.solve(case("ok"), "min_time_rest_chain")
+    bad = ot.solve(case("bad", position=[-0.5, 0.5]), "min_time_rest_chain")
+    assert ok.trajectory is not None and bad.trajectory is None
+    md = summary_markdown([ok, bad], "w.yaml").splitlines()
+    assert "![ok](ok.png)" in md and not any(ln.startswith("![bad]") for ln in md)
