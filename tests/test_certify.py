@@ -321,3 +321,16 @@ def test_toppra_path_that_is_not_a_spline_is_refused_clearly():
                                 np.linspace(0, 1, 4), np.array([0.0, 0.5, 0.7, 0.0]))
     with pytest.raises(TypeError, match="toppra path must be a SplineInterpolator"):
         certify(out, Limits(velocity=1.0))
+
+
+def test_ruckig_short_motion_is_converted_exactly():
+    # a fast move well under a second (the other cases last seconds)
+    tr = _ruckig([0.0, 0.1], [0.05, -0.02], [2.0, 2.0], [20.0, 20.0], [400.0, 400.0], cur_v=[0.5, 0.0])
+    assert 0.0 < tr.duration < 0.5
+    T = ruckig_to_trajectory(tr)
+    ts = np.union1d(np.linspace(0, tr.duration, 401), T.breaks)
+    ref = np.array([tr.at_time(t) for t in ts])
+    for k in range(3):
+        np.testing.assert_allclose(T.sample(ts, k), ref[:, k, :], atol=1e-9)
+    v = certify(tr, Limits(velocity=2.0, acceleration=20.0, jerk=400.0))
+    assert v.method == "exact" and v.certified and v.worst_ratio == pytest.approx(1.0, abs=1e-9)

@@ -159,7 +159,7 @@ def test_sampled_trajectory_validation_grid_shift_and_dict():
     assert s.n_joints == 2 and s.t0 == 0.0 and s.tf == 2.0 and s.duration == 2.0
     with pytest.raises(ValueError, match="3 joint names for 2 joints"):
         SampledTrajectory(t, np.c_[t, t], joint_names=("a", "b", "c"))
-    with pytest.raises(ValueError, match="rows"):
+    with pytest.raises(ValueError, match="^position has 5 rows for 21 times$"):
         SampledTrajectory(t, np.zeros((5, 2)))
     with pytest.raises(ValueError, match="shape"):
         SampledTrajectory(t, np.c_[t, t], np.zeros((21, 3)))
@@ -237,3 +237,55 @@ def test_from_ppoly_drops_zero_length_intervals_and_checks_shape():
     np.testing.assert_allclose(tr.sample(t)[:, 0], pp(t))
     with pytest.raises(TrajectoryInputError, match="shape"):
         Trajectory.from_ppoly(type("P", (), {"c": np.zeros((2, 2, 2, 2)), "x": np.arange(3.0)})())
+
+
+def test_sampled_trajectory_defaults_states_and_immutability():
+    import dataclasses
+
+    t = np.linspace(0.0, 1.0, 11)
+    pos = np.c_[t, t**2]
+    s = SampledTrajectory(t, pos)
+    # unnamed joints get the same default names as an exact trajectory's (CSV columns q_q1 ..)
+    assert s.joint_names == Trajectory([0.0, 1.0], np.zeros((1, 2, 2))).joint_names == ("q1", "q2")
+    st = s.states(t[[0, 4]])
+    assert list(st) == ["position", "velocity", "acceleration", "jerk"]
+    np.testing.assert_array_equal(st["position"], pos[[0, 4]])
+    np.testing.assert_array_equal(st["velocity"], s.sample(t[[0, 4]], 1))
+    # a checked trajectory cannot change under its certificate: frozen, arrays copied, read-only
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.t = t * 2
+    pos[0, 0] = 99.0
+    assert s.position[0, 0] == 0.0 and not s.position.flags.writeable
+
+
+def test_sampled_derivative_estimates_are_second_order_also_at_the_ends():
+    # q = t^2 on 3 (non-uniform) samples: a second-order estimate is exact, ends included
+    t = np.array([0.0, 1.0, 3.0])
+    s = SampledTrajectory(t, t**2)
+    np.testing.assert_allclose(s.velocity[:, 0], 2 * t, atol=1e-12)
+    two = SampledTrajectory([0.0, 2.0], [0.0, 4.0])  # two samples: the one slope there is
+    np.testing.assert_allclose(two.velocity[:, 0], [2.0, 2.0])
+
+
+def test_derivative_default_is_the_first():
+    tr = _random_traj(np.random.default_rng(8))
+    pp = _ppoly_of(tr)
+    t = np.linspace(tr.t0, tr.tf, 101)
+    np.testing.assert_allclose(tr.derivative().sample(t), pp.derivative(1)(t), atol=1e-9)
+
+
+def test_concatenate_three_multi_segment_trajectories():
+    from optitraj.trajectory import concatenate
+
+    rng = np.random.default_rng(9)
+    parts = [_random_traj(rng, S=S, n=2, K=K) for S, K in ((3, 4), (2, 6), (4, 3))]
+    parts[1] = parts[1].shifted(7.5)  # each part is moved to start where the last ends
+    joined = concatenate(parts)
+    assert joined.n_segments == 9 and joined.coeffs.shape[2] == 6
+    start = parts[0].t0
+    for p in parts:
+        t = np.linspace(p.t0, p.tf, 57)[1:-1]
+        for k in range(3):
+            np.testing.assert_allclose(joined.sample(t - p.t0 + start, k), p.sample(t, k), atol=1e-9)
+        start += p.duration
+    assert joined.tf == pytest.approx(start)

@@ -172,3 +172,46 @@ def test_time_scale_to_fit_is_the_exact_stretch():
     assert time_scale_to_fit(v) == pytest.approx(max(r["velocity"], r["acceleration"] ** 0.5,
                                                      r["jerk"] ** (1 / 3)))
     assert time_scale_to_fit(verify(tr, Limits(velocity=10.0))) == 1.0
+
+
+def test_roots_in_unit_are_only_roots_and_none_of_a_constant():
+    # the converse of test_roots_match_numpy: nothing but (real parts of) roots in [0, 1], and
+    # a constant or zero polynomial (a linear x: its extremes are the ends) has none
+    rng = np.random.default_rng(5)
+    c = np.vstack([rng.normal(size=(100, 6)), [[2.0, 0, 0, 0, 0, 0], [0.0] * 6, [0.5, -1.0, 0, 0, 0, 0]]])
+    ours = real_roots_in_unit(c)
+    assert ours[100].size == 0 and ours[101].size == 0
+    np.testing.assert_allclose(ours[102], [0.5])
+    for row, r in zip(c[:100], ours[:100]):
+        ref = np.roots(row[::-1])
+        assert np.all((r >= 0.0) & (r <= 1.0))
+        for x in r:
+            assert np.min(np.abs(ref.real - x)) < 1e-8
+
+
+def test_limits_are_inclusive_a_peak_exactly_on_the_limit_is_certified():
+    # q = 2t - t^2 on [0, 2]: position peaks at exactly 1 (t = 1), |velocity| at exactly 2
+    # (both ends); with no tolerance at all (rtol=0) touching a limit is not violating it
+    tr = Trajectory([0.0, 2.0], [[[0.0, 2.0, -1.0]]], ("j",))
+    v = verify(tr, Limits(position=[[-1.0, 1.0]], velocity=2.0), rtol=0.0)
+    assert v.certified and v.violations == ()
+    assert v.ratios["position"][0] == 1.0 and v.ratios["velocity"][0] == 1.0
+    over = verify(tr, Limits(position=[[-1.0, 0.999]], velocity=1.999), rtol=0.0)
+    assert {x.quantity for x in over.violations} == {"position", "velocity"}
+
+
+def test_conditions_are_met_up_to_rounding_also_where_the_target_is_zero():
+    # a rest-to-rest quintic over 0.3 s ends at velocity -2e-14 and acceleration -3e-13, not
+    # exactly 0: the check scales the error by max(1, |target|), so a zero target is met to
+    # the absolute tolerance (a relative error would be infinite)
+    tr = boundary_polynomial([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], 0.3, 5)
+    end = np.array([0.3])
+    assert tr.sample(end, 1, clip=False)[0, 0] != 0.0 and tr.sample(end, 2, clip=False)[0, 0] != 0.0
+    cond = [(0.3, 0, np.array([1.0])), (0.3, 1, np.array([0.0])), (0.3, 2, np.array([0.0]))]
+    v = verify(tr, conditions=cond)
+    assert v.certified and 0.0 < v.condition_error < 1e-9 and v.notes == ()
+    assert not verify(tr, conditions=[(0.3, 1, np.array([1e-3]))]).certified
+    # met exactly and no tolerance at all: certified, and no "not met" note
+    exact = Trajectory([0.0, 2.0], [[[0.0, 2.0, -1.0]]], ("j",))
+    e = verify(exact, conditions=[(0.0, 0, np.array([0.0])), (2.0, 1, np.array([-2.0]))], atol=0.0)
+    assert e.certified and e.condition_error == 0.0 and e.notes == ()
