@@ -40,12 +40,17 @@ def test_certify_reads_our_trajectory_json_exactly(tmp_path):
 
 def test_certify_refuses_a_json_that_is_not_our_trajectory(tmp_path):
     (tmp_path / "L.yaml").write_text("velocity: 1.0\n")
-    for i, text in enumerate(('{"a": 1}', "[1, 2", '{"type": "piecewise_polynomial", "breaks": [0, 1]}')):
+    for i, (text, why) in enumerate((('{"a": 1}', "not an optitraj trajectory"),
+                                     ("[1, 2]", "not an optitraj trajectory"),
+                                     ('"breaks"', "not an optitraj trajectory"),
+                                     ("[1, 2", "not valid JSON"),
+                                     ('{"type": "piecewise_polynomial", "breaks": [0, 1]}',
+                                      "invalid piecewise polynomial"))):
         p = tmp_path / f"t{i}.json"
         p.write_text(text)
         res = CliRunner().invoke(app, ["certify", str(p), "-l", str(tmp_path / "L.yaml")])
-        assert res.exit_code == 2, res.output
-        assert "Traceback" not in res.output and str(p) in res.output
+        assert res.exit_code == 2, (text, res.output, res.exception)
+        assert "Traceback" not in res.output and str(p) in res.output and why in res.output
 
 
 def test_finite_difference_note_names_only_checked_quantities(tmp_path):
@@ -117,3 +122,12 @@ def test_certify_routes_each_toppra_output_to_its_exact_form(grid):
     # with TOPP-RA's own evaluation inside every piece, also next to the knots
     tm = 0.5 * (b.breaks[:-1] + b.breaks[1:])
     np.testing.assert_allclose(b.sample(tm, 1), ca_(tm, 1), atol=1e-9)
+
+
+def test_csv_log_with_other_channels_reads_the_joint_columns_only(tmp_path):
+    # a robot log: optitraj's columns plus channels of its own (no q/qd/qdd/qddd prefix)
+    p = _csv(tmp_path, "t,q_a,motor_temp,qd_a,status\n0,0.0,31.5,0.0,1\n0.5,0.25,31.7,1.0,1\n1.0,1.0,31.9,2.0,0\n")
+    tr = ot.read_csv(p)
+    assert tr.joint_names == ("a",) and tr.estimated == ("acceleration", "jerk")
+    np.testing.assert_array_equal(tr.position[:, 0], [0.0, 0.25, 1.0])
+    np.testing.assert_array_equal(tr.velocity[:, 0], [0.0, 1.0, 2.0])

@@ -221,6 +221,9 @@ def test_certify_limits_file_not_utf8(tmp_path):
     ("t\n0\n1\n", "no joint columns"),
     ("t,q_a,q_a\n0,0,0\n1,1,1\n", "column 'q_a' appears more than once"),
     ("t,q_a\n0,1e308\n1e-300,-1e308\n1,0\n", "velocity contains NaN or inf"),
+    ("x,q_a\n0,0\n1,1\n", "first column must be time ('t'), got 'x'"),
+    ("t,q_a,q_b,qd_b,qd_a\n0,0,0,0,0\n1,1,1,1,1\n",
+     "columns qd_* name joints ['b', 'a'], expected ['a', 'b']"),
 ])
 def test_certify_bad_csv(tmp_path, content, message):
     _invalid("certify", _csv(tmp_path, content), "--limits", _limits(tmp_path, "velocity: 1\n"),
