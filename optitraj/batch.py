@@ -68,14 +68,13 @@ class Sweep:
 
 
 def _split_path(path: str, text: str = "") -> list:
-    tokens, pos = [], 0
+    tokens = []
     for part in path.split("."):
         m_all = list(_TOKEN.finditer(part))
         if not m_all or "".join(m.group(0) for m in m_all) != part:
             raise UserError(f"--sweep {text or path!r}: bad field path {path!r}")
         for m in m_all:
             tokens.append(m.group(1) if m.group(1) else int(m.group(2)))
-        pos += 1
     return tokens
 
 

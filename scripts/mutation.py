@@ -52,7 +52,10 @@ TARGETS: dict[str, list[str]] = {
                                   "tests/test_certify_files.py", "tests/test_hostile_input.py",
                                   "tests/test_units.py", "-k", "csv or certify or json or units"],
     # (the process-pool and Dask tests take ~40 s and exercise the executors, not batch.py)
-    "optitraj/batch.py": ["tests/test_batch.py", "-k", "not dask and not killed and not local_pool"],
+    # (+ the output-safety test of run_batch's clean-up of a killed run's temp files)
+    "optitraj/batch.py": ["tests/test_batch.py",
+                          "tests/test_output_safety.py::test_batch_removes_only_temp_files_of_dead_runs",
+                          "-k", "not dask and not killed and not local_pool"],
     "optitraj/report/writers.py": ["tests/test_cli.py", "tests/test_cli_paths.py",
                                    "tests/test_output_safety.py", "tests/test_user_messages.py",
                                    "-k", "not kill and not interrupt"],

@@ -297,3 +297,35 @@ def test_cli_batch_on_a_dask_scheduler_started_from_the_command_line(dask_cli_cl
     b = {p.name: _strip(json.loads(p.read_text())) for p in (local / "records").glob("*.json")}
     assert len(a) == 6 and a == b
     assert (out / "batch.csv").read_text().splitlines()[0] == (local / "batch.csv").read_text().splitlines()[0]
+
+
+def test_the_printed_resume_command_continues_the_batch(tmp_path):
+    import shlex
+
+    from optitraj.batch import resume_command
+
+    out = tmp_path / "out dir"  # a space: the command must quote it
+    sweeps = ["limits.velocity=0.8:1.4:2"]
+    cmd = resume_command(JOINT, out, sweeps, ["quintic"], None, 1, None)
+    assert shlex.split(cmd) == ["optitraj", "batch", str(JOINT), "-o", str(out), "--sweep", sweeps[0],
+                                "--case", "quintic", "--workers", "1", "--resume"]
+    full = resume_command(JOINT, out, [], ["a", "b"], "toppra", 2, "tcp://127.0.0.1:8786")
+    assert shlex.split(full)[5:] == ["--case", "a", "--case", "b", "--planner", "toppra",
+                                     "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786", "--resume"]
+    # run as printed (its arguments after the program name): the kept record is not re-solved
+    first = CliRunner().invoke(app, shlex.split(cmd)[1:-1])
+    assert first.exit_code == 1, first.output  # v = 0.8 is below the quintic's peak
+    rec = sorted((out / "records").glob("*.json"))
+    assert len(rec) == 2
+    rec[1].unlink()
+    stamp = _stamp(rec[0])
+    again = CliRunner().invoke(app, shlex.split(cmd)[1:])
+    assert again.exit_code == 1, again.output
+    assert _stamp(rec[0]) == stamp and rec[1].is_file()
+
+
+def test_run_batch_creates_a_new_nested_output_folder(tmp_path):
+    tasks = build_tasks(JOINT, cases=["quintic"])
+    recs = run_batch(tasks, tmp_path / "new" / "nested", LocalExecutor(1))
+    assert [r["key"] for r in recs] == [t.key for t in tasks]
+    assert (tmp_path / "new" / "nested" / "records" / f"{tasks[0].key}.json").is_file()
