@@ -68,3 +68,21 @@ def test_schema_accepts_every_bundled_problem_and_rejects_bad_ones():
     for name in ("02_unknown_field", "03_unknown_kind", "10_missing_field", "12_no_cases"):
         data = yaml.safe_load((GOLDEN / f"{name}.yaml").read_text())
         assert list(validator.iter_errors(data)), name
+
+
+def test_a_flood_of_bad_cases_says_where_checking_stopped(tmp_path):
+    # 1500 bad cases: past 1000 problems validation stops, and the last line says so (the
+    # count of problems not shown is then a lower bound)
+    cases = "".join(f"  - {{name: c{i}, kind: nope}}\n" for i in range(1500))
+    p = tmp_path / "flood.yaml"
+    p.write_text("name: flood\ncases:\n" + cases)
+    with pytest.raises(SpecError) as info:
+        load_spec(p)
+    issues = [str(i) for i in info.value.issues]
+    assert len(issues) == 101 and issues[0].startswith("cases[0].kind: unknown kind 'nope'")
+    assert issues[-1] == "<spec>: 901 more problem(s) not shown; checking stopped at cases[1001]"
+    # below the cap every problem is counted and nothing is said about stopping
+    p.write_text("name: few\ncases:\n" + "".join(f"  - {{name: c{i}, kind: nope}}\n" for i in range(150)))
+    with pytest.raises(SpecError) as info:
+        load_spec(p)
+    assert str(info.value.issues[-1]) == "<spec>: 50 more problem(s) not shown"

@@ -291,7 +291,7 @@ def _validate_case(model: type[BaseModel], item: dict, prefix: tuple,
     return None, issues
 
 
-def _finish(source: str, raw: list[tuple[tuple, str]], root) -> None:
+def _finish(source: str, raw: list[tuple[tuple, str]], root, stopped: int | None = None) -> None:
     if not raw:
         return
     issues, seen = [], set()
@@ -303,7 +303,10 @@ def _finish(source: str, raw: list[tuple[tuple, str]], root) -> None:
         issues.append(SpecIssue(format_loc(path), msg, line_of(root, path)))
     if len(issues) > MAX_ISSUES:
         more = len(issues) - MAX_ISSUES
-        issues = issues[:MAX_ISSUES] + [SpecIssue("<spec>", f"{more} more problem(s) not shown")]
+        # Why say where checking stopped: past 10 x MAX_ISSUES the rest is not validated, so
+        # the count is a lower bound
+        tail = "" if stopped is None else f"; checking stopped at cases[{stopped}]"
+        issues = issues[:MAX_ISSUES] + [SpecIssue("<spec>", f"{more} more problem(s) not shown{tail}")]
     raise SpecError(source, issues)
 
 
@@ -345,8 +348,10 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
         raw.append((("cases",), "required: a non-empty list of cases"))
         items = []
     seen: dict[str, int] = {}
+    stopped = None
     for i, item in enumerate(items):
         if len(raw) > 10 * MAX_ISSUES:
+            stopped = i
             break
         prefix = ("cases", i)
         if not isinstance(item, dict):
@@ -370,7 +375,7 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
         if case is not None:
             cases.append(case)
             warn_implausible(item, f"cases[{i}] ({case.name})", source)
-    _finish(source, raw, root)
+    _finish(source, raw, root, stopped)
     return Spec(name=name, description=data.get("description", ""),
                 reproduction=data.get("reproduction", ""), source=source, cases=tuple(cases))
 
