@@ -131,3 +131,11 @@ def test_csv_log_with_other_channels_reads_the_joint_columns_only(tmp_path):
     assert tr.joint_names == ("a",) and tr.estimated == ("acceleration", "jerk")
     np.testing.assert_array_equal(tr.position[:, 0], [0.0, 0.25, 1.0])
     np.testing.assert_array_equal(tr.velocity[:, 0], [0.0, 1.0, 2.0])
+
+
+def test_csv_blank_and_empty_rows_are_skipped(tmp_path):
+    # spreadsheet exports end with blank lines or rows of empty cells: they are not samples
+    p = _csv(tmp_path, "t,q_a\n\n0,0.0\n , \n0.5,0.25\n1.0,1.0\n,\n\n")
+    tr = ot.read_csv(p)
+    np.testing.assert_array_equal(tr.t, [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(tr.position[:, 0], [0.0, 0.25, 1.0])

@@ -212,7 +212,10 @@ def test_certify_limits_file_not_utf8(tmp_path):
 
 
 @pytest.mark.parametrize("content, message", [
-    ("t,qd_a,qdd_a\n0,0,1\n1,1,1\n", "no position columns q_<joint>"),
+    ("t,qd_a,qdd_a\n0,0,1\n1,1,1\n", "columns qd_*, qdd_* but no position columns q_<joint>"),
+    ("t,qd_a\n0,0\n1,1\n", "columns qd_* but no position columns q_<joint>"),
+    ("t,q_a\n0,0\n", "need a header and at least 2 data rows"),
+    ("t,q_a\n0,nan\n1,1\n", "NaN/inf in row 2, column 'q_a'"),
     ("caf\xe9".encode("latin-1") + b"\nt,q_a\n0,0\n1,1\n", "not UTF-8 text"),
     ("t,q_a\n0,0\n1,1\n".encode("utf-16"), "UTF-16"),
     (b"t,q_a\n0,\x00\n1,1\n", "binary data"),
