@@ -287,3 +287,17 @@ def test_batch_removes_only_temp_files_of_dead_runs(tmp_path):
     assert runner.invoke(app, [*args, "--resume"]).exit_code == 0
     assert not dead.exists() and (rec / ".keep").exists()
     assert len(list(rec.glob("*.json"))) == 1
+
+
+def test_write_results_extra_files_are_written_and_owned(tmp_path):
+    # write_results(extra_files=...): written beside result.json, listed as optitraj's own,
+    # so the next write of the folder removes it again (and leaves a user's file alone)
+    from optitraj.report.writers import write_results
+
+    spec = _spec(tmp_path / "s.yaml")
+    out = write_results([], tmp_path / "o", str(spec), extra_files={"notes.txt": "hello"})
+    assert (out / "notes.txt").read_text() == "hello"
+    assert "notes.txt" in json.loads((out / MANIFEST).read_text())["files"]
+    (out / "mine.txt").write_text("a user's file")
+    write_results([], out, str(spec))
+    assert sorted(p.name for p in out.iterdir()) == [MANIFEST, "mine.txt", "result.json", "summary.md"]
