@@ -41,7 +41,8 @@ ROOT = Path(__file__).resolve().parent.parent
 # module -> the tests aimed at it (pytest arguments; "-k" expressions allowed)
 TARGETS: dict[str, list[str]] = {
     "optitraj/verify.py": ["tests/test_verify.py", "tests/test_exact_certificate.py",
-                           "tests/test_certify.py"],
+                           "tests/test_certify.py",
+                           "tests/test_certify_files.py::test_finite_difference_note_names_only_checked_quantities"],
     "optitraj/certification.py": ["tests/test_certify.py", "tests/test_certify_files.py",
                                   "tests/test_cli.py", "tests/test_hostile_input.py",
                                   "tests/test_waypoints_min_time.py", "-k",

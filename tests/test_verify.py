@@ -215,3 +215,75 @@ def test_conditions_are_met_up_to_rounding_also_where_the_target_is_zero():
     exact = Trajectory([0.0, 2.0], [[[0.0, 2.0, -1.0]]], ("j",))
     e = verify(exact, conditions=[(0.0, 0, np.array([0.0])), (2.0, 1, np.array([-2.0]))], atol=0.0)
     assert e.certified and e.condition_error == 0.0 and e.notes == ()
+
+
+def test_violations_come_worst_first_and_max_violation_counts_every_limit():
+    tr = waypoint_polynomial([0, 4, 6, 10], [0, 0.87, 1.74, 2.27], 5)  # peak v 0.815625
+    pk = exact_peaks(tr)
+    lim = Limits(velocity=pk["velocity"][0] / 1.5, acceleration=pk["acceleration"][0] / 1.2,
+                 jerk=pk["jerk"][0] / 2.0)
+    v = verify(tr, lim)
+    assert [x.quantity for x in v.violations] == ["jerk", "velocity", "acceleration"]
+    assert [x.ratio for x in v.violations] == pytest.approx([2.0, 1.5, 1.2])
+    assert v.max_violation == pytest.approx(1.0) and v.worst_ratio == pytest.approx(2.0)
+    only_v = verify(tr, Limits(velocity=pk["velocity"][0] / 1.25))
+    assert only_v.max_violation == pytest.approx(0.25)
+
+
+def test_limits_messages_and_immutability():
+    import dataclasses
+
+    with pytest.raises(ValueError, match=r"^velocity limits: 2 values for 3 joints \(give one"):
+        Limits(velocity=[1.0, 2.0]).for_joints(3)
+    with pytest.raises(ValueError, match=r"^jerk limits must be one number or one per joint, got shape \(1, 2\)$"):
+        Limits(jerk=[[1.0, 2.0]])
+    with pytest.raises(ValueError, match="with lower < upper"):
+        Limits(position=[[1.0, 1.0]])  # an empty range
+    lim = Limits(velocity=1.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        lim.velocity = np.array([5.0])
+    v = verify(Trajectory([0.0, 1.0], [[[0.0, 1.0]]]), lim)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        v.extrema.peak = {}
+
+
+@settings(max_examples=30, deadline=None)
+@given(k=st.integers(-9, 9), seed=st.integers(0, 50))
+def test_exact_extrema_scale_with_the_trajectory(k, seed):
+    # q -> c q scales every extremum by c exactly (up to rounding), in any unit: micrometres
+    # or kilometres; the root finder's "negligible coefficient" test is relative
+    rng = np.random.default_rng(seed)
+    tr = Trajectory(np.cumsum(np.r_[0.0, rng.uniform(0.5, 2.0, 3)]), rng.normal(size=(3, 2, 6)))
+    c = 10.0 ** k
+    big = Trajectory(tr.breaks, tr.coeffs * c)
+    a, b = verify(tr).extrema, verify(big).extrema
+    for name in ("position", "velocity", "acceleration", "jerk"):
+        np.testing.assert_allclose(b.peak[name], c * a.peak[name], rtol=1e-9)
+        np.testing.assert_allclose(b.minimum[name], c * a.minimum[name], rtol=1e-9)
+        np.testing.assert_allclose(b.minimum_time[name], a.minimum_time[name], rtol=1e-9)
+
+
+def test_extremum_times_against_dense_sampling():
+    # a C2 spline (continuous up to acceleration: no one-sided values at the joins)
+    rng = np.random.default_rng(11)
+    tr = waypoint_polynomial(np.cumsum(np.r_[0.0, rng.uniform(0.5, 2.0, 4)]),
+                             rng.normal(size=(5, 3)), 5)
+    ex = verify(tr).extrema
+    t = np.union1d(np.linspace(tr.t0, tr.tf, 200_001), tr.breaks)
+    for k, name in enumerate(("position", "velocity", "acceleration")):
+        x = tr.sample(t, k)
+        np.testing.assert_allclose(ex.minimum_time[name], t[np.argmin(x, axis=0)], atol=1e-4)
+        np.testing.assert_allclose(ex.maximum_time[name], t[np.argmax(x, axis=0)], atol=1e-4)
+        np.testing.assert_allclose(ex.minimum[name], x.min(axis=0), rtol=1e-8, atol=1e-12)
+
+
+def test_continuity_at_a_join_where_the_derivatives_are_zero():
+    # two rest-to-rest quintics joined at rest: the left piece ends at v, a ~ 1e-14 (rounding),
+    # the right starts at exactly 0; the join is continuous to the absolute tolerance there
+    from optitraj.trajectory import concatenate
+
+    a = boundary_polynomial([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], 0.3, 5)
+    b = boundary_polynomial([[1.0, 0.0, 0.0]], [[0.2, 0.0, 0.0]], 0.7, 5)
+    assert a.sample(np.array([0.3]), 1, clip=False)[0, 0] != 0.0
+    v = verify(concatenate([a, b]), continuity_order=2)
+    assert v.certified and v.condition_error < 1e-9 and v.notes == ()
