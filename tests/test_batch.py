@@ -77,6 +77,13 @@ def test_set_path_and_task_expansion():
     with pytest.raises(SpecError, match="cannot set this path"):
         build_tasks(JOINT, [Sweep.parse("positions[9]=1")], cases=["quintic"])
     assert [t.params for t in build_tasks(JOINT, [], cases=["cubic"])] == [{}]
+    # any iterable of sweeps (here a one-shot generator) gives the same tasks
+    again = build_tasks(JOINT, (Sweep.parse(x) for x in ("limits.velocity=1.0,2.0",
+                                                         "limits.acceleration=3.0,4.0,5.0")),
+                        cases=["quintic", "septic"])
+    assert [t.key for t in again] == [t.key for t in tasks]
+    # a parsed sweep is a value: equal parses are equal and hashable
+    assert len({Sweep.parse("degrees=3,5"), Sweep.parse("degrees=3,5")}) == 1
 
 
 def test_records_table_and_summary_files(tmp_path):
