@@ -38,6 +38,9 @@ def test_sweep_parsing_and_validation():
     assert Sweep.parse("x=2.5:9:1").values == (2.5,)  # one value: its start
     assert Sweep.parse("x=-1:1:3").values == (-1.0, 0.0, 1.0)  # only log sweeps need > 0
     assert Sweep.parse("a.b[1].c=log:1:4:2").values == pytest.approx((1.0, 4.0))
+    assert Sweep.parse("tol=log:0.001:1:4").values == pytest.approx((0.001, 0.01, 0.1, 1.0))
+    with pytest.raises(UserError, match=r"^--sweep 'x\.\.y=1,2': bad field path 'x\.\.y'$"):
+        Sweep.parse("x..y=1,2")  # the whole option as typed, then the path
     assert Sweep.parse(" m = fast,thorough ").path == "m"
     for bad in ("limits.velocity", "x=1:2", "x=log:0:1:3", "x=log:1:0:3", "x=log:-1:1:3", "x..y=1,2",
                 "x=1:2:0", "x=log:1:2:0", "x=a:b:3", "x=1:2:3:4", "x[a]=1", "1x=2"):
