@@ -200,6 +200,8 @@ def test_certify_reads_a_csv_with_utf8_bom(tmp_path):
     ("velocity: &v [*v]\n", "recursive alias"),
     ("velocity: !!float abc\n", "is not a valid float"),
     ("velcity: 1\n", "velcity: unknown field (allowed: position, velocity, acceleration, jerk, units)"),
+    ("velocity: .nan\n", "velocity: must be a finite number (no NaN/inf)"),
+    ("acceleration: [1.0, .inf]\n", "acceleration[1]: must be a finite number (no NaN/inf)"),
 ])
 def test_certify_bad_limits_file(tmp_path, limits, message):
     _invalid("certify", _csv(tmp_path, OK_CSV), "--limits", _limits(tmp_path, limits), message=message)

@@ -80,9 +80,32 @@ def test_a_flood_of_bad_cases_says_where_checking_stopped(tmp_path):
         load_spec(p)
     issues = [str(i) for i in info.value.issues]
     assert len(issues) == 101 and issues[0].startswith("cases[0].kind: unknown kind 'nope'")
-    assert issues[-1] == "<spec>: 901 more problem(s) not shown; checking stopped at cases[1001]"
+    assert issues[-1] == "<spec>: at least 901 more problem(s) not shown (checking stopped at cases[1001])"
     # below the cap every problem is counted and nothing is said about stopping
     p.write_text("name: few\ncases:\n" + "".join(f"  - {{name: c{i}, kind: nope}}\n" for i in range(150)))
     with pytest.raises(SpecError) as info:
         load_spec(p)
     assert str(info.value.issues[-1]) == "<spec>: 50 more problem(s) not shown"
+    # the scan for NaN/inf stops there too: 1500 cases with a NaN each
+    nan = "".join(f"  - {{name: c{i}, kind: waypoints, times: [0, 1], positions: [0, .nan]}}\n"
+                  for i in range(1500))
+    p.write_text("name: nan\ncases:\n" + nan)
+    with pytest.raises(SpecError) as info:
+        load_spec(p)
+    issues = [str(i) for i in info.value.issues]
+    assert issues[0].startswith("cases[0].positions[1]: must be a finite number (no NaN/inf)")
+    assert issues[-1] == "<spec>: at least 901 more problem(s) not shown (checking stopped at cases[0])"
+
+
+def test_a_lone_surrogate_is_named_also_at_the_end_of_the_range_and_a_spec_is_immutable():
+    from optitraj.spec import parse_spec
+
+    case = {"name": "x", "kind": "waypoints", "times": [0, 1], "positions": [0, 1], "degrees": 5}
+    for ch in ("\ud800", "\udfff"):
+        with pytest.raises(SpecError) as info:
+            parse_spec({"name": f"a{ch}b", "cases": [case]})
+        assert [str(i) for i in info.value.issues] == [
+            f"name: contains U+{ord(ch):04X}, a lone surrogate that is not a character"]
+    spec = parse_spec({"name": "a", "cases": [case]})
+    with pytest.raises(ValueError, match="frozen"):
+        spec.name = "b"

@@ -305,8 +305,9 @@ def _finish(source: str, raw: list[tuple[tuple, str]], root, stopped: int | None
         more = len(issues) - MAX_ISSUES
         # Why say where checking stopped: past 10 x MAX_ISSUES the rest is not validated, so
         # the count is a lower bound
-        tail = "" if stopped is None else f"; checking stopped at cases[{stopped}]"
-        issues = issues[:MAX_ISSUES] + [SpecIssue("<spec>", f"{more} more problem(s) not shown{tail}")]
+        text = (f"{more} more problem(s) not shown" if stopped is None else
+                f"at least {more} more problem(s) not shown (checking stopped at cases[{stopped}])")
+        issues = issues[:MAX_ISSUES] + [SpecIssue("<spec>", text)]
     raise SpecError(source, issues)
 
 
