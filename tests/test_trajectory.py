@@ -254,6 +254,9 @@ def test_sampled_trajectory_defaults_states_and_immutability():
     # a checked trajectory cannot change under its certificate: frozen, arrays copied, read-only
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.t = t * 2
+    exact = Trajectory([0.0, 1.0], np.zeros((1, 2, 2)))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        exact.breaks = np.array([0.0, 2.0])
     pos[0, 0] = 99.0
     assert s.position[0, 0] == 0.0 and not s.position.flags.writeable
 
