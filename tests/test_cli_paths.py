@@ -77,6 +77,28 @@ def _rendered_markdown(path: Path, links: bool = False) -> list[str]:
     return images
 
 
+def _rendered_tables(path: Path) -> list[tuple[list[str], list[list[str]]]]:
+    """(header cells, body rows) of every table of a markdown file, as markdown-it-py reads it."""
+    from markdown_it import MarkdownIt
+
+    tables, cells, row, part = [], None, None, None
+    for tok in MarkdownIt("commonmark").enable("table").parse(path.read_text()):
+        if tok.type == "table_open":
+            cells = ([], [])
+        elif tok.type in ("thead_open", "tbody_open"):
+            part = cells[0] if tok.type == "thead_open" else cells[1]
+        elif tok.type == "tr_open":
+            row = []
+        elif tok.type == "inline" and row is not None:
+            row.append(tok.content)
+        elif tok.type == "tr_close":
+            part.append(row)
+            row = None
+        elif tok.type == "table_close":
+            tables.append((cells[0][0], cells[1]))
+    return tables
+
+
 def test_solve_folder_validates_every_spec_before_writing_anything(tmp_path):
     src = tmp_path / "specs"
     src.mkdir()
@@ -117,6 +139,10 @@ def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
     # --no-plots: no image links (to files never drawn); the index links every spec's summary
     assert _rendered_markdown(out / "first" / "summary.md") == []
     assert _rendered_markdown(out / "summary.md", links=True) == []
+    [(head, rows)] = _rendered_tables(out / "summary.md")
+    assert head == ["spec", "cases", "solved & certified", "not ok", "written by"]
+    assert [r[:4] for r in rows] == [["[first](first/summary.md)", "1", "1", "–"],
+                                     ["[second](second/summary.md)", "1", "0", "q2 (infeasible)"]]
     # a spec gone from the folder: its results stay and the index still lists them, as
     # written by the earlier run
     first_run = json.loads((out / ".optitraj-manifest.json").read_text())["run_id"]
@@ -269,6 +295,10 @@ cases:
         assert (out / f"{c['name']}.png").stat().st_size > 1000
     # rendered: the plots are paragraphs of their own after the notes, nothing links elsewhere
     assert _rendered_markdown(out / "summary.md") == [f"{c['name']}.png" for c in doc["cases"]]
+    tables = _rendered_tables(out / "summary.md")
+    assert [len(rows) for _, rows in tables] == [2, 3]  # cases; the paper's three numbers
+    assert [r[0] for r in tables[0][1]] == ["ok", "slow"] and tables[1][0][:3] == ["case", "quantity", "paper"]
+
     ok = doc["cases"][0]
     ours = ok["metrics"]["max_peak_velocity"]
     diff = 100.0 * (ours - 0.8156) / 0.8156
@@ -321,3 +351,15 @@ def test_table_number_format():
     assert fmt(None) == "–" and fmt(3) == "3" and fmt("x") == "x" and fmt(True) == "True"
     assert fmt(0.123456) == "0.1235" and fmt(1234567.0) == "1.235e+06"
     assert fmt(0.123456, 6) == "0.123456" and fmt(2.0) == "2"
+
+
+def test_results_document_is_what_result_json_holds(tmp_path):
+    import optitraj as ot
+    from optitraj.report.writers import results_document, write_results
+
+    spec = tmp_path / "w.yaml"
+    spec.write_text(WAYPOINTS.format(name="w", case="q1"))
+    results = ot.solve(ot.load_spec(spec))
+    out = write_results(results, tmp_path / "o", str(spec), plots=False)
+    doc = json.loads(json.dumps(results_document(results, str(spec)), allow_nan=False))
+    assert doc == _doc(out) and [c["name"] for c in doc["cases"]] == ["q1"]
