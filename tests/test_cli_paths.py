@@ -124,7 +124,7 @@ def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
     (src / "second.yaml").write_text(WAYPOINTS.format(name="second", case="q2")
                                      .replace("velocity: 1.0", "velocity: 0.5"))
     (src / "notes.txt").write_text("not a spec")
-    out = tmp_path / "out"
+    out = tmp_path / "results" / "out"  # a new nested folder: created with its parents
     r = runner.invoke(app, ["solve", str(src), "-o", str(out), "--no-plots"])
     assert r.exit_code == 1, r.output  # the second spec's 0.815625 peak exceeds v = 0.5
     assert sorted(p.name for p in out.iterdir()) == [".optitraj-manifest.json", "first", "second",

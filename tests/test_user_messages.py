@@ -18,6 +18,9 @@ def test_paper_difference_in_points_for_percentages_and_relative_otherwise():
     assert _paper_difference("T1_s", 0.028, 0.0697)[0] == "+149 %"
     assert _paper_difference("T1_s", 0.028, 0.02801)[1] is False
     assert _paper_difference("T1_s", 0.0, 1.0) == ("n/a", False)
+    # "above 1 %" (1 point): exactly 1 is not a difference to explain
+    assert _paper_difference("max_j_change_pct", -10.0, -9.0) == ("+1 pp", False)
+    assert _paper_difference("T1_s", 100.0, 101.0) == ("+1 %", False)
 
 
 def test_summary_links_differences_to_the_reproduction_notes():
