@@ -38,6 +38,7 @@ nav:
       - "004 lightweight arm": notebooks/004_lightweight_arm_bezier.ipynb
   - API reference: api.md
   - Architecture: architecture.md
+  - Testing and mutation testing: testing.md
 plugins:
   - search
   # the paired .ipynb are rendered; executed (figures included) when OPTITRAJ_DOCS_EXECUTE=true,

@@ -252,15 +252,16 @@ def test_limits_messages_and_immutability():
 def test_exact_extrema_scale_with_the_trajectory(k, seed):
     # q -> c q scales every extremum by c exactly (up to rounding), in any unit: micrometres
     # or kilometres; the root finder's "negligible coefficient" test is relative
+    # (rest at the waypoints: the velocity and acceleration extremes lie inside the segments)
     rng = np.random.default_rng(seed)
-    tr = Trajectory(np.cumsum(np.r_[0.0, rng.uniform(0.5, 2.0, 3)]), rng.normal(size=(3, 2, 6)))
+    tr = waypoint_polynomial(np.cumsum(np.r_[0.0, rng.uniform(0.5, 2.0, 3)]), rng.normal(size=(4, 2)), 5)
     c = 10.0 ** k
     big = Trajectory(tr.breaks, tr.coeffs * c)
     a, b = verify(tr).extrema, verify(big).extrema
     for name in ("position", "velocity", "acceleration", "jerk"):
         np.testing.assert_allclose(b.peak[name], c * a.peak[name], rtol=1e-9)
-        np.testing.assert_allclose(b.minimum[name], c * a.minimum[name], rtol=1e-9)
-        np.testing.assert_allclose(b.minimum_time[name], a.minimum_time[name], rtol=1e-9)
+        np.testing.assert_allclose(b.minimum[name], c * a.minimum[name], rtol=1e-9, atol=1e-12 * c)
+        np.testing.assert_allclose(b.maximum[name], c * a.maximum[name], rtol=1e-9, atol=1e-12 * c)
 
 
 def test_extremum_times_against_dense_sampling():
