@@ -248,3 +248,15 @@ def test_certify_and_schema_refuse_an_unwritable_output_before_work(tmp_path):
                  "--json", "/dev/null/x.json", message="--json: cannot write /dev/null/x.json")
     assert "within limits" not in r.output  # refused before checking, not after
     _invalid("schema", "-o", tmp_path, message="--out: cannot write")
+
+
+def test_limits_file_with_a_lone_surrogate_is_named_once(tmp_path):
+    # the project's message, once: not pydantic's own "unable to parse raw data" beside it
+    from optitraj.certification import load_limits
+
+    f = tmp_path / "lim.yaml"
+    f.write_text('velocity: 1\nunits: "\\ud800"\n')
+    with pytest.raises(SpecError) as info:
+        load_limits(f, 1)
+    assert [str(i) for i in info.value.issues] == [
+        "units: contains U+D800, a lone surrogate that is not a character (line 2)"]
