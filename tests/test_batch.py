@@ -38,6 +38,9 @@ def test_sweep_parsing_and_validation():
     assert Sweep.parse("x=2.5:9:1").values == (2.5,)  # one value: its start
     assert Sweep.parse("x=-1:1:3").values == (-1.0, 0.0, 1.0)  # only log sweeps need > 0
     assert Sweep.parse("a.b[1].c=log:1:4:2").values == pytest.approx((1.0, 4.0))
+    assert Sweep.parse("tol=log:0.001:1:4").values == pytest.approx((0.001, 0.01, 0.1, 1.0))
+    with pytest.raises(UserError, match=r"^--sweep 'x\.\.y=1,2': bad field path 'x\.\.y'$"):
+        Sweep.parse("x..y=1,2")  # the whole option as typed, then the path
     assert Sweep.parse(" m = fast,thorough ").path == "m"
     for bad in ("limits.velocity", "x=1:2", "x=log:0:1:3", "x=log:1:0:3", "x=log:-1:1:3", "x..y=1,2",
                 "x=1:2:0", "x=log:1:2:0", "x=a:b:3", "x=1:2:3:4", "x[a]=1", "1x=2"):
@@ -77,6 +80,13 @@ def test_set_path_and_task_expansion():
     with pytest.raises(SpecError, match="cannot set this path"):
         build_tasks(JOINT, [Sweep.parse("positions[9]=1")], cases=["quintic"])
     assert [t.params for t in build_tasks(JOINT, [], cases=["cubic"])] == [{}]
+    # any iterable of sweeps (here a one-shot generator) gives the same tasks
+    again = build_tasks(JOINT, (Sweep.parse(x) for x in ("limits.velocity=1.0,2.0",
+                                                         "limits.acceleration=3.0,4.0,5.0")),
+                        cases=["quintic", "septic"])
+    assert [t.key for t in again] == [t.key for t in tasks]
+    # a parsed sweep is a value: equal parses are equal and hashable
+    assert len({Sweep.parse("degrees=3,5"), Sweep.parse("degrees=3,5")}) == 1
 
 
 def test_records_table_and_summary_files(tmp_path):
@@ -311,3 +321,35 @@ def test_cli_scheduler_address_with_nothing_listening_fails_at_once_with_exit_2(
     assert "--scheduler: cannot connect (" in r.output and "refused" in r.output.lower()
     assert "Traceback" not in r.output
     assert not (tmp_path / "x" / "records").exists()  # nothing written
+
+
+def test_the_printed_resume_command_continues_the_batch(tmp_path):
+    import shlex
+
+    from optitraj.batch import resume_command
+
+    out = tmp_path / "out dir"  # a space: the command must quote it
+    sweeps = ["limits.velocity=0.8:1.4:2"]
+    cmd = resume_command(JOINT, out, sweeps, ["quintic"], None, 1, None)
+    assert shlex.split(cmd) == ["optitraj", "batch", str(JOINT), "-o", str(out), "--sweep", sweeps[0],
+                                "--case", "quintic", "--workers", "1", "--resume"]
+    full = resume_command(JOINT, out, [], ["a", "b"], "toppra", 2, "tcp://127.0.0.1:8786")
+    assert shlex.split(full)[5:] == ["--case", "a", "--case", "b", "--planner", "toppra",
+                                     "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786", "--resume"]
+    # run as printed (its arguments after the program name): the kept record is not re-solved
+    first = CliRunner().invoke(app, shlex.split(cmd)[1:-1])
+    assert first.exit_code == 1, first.output  # v = 0.8 is below the quintic's peak
+    rec = sorted((out / "records").glob("*.json"))
+    assert len(rec) == 2
+    rec[1].unlink()
+    stamp = _stamp(rec[0])
+    again = CliRunner().invoke(app, shlex.split(cmd)[1:])
+    assert again.exit_code == 1, again.output
+    assert _stamp(rec[0]) == stamp and rec[1].is_file()
+
+
+def test_run_batch_creates_a_new_nested_output_folder(tmp_path):
+    tasks = build_tasks(JOINT, cases=["quintic"])
+    recs = run_batch(tasks, tmp_path / "new" / "nested", LocalExecutor(1))
+    assert [r["key"] for r in recs] == [t.key for t in tasks]
+    assert (tmp_path / "new" / "nested" / "records" / f"{tasks[0].key}.json").is_file()

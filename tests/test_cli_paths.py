@@ -48,6 +48,57 @@ def _doc(out):
     return json.loads((out / "result.json").read_text())
 
 
+def _rendered_markdown(path: Path, links: bool = False) -> list[str]:
+    """The images of a summary.md as a CommonMark+tables renderer reads it (markdown-it-py).
+
+    Each image must be a paragraph of images at top level (not swallowed by the table, the list
+    or the paragraph above it) and name a file beside summary.md; with ``links`` every relative
+    link must name an existing file too. The file ends with one newline.
+    """
+    from markdown_it import MarkdownIt
+
+    text = path.read_text()
+    assert text.endswith("\n") and not text.endswith("\n\n\n"), repr(text[-20:])
+    blocks, images = [], []
+    for tok in MarkdownIt("commonmark").enable("table").parse(text):
+        if tok.nesting == 1:
+            blocks.append(tok.type)
+        elif tok.nesting == -1:
+            blocks.pop()
+        for child in tok.children or []:
+            if child.type == "image":
+                assert blocks == ["paragraph_open"], (blocks, child.attrs)
+                assert {c.type for c in tok.children} <= {"image", "softbreak"}, tok.content
+                images.append(child.attrs["src"])
+            elif child.type == "link_open" and links:
+                assert (path.parent / child.attrs["href"]).is_file(), child.attrs["href"]
+    for src in images:
+        assert (path.parent / src).is_file(), src
+    return images
+
+
+def _rendered_tables(path: Path) -> list[tuple[list[str], list[list[str]]]]:
+    """(header cells, body rows) of every table of a markdown file, as markdown-it-py reads it."""
+    from markdown_it import MarkdownIt
+
+    tables, cells, row, part = [], None, None, None
+    for tok in MarkdownIt("commonmark").enable("table").parse(path.read_text()):
+        if tok.type == "table_open":
+            cells = ([], [])
+        elif tok.type in ("thead_open", "tbody_open"):
+            part = cells[0] if tok.type == "thead_open" else cells[1]
+        elif tok.type == "tr_open":
+            row = []
+        elif tok.type == "inline" and row is not None:
+            row.append(tok.content)
+        elif tok.type == "tr_close":
+            part.append(row)
+            row = None
+        elif tok.type == "table_close":
+            tables.append((cells[0][0], cells[1]))
+    return tables
+
+
 def test_solve_folder_validates_every_spec_before_writing_anything(tmp_path):
     src = tmp_path / "specs"
     src.mkdir()
@@ -73,7 +124,7 @@ def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
     (src / "second.yaml").write_text(WAYPOINTS.format(name="second", case="q2")
                                      .replace("velocity: 1.0", "velocity: 0.5"))
     (src / "notes.txt").write_text("not a spec")
-    out = tmp_path / "out"
+    out = tmp_path / "results" / "out"  # a new nested folder: created with its parents
     r = runner.invoke(app, ["solve", str(src), "-o", str(out), "--no-plots"])
     assert r.exit_code == 1, r.output  # the second spec's 0.815625 peak exceeds v = 0.5
     assert sorted(p.name for p in out.iterdir()) == [".optitraj-manifest.json", "first", "second",
@@ -85,6 +136,39 @@ def test_solve_folder_writes_one_folder_per_spec_and_an_index(tmp_path):
     assert "| [first](first/summary.md) | 1 | 1 | – |" in index
     assert "| [second](second/summary.md) | 1 | 0 | q2 (infeasible) |" in index
     assert not list(out.glob("*.png")) and not list((out / "first").glob("*.png"))
+    # --no-plots: no image links (to files never drawn); the index links every spec's summary
+    assert _rendered_markdown(out / "first" / "summary.md") == []
+    assert _rendered_markdown(out / "summary.md", links=True) == []
+    [(head, rows)] = _rendered_tables(out / "summary.md")
+    assert head == ["spec", "cases", "solved & certified", "not ok", "written by"]
+    assert [r[:4] for r in rows] == [["[first](first/summary.md)", "1", "1", "–"],
+                                     ["[second](second/summary.md)", "1", "0", "q2 (infeasible)"]]
+    # a spec gone from the folder: its results stay and the index still lists them, as
+    # written by the earlier run
+    first_run = json.loads((out / ".optitraj-manifest.json").read_text())["run_id"]
+    (src / "second.yaml").unlink()
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out), "--no-plots"])
+    assert r.exit_code == 0, r.output
+    index = (out / "summary.md").read_text()
+    assert "1 of 1 specs written by this run" in index
+    assert f"| [second](second/summary.md) | 1 | 0 | q2 (infeasible) | EARLIER run `{first_run}` at " in index
+    assert _doc(out / "second")["cases"][0]["status"] == "infeasible"
+    _rendered_markdown(out / "summary.md", links=True)
+
+
+def test_solve_folder_into_a_folder_of_someone_else_refuses_before_solving(tmp_path):
+    src = tmp_path / "specs"
+    src.mkdir()
+    (src / "first.yaml").write_text(WAYPOINTS.format(name="first", case="q1"))
+    out = tmp_path / "theirs"
+    out.mkdir()
+    (out / "notes.txt").write_text("their notes")
+    r = runner.invoke(app, ["solve", str(src), "-o", str(out)])
+    assert r.exit_code == 2, (r.output, r.exception)
+    lines = [x for x in r.output.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error:") and "--overwrite" in lines[0], r.output
+    assert "q1" not in r.output  # nothing solved
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
 
 
 def test_an_optimizer_result_that_fails_the_exact_check_is_not_certified_exit_1(tmp_path):
@@ -209,6 +293,12 @@ cases:
         assert row in md, (row, md)
         assert f"![{c['name']}]({c['name']}.png)" in md
         assert (out / f"{c['name']}.png").stat().st_size > 1000
+    # rendered: the plots are paragraphs of their own after the notes, nothing links elsewhere
+    assert _rendered_markdown(out / "summary.md") == [f"{c['name']}.png" for c in doc["cases"]]
+    tables = _rendered_tables(out / "summary.md")
+    assert [len(rows) for _, rows in tables] == [2, 3]  # cases; the paper's three numbers
+    assert [r[0] for r in tables[0][1]] == ["ok", "slow"] and tables[1][0][:3] == ["case", "quantity", "paper"]
+
     ok = doc["cases"][0]
     ours = ok["metrics"]["max_peak_velocity"]
     diff = 100.0 * (ours - 0.8156) / 0.8156
@@ -261,3 +351,15 @@ def test_table_number_format():
     assert fmt(None) == "–" and fmt(3) == "3" and fmt("x") == "x" and fmt(True) == "True"
     assert fmt(0.123456) == "0.1235" and fmt(1234567.0) == "1.235e+06"
     assert fmt(0.123456, 6) == "0.123456" and fmt(2.0) == "2"
+
+
+def test_results_document_is_what_result_json_holds(tmp_path):
+    import optitraj as ot
+    from optitraj.report.writers import results_document, write_results
+
+    spec = tmp_path / "w.yaml"
+    spec.write_text(WAYPOINTS.format(name="w", case="q1"))
+    results = ot.solve(ot.load_spec(spec))
+    out = write_results(results, tmp_path / "o", str(spec), plots=False)
+    doc = json.loads(json.dumps(results_document(results, str(spec)), allow_nan=False))
+    assert doc == _doc(out) and [c["name"] for c in doc["cases"]] == ["q1"]

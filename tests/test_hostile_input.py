@@ -200,6 +200,8 @@ def test_certify_reads_a_csv_with_utf8_bom(tmp_path):
     ("velocity: &v [*v]\n", "recursive alias"),
     ("velocity: !!float abc\n", "is not a valid float"),
     ("velcity: 1\n", "velcity: unknown field (allowed: position, velocity, acceleration, jerk, units)"),
+    ("velocity: .nan\n", "velocity: must be a finite number (no NaN/inf)"),
+    ("acceleration: [1.0, .inf]\n", "acceleration[1]: must be a finite number (no NaN/inf)"),
 ])
 def test_certify_bad_limits_file(tmp_path, limits, message):
     _invalid("certify", _csv(tmp_path, OK_CSV), "--limits", _limits(tmp_path, limits), message=message)
@@ -212,7 +214,10 @@ def test_certify_limits_file_not_utf8(tmp_path):
 
 
 @pytest.mark.parametrize("content, message", [
-    ("t,qd_a,qdd_a\n0,0,1\n1,1,1\n", "no position columns q_<joint>"),
+    ("t,qd_a,qdd_a\n0,0,1\n1,1,1\n", "columns qd_*, qdd_* but no position columns q_<joint>"),
+    ("t,qd_a\n0,0\n1,1\n", "columns qd_* but no position columns q_<joint>"),
+    ("t,q_a\n0,0\n", "need a header and at least 2 data rows"),
+    ("t,q_a\n0,nan\n1,1\n", "NaN/inf in row 2, column 'q_a'"),
     ("caf\xe9".encode("latin-1") + b"\nt,q_a\n0,0\n1,1\n", "not UTF-8 text"),
     ("t,q_a\n0,0\n1,1\n".encode("utf-16"), "UTF-16"),
     (b"t,q_a\n0,\x00\n1,1\n", "binary data"),
@@ -221,6 +226,9 @@ def test_certify_limits_file_not_utf8(tmp_path):
     ("t\n0\n1\n", "no joint columns"),
     ("t,q_a,q_a\n0,0,0\n1,1,1\n", "column 'q_a' appears more than once"),
     ("t,q_a\n0,1e308\n1e-300,-1e308\n1,0\n", "velocity contains NaN or inf"),
+    ("x,q_a\n0,0\n1,1\n", "first column must be time ('t'), got 'x'"),
+    ("t,q_a,q_b,qd_b,qd_a\n0,0,0,0,0\n1,1,1,1,1\n",
+     "columns qd_* name joints ['b', 'a'], expected ['a', 'b']"),
 ])
 def test_certify_bad_csv(tmp_path, content, message):
     _invalid("certify", _csv(tmp_path, content), "--limits", _limits(tmp_path, "velocity: 1\n"),
@@ -240,3 +248,15 @@ def test_certify_and_schema_refuse_an_unwritable_output_before_work(tmp_path):
                  "--json", "/dev/null/x.json", message="--json: cannot write /dev/null/x.json")
     assert "within limits" not in r.output  # refused before checking, not after
     _invalid("schema", "-o", tmp_path, message="--out: cannot write")
+
+
+def test_limits_file_with_a_lone_surrogate_is_named_once(tmp_path):
+    # the project's message, once: not pydantic's own "unable to parse raw data" beside it
+    from optitraj.certification import load_limits
+
+    f = tmp_path / "lim.yaml"
+    f.write_text('velocity: 1\nunits: "\\ud800"\n')
+    with pytest.raises(SpecError) as info:
+        load_limits(f, 1)
+    assert [str(i) for i in info.value.issues] == [
+        "units: contains U+D800, a lone surrogate that is not a character (line 2)"]
