@@ -288,3 +288,44 @@ def test_continuity_at_a_join_where_the_derivatives_are_zero():
     assert a.sample(np.array([0.3]), 1, clip=False)[0, 0] != 0.0
     v = verify(concatenate([a, b]), continuity_order=2)
     assert v.certified and v.condition_error < 1e-9 and v.notes == ()
+
+
+def test_sampled_checks_join_the_certificate_without_claiming_exactness():
+    # a limit the exact check cannot see (e.g. torque), checked on samples: its excess must
+    # decide `certified`, appear as a violation with the sample's joint/time/value, raise the
+    # worst ratio, and be said to be sampled (never "exact") in the notes and the JSON
+    from optitraj.verify import SampledCheck, with_sampled
+
+    traj = Trajectory([0.0, 1.0], np.array([[[0.0, 0.5, 0.0, 0.0]], [[0.0, -0.4, 0.0, 0.0]]]).reshape(1, 2, 4),
+                         ("a", "b"))
+    ver = verify(traj, Limits(velocity=np.array([1.0, 1.0])))
+    assert ver.certified and ver.worst_ratio == pytest.approx(0.5)
+    ok = SampledCheck("torque", "N m", 1e-3, 1001, np.array([3.0, 1.0]), np.array([0.2, 0.7]),
+                      np.array([4.0, 2.0]), np.array([0.75, 0.5]))
+    bad = SampledCheck("torque", "N m", 1e-3, 1001, np.array([3.0, 2.5]), np.array([0.2, 0.7]),
+                       np.array([4.0, 2.0]), np.array([0.75, 1.25]))
+    assert with_sampled(ver, []) is ver
+    good = with_sampled(ver, [ok], ("a", "b"))
+    assert good.certified and good.method == ver.method and good.violations == ()
+    assert good.worst_ratio == pytest.approx(0.75) and good.max_violation == 0.0
+    np.testing.assert_array_equal(good.ratios["torque"], [0.75, 0.5])
+    np.testing.assert_array_equal(good.ratios["velocity"], ver.ratios["velocity"])
+    assert good.notes[-1] == ("torque checked by sampling (1001 samples, every 0.001 s at most; not a proof "
+                              "between samples), worst ratio 0.75; the other limits exactly")
+    out = with_sampled(ver, [bad], ("a", "b"))
+    assert not out.certified and out.worst_ratio == pytest.approx(1.25)
+    assert out.max_violation == pytest.approx(0.25)
+    (v,) = out.violations
+    assert (v.quantity, v.joint, v.time, v.value, v.limit, v.ratio) == ("torque", "b", 0.7, 2.5, 2.0, 1.25)
+    d = out.to_dict()
+    assert d["certified"] is False and d["sampled"] == [{
+        "quantity": "torque", "unit": "N m", "method": "sampled", "resolution_s": 1e-3, "samples": 1001,
+        "worst_ratio": 1.25, "peaks": [3.0, 2.5], "peak_times": [0.2, 0.7], "limits": [4.0, 2.0],
+        "ratios": [0.75, 1.25]}]
+    # the worst violation comes first; the exact part's own violations are kept
+    fast = verify(traj, Limits(velocity=np.array([0.45, 1.0])))
+    both = with_sampled(fast, [bad], ("a", "b"))
+    assert [x.quantity for x in both.violations] == ["torque", "velocity"] and not both.certified
+    assert with_sampled(ver, [bad]).violations[0].joint == "q2"  # no names given: q1, q2, ...
+    kept = with_sampled(fast, [ok], ("a", "b"))  # a passing sampled check keeps the exact part's verdict
+    assert not kept.certified and [(x.quantity, x.joint) for x in kept.violations] == [("velocity", "a")]
