@@ -36,7 +36,7 @@ from ...curves.polynomial import _normalized_inverse, min_time_rest_to_rest
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits, verify
-from .polish import polish_states
+from .polish import control_maps, polish_states
 
 BACKOFF = 1e-7  # relative, position rows and knot bounds: solver tolerances never cross a limit
 # relative, rate rows: their slack is in units of L T^k (small for short pieces) while IPOPT's
@@ -139,9 +139,9 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
     # falls back to the full program if they bind (measured: 15 % less time per iteration)
     orders = [0] if has_pos and not fast else []
     orders += [1, 2] + ([3] if has_jerk else [])
-    # Why drop the end control points for k <= m: they are knot states, bounded as variables
-    # (interior knots) or checked as data (precheck), so the rows would be duplicates.
-    maps = {k: ca.DM(bernstein_matrix(degree, k, S, ends=k > m) @ Minv) for k in orders}
+    # (the end control points for k <= m are dropped there: they are knot states, bounded as
+    # variables (interior knots) or checked as data (precheck), so the rows would be duplicates)
+    maps = {k: ca.DM(C) for k, C in control_maps(degree, S, orders).items()}
     G3 = ca.DM(Minv.T @ _gram(degree, 3) @ Minv)
     g, kinds, joints, signs = [], [], [], []
     Lp = ca.SX.sym("L", 3, n)

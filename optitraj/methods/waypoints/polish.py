@@ -26,13 +26,20 @@ from ...curves.polynomial import _normalized_inverse
 from ...verify import Limits
 
 
-def _local_rows(degree: int, S: int, orders: list[int]) -> tuple[np.ndarray, np.ndarray]:
-    """Stacked control-point maps of one piece (rows x (2m+2) normalized boundary data) and
-    the derivative order of every row."""
+def control_maps(degree: int, S: int, orders: list[int]) -> dict[int, np.ndarray]:
+    """Per derivative order k, the control points of one piece's k-th derivative on S
+    sub-intervals as a matrix acting on its normalized boundary data (2m+2 values). The end
+    points are dropped for k <= m: they are knot states, bounded as variables or checked as data.
+    Shared by the NLP of :mod:`.bernstein` and the LP here, so both impose the same rows."""
     m = (degree - 1) // 2
     Minv = _normalized_inverse(degree)
-    blocks = [bernstein_matrix(degree, k, S, ends=k > m) @ Minv for k in orders]
-    return np.vstack(blocks), np.concatenate([np.full(b.shape[0], k) for b, k in zip(blocks, orders)])
+    return {k: bernstein_matrix(degree, k, S, ends=k > m) @ Minv for k in orders}
+
+
+def _local_rows(degree: int, S: int, orders: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked control-point maps of one piece and the derivative order of every row."""
+    maps = control_maps(degree, S, orders)
+    return np.vstack([maps[k] for k in orders]), np.concatenate([np.full(maps[k].shape[0], k) for k in orders])
 
 
 def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, lim: Limits, degree: int,
