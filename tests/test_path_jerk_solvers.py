@@ -14,8 +14,8 @@ from scipy.interpolate import PPoly
 
 import optitraj
 from optitraj.methods.path_timing import jerk as jerk_mod
-from optitraj.methods.path_timing.jerk import _piece_function
 from optitraj.methods.path_timing.jerk_fatrop import StageSolver
+from optitraj.methods.path_timing.jerk_rows import _piece_function
 from optitraj.spec.loader import parse_spec
 
 Q = [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]]

@@ -213,6 +213,10 @@ class PathMinTimeCase(CaseBase):
         "excess; default 1 when the path is at rest at both ends (then an exact time stretch repairs any excess left), else 2.")
     jerk_nlp_solver: Literal["fatrop", "ipopt"] = Field(
         "fatrop", description="Jerk-limited law: NLP solver (fatrop, stage-structured; falls back to IPOPT if it fails).")
+    jerk_constraints: Literal["collocation", "bernstein"] = Field(
+        "collocation", description="Jerk-limited law: limits at collocation points, then exact back-off and slow-down "
+        "(faster), or on the Bernstein coefficients of each time piece (by construction, one solve; "
+        "conservative on short paths).")
     method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
         None, description="Planner for this case (default path_topp).")
     baselines: list[Literal["toppra_path_min_time"]] = Field(

@@ -44,6 +44,7 @@ from ...verify import Limits
 from .cases import GeometricPath
 from .dynamics import piece_torque_peaks
 from .exact import compose, piece_peaks, stretch
+from .jerk_rows import TAU, TAU_SPEED, TAU_STATE, _rows_function, row_counts
 from .topp import backoff, const_accel_law
 
 PRINT = 0  # IPOPT print level (debugging)
@@ -57,66 +58,15 @@ EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
 # whose excess between collocation points was no smaller).
 FATROP_OPTS: dict = {"fatrop.max_iter": 600, "fatrop.tolerance": 1e-4, "fatrop.mu_init": 1e-2}
 FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.bound_frac": 1e-8}
+BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _round)
 BACKEND = "fatrop"  # NLP solver of the jerk law (see .jerk_fatrop for why)
-# collocation points (fractions of a piece). Why 5 points and 3 pieces per path piece: on one
-# 10-waypoint 7-joint path, (pieces, points) = (3, 5) gave a certified 7.44 s in 3.6 s of solve,
-# (2, 5) 7.85 s in 5.1 s, (2, 7) 7.57 s in 4.6 s, (4, 5) 7.44 s in 19 s (IPOPT needed 43 to
-# 452 iterations: its iteration count, not the problem size, sets the time)
-TAU = tuple(np.linspace(0.0, 1.0, 5))
-# Why fewer rows than points: v, a (and torque) at a piece's end are those at the next piece's
-# start (s, s', s'' are continuous), and s' >= 0 at both ends is a variable bound: duplicated
-# rows are degenerate for an interior-point method and cost evaluations. The last node's v, a
-# are data (end speed given, s'' = 0), checked by the certificate like everything else.
-TAU_STATE = TAU[:-1]  # points of the v, a, torque rows; the jerk rows use every point
-TAU_SPEED = TAU[1:-1]  # points of the s' >= 0 rows
-
-
-def _piece_function(n: int, D: int = 4, dyn=None):
-    """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
-
-    ``D``: number of coefficients of a path piece (degree + 1; 4 for the cubic splines).
-    ``dyn``: a dynamic model (:class:`optitraj.robots.rne.DHDynamics`); then the joint torques
-    at the collocation points follow (RNE on the symbols).
-    """
-    import casadi as ca
-
-    h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
-    c = ca.SX.sym("c", n, D)  # ascending coefficients of p_k in (s - knot)
-
-    def dp(sg, order):  # d^order p_k / ds^order at sg = s - knot
-        out = ca.SX.zeros(n, 1)
-        for m in range(order, D):
-            fac = float(np.prod(np.arange(m - order + 1, m + 1)))
-            out += fac * c[:, m] * sg ** (m - order)
-        return out
-
-    vel, acc, jrk, sdv, trq = [], [], [], [], []
-    for th in TAU:
-        t = th * h
-        s = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
-        sd = v0 + a0 * t + j * t**2 / 2
-        sdd = a0 + j * t
-        sg = s - kn
-        p1, p2, p3 = dp(sg, 1), dp(sg, 2), dp(sg, 3)
-        qd, qdd = p1 * sd, p1 * sdd + p2 * sd**2
-        jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
-        if th in TAU_STATE:
-            vel.append(qd)
-            acc.append(qdd)
-            if dyn is not None:
-                from ...robots.rne import rne_symbolic
-
-                trq.append(rne_symbolic(dyn, dp(sg, 0), qd, qdd))
-        if th in TAU_SPEED:
-            sdv.append(sd)
-    out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
-    return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
 
 
 _SOLVERS: dict = {}
 
 
-def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: str = "ipopt"):
+def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: str = "ipopt",
+            rows: str = "collocation"):
     """The NLP solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
     ``backend``: ``"fatrop"`` (:class:`.jerk_fatrop.StageSolver`, the default of
@@ -128,7 +78,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
 
     key = (n, P, TAU, TAU_STATE, TAU_SPEED, PRINT, tuple(sorted(EXTRA.items())), warm, D,
            tuple(sorted(FATROP_OPTS.items())), tuple(sorted(FATROP_WARM.items())),
-           None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend)
+           None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows)
     if key in _SOLVERS:
         return _SOLVERS[key]
     if len(_SOLVERS) >= 16:
@@ -139,7 +89,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
         opts = {"expand": True, "print_time": False, "fatrop.print_level": PRINT,
                 **FATROP_OPTS, **(FATROP_WARM if warm else {}),
                 **{k: v for k, v in EXTRA.items() if not k.startswith("ipopt.")}}
-        _SOLVERS[key] = StageSolver(_piece_function(n, D, dyn), n, P, D, opts)
+        _SOLVERS[key] = StageSolver(_rows_function(n, D, dyn, rows), n, P, D, opts)
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
     S = ca.MX.sym("s", P + 1)
@@ -149,7 +99,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     par = ca.MX.sym("p", D * n * P + P)  # path coefficients (n x DP, column-major), knots
     cs = ca.reshape(par[: D * n * P], n, D * P)
     kn = par[D * n * P:]
-    cols = _piece_function(n, D, dyn).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    cols = _rows_function(n, D, dyn, rows).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
     # exact integration of the cubic s(t) across each piece
     dyn = ca.vertcat(
         S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
@@ -190,7 +140,7 @@ def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
 def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
                names: tuple[str, ...] = (), torque=None,
-               backend: str | None = None) -> tuple[Trajectory | None, dict]:
+               backend: str | None = None, rows: str = "collocation") -> tuple[Trajectory | None, dict]:
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law.
 
     ``torque``: optional ``(model, tmax, resolution_s)``: |tau| <= tmax at the collocation
@@ -199,6 +149,11 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     kept only if the slowed law still passes the torque check (gravity does not scale).
     ``backend``: ``"fatrop"`` or ``"ipopt"`` (default :data:`BACKEND`); a fatrop failure is
     retried with IPOPT from the same point (``info["fallback"]``).
+    ``rows``: ``"collocation"`` (limits at collocation points, then back-off re-solves and the
+    exact slow-down) or ``"bernstein"`` (velocity, acceleration and jerk bounded on the
+    Bernstein coefficients of each piece: by construction, one solve). A collocation result
+    that is still not certified and cannot be slowed down (a moving end) gets one Bernstein
+    solve from it (``info["bernstein_rescue"]``), kept only if it certifies.
     """
 
     t0 = time.perf_counter()
@@ -211,7 +166,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     tb = time.perf_counter()
     dyn = None if torque is None else torque[0]
     backend = BACKEND if backend is None else backend
-    _solver(n, P, D=D, dyn=dyn, backend=backend)
+    _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows)
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg]])
@@ -235,64 +190,18 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     # per piece and joint factor on each limit (v, a, j): a violation is backed off where it is
     nq = 3 if torque is None else 4
     factors = [np.ones((P, n)) for _ in range(nq)]
-    info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build}
-    traj = None
-    T, Ts, Tv = len(TAU), len(TAU_STATE), len(TAU_SPEED)
-    ratios, mult = None, None
+    info: dict = {"pieces": P, "rounds": 0, "ipopt_iterations": 0, "build_s": info_build,
+                  "rows": rows}
     lims = (lim.velocity, lim.acceleration, lim.jerk) + (() if torque is None else (torque[1],))
-    for rnd in range(resolves + 1):
+    ctx = _Ctx(n, P, D, dyn, par, lbx, ubx, lims, torque, path, seg, names)
+    traj, ratios = None, None
+    state = {"backend": backend, "mult": None}
+    for rnd in range(resolves + 1 if rows == "collocation" else 1):
         info["rounds"] = rnd + 1
-        b = [lims[q][None, :] * factors[q] for q in range(nq)]  # (P, n)
-        kin = np.hstack([np.tile(b[q], (1, T if q == 2 else Ts)) for q in range(3)])
-        tq = [np.tile(b[3], (1, Ts))] if torque is not None else []
-        hi = np.hstack([kin, np.full((P, Tv), inf)] + tq)
-        lo = np.hstack([-kin, np.zeros((P, Tv))] + [-x for x in tq])
-        lbg = np.concatenate([np.zeros(3 * P), lo.ravel()])
-        ubg = np.concatenate([np.zeros(3 * P), hi.ravel()])
-        ts = time.perf_counter()
-        sol, st = _run(backend, rnd, mult, n, P, D, dyn,
-                       dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
-        if backend == "fatrop" and not st.get("success", False):
-            # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
-            # restoration phase recovers; the answer is certified the same way either way
-            info.setdefault("fallback", []).append(f"round {rnd + 1}: fatrop {st.get('return_status')}")
-            backend = "ipopt"
-            sol, st = _run(backend, 0, None, n, P, D, dyn,
-                           dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
-        mult = (sol["lam_x"], sol["lam_g"])
-        info.setdefault("solve_s", []).append(time.perf_counter() - ts)
-        info["ipopt_iterations"] += int(st.get("iter_count", 0))
-        info["ipopt_status"] = st.get("return_status", "")
-        info["nlp_solver"] = backend
-        if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+        res = _round(ctx, rows, rnd, xk, factors, state, info)
+        if res is None:
             break
-        xk = np.asarray(sol["x"]).ravel()
-        if backend == "fatrop":
-            # Why: fatrop meets the node equations and pinned states to its tolerance only
-            # (~1e-6); the nearest exactly continuous law for the same durations is one
-            # sparse linear solve, and the exact peaks below see the repaired law
-            try:
-                xk, dz = exact_law(xk, P, lbx, ubx)
-            except ValueError as e:
-                info.setdefault("fallback", []).append(f"round {rnd + 1}: {e}")
-                backend = "ipopt"
-                sol, st = _run(backend, 0, None, n, P, D, dyn,
-                               dict(x0=xk, p=par, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
-                info["nlp_solver"] = backend
-                if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
-                    break
-                xk = np.asarray(sol["x"]).ravel()
-            else:
-                info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
-        traj, s_law = _law_to_trajectory(xk, P, path, seg, names)
-
-        info["s_law"] = s_law
-        pk = piece_peaks(traj, 3)
-        if torque is not None:
-            pk.append(piece_torque_peaks(torque[0], traj, torque[2]))
-        ratios = [pk[q] / lims[q][None, :] for q in range(nq)]  # (P, n)
-        info["worst_ratio"] = float(max(r.max() for r in ratios))
-        info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
+        xk, traj, ratios = res
         if info["worst_ratio"] <= 1 + 1e-9:
             break
         factors = [f * backoff(r) for f, r in zip(factors, ratios)]
@@ -310,21 +219,117 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
             info.update(s_law=(breaks, law), time_stretch=float(lam))
         else:  # a torque excess the slow-down does not remove: reported, not hidden
             info["stretch_refused"] = f"torque ratio {tr:.6g} after the slow-down"
+    if (traj is not None and rows == "collocation" and info["worst_ratio"] > 1 + 1e-9
+            and "time_stretch" not in info):
+        # Why: with a moving end the slow-down would change the end speeds, and the back-off
+        # re-solves can leave an excess between collocation points (measured on paper 004's
+        # Bezier replanning: 4 of 20 plans). Bernstein rows hold by construction; the solve
+        # starts from the collocation law with the solver's first-solve settings and the
+        # limits as given (factors reset; torque keeps its back-off). Why not the warm
+        # settings of the re-solves: on two of those plans they gave 1.575 s / 1.397 s against
+        # 1.188 s / 1.484 s from the first-solve settings -- no winner; these are the default.
+        saved = (traj, dict(info))
+        rf = [np.ones((P, n)) for _ in range(3)] + factors[3:]
+        res = _round(ctx, "bernstein", 0, xk, rf, state, info)
+        if res is not None and info["worst_ratio"] <= 1 + 1e-9:
+            traj = res[1]
+            info["bernstein_rescue"] = "certified"
+        else:
+            worst = info.get("worst_ratio")
+            traj, info = saved
+            info["bernstein_rescue"] = ("failed" if res is None else
+                                        f"not certified either (worst ratio {worst:.6g})")
     info["compute_s"] = time.perf_counter() - t0
     info["backoff"] = {k: float(f.min()) for k, f in zip(("velocity", "acceleration", "jerk", "torque"), factors)}
     return traj, info
 
 
-def _run(backend: str, rnd: int, mult, n: int, P: int, D: int, dyn, args: dict):
-    """One NLP solve: (solution dict, stats). IPOPT re-solves start from the multipliers."""
-    if backend == "ipopt" and rnd > 0 and mult is not None and mult[0] is not None:
-        solver = _solver(n, P, warm=True, D=D, dyn=dyn)
+class _Ctx:
+    """The data of one jerk-law problem that every round shares."""
+
+    def __init__(self, n, P, D, dyn, par, lbx, ubx, lims, torque, path, seg, names) -> None:
+        self.n, self.P, self.D, self.dyn, self.par = n, P, D, dyn, par
+        self.lbx, self.ubx, self.lims, self.torque = lbx, ubx, lims, torque
+        self.path, self.seg, self.names = path, seg, names
+
+
+def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state: dict, info: dict):
+    """One NLP solve with the limits times ``factors``, the exact repair and the exact peaks.
+
+    Returns ``(x, trajectory, ratios)`` (ratios: per piece and joint, peak / limit) and
+    updates ``info`` (iterations, status, worst ratio, ...), or None when the NLP failed.
+    ``state`` carries the backend (switched to IPOPT by a fallback) and IPOPT's multipliers.
+    """
+    n, P, D, dyn, lbx, ubx = ctx.n, ctx.P, ctx.D, ctx.dyn, ctx.lbx, ctx.ubx
+    nq = len(factors)
+    nv, na, nj, nsp, ntq = row_counts(D, ctx.torque is not None, rows)
+    # Why the margin on Bernstein rows: they hold by construction, but fatrop meets them to
+    # its tolerance and the exact repair moves the law by ~1e-6: without it a law can exceed
+    # a limit by ~1e-9 (measured), which the certificate rightly rejects
+    margin = BERNSTEIN_MARGIN if rows == "bernstein" else 1.0
+    b = [ctx.lims[q][None, :] * factors[q] * (margin if q < 3 else 1.0) for q in range(nq)]  # (P, n)
+    kin = np.hstack([np.tile(b[q], (1, cnt)) for q, cnt in enumerate((nv, na, nj))])
+    tq = [np.tile(b[3], (1, ntq))] if ctx.torque is not None else []
+    hi = np.hstack([kin, np.full((P, nsp), np.inf)] + tq)
+    lo = np.hstack([-kin, np.zeros((P, nsp))] + [-x for x in tq])
+    args = dict(x0=xk, p=ctx.par, lbx=lbx, ubx=ubx, lbg=np.concatenate([np.zeros(3 * P), lo.ravel()]),
+                ubg=np.concatenate([np.zeros(3 * P), hi.ravel()]))
+    ts = time.perf_counter()
+    backend = state["backend"]
+    sol, st = _run(backend, rnd, state["mult"], n, P, D, dyn, args, rows)
+    if backend == "fatrop" and not st.get("success", False):
+        # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
+        # restoration phase recovers; the answer is certified the same way either way
+        info.setdefault("fallback", []).append(f"round {info['rounds']}: fatrop {st.get('return_status')}")
+        backend = state["backend"] = "ipopt"
+        sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows)
+    state["mult"] = (sol["lam_x"], sol["lam_g"])
+    info.setdefault("solve_s", []).append(time.perf_counter() - ts)
+    info["ipopt_iterations"] += int(st.get("iter_count", 0))
+    info["ipopt_status"] = st.get("return_status", "")
+    info["nlp_solver"] = backend
+    if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+        return None
+    xk = np.asarray(sol["x"]).ravel()
+    if backend == "fatrop":
+        # Why: fatrop meets the node equations and pinned states to its tolerance only
+        # (~1e-6); the nearest exactly continuous law for the same durations is one
+        # sparse linear solve, and the exact peaks below see the repaired law
+        try:
+            xk, dz = exact_law(xk, P, lbx, ubx)
+        except ValueError as e:
+            info.setdefault("fallback", []).append(f"round {info['rounds']}: {e}")
+            backend = state["backend"] = info["nlp_solver"] = "ipopt"
+            sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows)
+            if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+                return None
+            xk = np.asarray(sol["x"]).ravel()
+        else:
+            info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
+    traj, s_law = _law_to_trajectory(xk, P, ctx.path, ctx.seg, ctx.names)
+    info["s_law"] = s_law
+    pk = piece_peaks(traj, 3)
+    if ctx.torque is not None:
+        pk.append(piece_torque_peaks(ctx.torque[0], traj, ctx.torque[2]))
+    ratios = [pk[q] / ctx.lims[q][None, :] for q in range(nq)]  # (P, n)
+    info["worst_ratio"] = float(max(r.max() for r in ratios))
+    info.setdefault("round_ratios", []).append([float(r.max()) for r in ratios])
+    return xk, traj, ratios
+
+
+def _run(backend: str, rnd: int, mult, n: int, P: int, D: int, dyn, args: dict,
+         rows: str = "collocation"):
+    """One NLP solve: (solution dict, stats). IPOPT re-solves start from the multipliers
+    (of the same rows only: a Bernstein rescue after collocation rounds has other rows)."""
+    if backend == "ipopt" and rnd > 0 and mult is not None and mult[0] is not None \
+            and mult[1].shape[0] == args["lbg"].size:
+        solver = _solver(n, P, warm=True, D=D, dyn=dyn, rows=rows)
         sol = solver(**args, lam_x0=mult[0], lam_g0=mult[1])
     elif backend == "fatrop" and rnd > 0:
-        solver = _solver(n, P, warm=True, D=D, dyn=dyn, backend=backend)
+        solver = _solver(n, P, warm=True, D=D, dyn=dyn, backend=backend, rows=rows)
         sol = solver(**args)
     else:
-        solver = _solver(n, P, D=D, dyn=dyn, backend=backend)
+        solver = _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows)
         sol = solver(**args)
     return sol, solver.stats()
 

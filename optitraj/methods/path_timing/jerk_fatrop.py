@@ -30,7 +30,7 @@ class StageSolver:
     Parameters
     ----------
     piece : casadi Function
-        ``(h, s0, v0, a0, j, knot, coeffs) -> collocated rows`` of one piece (``_piece_function``).
+        ``(h, s0, v0, a0, j, knot, coeffs) -> collocated rows`` of one piece (:func:`.jerk_rows._piece_function`).
     n, P, D : int
         Joints, time pieces, path coefficients per piece.
     opts : dict

@@ -86,13 +86,16 @@ class PathTopp(Planner):
                 resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
                                    (info["grid"], info["sd"]), resolves, names, torque,
-                                   backend=case.jerk_nlp_solver)
+                                   backend=case.jerk_nlp_solver, rows=case.jerk_constraints)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
                          ipopt_status=jinfo.get("ipopt_status", ""),
                          nlp_solver=jinfo.get("nlp_solver", ""), exact_repair=jinfo.get("repair"))
+            stats["jerk_constraints"] = jinfo["rows"]
             if "fallback" in jinfo:
                 stats["nlp_fallback"] = jinfo["fallback"]
+            if "bernstein_rescue" in jinfo:
+                stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
             if jt is None:
                 return PlanOutput(Status.SOLVER_FAILED, None, lim, solver=jinfo.get("nlp_solver", "ipopt"),
                                   message=f"jerk-limited law: {jinfo.get('nlp_solver', 'ipopt')} "
