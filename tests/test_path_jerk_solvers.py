@@ -94,7 +94,7 @@ def _consistent_law(rng, P):
 
 
 def test_exact_law_meets_node_equations_and_is_a_minimal_correction():
-    from optitraj.methods.path_timing.jerk import exact_law
+    from optitraj.methods.path_timing.exact import exact_law
 
     rng = np.random.default_rng(3)
     P = 6
@@ -116,7 +116,7 @@ def test_exact_law_meets_node_equations_and_is_a_minimal_correction():
 
 
 def test_exact_law_refuses_impossible_pins():
-    from optitraj.methods.path_timing.jerk import exact_law
+    from optitraj.methods.path_timing.exact import exact_law
 
     rng = np.random.default_rng(4)
     P = 2
@@ -126,3 +126,26 @@ def test_exact_law_refuses_impossible_pins():
     lbx[idx] = ubx[idx] = x[idx] + 0.1 * np.arange(idx.size)
     with pytest.raises(ValueError, match="node equations"):
         exact_law(x, P, lbx, ubx)
+
+
+def test_solver_options_reach_fatrop_and_a_bad_option_is_named():
+    # fatrop stopped after 3 iterations fails, so the IPOPT fallback (its own defaults) solves
+    r = optitraj.solve(case(solver_options={"max_iter": 3}))
+    assert r.certified
+    assert any("fatrop" in f for f in r.solver_stats["nlp_fallback"])
+    bad = optitraj.solve(case(solver_options={"not_an_option": 1}))
+    assert bad.status.value == "invalid" and bad.trajectory is None
+    assert "solver_options: fatrop rejected an option" in bad.message
+    assert "not_an_option" in bad.message
+    # an ipopt.* name is for the IPOPT solver only: with fatrop chosen it changes nothing
+    same = optitraj.solve(case(solver_options={"ipopt.max_iter": 3}))
+    assert same.certified and "nlp_fallback" not in same.solver_stats
+
+
+def test_time_limit_skips_the_re_solves_and_is_reported():
+    r = optitraj.solve(case(time_limit_s=1e-6))
+    assert r.solver_stats["jerk_rounds"] == 1
+    assert "time limit of 1e-06 s reached after 1 solve(s)" in r.message
+    assert r.certified  # at rest at both ends: the exact slow-down still certifies
+    free = optitraj.solve(case(solver_options={"max_iter": 50}, limits={"velocity": 2.0, "acceleration": 4.0}))
+    assert "solver_options / time_limit_s not used: without a jerk limit" in free.message

@@ -9,9 +9,14 @@ Peaks: the planner decides whether to back off its limits from the exact peaks o
 motion (roots of the next derivative, all pieces and joints in one batched eigenvalue call).
 The independent certificate of a result is still :func:`optitraj.verify.verify`, run by
 :func:`optitraj.solve`; this is the planner's own, faster copy of the same mathematics.
+
+Repair (:func:`exact_law`): a solver's law meets its node equations to a tolerance only; with
+the durations fixed they are linear, and the nearest law meeting them exactly is one solve.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 
@@ -113,3 +118,52 @@ def piece_peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
             vals = vals * u + rows[:, j: j + 1]
         out.append(np.abs(vals).max(axis=1).reshape(S, n))
     return out
+
+
+def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
+    """The law nearest to ``xk`` (same durations) that meets the node equations exactly.
+
+    With the durations ``h`` fixed, the node equations (exact cubic integration) and the
+    pinned states (``lbx == ubx``: knots, end speeds, end accelerations) are LINEAR in
+    ``z = (s, s', s'', s''')`` at the nodes: the minimum-norm correction ``dz`` with
+    ``A (z + dz) = b`` is one sparse KKT solve. Returns the corrected vector (``xk``'s layout)
+    and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+
+    h = xk[:P]
+    nz = 4 * P + 3  # s (P+1), v (P+1), a (P+1), j (P)
+    k = np.arange(P)
+    iS, iV, iA, iJ = k, P + 1 + k, 2 * P + 2 + k, 3 * P + 3 + k
+    rows, cols, vals = [], [], []
+
+    def put(r, c, v):
+        rows.append(np.asarray(r).ravel())
+        cols.append(np.asarray(c).ravel())
+        vals.append(np.asarray(v, float).ravel())
+
+    one = np.ones(P)
+    # s_{k+1} - s_k - v_k h - a_k h^2/2 - j_k h^3/6 = 0, then the v and the a rows
+    for c, v in ((iS + 1, one), (iS, -one), (iV, -h), (iA, -h**2 / 2), (iJ, -h**3 / 6)):
+        put(k, c, v)
+    for c, v in ((iV + 1, one), (iV, -one), (iA, -h), (iJ, -h**2 / 2)):
+        put(P + k, c, v)
+    for c, v in ((iA + 1, one), (iA, -one), (iJ, -h)):
+        put(2 * P + k, c, v)
+    pinned = np.flatnonzero(lbx[P:] == ubx[P:])  # indices into z (same order as xk[P:])
+    put(3 * P + np.arange(pinned.size), pinned, np.ones(pinned.size))
+    m = 3 * P + pinned.size
+    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(m, nz))
+    b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
+    z = xk[P:].copy()
+    kkt = sp.bmat([[sp.identity(nz), A.T], [A, None]], format="csc")
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", MatrixRankWarning)  # singular: reported just below
+        dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]
+    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
+        raise ValueError("the node equations cannot be met for these durations")
+    z += dz
+    z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
+    return np.concatenate([h, z]), dz

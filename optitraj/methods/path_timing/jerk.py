@@ -35,7 +35,6 @@ rest at both ends, the whole law is slowed down by the exact factor that certifi
 from __future__ import annotations
 
 import time
-import warnings
 
 import numpy as np
 
@@ -43,7 +42,7 @@ from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
 from .dynamics import piece_torque_peaks
-from .exact import compose, piece_peaks, stretch
+from .exact import compose, exact_law, piece_peaks, stretch
 from .jerk_rows import TAU, TAU_SPEED, TAU_STATE, _rows_function, row_counts
 from .topp import backoff, const_accel_law
 
@@ -53,10 +52,16 @@ EXTRA: dict = {}  # extra IPOPT/nlpsol options (experiments)
 # tolerance 1e-8 fatrop stalled at a dual infeasibility ~2e-8 and ran to max_iter on converged
 # laws; 1e-4 is enough because exact_law, the exact peaks and the back-off/stretch follow. With
 # the default mu_init (0.1) it first walked away from the warm start (and once did not return
-# within minutes); 1e-2 halved the iterations. Re-solves start almost at the answer: small mu
-# and bound push keep them there (without them the re-solve landed in another local optimum
-# whose excess between collocation points was no smaller).
-FATROP_OPTS: dict = {"fatrop.max_iter": 600, "fatrop.tolerance": 1e-4, "fatrop.mu_init": 1e-2}
+# within minutes); 1e-2 halved the iterations, 1e-3 (measured on the 7-joint bench paths at
+# 10/20/50 waypoints) took 12/35/37 % less solve time than 1e-2 with durations within -1.6 to
+# +1.7 % (local optima; medians equal) and solved paper 001's door path without the IPOPT
+# fallback (0.2 s instead of 2.5 s). With torque rows it is 1e-2 (FATROP_TORQUE): at 1e-3 the
+# PUMA560 torque+jerk case kept a torque excess of 1.005 whatever the re-solves. Re-solves
+# start almost at the answer: small mu and bound push keep them there (without them the
+# re-solve landed in another local optimum whose excess between collocation points was no
+# smaller).
+FATROP_OPTS: dict = {"fatrop.max_iter": 600, "fatrop.tolerance": 1e-4, "fatrop.mu_init": 1e-3}
+FATROP_TORQUE: dict = {"fatrop.mu_init": 1e-2}
 FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.bound_frac": 1e-8}
 BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _round)
 BACKEND = "fatrop"  # NLP solver of the jerk law (see .jerk_fatrop for why)
@@ -66,19 +71,22 @@ _SOLVERS: dict = {}
 
 
 def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: str = "ipopt",
-            rows: str = "collocation"):
+            rows: str = "collocation", user: tuple = ()):
     """The NLP solver for ``n`` joints and ``P`` time pieces (path data are parameters).
 
     ``backend``: ``"fatrop"`` (:class:`.jerk_fatrop.StageSolver`, the default of
     :func:`solve_jerk`) or ``"ipopt"``; both take the same layout of variables and rows.
     Why cached by size: building and expanding the NLP costs about as much as a solve; a
     path of the same size (replanning, a benchmark family) reuses it. At most 16 are kept.
+    ``user``: the case's own options for this backend, (name, value) pairs in CasADi's form
+    (``fatrop.*``/``ipopt.*``), applied over ours.
     """
     import casadi as ca
 
     key = (n, P, TAU, TAU_STATE, TAU_SPEED, PRINT, tuple(sorted(EXTRA.items())), warm, D,
            tuple(sorted(FATROP_OPTS.items())), tuple(sorted(FATROP_WARM.items())),
-           None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows)
+           None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows,
+           tuple(sorted(FATROP_TORQUE.items())), user)
     if key in _SOLVERS:
         return _SOLVERS[key]
     if len(_SOLVERS) >= 16:
@@ -87,8 +95,9 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
         from .jerk_fatrop import StageSolver
 
         opts = {"expand": True, "print_time": False, "fatrop.print_level": PRINT,
-                **FATROP_OPTS, **(FATROP_WARM if warm else {}),
-                **{k: v for k, v in EXTRA.items() if not k.startswith("ipopt.")}}
+                **FATROP_OPTS, **(FATROP_TORQUE if dyn is not None else {}),
+                **(FATROP_WARM if warm else {}),
+                **{k: v for k, v in EXTRA.items() if not k.startswith("ipopt.")}, **dict(user)}
         _SOLVERS[key] = StageSolver(_rows_function(n, D, dyn, rows), n, P, D, opts)
         return _SOLVERS[key]
     H = ca.MX.sym("h", P)
@@ -115,6 +124,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
                      "ipopt.mu_strategy": "monotone"})
+    opts.update(dict(user))
     _SOLVERS[key] = ca.nlpsol("path_jerk", "ipopt", nlp, opts)
     return _SOLVERS[key]
 
@@ -140,7 +150,8 @@ def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
 def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
                names: tuple[str, ...] = (), torque=None,
-               backend: str | None = None, rows: str = "collocation") -> tuple[Trajectory | None, dict]:
+               backend: str | None = None, rows: str = "collocation", options: dict | None = None,
+               time_limit_s: float | None = None) -> tuple[Trajectory | None, dict]:
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law.
 
     ``torque``: optional ``(model, tmax, resolution_s)``: |tau| <= tmax at the collocation
@@ -154,6 +165,9 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     Bernstein coefficients of each piece: by construction, one solve). A collocation result
     that is still not certified and cannot be slowed down (a moving end) gets one Bernstein
     solve from it (``info["bernstein_rescue"]``), kept only if it certifies.
+    ``options``: the case's ``solver_options`` (:func:`backend_options`); ``time_limit_s``: no
+    new solve starts once it has passed (IPOPT also gets it as ``max_wall_time``; a fatrop solve
+    cannot be interrupted), ``info["time_limit"]`` says what was skipped.
     """
 
     t0 = time.perf_counter()
@@ -166,7 +180,13 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     tb = time.perf_counter()
     dyn = None if torque is None else torque[0]
     backend = BACKEND if backend is None else backend
-    _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows)
+    user = {b: backend_options(b, options, time_limit_s, backend) for b in ("fatrop", "ipopt")}
+    try:
+        _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows, user=user[backend])
+    except RuntimeError as e:  # an option the solver rejects at construction
+        return None, {"rounds": 0, "ipopt_iterations": 0, "nlp_solver": backend, "rows": rows,
+                      "ipopt_status": _first_line(e), "compute_s": time.perf_counter() - t0,
+                      "option_error": True}
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg]])
@@ -195,8 +215,12 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     lims = (lim.velocity, lim.acceleration, lim.jerk) + (() if torque is None else (torque[1],))
     ctx = _Ctx(n, P, D, dyn, par, lbx, ubx, lims, torque, path, seg, names)
     traj, ratios = None, None
-    state = {"backend": backend, "mult": None}
+    state = {"backend": backend, "mult": None, "user": user}
     for rnd in range(resolves + 1 if rows == "collocation" else 1):
+        if rnd and time_limit_s is not None and time.perf_counter() - t0 > time_limit_s:
+            info["time_limit"] = (f"time limit of {time_limit_s:g} s reached after {rnd} solve(s): "
+                                  "re-solves skipped")
+            break
         info["rounds"] = rnd + 1
         res = _round(ctx, rows, rnd, xk, factors, state, info)
         if res is None:
@@ -220,7 +244,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         else:  # a torque excess the slow-down does not remove: reported, not hidden
             info["stretch_refused"] = f"torque ratio {tr:.6g} after the slow-down"
     if (traj is not None and rows == "collocation" and info["worst_ratio"] > 1 + 1e-9
-            and "time_stretch" not in info):
+            and "time_stretch" not in info and "time_limit" not in info):
         # Why: with a moving end the slow-down would change the end speeds, and the back-off
         # re-solves can leave an excess between collocation points (measured on paper 004's
         # Bezier replanning: 4 of 20 plans). Bernstein rows hold by construction; the solve
@@ -276,13 +300,16 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
                 ubg=np.concatenate([np.zeros(3 * P), hi.ravel()]))
     ts = time.perf_counter()
     backend = state["backend"]
-    sol, st = _run(backend, rnd, state["mult"], n, P, D, dyn, args, rows)
+    sol, st = _run(backend, rnd, state["mult"], n, P, D, dyn, args, rows, state["user"][backend])
+    if st.get("option_error"):  # the case's solver_options: reported, no fallback
+        info.update(option_error=True, ipopt_status=st["return_status"], nlp_solver=backend)
+        return None
     if backend == "fatrop" and not st.get("success", False):
         # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
         # restoration phase recovers; the answer is certified the same way either way
         info.setdefault("fallback", []).append(f"round {info['rounds']}: fatrop {st.get('return_status')}")
         backend = state["backend"] = "ipopt"
-        sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows)
+        sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows, state["user"][backend])
     state["mult"] = (sol["lam_x"], sol["lam_g"])
     info.setdefault("solve_s", []).append(time.perf_counter() - ts)
     info["ipopt_iterations"] += int(st.get("iter_count", 0))
@@ -300,7 +327,7 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
         except ValueError as e:
             info.setdefault("fallback", []).append(f"round {info['rounds']}: {e}")
             backend = state["backend"] = info["nlp_solver"] = "ipopt"
-            sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows)
+            sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows, state["user"][backend])
             if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
                 return None
             xk = np.asarray(sol["x"]).ravel()
@@ -318,69 +345,55 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
 
 
 def _run(backend: str, rnd: int, mult, n: int, P: int, D: int, dyn, args: dict,
-         rows: str = "collocation"):
+         rows: str = "collocation", user: tuple = ()):
     """One NLP solve: (solution dict, stats). IPOPT re-solves start from the multipliers
-    (of the same rows only: a Bernstein rescue after collocation rounds has other rows)."""
-    if backend == "ipopt" and rnd > 0 and mult is not None and mult[0] is not None \
-            and mult[1].shape[0] == args["lbg"].size:
-        solver = _solver(n, P, warm=True, D=D, dyn=dyn, rows=rows)
-        sol = solver(**args, lam_x0=mult[0], lam_g0=mult[1])
-    elif backend == "fatrop" and rnd > 0:
-        solver = _solver(n, P, warm=True, D=D, dyn=dyn, backend=backend, rows=rows)
-        sol = solver(**args)
-    else:
-        solver = _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows)
-        sol = solver(**args)
+    (of the same rows only: a Bernstein rescue after collocation rounds has other rows).
+    An option the solver rejects (the case's ``solver_options``) gives ``option_error``."""
+    try:
+        if backend == "ipopt" and rnd > 0 and mult is not None and mult[0] is not None \
+                and mult[1].shape[0] == args["lbg"].size:
+            solver = _solver(n, P, warm=True, D=D, dyn=dyn, rows=rows, user=user)
+            sol = solver(**args, lam_x0=mult[0], lam_g0=mult[1])
+        elif backend == "fatrop" and rnd > 0:
+            solver = _solver(n, P, warm=True, D=D, dyn=dyn, backend=backend, rows=rows, user=user)
+            sol = solver(**args)
+        else:
+            solver = _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows, user=user)
+            sol = solver(**args)
+    except RuntimeError as e:
+        if not user:
+            raise
+        return {}, {"success": False, "return_status": _first_line(e), "option_error": True}
     return sol, solver.stats()
 
 
-def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
-    """The law nearest to ``xk`` (same durations) that meets the node equations exactly.
+def _first_line(e: Exception) -> str:
+    """The solver's own words from a CasADi error (its last line names the option)."""
+    lines = [x.strip() for x in str(e).splitlines() if x.strip()]
+    return lines[-1].split(": ", 1)[-1] if lines else type(e).__name__
 
-    With the durations ``h`` fixed, the node equations (exact cubic integration) and the
-    pinned states (``lbx == ubx``: knots, end speeds, end accelerations) are LINEAR in
-    ``z = (s, s', s'', s''')`` at the nodes: the minimum-norm correction ``dz`` with
-    ``A (z + dz) = b`` is one sparse KKT solve. Returns the corrected vector (``xk``'s layout)
-    and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
+
+def backend_options(backend: str, options: dict | None, time_limit_s: float | None,
+                    chosen: str) -> tuple:
+    """The case's ``solver_options`` for ``backend`` in CasADi's form, as sorted pairs.
+
+    A plain name is an option of the ``chosen`` backend (``max_iter`` -> ``fatrop.max_iter``
+    when fatrop is chosen);
+    ``fatrop.x`` / ``ipopt.x`` go to that backend only (e.g. ``ipopt.max_iter`` for the IPOPT
+    fallback); CasADi's own options (``expand``, ...) go to both. ``time_limit_s`` becomes
+    IPOPT's ``max_wall_time`` (fatrop has no such option).
     """
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+    from ...backends import CASADI_OPTIONS
 
-    h = xk[:P]
-    nz = 4 * P + 3  # s (P+1), v (P+1), a (P+1), j (P)
-    k = np.arange(P)
-    iS, iV, iA, iJ = k, P + 1 + k, 2 * P + 2 + k, 3 * P + 3 + k
-    rows, cols, vals = [], [], []
-
-    def put(r, c, v):
-        rows.append(np.asarray(r).ravel())
-        cols.append(np.asarray(c).ravel())
-        vals.append(np.asarray(v, float).ravel())
-
-    one = np.ones(P)
-    # s_{k+1} - s_k - v_k h - a_k h^2/2 - j_k h^3/6 = 0, then the v and the a rows
-    for c, v in ((iS + 1, one), (iS, -one), (iV, -h), (iA, -h**2 / 2), (iJ, -h**3 / 6)):
-        put(k, c, v)
-    for c, v in ((iV + 1, one), (iV, -one), (iA, -h), (iJ, -h**2 / 2)):
-        put(P + k, c, v)
-    for c, v in ((iA + 1, one), (iA, -one), (iJ, -h)):
-        put(2 * P + k, c, v)
-    pinned = np.flatnonzero(lbx[P:] == ubx[P:])  # indices into z (same order as xk[P:])
-    put(3 * P + np.arange(pinned.size), pinned, np.ones(pinned.size))
-    m = 3 * P + pinned.size
-    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(m, nz))
-    b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
-    z = xk[P:].copy()
-    kkt = sp.bmat([[sp.identity(nz), A.T], [A, None]], format="csc")
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", MatrixRankWarning)  # singular: reported just below
-        dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]
-    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
-        raise ValueError("the node equations cannot be met for these durations")
-    z += dz
-    z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
-    return np.concatenate([h, z]), dz
+    out: dict = {}
+    for k, v in (options or {}).items():
+        if k in CASADI_OPTIONS or k.startswith(backend + "."):
+            out[k] = v
+        elif "." not in k and backend == chosen:
+            out[f"{backend}.{k}"] = v
+    if time_limit_s is not None and backend == "ipopt":
+        out["ipopt.max_wall_time"] = float(time_limit_s)
+    return tuple(sorted(out.items()))
 
 
 def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,

@@ -45,6 +45,7 @@ def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) 
 @planner("path_topp", default_for=("path_min_time",))
 class PathTopp(Planner):
     kinds = ("path_min_time",)
+    uses_solver_options = True  # by the jerk-limited NLP (see plan: the no-jerk law says not)
     description = ("Time-optimal following of a fixed path (TOPP-RA's problem), exact certificate, "
                    "optional jerk limit (fatrop/IPOPT NLP).")
 
@@ -86,7 +87,8 @@ class PathTopp(Planner):
                 resolves = 1 if sd0 == 0 and sd1 == 0 else 2
             jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
                                    (info["grid"], info["sd"]), resolves, names, torque,
-                                   backend=case.jerk_nlp_solver, rows=case.jerk_constraints)
+                                   backend=case.jerk_nlp_solver, rows=case.jerk_constraints,
+                                   options=case.solver_options, time_limit_s=case.time_limit_s)
             stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
                          ipopt_iterations=jinfo["ipopt_iterations"],
                          ipopt_status=jinfo.get("ipopt_status", ""),
@@ -96,6 +98,13 @@ class PathTopp(Planner):
                 stats["nlp_fallback"] = jinfo["fallback"]
             if "bernstein_rescue" in jinfo:
                 stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
+            if jt is None and jinfo.get("option_error"):
+                return PlanOutput(Status.INVALID, None, lim, solver=jinfo.get("nlp_solver", ""),
+                                  message=f"solver_options: {jinfo.get('nlp_solver', '')} rejected an "
+                                  f"option: {jinfo.get('ipopt_status', '')}", solver_stats=stats)
+            if jt is None and "WallTime" in str(jinfo.get("ipopt_status", "")):
+                return PlanOutput(Status.TIME_LIMIT, None, lim, solver="ipopt", solver_stats=stats,
+                                  message=f"time_limit_s: IPOPT stopped at {case.time_limit_s:g} s")
             if jt is None:
                 return PlanOutput(Status.SOLVER_FAILED, None, lim, solver=jinfo.get("nlp_solver", "ipopt"),
                                   message=f"jerk-limited law: {jinfo.get('nlp_solver', 'ipopt')} "
@@ -123,6 +132,15 @@ class PathTopp(Planner):
                "(exact check)")
         if torque is not None:
             msg += "; torque checked by sampled inverse dynamics"
+        if lim.jerk is None and (case.solver_options or case.time_limit_s is not None):
+            msg += ("; solver_options / time_limit_s not used: without a jerk limit the law is "
+                    "TOPP-RA's reachability solve, which takes neither")
+        elif lim.jerk is not None:
+            if "time_limit" in jinfo:
+                msg += f"; {jinfo['time_limit']}"
+            if jinfo.get("bernstein_rescue") == "certified":
+                msg += ("; the collocated law was not certified (moving end, no slow-down "
+                        "possible): re-solved with the limits on Bernstein coefficients")
         return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
                           conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,
                           metrics=metrics, solver_stats=stats,
