@@ -12,7 +12,8 @@ bench suite), prints per size:
   max: the first path of a size also builds the NLP), its NLP iterations over all rounds and
   how many paths needed the IPOPT fallback.
 
-Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 50] [--per-size 3]``
+Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 50] [--per-size 3]
+[--jerk-constraints collocation|bernstein]``
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ def _case(raw: dict, name: str):
     return parse_spec({"name": "bench", "cases": [{**raw, "name": name}]}).cases[0]
 
 
-def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17) -> list[dict]:
+def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17,
+        jerk_constraints: str = "collocation") -> list[dict]:
     rng = np.random.default_rng(seed)
     rows = []
     for size in sizes:
@@ -39,7 +41,8 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17) -> list[dic
             raw = gen_path(size, rng, 7, jerk=True)
             lim_j = raw["limits"]
             plain = {**raw, "limits": {k: v for k, v in lim_j.items() if k != "jerk"}}
-            c0, cj = _case(plain, f"p{size}_{i}"), _case(raw, f"p{size}_{i}_jerk")
+            c0 = _case(plain, f"p{size}_{i}")
+            cj = _case({**raw, "jerk_constraints": jerk_constraints}, f"p{size}_{i}_jerk")
             tb = optitraj.solve(c0, "toppra_path_min_time")
             r0 = optitraj.solve(c0, "path_topp")
             rec = {"size": size, "toppra_s": tb.solver_stats["compute_s"], "toppra_T": tb.duration_s,
@@ -93,10 +96,13 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50])
     ap.add_argument("--per-size", type=int, default=3)
     ap.add_argument("--no-jerk", action="store_true", help="skip the jerk-limited solves (slow)")
+    ap.add_argument("--jerk-constraints", choices=["collocation", "bernstein"], default="collocation",
+                    help="how the jerk-limited NLP states the limits (the case field of that name)")
     a = ap.parse_args()
     sizes, per = ([10, 20], 1) if a.quick else (a.sizes, a.per_size)
     optitraj.solve(_case(gen_path(4, np.random.default_rng(0), 7), "warm"), "path_topp")  # imports
-    rows = run(sizes, per, not a.no_jerk)
+    print(f"jerk-limited NLP: jerk_constraints = {a.jerk_constraints}")
+    rows = run(sizes, per, not a.no_jerk, jerk_constraints=a.jerk_constraints)
     report(rows, not a.no_jerk)
 
 

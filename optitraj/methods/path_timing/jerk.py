@@ -333,6 +333,14 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
             xk = np.asarray(sol["x"]).ravel()
         else:
             info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
+    else:
+        # IPOPT meets the node equations to ~1e-9 (1e-6 at an acceptable level): the same
+        # exact repair, or IPOPT's own law when the repair is impossible
+        try:
+            xk, dz = exact_law(xk, P, lbx, ubx)
+            info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
+        except ValueError:
+            pass
     traj, s_law = _law_to_trajectory(xk, P, ctx.path, ctx.seg, ctx.names)
     info["s_law"] = s_law
     pk = piece_peaks(traj, 3)
