@@ -64,6 +64,7 @@ FATROP_OPTS: dict = {"fatrop.max_iter": 600, "fatrop.tolerance": 1e-4, "fatrop.m
 FATROP_TORQUE: dict = {"fatrop.mu_init": 1e-2}
 FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.bound_frac": 1e-8}
 BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _round)
+RESCUE_WALL_S = 10.0  # wall-time cap of the Bernstein rescue solve (IPOPT), s
 BACKEND = "fatrop"  # NLP solver of the jerk law (see .jerk_fatrop for why)
 
 
@@ -248,13 +249,17 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         # Why: with a moving end the slow-down would change the end speeds, and the back-off
         # re-solves can leave an excess between collocation points (measured on paper 004's
         # Bezier replanning: 4 of 20 plans). Bernstein rows hold by construction; the solve
-        # starts from the collocation law with the solver's first-solve settings and the
-        # limits as given (factors reset; torque keeps its back-off). Why not the warm
-        # settings of the re-solves: on two of those plans they gave 1.575 s / 1.397 s against
-        # 1.188 s / 1.484 s from the first-solve settings -- no winner; these are the default.
+        # starts from the collocation law, limits as given (factors reset; torque keeps its
+        # back-off). Why IPOPT, capped at RESCUE_WALL_S: the start violates the new rows by up
+        # to ~20 %, and on one such plan fatrop's restoration phase never returned (killed
+        # after 10 minutes); IPOPT's restoration recovers, and its time can be capped.
         saved = (traj, dict(info))
         rf = [np.ones((P, n)) for _ in range(3)] + factors[3:]
-        res = _round(ctx, "bernstein", 0, xk, rf, state, info)
+        cap = RESCUE_WALL_S if time_limit_s is None else min(RESCUE_WALL_S, time_limit_s)
+        user_r = dict(state["user"])
+        user_r["ipopt"] = tuple(sorted({**dict(user["ipopt"]), "ipopt.max_wall_time": cap}.items()))
+        rstate = {"backend": "ipopt", "mult": None, "user": user_r}
+        res = _round(ctx, "bernstein", 0, xk, rf, rstate, info)
         if res is not None and info["worst_ratio"] <= 1 + 1e-9:
             traj = res[1]
             info["bernstein_rescue"] = "certified"

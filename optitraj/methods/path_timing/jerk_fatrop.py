@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import guard
+
 SCALE_ROWS = True  # divide every collocated row by its bound (see StageSolver.__call__)
 
 
@@ -64,6 +66,11 @@ class StageSolver:
         nlp = {"x": ca.vertcat(*w), "p": par, "f": sum(u[0] for u in U), "g": ca.vertcat(*g)}
         self._solver = ca.nlpsol("path_jerk_fatrop", "fatrop", nlp,
                                  {"structure_detection": "auto", "equality": eq, **opts})
+        # Why this limit (see .guard): a legitimate solve takes at most max_iter iterations of
+        # ~70 us per stage (measured, 2-core machine); 2e-4 s per stage and iteration leaves a
+        # ~3x margin for a loaded machine, plus 2 s for the fork and small problems
+        self.timeout_s = 2.0 + 2e-4 * P * float(opts.get("fatrop.max_iter", 1000))
+        self._stats: dict = {}
         # permutations: stage order position -> index in the jerk.py layout
         k = np.arange(P)
         ix = np.empty(5 * P + 3, dtype=int)
@@ -88,15 +95,25 @@ class StageSolver:
         big = np.fmax(np.where(np.isfinite(lo), np.abs(lo), 0.0), np.where(np.isfinite(hi), np.abs(hi), 0.0))
         sc = np.where((big > 0) & SCALE_ROWS, big, 1.0)
         sc[: 3 * self.P] = 1.0
-        sol = self._solver(x0=np.asarray(x0, float)[ix], p=np.concatenate([np.ravel(p), sc[3 * self.P:]]),
-                           lbx=np.asarray(lbx, float)[ix], ubx=np.asarray(ubx, float)[ix],
-                           lbg=(lo / sc)[ig], ubg=(hi / sc)[ig])
-        x = np.empty(ix.size)
-        x[ix] = np.asarray(sol["x"]).ravel()
+        args = dict(x0=np.asarray(x0, float)[ix], p=np.concatenate([np.ravel(p), sc[3 * self.P:]]),
+                    lbx=np.asarray(lbx, float)[ix], ubx=np.asarray(ubx, float)[ix],
+                    lbg=(lo / sc)[ig], ubg=(hi / sc)[ig])
+
+        def solve():
+            sol = self._solver(**args)
+            return np.asarray(sol["x"]).ravel(), dict(self._solver.stats())
+
+        x = np.asarray(x0, float).copy()
+        try:
+            xs, self._stats = guard.call_with_timeout(solve, self.timeout_s)
+        except guard.NoAnswer as e:  # reported as a failure: the caller falls back to IPOPT
+            self._stats = {"success": False, "return_status": f"fatrop: {e}", "iter_count": 0}
+            return {"x": x, "lam_x": None, "lam_g": None}
+        x[ix] = xs
         return {"x": x, "lam_x": None, "lam_g": None}
 
     def stats(self) -> dict:
-        """The solver's stats, with ``success`` and ``return_status`` as IPOPT names them."""
-        st = dict(self._solver.stats())
+        """The last solve's stats, with ``success`` and ``return_status`` as IPOPT names them."""
+        st = dict(self._stats)
         st["return_status"] = "Solve_Succeeded" if st.get("success") else str(st.get("return_status"))
         return st
