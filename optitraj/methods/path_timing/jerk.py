@@ -88,8 +88,9 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
            tuple(sorted(FATROP_OPTS.items())), tuple(sorted(FATROP_WARM.items())),
            None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows,
            tuple(sorted(FATROP_TORQUE.items())), user)
-    if key in _SOLVERS:
+    if key in _SOLVERS and not getattr(_SOLVERS[key], "broken", False):
         return _SOLVERS[key]
+    _SOLVERS.pop(key, None)  # absent, or abandoned inside a solve that never returned
     if len(_SOLVERS) >= 16:
         _SOLVERS.pop(next(iter(_SOLVERS)))
     if backend == "fatrop":

@@ -68,9 +68,10 @@ class StageSolver:
                                  {"structure_detection": "auto", "equality": eq, **opts})
         # Why this limit (see .guard): a legitimate solve takes at most max_iter iterations of
         # ~70 us per stage (measured, 2-core machine); 2e-4 s per stage and iteration leaves a
-        # ~3x margin for a loaded machine, plus 2 s for the fork and small problems
+        # ~3x margin for a loaded machine, plus 2 s for small problems
         self.timeout_s = 2.0 + 2e-4 * P * float(opts.get("fatrop.max_iter", 1000))
         self._stats: dict = {}
+        self.broken = False
         # permutations: stage order position -> index in the jerk.py layout
         k = np.arange(P)
         ix = np.empty(5 * P + 3, dtype=int)
@@ -107,6 +108,7 @@ class StageSolver:
         try:
             xs, self._stats = guard.call_with_timeout(solve, self.timeout_s)
         except guard.NoAnswer as e:  # reported as a failure: the caller falls back to IPOPT
+            self.broken = True  # its thread may still be inside this solver: never reuse it
             self._stats = {"success": False, "return_status": f"fatrop: {e}", "iter_count": 0}
             return {"x": x, "lam_x": None, "lam_g": None}
         x[ix] = xs
