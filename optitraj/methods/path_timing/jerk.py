@@ -218,7 +218,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     ctx = _Ctx(n, P, D, dyn, par, lbx, ubx, lims, torque, path, seg, names)
     traj, ratios = None, None
     state = {"backend": backend, "mult": None, "user": user}
-    for rnd in range(resolves + 1 if rows == "collocation" else 1):
+    # Bernstein rows need no re-solve for v, a, j; torque (collocated, sampled) still may
+    for rnd in range(resolves + 1 if rows == "collocation" or torque is not None else 1):
         if rnd and time_limit_s is not None and time.perf_counter() - t0 > time_limit_s:
             info["time_limit"] = (f"time limit of {time_limit_s:g} s reached after {rnd} solve(s): "
                                   "re-solves skipped")
