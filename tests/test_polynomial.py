@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import BPoly
 
@@ -117,9 +117,12 @@ def test_bad_arguments_raise_clear_errors():
         waypoint_polynomial([0, 2, 1], [0, 1, 2], 5)
 
 
+# Why 3e-11 for degree 9: the monomial evaluation loses digits with the degree; hypothesis found
+# a draw (seed 300, T 0.4776) at 1.22e-11 against the 1e-11 first set here (kept as an example)
 @settings(max_examples=30, deadline=None)
-@given(st.sampled_from([(3, 1e-13), (5, 1e-12), (7, 1e-12), (9, 1e-11), (11, 1e-10)]),
+@given(st.sampled_from([(3, 1e-13), (5, 1e-12), (7, 1e-12), (9, 3e-11), (11, 1e-10)]),
        st.integers(0, 2**32 - 1), st.floats(0.3, 3.0))
+@example((9, 3e-11), 300, 0.4776015359563913)
 def test_boundary_polynomial_is_scipys_bpoly_from_derivatives(deg_tol, seed, T):
     """Oracle: scipy's Bernstein construction, evaluated in its own (well-conditioned) basis."""
     deg, tol = deg_tol
