@@ -7,7 +7,7 @@ finite differences (angular velocity direction at the ends), exact verification 
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
@@ -55,6 +55,8 @@ def test_closed_form_k_is_the_minimizer_of_J(p0, p1, v0, v1):
 
 @settings(max_examples=25, deadline=None)
 @given(vec, vec, vec, vec, st.floats(0.01, 1.0))
+@example(np.array([0.0, 1.0, -0.5]), np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.25, -0.25]),
+         np.array([0.0, 0.25, 0.0]), 0.0625)  # Clarabel failed on it after earlier solves
 def test_closed_form_and_qp_agree(p0, p1, v0, v1, k_min):
     if np.linalg.norm(v0) + np.linalg.norm(v1) < 1e-2:
         return

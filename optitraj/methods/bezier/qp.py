@@ -71,20 +71,29 @@ def solve_k_qp(p0, p1, v0, v1, k_min: float, two: bool = False,
     import cvxpy as cp
 
     p0, p1, v0, v1 = (np.asarray(x, float) for x in (p0, p1, v0, v1))
-    prob, k, (D, V0, V1, kmin, kmax) = _problem(p0.size, bool(two), k_max is not None)
-    D.value, V0.value, V1.value, kmin.value = p1 - p0, v0, v1, float(k_min)
-    if kmax is not None:
-        kmax.value = float(k_max)
+    def setup(build):
+        prob, k, (D, V0, V1, kmin, kmax) = build(p0.size, bool(two), k_max is not None)
+        D.value, V0.value, V1.value, kmin.value = p1 - p0, v0, v1, float(k_min)
+        if kmax is not None:
+            kmax.value = float(k_max)
+        return prob, k
+
+    prob, k = setup(_problem)
     # Why a second try: Clarabel sometimes cannot reach 1e-12 and then reports a failure (found by
     # the property test: p0 = (-1, 0, 0), p1 = v0 = (-0.6875, 0.75, 0), v1 = (0.41015625, 0, 0),
-    # k_min = 0.96875, two handles); its default tolerances (1e-8) solve those
-    for tol in (1e-12, None):
+    # k_min = 0.96875, two handles); its default tolerances (1e-8) solve those. Why a third, on
+    # a problem built afresh: the property test found a draw (p0 = (0, 1, -0.5), p1 = (0, 0, -1),
+    # v0 = (0, 0.25, -0.25), v1 = (0, 0.25, 0), k_min = 0.0625, two handles) that both tries on the
+    # cached problem failed after earlier solves, and that a fresh problem solves
+    for tol in (1e-12, None, "fresh"):
+        if tol == "fresh":
+            prob, k = setup(_problem.__wrapped__)
         try:
-            prob.solve(solver=cp.CLARABEL, **({} if tol is None else
-                                             {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol}))
+            prob.solve(solver=cp.CLARABEL, **({"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol}
+                                             if isinstance(tol, float) else {}))
             break
         except cp.error.SolverError:
-            if tol is None:
+            if tol == "fresh":
                 return QPResult("solver_failed", np.full(2 if two else 1, np.nan), float("nan"), 0.0,
                                 {"solver": "clarabel", "iterations": None})
     st = prob.solver_stats

@@ -252,15 +252,16 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         # re-solves can leave an excess between collocation points (measured on paper 004's
         # Bezier replanning: 4 of 20 plans). Bernstein rows hold by construction; the solve
         # starts from the collocation law, limits as given (factors reset; torque keeps its
-        # back-off). Why IPOPT, capped at RESCUE_WALL_S: the start violates the new rows by up
-        # to ~20 %, and on one such plan fatrop's restoration phase never returned (killed
-        # after 10 minutes); IPOPT's restoration recovers, and its time can be capped.
+        # back-off). The start violates the new rows by up to ~20 %: on one such plan fatrop's
+        # restoration phase never returned (the deadline catches that), so its IPOPT fallback
+        # is capped at RESCUE_WALL_S. Why fatrop first: IPOPT alone landed in far worse local
+        # optima (3.24 s against 1.30 s for the paper's own law on one plan).
         saved = (traj, dict(info))
         rf = [np.ones((P, n)) for _ in range(3)] + factors[3:]
         cap = RESCUE_WALL_S if time_limit_s is None else min(RESCUE_WALL_S, time_limit_s)
         user_r = dict(state["user"])
         user_r["ipopt"] = tuple(sorted({**dict(user["ipopt"]), "ipopt.max_wall_time": cap}.items()))
-        rstate = {"backend": "ipopt", "mult": None, "user": user_r}
+        rstate = {"backend": backend, "mult": None, "user": user_r}
         res = _round(ctx, "bernstein", 0, xk, rf, rstate, info)
         if res is not None and info["worst_ratio"] <= 1 + 1e-9:
             traj = res[1]
