@@ -187,7 +187,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         _solver(n, P, D=D, dyn=dyn, backend=backend, rows=rows, user=user[backend])
     except RuntimeError as e:  # an option the solver rejects at construction
         return None, {"rounds": 0, "ipopt_iterations": 0, "nlp_solver": backend, "rows": rows,
-                      "ipopt_status": _first_line(e), "compute_s": time.perf_counter() - t0,
+                      "ipopt_status": _solver_words(e), "compute_s": time.perf_counter() - t0,
                       "option_error": True}
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
@@ -259,9 +259,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         saved = (traj, dict(info))
         rf = [np.ones((P, n)) for _ in range(3)] + factors[3:]
         cap = RESCUE_WALL_S if time_limit_s is None else min(RESCUE_WALL_S, time_limit_s)
-        user_r = dict(state["user"])
-        user_r["ipopt"] = tuple(sorted({**dict(user["ipopt"]), "ipopt.max_wall_time": cap}.items()))
-        rstate = {"backend": backend, "mult": None, "user": user_r}
+        capped = tuple(sorted({**dict(user["ipopt"]), "ipopt.max_wall_time": cap}.items()))
+        rstate = {"backend": backend, "mult": None, "user": {**user, "ipopt": capped}}
         res = _round(ctx, "bernstein", 0, xk, rf, rstate, info)
         if res is not None and info["worst_ratio"] <= 1 + 1e-9:
             traj = res[1]
@@ -323,32 +322,24 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
     info["ipopt_iterations"] += int(st.get("iter_count", 0))
     info["ipopt_status"] = st.get("return_status", "")
     info["nlp_solver"] = backend
-    if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+    if not _solved(st):
         return None
     xk = np.asarray(sol["x"]).ravel()
-    if backend == "fatrop":
-        # Why: fatrop meets the node equations and pinned states to its tolerance only
-        # (~1e-6); the nearest exactly continuous law for the same durations is one
-        # sparse linear solve, and the exact peaks below see the repaired law
-        try:
-            xk, dz = exact_law(xk, P, lbx, ubx)
-        except ValueError as e:
+    # Why: fatrop meets the node equations and pinned states to its tolerance only (~1e-6),
+    # IPOPT to ~1e-9 (1e-6 at an acceptable level); the nearest exactly continuous law for the
+    # same durations is one sparse linear solve, and the exact peaks below see the repaired
+    # law. When it is impossible, fatrop's round is solved again by IPOPT, whose own law is used
+    try:
+        xk, dz = exact_law(xk, P, lbx, ubx)
+        info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
+    except ValueError as e:
+        if backend == "fatrop":
             info.setdefault("fallback", []).append(f"round {info['rounds']}: {e}")
             backend = state["backend"] = info["nlp_solver"] = "ipopt"
             sol, st = _run(backend, 0, None, n, P, D, dyn, args, rows, state["user"][backend])
-            if not st.get("success", False) and st.get("return_status") != "Solved_To_Acceptable_Level":
+            if not _solved(st):
                 return None
             xk = np.asarray(sol["x"]).ravel()
-        else:
-            info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
-    else:
-        # IPOPT meets the node equations to ~1e-9 (1e-6 at an acceptable level): the same
-        # exact repair, or IPOPT's own law when the repair is impossible
-        try:
-            xk, dz = exact_law(xk, P, lbx, ubx)
-            info["repair"] = max(info.get("repair", 0.0), float(np.abs(dz).max()))
-        except ValueError:
-            pass
     traj, s_law = _law_to_trajectory(xk, P, ctx.path, ctx.seg, ctx.names)
     info["s_law"] = s_law
     pk = piece_peaks(traj, 3)
@@ -379,11 +370,15 @@ def _run(backend: str, rnd: int, mult, n: int, P: int, D: int, dyn, args: dict,
     except RuntimeError as e:
         if not user:
             raise
-        return {}, {"success": False, "return_status": _first_line(e), "option_error": True}
+        return {}, {"success": False, "return_status": _solver_words(e), "option_error": True}
     return sol, solver.stats()
 
 
-def _first_line(e: Exception) -> str:
+def _solved(st: dict) -> bool:
+    return bool(st.get("success", False)) or st.get("return_status") == "Solved_To_Acceptable_Level"
+
+
+def _solver_words(e: Exception) -> str:
     """The solver's own words from a CasADi error (its last line names the option)."""
     lines = [x.strip() for x in str(e).splitlines() if x.strip()]
     return lines[-1].split(": ", 1)[-1] if lines else type(e).__name__

@@ -25,6 +25,27 @@ TAU_STATE = TAU[:-1]  # points of the v, a, torque rows; the jerk rows use every
 TAU_SPEED = TAU[1:-1]  # points of the s' >= 0 rows
 
 
+def _path_derivative(c, sg, order: int):
+    """``d^order p_k / ds^order`` at ``sg = s - knot`` (``c``: (n, D) ascending coefficients)."""
+    D = c.shape[1]
+    out = 0 * c[:, 0]  # (n, 1), also when order >= D
+    for m in range(order, D):
+        fac = float(np.prod(np.arange(m - order + 1, m + 1)))
+        out = out + fac * c[:, m] * sg ** (m - order)
+    return out
+
+
+def _torque(dyn, c, th: float, h, s0, v0, a0, j, kn):
+    """Joint torques (RNE on the symbols) at the fraction ``th`` of a piece."""
+    from ...robots.rne import rne_symbolic
+
+    t = th * h
+    sg = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6 - kn
+    sd, sdd = v0 + a0 * t + j * t**2 / 2, a0 + j * t
+    p1, p2 = _path_derivative(c, sg, 1), _path_derivative(c, sg, 2)
+    return rne_symbolic(dyn, _path_derivative(c, sg, 0), p1 * sd, p1 * sdd + p2 * sd**2)
+
+
 def _piece_function(n: int, D: int = 4, dyn=None):
     """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
 
@@ -37,12 +58,8 @@ def _piece_function(n: int, D: int = 4, dyn=None):
     h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
     c = ca.SX.sym("c", n, D)  # ascending coefficients of p_k in (s - knot)
 
-    def dp(sg, order):  # d^order p_k / ds^order at sg = s - knot
-        out = ca.SX.zeros(n, 1)
-        for m in range(order, D):
-            fac = float(np.prod(np.arange(m - order + 1, m + 1)))
-            out += fac * c[:, m] * sg ** (m - order)
-        return out
+    def dp(sg, order):
+        return _path_derivative(c, sg, order)
 
     vel, acc, jrk, sdv, trq = [], [], [], [], []
     for th in TAU:
@@ -58,9 +75,7 @@ def _piece_function(n: int, D: int = 4, dyn=None):
             vel.append(qd)
             acc.append(qdd)
             if dyn is not None:
-                from ...robots.rne import rne_symbolic
-
-                trq.append(rne_symbolic(dyn, dp(sg, 0), qd, qdd))
+                trq.append(_torque(dyn, c, th, h, s0, v0, a0, j, kn))
         if th in TAU_SPEED:
             sdv.append(sd)
     out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
@@ -100,23 +115,13 @@ def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
             q[k] = q[k] + c[:, m] * x
     groups, cur = [], q
     for order in (1, 2, 3):
-        cur = [cur[k] * k for k in range(1, len(cur))]  # d/dt
+        cur = [cur[k] * k for k in range(1, len(cur))]  # d/dt, ascending in t
         d = len(cur) - 1
-        # monomials a_k t^k on [0, h] -> Bernstein: b_i = sum_{k<=i} C(i,k)/C(d,k) h^k a_k
+        # monomials a_k t^k on [0, h] -> Bernstein: b_i = sum_{k<=i} C(i,k)/C(d,k) h^k a_k (the
+        # map of curves.bernstein.bernstein_matrix, written on the symbols term by term)
         bern = [sum(comb(i, k) / comb(d, k) * h**k * cur[k] for k in range(i + 1)) for i in range(d + 1)]
         groups.append(bern[:-1] if order < 3 else bern)
-    trq = []
-    if dyn is not None:
-        from ...robots.rne import rne_symbolic
-
-        for th in TAU_STATE:
-            t = th * h
-            sg = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6 - kn
-            sd, sdd = v0 + a0 * t + j * t**2 / 2, a0 + j * t
-            p0 = sum(c[:, m] * sg**m for m in range(D))
-            p1 = sum(m * c[:, m] * sg ** (m - 1) for m in range(1, D))
-            p2 = sum(m * (m - 1) * c[:, m] * sg ** (m - 2) for m in range(2, D))
-            trq.append(rne_symbolic(dyn, p0, p1 * sd, p1 * sdd + p2 * sd**2))
+    trq = [] if dyn is None else [_torque(dyn, c, th, h, s0, v0, a0, j, kn) for th in TAU_STATE]
     out = ca.vertcat(*groups[0], *groups[1], *groups[2], v0 + a0 * h / 2, *trq)
     return ca.Function("piece_bernstein", [h, s0, v0, a0, j, kn, c], [out])
 
