@@ -183,8 +183,15 @@ def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | S
         return Trajectory.from_ppoly(obj, joint_names)
     if hasattr(obj, "_us") and hasattr(obj, "_path"):  # toppra ParametrizeConstAccel
         return toppra_to_trajectory(obj, joint_names)
-    if hasattr(obj, "cspl"):  # toppra ParametrizeSpline
-        return Trajectory.from_ppoly(obj.cspl, joint_names)
+    if hasattr(obj, "cspl"):
+        # Why by class name: toppra's ParametrizeSpline (q of TIME) is a subclass of its
+        # SplineInterpolator (q of the path parameter s); both keep the spline in ``cspl``. A
+        # bare path has no timing: certifying it with s read as seconds would be a wrong answer
+        if any(k.__name__ == "ParametrizeSpline" for k in type(obj).__mro__):
+            return Trajectory.from_ppoly(obj.cspl, joint_names)
+        raise TypeError(f"a toppra {type(obj).__name__} is a geometric path q(s), not a timed "
+                        "trajectory: time it first (e.g. toppra.algorithm.TOPPRA(...)"
+                        ".compute_trajectory(), or optitraj's path_min_time case kind)")
     if hasattr(obj, "profiles") and hasattr(obj, "at_time"):  # ruckig.Trajectory
         return ruckig_to_trajectory(obj, joint_names)
     raise TypeError(f"cannot certify an object of type {type(obj).__name__}; pass a Trajectory, "

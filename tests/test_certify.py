@@ -90,6 +90,15 @@ def test_toppra_output_is_certified_exactly():
     assert v.worst_ratio == pytest.approx(max(np.max(np.abs(jnt(t, 1))), np.max(np.abs(jnt(t, 2))) / 2), rel=1e-6)
 
 
+def test_bare_toppra_path_is_refused_not_read_as_time():
+    # a SplineInterpolator is q(s), s in [0, 1]: read as q(t) it would "certify" a 1-second motion
+    import toppra as ta
+
+    path = ta.SplineInterpolator(np.linspace(0, 1, 4), np.array([[0, 0], [0.5, 0.3], [1.0, -0.2], [1.2, 0.4]]))
+    with pytest.raises(TypeError, match="geometric path q\\(s\\), not a timed trajectory"):
+        certify(path, Limits(velocity=1.0))
+
+
 def test_unsupported_object_is_a_type_error():
     with pytest.raises(TypeError, match="cannot certify"):
         certify(object(), Limits())
