@@ -52,9 +52,14 @@ raw = json.loads(sys.argv[1])
 c = parse_spec({"name": "t", "cases": [raw]}).cases[0]
 t = time.perf_counter()
 r = optitraj.solve(c)
+from optitraj.methods.path_timing import guard
+nice = []
+for tid in guard.ABANDONED:  # field 19 of /proc/<pid>/task/<tid>/stat: the thread's nice value
+    with open(f"/proc/self/task/{tid}/stat") as f:
+        nice.append(int(f.read().rsplit(")", 1)[1].split()[16]))
 print(json.dumps({"s": time.perf_counter() - t, "certified": r.certified,
                   "fallback": r.solver_stats.get("nlp_fallback", []),
-                  "nlp": r.solver_stats.get("nlp_solver")}), flush=True)
+                  "nlp": r.solver_stats.get("nlp_solver"), "nice": nice}), flush=True)
 import os
 os._exit(0)  # the abandoned solve's thread would keep the interpreter busy at shutdown
 """
@@ -71,3 +76,5 @@ def test_a_fatrop_solve_that_never_returns_falls_back_to_ipopt():
     assert any("no answer within" in f for f in r["fallback"]), r
     assert r["nlp"] == "ipopt" and r["certified"]
     assert r["s"] < 60
+    # the abandoned solve's thread is still alive, at the weakest priority
+    assert r["nice"] and all(x == 19 for x in r["nice"]), r
