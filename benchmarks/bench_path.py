@@ -13,7 +13,7 @@ bench suite), prints per size:
   how many paths needed the IPOPT fallback.
 
 Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 50] [--per-size 3]
-[--jerk-constraints collocation|bernstein]``
+[--jerk-constraints collocation|bernstein] [--jerk-resolves N]``
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def _case(raw: dict, name: str):
 
 
 def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17,
-        jerk_constraints: str = "collocation") -> list[dict]:
+        jerk_constraints: str = "collocation", jerk_resolves: int | None = None) -> list[dict]:
     rng = np.random.default_rng(seed)
     rows = []
     for size in sizes:
@@ -42,7 +42,8 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17,
             lim_j = raw["limits"]
             plain = {**raw, "limits": {k: v for k, v in lim_j.items() if k != "jerk"}}
             c0 = _case(plain, f"p{size}_{i}")
-            cj = _case({**raw, "jerk_constraints": jerk_constraints}, f"p{size}_{i}_jerk")
+            extra = {} if jerk_resolves is None else {"jerk_resolves": jerk_resolves}
+            cj = _case({**raw, "jerk_constraints": jerk_constraints, **extra}, f"p{size}_{i}_jerk")
             tb = optitraj.solve(c0, "toppra_path_min_time")
             r0 = optitraj.solve(c0, "path_topp")
             rec = {"size": size, "toppra_s": tb.solver_stats["compute_s"], "toppra_T": tb.duration_s,
@@ -98,11 +99,16 @@ def main() -> None:
     ap.add_argument("--no-jerk", action="store_true", help="skip the jerk-limited solves (slow)")
     ap.add_argument("--jerk-constraints", choices=["collocation", "bernstein"], default="collocation",
                     help="how the jerk-limited NLP states the limits (the case field of that name)")
+    ap.add_argument("--jerk-resolves", type=int, default=None,
+                    help="the case field jerk_resolves (default: the case default, 1 at rest): 0 = "
+                    "the first NLP solve, then only the exact slow-down (faster, longer laws)")
     a = ap.parse_args()
     sizes, per = ([10, 20], 1) if a.quick else (a.sizes, a.per_size)
     optitraj.solve(_case(gen_path(4, np.random.default_rng(0), 7), "warm"), "path_topp")  # imports
-    print(f"jerk-limited NLP: jerk_constraints = {a.jerk_constraints}")
-    rows = run(sizes, per, not a.no_jerk, jerk_constraints=a.jerk_constraints)
+    print(f"jerk-limited NLP: jerk_constraints = {a.jerk_constraints}, jerk_resolves = "
+          f"{'case default' if a.jerk_resolves is None else a.jerk_resolves}")
+    rows = run(sizes, per, not a.no_jerk, jerk_constraints=a.jerk_constraints,
+               jerk_resolves=a.jerk_resolves)
     report(rows, not a.no_jerk)
 
 
