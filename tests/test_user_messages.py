@@ -3,6 +3,7 @@ in points, a forced overshoot suggests no_overshoot: false, `list` says what "op
 
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 import optitraj as ot
@@ -131,3 +132,25 @@ def test_summary_of_solve_results_shows_a_plot_only_for_cases_with_a_trajectory(
     assert ok.trajectory is not None and bad.trajectory is None
     md = summary_markdown([ok, bad], "w.yaml").splitlines()
     assert "![ok](ok.png)" in md and not any(ln.startswith("![bad]") for ln in md)
+
+
+def test_summary_compares_with_the_baselines_the_case_asked_for():
+    # the comparison on the same path is in summary.md, not only in result.json's metrics
+    spec = ot.load_spec(ROOT / "problems" / "path_min_time.yaml")
+    r = ot.solve(spec.case("seven_dof_no_jerk"))
+    b = r.metrics["baselines"]["toppra_path_min_time"]
+    md = summary_markdown([r], "x.yaml").splitlines()
+    assert "## Baselines on the same case" in md
+    row = next(ln for ln in md if ln.startswith("| seven_dof_no_jerk | toppra_path_min_time |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert float(cells[3]) == pytest.approx(b["duration_s"], rel=1e-3)
+    assert float(cells[4]) == pytest.approx(b["duration_s"] / r.duration_s, rel=1e-3)
+    assert cells[5] == ("yes (exact)" if b["certified"] else "NO (exact)")
+    assert cells[7] == (b["violations"][0] if b["violations"] else b["message"])
+    # a baseline that could not run says why; a case without baselines adds no section
+    rec = r.to_dict()
+    rec["metrics"]["baselines"] = {"ruckig": {"status": "unsupported", "reason": "no path input"}}
+    row = next(ln for ln in summary_markdown([rec], "x.yaml").splitlines() if "| ruckig |" in ln)
+    assert "| unsupported |" in row and "no path input" in row
+    rec["metrics"].pop("baselines")
+    assert "Baselines on the same case" not in summary_markdown([rec], "x.yaml")

@@ -108,6 +108,7 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
         if reproduction:
             lines += ["", f"Every difference above 1 % (or 1 percentage point) is explained in "
                       f"`{reproduction}` (the reproduction notes of this paper, in the repository)."]
+    lines += baselines_section([d for d, _ in rows])
     notes = [d for d, _ in rows if d.get("message") or d.get("suggestion")]
     if notes:
         lines += ["", "## Notes", ""]
@@ -122,6 +123,46 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
             lines.append(f"![{d['name']}]({d['name']}.png)")
     lines.append("")
     return "\n".join(lines)
+
+
+def baselines_section(records: Sequence[dict]) -> list[str]:
+    """``summary.md`` lines comparing each case with the baselines it asked for (``baselines:``).
+
+    Why here and not only in ``result.json`` (``metrics.baselines``): the comparison on the same
+    case (same path or boundary states, same limits) is the point of asking for it, and the
+    baselines' outputs go through the same check as ours, which is what a reader looks for.
+    """
+    out = []
+    for d in records:
+        for name, b in ((d.get("metrics") or {}).get("baselines") or {}).items():
+            if not isinstance(b, dict):
+                continue
+            if "duration_s" not in b:  # not run (unsupported) or failed: say why
+                out.append(f"| {d['name']} | {name} | {b.get('status')} | – | – | – | – | "
+                           f"{b.get('reason') or b.get('message') or ''} | – |")
+                continue
+            ratio = b.get("duration_vs_polynomial")
+            # the worst violation; else what the baseline's planner says it does not enforce
+            notes = [(b.get("violations") or [b.get("message") or ""])[0]]
+            if (b.get("condition_error") or 0.0) > 1e-9:
+                notes.append(f"boundary conditions missed by {b['condition_error']:.3g}")
+            viol = "; ".join(x for x in notes if x)
+            solve = b.get("solve_time_s")
+            out.append(
+                f"| {d['name']} | {name} | {b.get('status')} | {fmt(b.get('duration_s'))} | "
+                f"{fmt(ratio)} | {'yes' if b.get('certified') else 'NO'} ({b.get('check', '–')}) | "
+                f"{fmt(b.get('worst_ratio'), 5)} | {viol} | "
+                f"{'–' if solve is None else f'{1e3 * solve:.3g}'} |")
+    if not out:
+        return []
+    return ["", "## Baselines on the same case", "",
+            "Each baseline ran on the case's own inputs and limits; its output went through the "
+            "same check as ours. `duration / ours` < 1 is faster than ours (an uncertified "
+            "result may be faster because it exceeds a limit). Solve time includes the exact "
+            "conversion of its output.", "",
+            "| case | baseline | status | duration [s] | duration / ours | certified | worst ratio | "
+            "worst violation / note | solve [ms] |",
+            "|---|---|---|---|---|---|---|---|---|", *out]
 
 
 def planned_files(case_names: Sequence[str], plots: bool = True) -> list[str]:
