@@ -122,9 +122,12 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
                 progress.advance(task)
     else:
         results = [solve_case(c, planner) for c in cases]
-    from .report.console import results_table
+    from .report.console import baselines_table, results_table
 
     console.print(results_table(results, f"{s.name} ({spec})"))
+    base = baselines_table(results)
+    if base is not None:
+        console.print(base)
     _print_notes(results)
     if out is not None:
         papers = {c.name: dict(c.paper) for c in s.cases if getattr(c, "paper", None)}

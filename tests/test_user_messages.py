@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 import optitraj as ot
 from optitraj.cli import app
-from optitraj.report.writers import _paper_difference, summary_markdown
+from optitraj.report.writers import _paper_difference, baseline_check, summary_markdown
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -146,6 +146,9 @@ def test_summary_compares_with_the_baselines_the_case_asked_for():
     assert float(cells[3]) == pytest.approx(b["duration_s"], rel=1e-3)
     assert float(cells[4]) == pytest.approx(b["duration_s"] / r.duration_s, rel=1e-3)
     assert cells[5] == ("yes (exact)" if b["certified"] else "NO (exact)")
+    # with a sampled part (torque) the verdict says so, like ours
+    torque = {"certified": False, "check": "exact", "sampled_checks": [{"quantity": "torque"}]}
+    assert baseline_check(torque) == "NO (exact + torque sampled)"
     assert cells[7] == (b["violations"][0] if b["violations"] else b["message"])
     # a baseline that could not run says why; a case without baselines adds no section
     rec = r.to_dict()
@@ -154,3 +157,17 @@ def test_summary_compares_with_the_baselines_the_case_asked_for():
     assert "| unsupported |" in row and "no path input" in row
     rec["metrics"].pop("baselines")
     assert "Baselines on the same case" not in summary_markdown([rec], "x.yaml")
+
+
+def test_solve_prints_the_baselines_table():
+    res = CliRunner().invoke(app, ["solve", str(ROOT / "problems" / "path_min_time.yaml"),
+                                   "-c", "seven_dof_no_jerk"], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    text = res.output
+    assert "baselines on the same case" in text
+    row = next(ln for ln in text.splitlines() if "toppra_path_min_time" in ln)
+    assert "NO (exact)" in row  # TOPP-RA exceeds its limits between grid points (measured)
+    # a spec whose cases ask for no baseline prints no such table
+    res = CliRunner().invoke(app, ["solve", str(ROOT / "problems" / "path_min_time.yaml"),
+                                   "-c", "bezier_BC_jerk"], env={"COLUMNS": "200"})
+    assert res.exit_code == 0 and "baselines on the same case" not in res.output

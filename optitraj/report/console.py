@@ -9,7 +9,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ..units import peak_text
-from .writers import fmt
+from .writers import baseline_check, fmt
 
 
 def _fmt(x, nd=5) -> str:
@@ -33,6 +33,28 @@ def results_table(results, title: str) -> Table:
                   peak_text(m, "jerk", 3),
                   _fmt(None if v is None or not v.ratios else v.worst_ratio, 4), cert,
                   f"{1000 * r.solve_time_s:.2f}")
+    return t
+
+
+def baselines_table(results) -> Table | None:
+    """The baselines the cases asked for (``baselines:``), on the same inputs and through the
+    same check; None when no case asked for one."""
+    rows = [(r.name, name, b) for r in results
+            for name, b in ((r.metrics or {}).get("baselines") or {}).items() if isinstance(b, dict)]
+    if not rows:
+        return None
+    t = Table(title=Text("baselines on the same case (same inputs, limits and check)"),
+              title_justify="left")
+    for col, just in (("case", "left"), ("baseline", "left"), ("status", "left"),
+                      ("duration s", "right"), ("/ ours", "right"), ("worst ratio", "right"),
+                      ("certified", "left"), ("solve ms", "right")):
+        t.add_column(col, justify=just)
+    for case, name, b in rows:
+        cert = "–" if "certified" not in b else baseline_check(b)
+        solve = b.get("solve_time_s")
+        t.add_row(Text(case), Text(name), Text(str(b.get("status"))), _fmt(b.get("duration_s")),
+                  _fmt(b.get("duration_vs_polynomial"), 4), _fmt(b.get("worst_ratio"), 4), cert,
+                  "–" if solve is None else f"{1000 * solve:.2f}")
     return t
 
 

@@ -125,6 +125,13 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
     return "\n".join(lines)
 
 
+def baseline_check(b: dict) -> str:
+    """``yes (exact + torque sampled)`` / ``NO (exact)``: a baseline's verdict and how."""
+    how = str(b.get("check", "–")) + "".join(f" + {c.get('quantity')} sampled"
+                                            for c in b.get("sampled_checks") or [])
+    return ("yes" if b.get("certified") else "NO") + f" ({how})"
+
+
 def baselines_section(records: Sequence[dict]) -> list[str]:
     """``summary.md`` lines comparing each case with the baselines it asked for (``baselines:``).
 
@@ -150,7 +157,7 @@ def baselines_section(records: Sequence[dict]) -> list[str]:
             solve = b.get("solve_time_s")
             out.append(
                 f"| {d['name']} | {name} | {b.get('status')} | {fmt(b.get('duration_s'))} | "
-                f"{fmt(ratio)} | {'yes' if b.get('certified') else 'NO'} ({b.get('check', '–')}) | "
+                f"{fmt(ratio)} | {baseline_check(b)} | "
                 f"{fmt(b.get('worst_ratio'), 5)} | {viol} | "
                 f"{'–' if solve is None else f'{1e3 * solve:.3g}'} |")
     if not out:
