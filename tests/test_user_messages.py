@@ -150,8 +150,15 @@ def test_summary_compares_with_the_baselines_the_case_asked_for():
     torque = {"certified": False, "check": "exact", "sampled_checks": [{"quantity": "torque"}]}
     assert baseline_check(torque) == "NO (exact + torque sampled)"
     assert cells[7] == (b["violations"][0] if b["violations"] else b["message"])
-    # a baseline that could not run says why; a case without baselines adds no section
+    assert float(cells[8]) == pytest.approx(1e3 * b["solve_time_s"], rel=1e-2)  # ms
+    # no violation: what the tool says it does not enforce; missed boundary conditions are named
     rec = r.to_dict()
+    rec["metrics"]["baselines"] = {"tool": {**b, "violations": [], "certified": True,
+                                            "message": "positions are not enforced",
+                                            "condition_error": 0.25}}
+    row = next(ln for ln in summary_markdown([rec], "x.yaml").splitlines() if "| tool |" in ln)
+    assert "| positions are not enforced; boundary conditions missed by 0.25 |" in row
+    # a baseline that could not run says why; a case without baselines adds no section
     rec["metrics"]["baselines"] = {"ruckig": {"status": "unsupported", "reason": "no path input"}}
     row = next(ln for ln in summary_markdown([rec], "x.yaml").splitlines() if "| ruckig |" in ln)
     assert "| unsupported |" in row and "no path input" in row
