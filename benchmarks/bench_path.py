@@ -99,7 +99,7 @@ def main() -> None:
     ap.add_argument("--no-jerk", action="store_true", help="skip the jerk-limited solves (slow)")
     ap.add_argument("--jerk-constraints", choices=["collocation", "bernstein"], default="collocation",
                     help="how the jerk-limited NLP states the limits (the case field of that name)")
-    ap.add_argument("--jerk-resolves", type=int, default=None,
+    ap.add_argument("--jerk-resolves", type=int, default=None, choices=range(11), metavar="0..10",
                     help="the case field jerk_resolves (default: the case default, 1 at rest): 0 = "
                     "the first NLP solve, then only the exact slow-down (faster, longer laws)")
     a = ap.parse_args()

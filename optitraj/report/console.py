@@ -9,7 +9,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ..units import peak_text
-from .writers import baseline_check, fmt
+from .writers import baseline_check, baseline_entries, fmt
 
 
 def _fmt(x, nd=5) -> str:
@@ -39,8 +39,7 @@ def results_table(results, title: str) -> Table:
 def baselines_table(results) -> Table | None:
     """The baselines the cases asked for (``baselines:``), on the same inputs and through the
     same check; None when no case asked for one."""
-    rows = [(r.name, name, b) for r in results
-            for name, b in ((r.metrics or {}).get("baselines") or {}).items() if isinstance(b, dict)]
+    rows = baseline_entries((r.name, r.metrics) for r in results)
     if not rows:
         return None
     t = Table(title=Text("baselines on the same case (same inputs, limits and check)"),

@@ -132,6 +132,12 @@ def baseline_check(b: dict) -> str:
     return ("yes" if b.get("certified") else "NO") + f" ({how})"
 
 
+def baseline_entries(cases) -> list[tuple[str, str, dict]]:
+    """``(case, baseline, record)`` of every baseline run, from ``(case name, metrics)`` pairs."""
+    return [(case, name, b) for case, m in cases
+            for name, b in ((m or {}).get("baselines") or {}).items() if isinstance(b, dict)]
+
+
 def baselines_section(records: Sequence[dict]) -> list[str]:
     """``summary.md`` lines comparing each case with the baselines it asked for (``baselines:``).
 
@@ -140,26 +146,22 @@ def baselines_section(records: Sequence[dict]) -> list[str]:
     baselines' outputs go through the same check as ours, which is what a reader looks for.
     """
     out = []
-    for d in records:
-        for name, b in ((d.get("metrics") or {}).get("baselines") or {}).items():
-            if not isinstance(b, dict):
-                continue
-            if "duration_s" not in b:  # not run (unsupported) or failed: say why
-                out.append(f"| {d['name']} | {name} | {b.get('status')} | – | – | – | – | "
-                           f"{b.get('reason') or b.get('message') or ''} | – |")
-                continue
-            ratio = b.get("duration_vs_polynomial")
-            # the worst violation; else what the baseline's planner says it does not enforce
-            notes = [(b.get("violations") or [b.get("message") or ""])[0]]
-            if (b.get("condition_error") or 0.0) > 1e-9:
-                notes.append(f"boundary conditions missed by {b['condition_error']:.3g}")
-            viol = "; ".join(x for x in notes if x)
-            solve = b.get("solve_time_s")
-            out.append(
-                f"| {d['name']} | {name} | {b.get('status')} | {fmt(b.get('duration_s'))} | "
-                f"{fmt(ratio)} | {baseline_check(b)} | "
-                f"{fmt(b.get('worst_ratio'), 5)} | {viol} | "
-                f"{'–' if solve is None else f'{1e3 * solve:.3g}'} |")
+    for case, name, b in baseline_entries((d["name"], d.get("metrics")) for d in records):
+        if "duration_s" not in b:  # not run (unsupported) or failed: say why
+            out.append(f"| {case} | {name} | {b.get('status')} | – | – | – | – | "
+                       f"{b.get('reason') or b.get('message') or ''} | – |")
+            continue
+        # the worst violation; else what the baseline's planner says it does not enforce
+        notes = [(b.get("violations") or [b.get("message") or ""])[0]]
+        if (b.get("condition_error") or 0.0) > 1e-9:
+            notes.append(f"boundary conditions missed by {b['condition_error']:.3g}")
+        viol = "; ".join(x for x in notes if x)
+        solve = b.get("solve_time_s")
+        out.append(
+            f"| {case} | {name} | {b.get('status')} | {fmt(b.get('duration_s'))} | "
+            f"{fmt(b.get('duration_vs_polynomial'))} | {baseline_check(b)} | "
+            f"{fmt(b.get('worst_ratio'), 5)} | {viol} | "
+            f"{'–' if solve is None else f'{1e3 * solve:.3g}'} |")
     if not out:
         return []
     return ["", "## Baselines on the same case", "",
