@@ -1,16 +1,17 @@
 """The wall-clock guard of the fatrop solves (a daemon thread and a deadline).
 
-Oracles: a call that sleeps past its deadline (must come back as NoAnswer in about that time),
-a value and an exception carried back from the thread, and a paper-004 Bezier plan on which
-fatrop's restoration phase never returns (measured: no output after iteration 88r): the guarded
-solve must fall back to IPOPT and certify. That one runs in its own interpreter: the abandoned
-solve keeps a core busy until its process exits, which must not be this test session.
+Oracles: a call that sleeps past its deadline (must come back as NoAnswer in about that time,
+and its still-running thread must be at nice 19, read from /proc), a value and an exception
+carried back from the thread, and a real fatrop solve given a deadline it cannot meet: the
+plan must fall back to IPOPT, certify, and never reuse the abandoned solver. Why a forced
+deadline and not a solve that never returns: such a solve was measured on a paper-004 Bezier
+plan (``BEZ``: fatrop's restoration phase, no output after iteration 88r) with the earlier form
+of the rows; with the shared-basis rows fatrop fails on that plan at once (status 1; IPOPT
+certifies it), so the hang depended on round-off and cannot be a stable test case.
 """
 
 from __future__ import annotations
 
-import json
-import subprocess
 import sys
 import threading
 import time
@@ -44,37 +45,43 @@ def test_a_call_past_its_deadline_is_abandoned_in_time():
     assert time.perf_counter() - t < 2.0
 
 
-SCRIPT = """
-import json, sys, time
-import optitraj
-from optitraj.spec.loader import parse_spec
-raw = json.loads(sys.argv[1])
-c = parse_spec({"name": "t", "cases": [raw]}).cases[0]
-t = time.perf_counter()
-r = optitraj.solve(c)
-from optitraj.methods.path_timing import guard
-nice = []
-for tid in guard.ABANDONED:  # field 19 of /proc/<pid>/task/<tid>/stat: the thread's nice value
+def _nice(tid: int) -> int:
+    """Field 19 of /proc/self/task/<tid>/stat: the thread's nice value."""
     with open(f"/proc/self/task/{tid}/stat") as f:
-        nice.append(int(f.read().rsplit(")", 1)[1].split()[16]))
-print(json.dumps({"s": time.perf_counter() - t, "certified": r.certified,
-                  "fallback": r.solver_stats.get("nlp_fallback", []),
-                  "nlp": r.solver_stats.get("nlp_solver"), "nice": nice}), flush=True)
-import os
-os._exit(0)  # the abandoned solve's thread would keep the interpreter busy at shutdown
-"""
+        return int(f.read().rsplit(")", 1)[1].split()[16])
 
 
-def test_a_fatrop_solve_that_never_returns_falls_back_to_ipopt():
-    raw = {"name": "bez", "kind": "path_min_time", "units": "m", "bezier": BEZ,
-           "start_path_velocity": 0.6349206349206351, "end_path_velocity": 0.0,
-           "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0}}
-    out = subprocess.run([sys.executable, "-c", SCRIPT, json.dumps(raw)], capture_output=True,
-                         text=True, timeout=120)
-    assert out.returncode == 0, out.stderr[-2000:]
-    r = json.loads(out.stdout.strip().splitlines()[-1])
-    assert any("no answer within" in f for f in r["fallback"]), r
-    assert r["nlp"] == "ipopt" and r["certified"]
-    assert r["s"] < 60
-    # the abandoned solve's thread is still alive, at the weakest priority
-    assert r["nice"] and all(x == 19 for x in r["nice"]), r
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice is Linux's")
+def test_an_abandoned_thread_runs_at_the_weakest_priority():
+    done = threading.Event()
+    with pytest.raises(guard.NoAnswer):
+        guard.call_with_timeout(lambda: done.wait(10), 0.2)
+    tid = guard.ABANDONED[-1]
+    try:
+        assert _nice(tid) == 19  # still alive (waiting), lowered
+    finally:
+        done.set()
+
+
+def test_a_fatrop_solve_past_its_deadline_falls_back_to_ipopt(monkeypatch):
+    import optitraj
+    from optitraj.methods.path_timing import jerk, jerk_fatrop
+    from optitraj.spec.loader import parse_spec
+
+    # a 3-joint spline path that fatrop solves when it has the time (tests/test_path_jerk_solvers.py)
+    raw = {"name": "c", "kind": "path_min_time",
+           "positions": [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]],
+           "limits": {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}}
+    case = parse_spec({"name": "t", "cases": [raw]}).cases[0]
+    monkeypatch.setattr(jerk, "_SOLVERS", {})
+    monkeypatch.setattr(jerk_fatrop, "DEADLINE", (1e-4, 0.0))  # no real solve answers so fast
+    r = optitraj.solve(case)
+    assert any("no answer within" in f for f in r.solver_stats["nlp_fallback"]), r.solver_stats
+    assert r.solver_stats["nlp_solver"] == "ipopt" and r.certified
+    broken = [s for s in jerk._SOLVERS.values() if getattr(s, "broken", False)]
+    assert broken  # the abandoned solver is marked and ...
+    monkeypatch.setattr(jerk_fatrop, "DEADLINE", (60.0, 0.0))
+    r2 = optitraj.solve(case)
+    assert "nlp_fallback" not in r2.solver_stats and r2.solver_stats["nlp_solver"] == "fatrop"
+    assert r2.certified  # ... a new one is built: fatrop answers when it has the time
+    assert all(s not in jerk._SOLVERS.values() for s in broken)

@@ -56,7 +56,7 @@ def test_rows_are_the_bernstein_coefficients_of_the_composed_motion(D):
     f = _bernstein_piece_function(n, D)
     h, s0, v0, a0, j, kn = 0.7, 0.3, 0.5, -0.2, 1.1, 0.1
     c = rng.normal(size=(n, D))
-    got = np.array(f(h, s0, v0, a0, j, kn, c)).ravel()
+    got = np.array(f(h, s0, v0, a0, j, kn, c, 1 / 0.8)).ravel()
     tr = compose(c[None], np.array([kn, 2.0]), np.array([0]), np.array([[s0, v0, a0 / 2, j / 6]]),
                  np.array([0.0, h]))
     cu = tr.coeffs[0] * h ** np.arange(tr.coeffs.shape[2])  # normalized time on [0, 1]

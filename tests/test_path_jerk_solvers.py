@@ -14,8 +14,9 @@ from scipy.interpolate import PPoly
 
 import optitraj
 from optitraj.methods.path_timing import jerk as jerk_mod
+from optitraj.methods.path_timing.exact import compose
 from optitraj.methods.path_timing.jerk_fatrop import StageSolver
-from optitraj.methods.path_timing.jerk_rows import _piece_function
+from optitraj.methods.path_timing.jerk_rows import TAU, TAU_SPEED, TAU_STATE, _piece_function
 from optitraj.spec.loader import parse_spec
 
 Q = [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]]
@@ -44,6 +45,28 @@ def scipy_jerk_peak(traj) -> float:
 @pytest.fixture(scope="module")
 def both():
     return {b: optitraj.solve(case(jerk_nlp_solver=b)) for b in ("fatrop", "ipopt")}
+
+
+@pytest.mark.parametrize("n, D", [(7, 4), (3, 6), (2, 8)])
+def test_collocated_rows_are_the_composed_motion_at_the_collocation_points(n, D):
+    """The rows (written on a basis the joints share) against the exactly composed motion
+    ``p(s(t))`` differentiated by numpy at the same instants, for several path degrees."""
+    rng = np.random.default_rng(10 * n + D)
+    h, s0, v0, a0, j, kn = 0.7, 0.3, 0.5, -0.2, 1.1, 0.1
+    c = rng.normal(size=(n, D))
+    w = 1 / 0.8  # 1 / the path piece's length
+    got = np.array(_piece_function(n, D)(h, s0, v0, a0, j, kn, c, w)).ravel()
+    tr = compose(c[None], np.array([kn, 2.0]), np.array([0]), np.array([[s0, v0, a0 / 2, j / 6]]),
+                 np.array([0.0, h]))
+    poly = [np.polynomial.Polynomial(tr.coeffs[0, i]) for i in range(n)]
+
+    def at(order, taus):  # (points, joints), point-major as the rows are
+        return np.array([[p.deriv(order)(th * h) for p in poly] for th in taus]).ravel()
+
+    sd = [v0 + a0 * th * h + j * (th * h) ** 2 / 2 for th in TAU_SPEED]
+    ref = np.concatenate([at(1, TAU_STATE), at(2, TAU_STATE), at(3, TAU), sd])
+    assert got.shape == ref.shape
+    assert np.allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 
 
 def test_stage_permutation_matches_the_layout():

@@ -167,3 +167,15 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     z += dz
     z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
     return np.concatenate([h, z]), dz
+
+
+def law_to_trajectory(xk: np.ndarray, P: int, path, seg: np.ndarray, names: tuple[str, ...] = ()):
+    """The jerk NLP's nodes (:mod:`.jerk`'s layout: durations, then s, s', s'' at the nodes,
+    then the path jerk per piece) as the exact ``p(s(t))`` and the time law (breaks, ascending cubic
+    coefficients per piece)."""
+    h = xk[:P]
+    s, v, a = xk[P: 2 * P + 1], xk[2 * P + 1: 3 * P + 2], xk[3 * P + 2: 4 * P + 3]
+    j = xk[4 * P + 3:]
+    law = np.stack([s[:-1], v[:-1], a[:-1] / 2, j / 6], axis=1)
+    breaks = np.concatenate([[0.0], np.cumsum(h)])
+    return compose(path.ascending(), path.knots, seg, law, breaks, names), (breaks, law)

@@ -28,8 +28,11 @@ the certificate sees it.
 
 The certificate is independent of the formulation: after each solve the composed motion's
 exact peaks are compared with the limits, any excess is backed off by its measured ratio and
-the NLP re-solved (warm), at most ``resolves`` times; if an excess remains and the path is at
-rest at both ends, the whole law is slowed down by the exact factor that certifies it.
+the law corrected, at most ``resolves`` times: at rest at both ends (collocated rows, no
+torque) by LP steps on the linearized NLP (:mod:`.jerk_lp`: about 1/3 of the jerk plan's time
+was the NLP re-solve), otherwise, or when no LP step helps, by the NLP re-solved (warm); if an
+excess remains and the path is at rest at both ends, the whole law is slowed down by the exact
+factor that certifies it.
 """
 
 from __future__ import annotations
@@ -42,7 +45,8 @@ from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
 from .dynamics import piece_torque_peaks
-from .exact import compose, exact_law, piece_peaks, stretch
+from .exact import compose, exact_law, law_to_trajectory, piece_peaks, stretch
+from .jerk_lp import lp_round
 from .jerk_rows import TAU, TAU_SPEED, TAU_STATE, _rows_function, row_counts
 from .topp import backoff, const_accel_law
 
@@ -66,6 +70,7 @@ FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.
 BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _round)
 RESCUE_WALL_S = 10.0  # wall-time cap of the Bernstein rescue solve (IPOPT), s
 BACKEND = "fatrop"  # NLP solver of the jerk law (see .jerk_fatrop for why)
+RESOLVE = "lp"  # the back-off re-solve: "lp" (.jerk_lp, where it applies) or "nlp"
 
 
 _SOLVERS: dict = {}
@@ -107,10 +112,12 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     V = ca.MX.sym("v", P + 1)
     A = ca.MX.sym("a", P + 1)
     J = ca.MX.sym("j", P)
-    par = ca.MX.sym("p", D * n * P + P)  # path coefficients (n x DP, column-major), knots
+    # path coefficients (n x DP, column-major), knots, 1 / piece lengths
+    par = ca.MX.sym("p", D * n * P + 2 * P)
     cs = ca.reshape(par[: D * n * P], n, D * P)
-    kn = par[D * n * P:]
-    cols = _rows_function(n, D, dyn, rows).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs)
+    kn, w = par[D * n * P: D * n * P + P], par[D * n * P + P:]
+    cols = _rows_function(n, D, dyn, rows).map(P)(H.T, S[:-1].T, V[:-1].T, A[:-1].T, J.T, kn.T, cs,
+                                                  w.T)
     # exact integration of the cubic s(t) across each piece
     dyn = ca.vertcat(
         S[1:] - (S[:-1] + V[:-1] * H + A[:-1] * H**2 / 2 + J * H**3 / 6),
@@ -191,7 +198,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                       "option_error": True}
     info_build = time.perf_counter() - tb
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
-    par = np.concatenate([cs.ravel(order="F"), knots[seg]])
+    par = np.concatenate([cs.ravel(order="F"), knots[seg], 1.0 / np.diff(knots)[seg]])
 
     # variable bounds: knots pinned, boundary speeds, zero path acceleration at the ends
     inf = np.inf
@@ -218,6 +225,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     ctx = _Ctx(n, P, D, dyn, par, lbx, ubx, lims, torque, path, seg, names)
     traj, ratios = None, None
     state = {"backend": backend, "mult": None, "user": user}
+    # the re-solve as LP steps where the exact slow-down finishes the job (see .jerk_lp)
+    lp_resolve = RESOLVE == "lp" and rows == "collocation" and torque is None and sd0 == sd1 == 0
     # Bernstein rows need no re-solve for v, a, j; torque (collocated, sampled) still may
     for rnd in range(resolves + 1 if rows == "collocation" or torque is not None else 1):
         if rnd and time_limit_s is not None and time.perf_counter() - t0 > time_limit_s:
@@ -225,7 +234,10 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                                   "re-solves skipped")
             break
         info["rounds"] = rnd + 1
-        res = _round(ctx, rows, rnd, xk, factors, state, info)
+        res = lp_round(ctx, xk, traj, ratios, factors, info) if rnd and lp_resolve else None
+        info.setdefault("round_solvers", []).append("lp" if res is not None else "nlp")
+        if res is None:  # the first solve, or no LP step was kept: the NLP
+            res = _round(ctx, rows, rnd, xk, factors, state, info)
         if res is None:
             break
         xk, traj, ratios = res
@@ -340,7 +352,7 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
             if not _solved(st):
                 return None
             xk = np.asarray(sol["x"]).ravel()
-    traj, s_law = _law_to_trajectory(xk, P, ctx.path, ctx.seg, ctx.names)
+    traj, s_law = law_to_trajectory(xk, P, ctx.path, ctx.seg, ctx.names)
     info["s_law"] = s_law
     pk = piece_peaks(traj, 3)
     if ctx.torque is not None:
@@ -405,13 +417,3 @@ def backend_options(backend: str, options: dict | None, time_limit_s: float | No
     if time_limit_s is not None and backend == "ipopt":
         out["ipopt.max_wall_time"] = float(time_limit_s)
     return tuple(sorted(out.items()))
-
-
-def _law_to_trajectory(xk: np.ndarray, P: int, path: GeometricPath, seg: np.ndarray,
-                       names: tuple[str, ...]):
-    h = xk[:P]
-    s, v, a = xk[P: 2 * P + 1], xk[2 * P + 1: 3 * P + 2], xk[3 * P + 2: 4 * P + 3]
-    j = xk[4 * P + 3:]
-    law = np.stack([s[:-1], v[:-1], a[:-1] / 2, j / 6], axis=1)
-    breaks = np.concatenate([[0.0], np.cumsum(h)])
-    return compose(path.ascending(), path.knots, seg, law, breaks, names), (breaks, law)

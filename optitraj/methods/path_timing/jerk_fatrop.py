@@ -24,6 +24,11 @@ import numpy as np
 from . import guard
 
 SCALE_ROWS = True  # divide every collocated row by its bound (see StageSolver.__call__)
+# Deadline of a fatrop solve (see .guard): fixed part, s, plus s per stage and iteration. Why: a
+# legitimate solve takes at most max_iter iterations of ~70 us per stage (measured, 2-core
+# machine); 2e-4 s per stage and iteration leaves a ~3x margin for a loaded machine, plus 2 s
+# for small problems.
+DEADLINE = (2.0, 2e-4)
 
 
 class StageSolver:
@@ -32,7 +37,7 @@ class StageSolver:
     Parameters
     ----------
     piece : casadi Function
-        ``(h, s0, v0, a0, j, knot, coeffs) -> collocated rows`` of one piece (:func:`.jerk_rows._piece_function`).
+        ``(h, s0, v0, a0, j, knot, coeffs, 1 / piece length) -> collocated rows`` of one piece (:func:`.jerk_rows._piece_function`).
     n, P, D : int
         Joints, time pieces, path coefficients per piece.
     opts : dict
@@ -44,10 +49,10 @@ class StageSolver:
 
         self.P = P
         nrow = piece.size1_out(0)
-        npar = D * n * P + P
+        npar = D * n * P + 2 * P
         par = ca.MX.sym("p", npar + nrow * P)  # path data, then one scale per collocated row
         cs = ca.reshape(par[: D * n * P], n, D * P)
-        kn = par[D * n * P: npar]
+        kn, wd = par[D * n * P: D * n * P + P], par[D * n * P + P: npar]
         scale = ca.reshape(par[npar:], nrow, P)
         X = [ca.MX.sym(f"x{k}", 3) for k in range(P + 1)]  # (s, s', s'') at node k
         U = [ca.MX.sym(f"u{k}", 2) for k in range(P)]  # (h, s''') on piece k
@@ -60,16 +65,13 @@ class StageSolver:
             # automatic structure detection reads the stages from exactly this pattern
             g.append(X[k + 1] - ca.vertcat(s + v * h + a * h**2 / 2 + j * h**3 / 6,
                                            v + a * h + j * h**2 / 2, a + j * h))
-            g.append(piece(h, s, v, a, j, kn[k], cs[:, D * k: D * (k + 1)]) / scale[:, k])
+            g.append(piece(h, s, v, a, j, kn[k], cs[:, D * k: D * (k + 1)], wd[k]) / scale[:, k])
             eq += [True] * 3 + [False] * nrow
         w.append(X[P])
         nlp = {"x": ca.vertcat(*w), "p": par, "f": sum(u[0] for u in U), "g": ca.vertcat(*g)}
         self._solver = ca.nlpsol("path_jerk_fatrop", "fatrop", nlp,
                                  {"structure_detection": "auto", "equality": eq, **opts})
-        # Why this limit (see .guard): a legitimate solve takes at most max_iter iterations of
-        # ~70 us per stage (measured, 2-core machine); 2e-4 s per stage and iteration leaves a
-        # ~3x margin for a loaded machine, plus 2 s for small problems
-        self.timeout_s = 2.0 + 2e-4 * P * float(opts.get("fatrop.max_iter", 1000))
+        self._iter_stages = P * float(opts.get("fatrop.max_iter", 1000))
         self._stats: dict = {}
         self.broken = False
         # permutations: stage order position -> index in the jerk.py layout
@@ -113,6 +115,11 @@ class StageSolver:
             return {"x": x, "lam_x": None, "lam_g": None}
         x[ix] = xs
         return {"x": x, "lam_x": None, "lam_g": None}
+
+    @property
+    def timeout_s(self) -> float:
+        """The deadline of one solve (:data:`DEADLINE`, read at each solve)."""
+        return DEADLINE[0] + DEADLINE[1] * self._iter_stages
 
     def stats(self) -> dict:
         """The last solve's stats, with ``success`` and ``return_status`` as IPOPT names them."""

@@ -46,40 +46,82 @@ def _torque(dyn, c, th: float, h, s0, v0, a0, j, kn):
     return rne_symbolic(dyn, _path_derivative(c, sg, 0), p1 * sd, p1 * sdd + p2 * sd**2)
 
 
-def _piece_function(n: int, D: int = 4, dyn=None):
+def _shared_basis(c, sg, sd, sdd, j, w):
+    """Joint velocity, acceleration and jerk at one point, as ``c_hat[:, 1:] @ basis`` per order.
+
+    ``dq = sum_m c_m m sg^(m-1) sd``, ``ddq = sum_m c_m (m sg^(m-1) sdd + m(m-1) sg^(m-2) sd^2)``,
+    ``dddq = sum_m c_m (m sg^(m-1) j + 3 m(m-1) sg^(m-2) sd sdd + m(m-1)(m-2) sg^(m-3) sd^3)``
+    (``m = 1 .. D-1``, ``sg = s - knot``, ``sd, sdd, j`` the path speed, acceleration and jerk):
+    every joint is the SAME few functions of the stage variables, weighted by its own path
+    coefficients (parameters). Written in the piece's normalized variable ``w sg`` (``w = 1 /
+    piece length``, ``c_hat_m = c_m / w^m``): algebraically the same rows.
+
+    Why the shared basis: casadi differentiates the expanded NLP by sweeps over its expression
+    graph; with the joint-specific part linear in parameters that graph is much smaller.
+    Measured (7 joints, cubic path, one piece): Hessian of the Lagrangian 6228 -> 2557 SX
+    instructions, Jacobian 3929 -> 2900; at 50 waypoints fatrop's Hessian time -40 %, Jacobian
+    -26 %, with the same iterations and laws on the bench paths (docs/path_timing.md).
+    Why the normalized variable: NOT a measured conditioning gain. Paper 001's door case is
+    known to flip with round-off (docs/path_timing.md); of four algebraically equal forms of
+    these rows, fatrop solved it with this one and the previous per-joint form, and failed with
+    the shared basis in ``sg`` and with normalized coefficients computed outside (IPOPT then
+    failed or gave a 2.4 % longer law in 10 s). The bench paths gave identical laws with all.
+    """
+    import casadi as ca
+
+    D = c.shape[1]
+    sg, sd, sdd, j = w * sg, w * sd, w * sdd, w * j
+    pw = [ca.SX(1.0)] + [sg**k for k in range(1, D)]
+    sd2 = sd * sd
+    sd3 = sd2 * sd
+
+    def p(k):  # sg^k, 0 for a negative power
+        return pw[k] if k >= 0 else ca.SX(0.0)
+
+    bv = [m * p(m - 1) * sd for m in range(1, D)]
+    ba = [m * p(m - 1) * sdd + m * (m - 1) * p(m - 2) * sd2 for m in range(1, D)]
+    bj = [m * p(m - 1) * j + 3 * m * (m - 1) * p(m - 2) * sd * sdd
+          + m * (m - 1) * (m - 2) * p(m - 3) * sd3 for m in range(1, D)]
+    C = ca.horzcat(*[c[:, m] / w**m for m in range(1, D)])
+    return (ca.mtimes(C, ca.vertcat(*bv)), ca.mtimes(C, ca.vertcat(*ba)),
+            ca.mtimes(C, ca.vertcat(*bj)))
+
+
+def _piece_function(n: int, D: int = 4, dyn=None, taus: tuple | None = None):
     """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
 
     ``D``: number of coefficients of a path piece (degree + 1; 4 for the cubic splines).
     ``dyn``: a dynamic model (:class:`optitraj.robots.rne.DHDynamics`); then the joint torques
     at the collocation points follow (RNE on the symbols).
+    Inputs ``(h, s0, v0, a0, j, kn, c, w)``: the piece's duration and start state, the first
+    knot of its path piece, that piece's coefficients ``c`` (n, D) ascending in ``s - kn``, and
+    ``w = 1 / the path piece's length``. ``taus``: the collocation points (fractions of the
+    piece, both ends included; default :data:`TAU`).
     """
     import casadi as ca
 
-    h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
-    c = ca.SX.sym("c", n, D)  # ascending coefficients of p_k in (s - knot)
+    h, s0, v0, a0, j, kn, w = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn", "w"))
+    c = ca.SX.sym("c", n, D)  # ascending coefficients of p_k in (s - knot); w = 1 / its length
 
-    def dp(sg, order):
-        return _path_derivative(c, sg, order)
-
+    taus = TAU if taus is None else taus
+    state, speed = taus[:-1], taus[1:-1]  # as TAU_STATE, TAU_SPEED
     vel, acc, jrk, sdv, trq = [], [], [], [], []
-    for th in TAU:
+    for th in taus:
         t = th * h
-        s = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
+        sg = s0 - kn + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
         sd = v0 + a0 * t + j * t**2 / 2
         sdd = a0 + j * t
-        sg = s - kn
-        p1, p2, p3 = dp(sg, 1), dp(sg, 2), dp(sg, 3)
-        qd, qdd = p1 * sd, p1 * sdd + p2 * sd**2
-        jrk.append(p1 * j + 3 * p2 * sd * sdd + p3 * sd**3)
-        if th in TAU_STATE:
+        qd, qdd, qddd = _shared_basis(c, sg, sd, sdd, j, w)
+        jrk.append(qddd)
+        if th in state:
             vel.append(qd)
             acc.append(qdd)
             if dyn is not None:
                 trq.append(_torque(dyn, c, th, h, s0, v0, a0, j, kn))
-        if th in TAU_SPEED:
+        if th in speed:
             sdv.append(sd)
     out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
-    return ca.Function("piece", [h, s0, v0, a0, j, kn, c], [out])
+    return ca.Function("piece", [h, s0, v0, a0, j, kn, c, w], [out])
 
 
 def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
@@ -99,8 +141,8 @@ def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
 
     import casadi as ca
 
-    h, s0, v0, a0, j, kn = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn"))
-    c = ca.SX.sym("c", n, D)
+    h, s0, v0, a0, j, kn, w = (ca.SX.sym(x) for x in ("h", "s0", "v0", "a0", "j", "kn", "w"))
+    c = ca.SX.sym("c", n, D)  # w (1 / piece length): the same signature as _piece_function
     sig = [s0 - kn, v0, a0 / 2, j / 6]  # sigma(t), ascending powers of t
     pw: list = [ca.SX(1)]  # sigma^m, ascending
     q = [c[:, 0]]  # q(t), ascending
@@ -123,15 +165,16 @@ def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
         groups.append(bern[:-1] if order < 3 else bern)
     trq = [] if dyn is None else [_torque(dyn, c, th, h, s0, v0, a0, j, kn) for th in TAU_STATE]
     out = ca.vertcat(*groups[0], *groups[1], *groups[2], v0 + a0 * h / 2, *trq)
-    return ca.Function("piece_bernstein", [h, s0, v0, a0, j, kn, c], [out])
+    return ca.Function("piece_bernstein", [h, s0, v0, a0, j, kn, c, w], [out])
 
 
-def row_counts(D: int, torque: bool, rows: str) -> tuple[int, int, int, int, int]:
+def row_counts(D: int, torque: bool, rows: str, taus: tuple | None = None) -> tuple[int, int, int, int, int]:
     """Rows per time piece and joint (velocity, acceleration, jerk), then the s' rows and the
     torque rows per joint, of the ``rows`` formulation (``"collocation"`` or ``"bernstein"``)."""
-    nt = len(TAU_STATE) if torque else 0
+    taus = TAU if taus is None else taus
+    nt = len(taus) - 1 if torque else 0
     if rows == "collocation":
-        return len(TAU_STATE), len(TAU_STATE), len(TAU), len(TAU_SPEED), nt
+        return len(taus) - 1, len(taus) - 1, len(taus), len(taus) - 2, nt
     dq = 3 * (D - 1)  # degree of q(t) on a piece
     return dq - 1, dq - 2, dq - 2, 1, nt
 

@@ -94,6 +94,9 @@ class PathTopp(Planner):
                          ipopt_status=jinfo.get("ipopt_status", ""),
                          nlp_solver=jinfo.get("nlp_solver", ""), exact_repair=jinfo.get("repair"))
             stats["jerk_constraints"] = jinfo["rows"]
+            stats["jerk_round_solvers"] = jinfo.get("round_solvers", [])  # "nlp" / "lp" per round
+            if jinfo.get("lp_steps"):
+                stats["jerk_lp_steps"] = jinfo["lp_steps"]
             if "fallback" in jinfo:
                 stats["nlp_fallback"] = jinfo["fallback"]
             if "bernstein_rescue" in jinfo:

@@ -1,0 +1,139 @@
+"""The back-off re-solve as LP steps on the linearized jerk NLP (optitraj.methods.path_timing.jerk_lp).
+
+Oracles: central finite differences of the node equations and of the collocated rows (the
+Jacobians the LP is built from), scipy PPoly roots of the composed motion's jerk (not the
+planner's peak finder), and the NLP re-solve on the same case (an independent formulation of
+the same step): both must certify and agree on the duration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.interpolate import PPoly
+
+import optitraj
+from optitraj.methods.path_timing import jerk, jerk_lp
+from optitraj.methods.path_timing.jerk_rows import _piece_function
+from optitraj.spec.loader import parse_spec
+
+Q = [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]]
+LIM = {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}
+
+
+def case(**kw):
+    base = {"name": "c", "kind": "path_min_time", "positions": Q, "limits": LIM}
+    base.update(kw)
+    return parse_spec({"name": "t", "cases": [base]}).cases[0]
+
+
+def scipy_jerk_peak(traj) -> float:
+    c = np.asarray(traj.coeffs)[:, :, ::-1]
+    pp = PPoly(np.transpose(c, (2, 0, 1)), traj.breaks).derivative(3)
+    worst = 0.0
+    for j in range(c.shape[1]):
+        one = PPoly(pp.c[:, :, j], pp.x)
+        cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
+        worst = max(worst, float(np.max(np.abs(one(cand)))))
+    return worst
+
+
+def test_node_equation_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(4)
+    P = 5
+    x = rng.uniform(0.2, 1.0, 5 * P + 3)
+    res, J = jerk_lp._dyn_jacobian(x, P)
+    eps = 1e-6
+    fd = np.empty((3 * P, x.size))
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = eps
+        fd[:, i] = (jerk_lp._dyn_jacobian(x + e, P)[0] - jerk_lp._dyn_jacobian(x - e, P)[0]) / (2 * eps)
+    assert res.shape == (3 * P,)
+    assert np.allclose(J.toarray(), fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("D", [4, 6])
+def test_row_jacobian_matches_finite_differences(D):
+    rng = np.random.default_rng(D)
+    n, P = 3, 4
+    f = _piece_function(n, D, None, jerk_lp.LP_TAU)
+    x = np.vstack([rng.uniform(0.3, 0.8, P), rng.uniform(0, 1, P), rng.uniform(0.2, 1, P),
+                   rng.normal(size=P), rng.normal(size=P)])  # (h, s0, v0, a0, j) per piece
+    kn, w = rng.uniform(0, 0.5, P), rng.uniform(1, 3, P)
+    c = rng.normal(size=(n, D * P))
+    g, jac = jerk_lp._piece_jacobian(n, D, P)(*x[:, None, :], kn[None], c, w[None])
+    g, jac = np.asarray(g), np.asarray(jac).reshape(-1, P, 5)
+    eps = 1e-6
+    for k in range(P):
+        for i in range(5):
+            e = np.zeros(5)
+            e[i] = eps
+            hi = np.asarray(f(*(x[:, k] + e), kn[k], c[:, D * k: D * (k + 1)], w[k])).ravel()
+            lo = np.asarray(f(*(x[:, k] - e), kn[k], c[:, D * k: D * (k + 1)], w[k])).ravel()
+            assert np.allclose(jac[:, k, i], (hi - lo) / (2 * eps), rtol=1e-6, atol=1e-6)
+        assert np.allclose(g[:, k], np.asarray(f(*x[:, k], kn[k], c[:, D * k: D * (k + 1)], w[k])).ravel())
+
+
+@pytest.fixture()
+def fresh(monkeypatch):
+    """Solver caches of this test only (the steps and the NLP re-solve are compared)."""
+    monkeypatch.setattr(jerk, "_SOLVERS", {})
+    monkeypatch.setattr(jerk_lp, "_JAC", {})
+    return monkeypatch
+
+
+def test_rest_to_rest_law_is_refined_by_lp_steps_and_agrees_with_the_nlp_resolve(fresh):
+    r = optitraj.solve(case())
+    st = r.solver_stats
+    assert st["jerk_round_solvers"] == ["nlp", "lp"] and st["jerk_lp_steps"] >= 1
+    assert r.certified and r.status.value == "optimal"
+    assert scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
+    fresh.setattr(jerk, "RESOLVE", "nlp")
+    n = optitraj.solve(case())
+    assert n.solver_stats["jerk_round_solvers"] == ["nlp", "nlp"] and n.certified
+    assert r.duration_s == pytest.approx(n.duration_s, rel=0.01)
+
+
+def test_without_a_kept_step_the_nlp_resolves(fresh):
+    fresh.setattr(jerk_lp, "STEPS", 0)  # no LP step can be kept
+    r = optitraj.solve(case())
+    assert r.solver_stats["jerk_round_solvers"] == ["nlp", "nlp"]
+    assert "jerk_lp_steps" not in r.solver_stats and r.certified
+
+
+def test_a_moving_end_keeps_the_nlp_resolve(fresh):
+    r = optitraj.solve(case(end_path_velocity=0.5, jerk_resolves=1))
+    assert "lp" not in r.solver_stats["jerk_round_solvers"]
+
+
+def test_a_step_keeps_the_pinned_states_and_the_trust_region():
+    c = case()
+    path = c.path()
+    # a law through the spline's knots: the first NLP round's answer on this case
+    r = optitraj.solve(c)
+    breaks, law = r.artifacts["time_law"].breaks, r.artifacts["time_law"].coeffs[:, 0, :]
+    P = law.shape[0]
+    h = np.diff(breaks)
+    s = np.append(law[:, 0], 1.0)
+    v = np.append(law[:, 1], 0.0)
+    a = np.append(2 * law[:, 2], 0.0)
+    xk = np.concatenate([h, s, v, a, 6 * law[:, 3]])
+    m = P // (path.knots.size - 1)
+    lbx = np.concatenate([np.full(P, 1e-6), np.zeros(P + 1), np.zeros(P + 1),
+                          np.full(P + 1, -np.inf), np.full(P, -np.inf)])
+    ubx = np.concatenate([np.full(P, np.inf), np.ones(P + 1), np.full(P + 1, np.inf),
+                          np.full(P + 1, np.inf), np.full(P, np.inf)])
+    pins = np.concatenate([P + np.arange(0, P + 1, m), [2 * P + 1, 3 * P + 1, 3 * P + 2, 4 * P + 2]])
+    lbx[pins] = ubx[pins] = xk[pins]
+    seg = np.repeat(np.arange(path.knots.size - 1), m)
+    C = path.ascending()
+    cs = np.transpose(C[seg], (1, 0, 2)).reshape(C.shape[1], -1)
+    par = np.concatenate([cs.ravel(order="F"), path.knots[seg], 1.0 / np.diff(path.knots)[seg]])
+    nrow = _piece_function(3, 4, None, jerk_lp.LP_TAU).size1_out(0)
+    hi = np.full(P * nrow, 10.0)  # any bounds: the pins hold whatever the rows ask
+    lo = -hi
+    x = jerk_lp.lp_step(3, 4, P, par, xk, lo, hi, lbx, ubx)
+    assert x is not None
+    assert np.allclose(x[pins], xk[pins], rtol=0, atol=1e-12)
+    assert np.all(np.abs(x[:P] - h) <= jerk_lp.TR_H * h * (1 + 1e-9))
