@@ -63,6 +63,8 @@ TARGETS: dict[str, list[str]] = {
     "optitraj/spec/loader.py": ["tests/test_spec_errors.py", "tests/test_spec_loader.py",
                                 "tests/test_cli_paths.py", "tests/test_hostile_input.py",
                                 "tests/test_cli.py", "-k", "not entry_point"],
+    # the jerk law's LP-step re-solve: its own tests (Jacobians, agreement with the NLP re-solve)
+    "optitraj/methods/path_timing/jerk_lp.py": ["tests/test_path_jerk_lp.py"],
 }
 
 _SWAP_BIN = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult,
