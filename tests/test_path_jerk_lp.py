@@ -87,11 +87,13 @@ def test_rest_to_rest_law_is_refined_by_lp_steps_and_agrees_with_the_nlp_resolve
     r = optitraj.solve(case())
     st = r.solver_stats
     assert st["jerk_round_solvers"] == ["nlp", "lp"] and st["jerk_lp_steps"] >= 1
+    assert r.solver == "fatrop + LP steps (HiGHS) (after toppra-reachability warm start)"
     assert r.certified and r.status.value == "optimal"
     assert scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
     fresh.setattr(jerk, "RESOLVE", "nlp")
     n = optitraj.solve(case())
     assert n.solver_stats["jerk_round_solvers"] == ["nlp", "nlp"] and n.certified
+    assert "LP" not in n.solver
     assert r.duration_s == pytest.approx(n.duration_s, rel=0.01)
 
 

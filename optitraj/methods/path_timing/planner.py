@@ -114,7 +114,8 @@ class PathTopp(Planner):
                                   f"{jinfo.get('ipopt_status', '')}",
                                   metrics=metrics, solver_stats=stats)
             traj, law = jt, jinfo["s_law"]
-            solver = f"{jinfo['nlp_solver']} (after toppra-reachability warm start)"
+            lp = " + LP steps (HiGHS)" if "lp" in jinfo.get("round_solvers", []) else ""
+            solver = f"{jinfo['nlp_solver']}{lp} (after toppra-reachability warm start)"
             metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
                            time_stretch=jinfo.get("time_stretch", 1.0),
                            jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
