@@ -139,3 +139,12 @@ def test_a_step_keeps_the_pinned_states_and_the_trust_region():
     assert x is not None
     assert np.allclose(x[pins], xk[pins], rtol=0, atol=1e-12)
     assert np.all(np.abs(x[:P] - h) <= jerk_lp.TR_H * h * (1 + 1e-9))
+    for a_, b_ in ((2 * P + 1, 3 * P + 2), (3 * P + 2, 4 * P + 3), (4 * P + 3, 5 * P + 3)):
+        r = jerk_lp.TR_STATE * np.abs(xk[a_:b_]).max()  # path speed, acceleration, jerk
+        assert np.all(np.abs(x[a_:b_] - xk[a_:b_]) <= r * (1 + 1e-9))
+    # rows far from any bound: the LP only shortens the law (its objective), by at most TR_H
+    far = np.full(P * nrow, 1e9)
+    loose = jerk_lp.lp_step(3, 4, P, par, xk, -far, far, lbx, ubx)
+    assert (1 - jerk_lp.TR_H) * h.sum() * (1 - 1e-9) <= loose[:P].sum() < h.sum()
+    half = jerk_lp.lp_step(3, 4, P, par, xk, -far, far, lbx, ubx, tr=0.5)
+    assert np.all(np.abs(half[:P] - h) <= 0.5 * jerk_lp.TR_H * h * (1 + 1e-9))
