@@ -5,8 +5,8 @@ and its still-running thread must be at nice 19, read from /proc), a value and a
 carried back from the thread, and a real fatrop solve given a deadline it cannot meet: the
 plan must fall back to IPOPT, certify, and never reuse the abandoned solver. Why a forced
 deadline and not a solve that never returns: such a solve was measured on a paper-004 Bezier
-plan (``BEZ``: fatrop's restoration phase, no output after iteration 88r) with the earlier form
-of the rows; with the shared-basis rows fatrop fails on that plan at once (status 1; IPOPT
+plan (plan 10 of bench_bezier.py's replanning states, seed 3: fatrop's restoration phase, no
+output after iteration 88r) with the earlier form of the rows; with the shared-basis rows fatrop fails on that plan at once (status 1; IPOPT
 certifies it), so the hang depended on round-off and cannot be a stable test case.
 """
 
@@ -19,12 +19,6 @@ import time
 import pytest
 
 from optitraj.methods.path_timing import guard
-
-# plan 10 of benchmarks/bench_bezier.py's complete replanning states (random_states(20, seed=3))
-BEZ = [[0.11013086551867135, 0.02833713527597581, 0.037481081650236],
-       [0.12800528051714827, 0.10041525350397099, 0.031854726272157755],
-       [0.17119909076785123, -0.2765625741683395, -0.18747319009745128],
-       [0.17119909076785123, -0.2765625741683395, -0.18747319009745128]]
 
 
 def test_value_and_exception_come_back_from_the_thread():

@@ -10,32 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.interpolate import PPoly
+from test_path_jerk_solvers import LIM, case, scipy_jerk_peak  # the 3-joint path, shared
 
 import optitraj
 from optitraj.methods.path_timing import jerk, jerk_lp
 from optitraj.methods.path_timing.jerk_rows import _piece_function
-from optitraj.spec.loader import parse_spec
-
-Q = [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]]
-LIM = {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}
-
-
-def case(**kw):
-    base = {"name": "c", "kind": "path_min_time", "positions": Q, "limits": LIM}
-    base.update(kw)
-    return parse_spec({"name": "t", "cases": [base]}).cases[0]
-
-
-def scipy_jerk_peak(traj) -> float:
-    c = np.asarray(traj.coeffs)[:, :, ::-1]
-    pp = PPoly(np.transpose(c, (2, 0, 1)), traj.breaks).derivative(3)
-    worst = 0.0
-    for j in range(c.shape[1]):
-        one = PPoly(pp.c[:, :, j], pp.x)
-        cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
-        worst = max(worst, float(np.max(np.abs(one(cand)))))
-    return worst
 
 
 def test_node_equation_jacobian_matches_finite_differences():

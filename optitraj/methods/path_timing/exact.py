@@ -67,6 +67,13 @@ def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray
     return breaks * lam, law / lam ** np.arange(law.shape[1])
 
 
+def stretch_factor(ratios: list) -> float:
+    """The smallest ``lam >= 1`` whose :func:`stretch` brings peak/limit ratios (velocity,
+    acceleration, jerk: arrays) to at most 1: ``max(r_v, sqrt(r_a), cbrt(r_j), 1)``."""
+    return max(float(ratios[0].max()), float(np.sqrt(ratios[1].max())),
+               float(np.cbrt(ratios[2].max())), 1.0)
+
+
 def _deriv(c: np.ndarray) -> np.ndarray:
     k = np.arange(1, c.shape[-1])
     return c[..., 1:] * k

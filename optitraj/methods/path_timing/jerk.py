@@ -45,9 +45,9 @@ from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
 from .dynamics import piece_torque_peaks
-from .exact import compose, exact_law, law_to_trajectory, piece_peaks, stretch
+from .exact import compose, exact_law, law_to_trajectory, piece_peaks, stretch, stretch_factor
 from .jerk_lp import lp_round
-from .jerk_rows import TAU, TAU_SPEED, TAU_STATE, _rows_function, row_counts
+from .jerk_rows import TAU, TAU_SPEED, TAU_STATE, _rows_function, row_bounds, row_counts
 from .topp import backoff, const_accel_law
 
 PRINT = 0  # IPOPT print level (debugging)
@@ -248,7 +248,7 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         # Why: with the path at rest at both ends, slowing the whole law down by lam scales
         # v, a, j by 1/lam, 1/lam^2, 1/lam^3 -- exactly, so the measured ratios give the
         # smallest lam that certifies, at a known duration cost (no further IPOPT solve).
-        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max()), 1.0) * (1 + 1e-9)
+        lam = stretch_factor(ratios) * (1 + 1e-9)
         breaks, law = stretch(*info["s_law"], lam)
         st = compose(path.ascending(), path.knots, seg, law, breaks, names)
         tr = 0.0 if torque is None else float((piece_torque_peaks(torque[0], st, torque[2])
@@ -305,16 +305,12 @@ def _round(ctx: _Ctx, rows: str, rnd: int, xk: np.ndarray, factors: list, state:
     """
     n, P, D, dyn, lbx, ubx = ctx.n, ctx.P, ctx.D, ctx.dyn, ctx.lbx, ctx.ubx
     nq = len(factors)
-    nv, na, nj, nsp, ntq = row_counts(D, ctx.torque is not None, rows)
     # Why the margin on Bernstein rows: they hold by construction, but fatrop meets them to
     # its tolerance and the exact repair moves the law by ~1e-6: without it a law can exceed
     # a limit by ~1e-9 (measured), which the certificate rightly rejects
     margin = BERNSTEIN_MARGIN if rows == "bernstein" else 1.0
     b = [ctx.lims[q][None, :] * factors[q] * (margin if q < 3 else 1.0) for q in range(nq)]  # (P, n)
-    kin = np.hstack([np.tile(b[q], (1, cnt)) for q, cnt in enumerate((nv, na, nj))])
-    tq = [np.tile(b[3], (1, ntq))] if ctx.torque is not None else []
-    hi = np.hstack([kin, np.full((P, nsp), np.inf)] + tq)
-    lo = np.hstack([-kin, np.zeros((P, nsp))] + [-x for x in tq])
+    lo, hi = row_bounds(b, row_counts(D, ctx.torque is not None, rows))
     args = dict(x0=xk, p=ctx.par, lbx=lbx, ubx=ubx, lbg=np.concatenate([np.zeros(3 * P), lo.ravel()]),
                 ubg=np.concatenate([np.zeros(3 * P), hi.ravel()]))
     ts = time.perf_counter()

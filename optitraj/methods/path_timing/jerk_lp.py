@@ -156,8 +156,9 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
 
 def certified_duration(traj, ratios) -> float:
     """The duration of ``traj`` once slowed down exactly to its own certificate (rest to rest)."""
-    lam = max(float(ratios[0].max()), float(np.sqrt(ratios[1].max())), float(np.cbrt(ratios[2].max())), 1.0)
-    return traj.duration * lam
+    from .exact import stretch_factor
+
+    return traj.duration * stretch_factor(ratios)
 
 
 def lp_round(ctx, xk: np.ndarray, traj, ratios, factors: list, info: dict):
@@ -172,19 +173,17 @@ def lp_round(ctx, xk: np.ndarray, traj, ratios, factors: list, info: dict):
     import time
 
     from .exact import exact_law, law_to_trajectory, piece_peaks
-    from .jerk_rows import row_counts
+    from .jerk_rows import row_bounds, row_counts
     from .topp import backoff
 
     t0 = time.perf_counter()
     n, P, D = ctx.n, ctx.P, ctx.D
-    nv, na, nj, nsp, _ = row_counts(D, False, "collocation", LP_TAU)
+    counts = row_counts(D, False, "collocation", LP_TAU)
     best = certified_duration(traj, ratios)
     tr, out, kept, tries = 1.0, None, 0, 0
     while kept < STEPS and tries < TRIES + STEPS - 1:
-        b = [ctx.lims[q][None, :] * factors[q] for q in range(3)]
-        kin = np.hstack([np.tile(b[q], (1, cnt)) for q, cnt in enumerate((nv, na, nj))])
-        hi = np.hstack([kin, np.full((P, nsp), np.inf)]).ravel()
-        lo = np.hstack([-kin, np.zeros((P, nsp))]).ravel()
+        lo, hi = (x.ravel() for x in row_bounds([ctx.lims[q][None, :] * factors[q] for q in range(3)],
+                                               counts))
         tries += 1
         x = lp_step(n, D, P, ctx.par, xk, lo, hi, ctx.lbx, ctx.ubx, tr)
         info["lp_steps"] = info.get("lp_steps", 0) + 1

@@ -168,6 +168,19 @@ def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
     return ca.Function("piece_bernstein", [h, s0, v0, a0, j, kn, c, w], [out])
 
 
+def row_bounds(b: list, counts: tuple) -> tuple:
+    """Bounds ``(lo, hi)`` (P, rows per piece) of one piece's rows in :func:`_piece_function`'s
+    order: ``b`` the (P, n) bounds of velocity, acceleration, jerk (and torque), ``counts`` the
+    :func:`row_counts`; the path-speed rows are ``s' >= 0``."""
+    nv, na, nj, nsp, ntq = counts
+    P = b[0].shape[0]
+    kin = np.hstack([np.tile(b[q], (1, cnt)) for q, cnt in enumerate((nv, na, nj))])
+    tq = [np.tile(b[3], (1, ntq))] if len(b) > 3 else []
+    hi = np.hstack([kin, np.full((P, nsp), np.inf)] + tq)
+    lo = np.hstack([-kin, np.zeros((P, nsp))] + [-x for x in tq])
+    return lo, hi
+
+
 def row_counts(D: int, torque: bool, rows: str, taus: tuple | None = None) -> tuple[int, int, int, int, int]:
     """Rows per time piece and joint (velocity, acceleration, jerk), then the s' rows and the
     torque rows per joint, of the ``rows`` formulation (``"collocation"`` or ``"bernstein"``)."""
