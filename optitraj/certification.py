@@ -128,48 +128,39 @@ def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory
     joint motion is piecewise polynomial of degree 6 in ``t`` (``2 d`` for a path of degree ``d``). Each grid interval is split
     where ``s(t)`` crosses a knot of the path spline, and the composition is expanded exactly.
     """
-    from numpy.polynomial import polynomial as P
+    from .curves.composition import compose, knot_crossings
 
-    path = param._path
-    pp = getattr(path, "cspl", None)
+    pp = getattr(param._path, "cspl", None)
     if pp is None:
         raise TypeError("toppra path must be a SplineInterpolator (cubic spline in s)")
     knots = np.asarray(pp.x, float)
     c = np.asarray(pp.c, float)  # (D, K-1, n) descending; D = 4 for a cubic spline
     if c.ndim == 2:
         c = c[:, :, None]
-    ss, vs, ts, us = (np.asarray(a, float) for a in (param._ss, param._velocities, param._ts, param._us))
-    breaks, coeffs = [ts[0]], []
-    for i in range(ss.size - 1):
-        s0, v0, u, T = ss[i], vs[i], us[i], ts[i + 1] - ts[i]
-        if T <= 0:
-            continue
-        # cut times where s(t) = knot inside (s_i, s_{i+1})
-        inner = knots[(knots > s0 + 1e-15) & (knots < ss[i + 1] - 1e-15)]
-        cuts = [0.0]
-        for k in inner:
-            r = np.roots([u / 2, v0, s0 - k]) if abs(u) > 1e-300 else np.array([(k - s0) / v0])
-            r = r.real[(np.abs(r.imag) < 1e-9) & (r.real > 0) & (r.real < T)]
-            if r.size:
-                cuts.append(float(np.min(r)))
-        cuts = sorted(set(cuts)) + [T]
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            if b - a <= 1e-15:
-                continue
-            sa = s0 + v0 * a + u * a * a / 2
-            va = v0 + u * a
-            mid = sa + (va + u * (b - a) / 2) * (b - a) / 2
-            seg = int(np.clip(np.searchsorted(knots, mid, side="right") - 1, 0, knots.size - 2))
-            sigma = np.array([sa - knots[seg], va, u / 2])  # s(tau) - knot, tau from a
-            rows = []
-            for j in range(c.shape[2]):
-                q = np.zeros(1)
-                for m in range(c.shape[0]):  # Horner in sigma with descending coefficients
-                    q = P.polyadd(P.polymul(q, sigma), [c[m, seg, j]])
-                rows.append(np.pad(q, (0, 2 * c.shape[0] - 1 - q.size)))
-            coeffs.append(rows)
-            breaks.append(ts[i] + b)
-    return Trajectory(np.array(breaks), np.array(coeffs), joint_names)
+    ss, vs, ts, us = (np.asarray(a, float) for a in (param._ss, param._velocities, param._ts,
+                                                      param._us))
+    T = np.diff(ts)
+    # every grid interval, cut where s(t) crosses a path knot inside it
+    piece, cut = knot_crossings(ss[:-1], vs[:-1], us, T, knots)
+    live = np.flatnonzero(T > 0)
+    keep = T[piece] > 0
+    idx = np.concatenate([live, piece[keep]])
+    start = np.concatenate([np.zeros(live.size), cut[keep]])
+    order = np.lexsort((start, idx))
+    idx, start = idx[order], start[order]
+    nxt = np.append(start[1:], 0.0)
+    end = np.where(np.append(idx[1:] == idx[:-1], False), nxt, T[idx])
+    ok = end - start > 1e-15
+    idx, a, b = idx[ok], start[ok], end[ok]
+    u = us[idx]
+    sa = ss[idx] + vs[idx] * a + u * a * a / 2
+    va = vs[idx] + u * a
+    mid = sa + (va + u * (b - a) / 2) * (b - a) / 2
+    seg = np.clip(np.searchsorted(knots, mid, side="right") - 1, 0, knots.size - 2)
+    law = np.stack([sa, va, u / 2], axis=1)  # s(tau), tau from the piece start
+    breaks = np.concatenate([[ts[0]], ts[idx] + b])
+    path = np.transpose(c[::-1], (1, 2, 0))  # (K-1, n, D) ascending in s - knot
+    return compose(path, knots, seg, law, breaks, joint_names)
 
 
 def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | SampledTrajectory:

@@ -16,26 +16,31 @@ from typing import Any
 import numpy as np
 
 from .trajectory import SampledTrajectory, Trajectory, _derivative_coeffs
-from .verify import extrema
+from .verify import extrema, piece_extrema
 
 
-def _integrate_square(coeffs: np.ndarray, h: float) -> np.ndarray:
-    """int_0^h p(tau)^2 dtau for each row of ascending coeffs (n, K)."""
-    out = np.empty(coeffs.shape[0])
-    for j, c in enumerate(coeffs):
-        sq = np.convolve(c, c)
-        powers = np.arange(1, sq.size + 1)
-        out[j] = float(np.sum(sq * h ** powers / powers))
-    return out
+def _integrate_square(coeffs: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """int_0^h p(tau)^2 dtau for ascending coeffs (S, n, K) and durations h (S,): (S, n)."""
+    K = coeffs.shape[-1]
+    sq = np.zeros(coeffs.shape[:-1] + (2 * K - 1,))
+    for i in range(K):  # the square's coefficients, all pieces and joints at once
+        sq[..., i: i + K] += coeffs[..., i: i + 1] * coeffs
+    powers = np.arange(1, 2 * K)
+    return np.einsum("snk,sk->sn", sq, h[:, None] ** powers / powers)
+
+
+def _square_integral(traj: Trajectory | SampledTrajectory, order: int) -> np.ndarray:
+    """Per joint ``int (d^order q / dt^order)^2 dt`` over the whole trajectory, shape (n,)."""
+    if isinstance(traj, Trajectory):
+        c = _derivative_coeffs(traj.coeffs, order)
+        return _integrate_square(c, traj.durations).sum(axis=0)
+    x = traj.sample(traj.t, order)
+    return np.trapezoid(x**2, traj.t, axis=0)
 
 
 def jerk_integral(traj: Trajectory | SampledTrajectory) -> np.ndarray:
     """Per joint ``int j(t)^2 dt`` over the whole trajectory, shape (n,)."""
-    if isinstance(traj, Trajectory):
-        c = _derivative_coeffs(traj.coeffs, 3)
-        return sum(_integrate_square(c[s], float(h)) for s, h in enumerate(traj.durations))
-    j = traj.sample(traj.t, 3)
-    return np.trapezoid(j**2, traj.t, axis=0)
+    return _square_integral(traj, 3)
 
 
 def kappa_jerk(traj: Trajectory | SampledTrajectory) -> float:
@@ -45,11 +50,7 @@ def kappa_jerk(traj: Trajectory | SampledTrajectory) -> float:
 
 def acceleration_energy(traj: Trajectory | SampledTrajectory) -> np.ndarray:
     """Per joint ``int a(t)^2 dt`` (energy proxy without a dynamic model)."""
-    if isinstance(traj, Trajectory):
-        c = _derivative_coeffs(traj.coeffs, 2)
-        return sum(_integrate_square(c[s], float(h)) for s, h in enumerate(traj.durations))
-    a = traj.sample(traj.t, 2)
-    return np.trapezoid(a**2, traj.t, axis=0)
+    return _square_integral(traj, 2)
 
 
 @dataclass(frozen=True)
@@ -77,13 +78,56 @@ def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1
     if breaks is None:
         breaks = traj.breaks if isinstance(traj, Trajectory) else np.array([traj.t0, traj.tf])
     breaks = np.asarray(breaks, dtype=float)
-    n = traj.n_joints
-    pct = np.zeros(n)
-    ab = np.zeros(n)
-    mono = np.ones(n, dtype=bool)
     ends = traj.sample(breaks, 0)
-    for s in range(breaks.size - 1):
-        a, b = breaks[s], breaks[s + 1]
+    seg = _piece_groups(traj, breaks) if isinstance(traj, Trajectory) else None
+    if seg is not None:  # the motion segments are runs of whole pieces: the kept extrema
+        ex = [_group_extrema(traj, seg, k) for k in range(2)]
+    else:
+        ex = [_segment_extrema(traj, breaks, k) for k in range(2)]
+    (pmin, pmax), (vmin, vmax) = ex
+    x0, xf = ends[:-1], ends[1:]
+    d = xf - x0
+    sgn = np.where(d >= 0, 1.0, -1.0)
+    beyond = np.where(sgn > 0, pmax - xf, xf - pmin)
+    behind = np.where(sgn > 0, x0 - pmin, pmax - x0)
+    excess = np.maximum(0.0, np.maximum(beyond, behind))
+    scale = np.maximum(np.abs(d), 1e-300)
+    tol = rtol * np.maximum(1.0, np.abs(d))
+    excess = np.where(excess > tol, excess, 0.0)
+    p = np.where(np.abs(d) > 0, 100.0 * excess / scale, np.where(excess > 0, np.inf, 0.0))
+    vtol = rtol * np.maximum(1.0, np.maximum(np.abs(vmin), np.abs(vmax)))
+    reverse = np.where(sgn > 0, vmin < -vtol, vmax > vtol)
+    n = traj.n_joints
+    return Overshoot(np.max(p, axis=0, initial=0.0), np.max(excess, axis=0, initial=0.0),
+                     ~np.any(reverse, axis=0) if reverse.size else np.ones(n, dtype=bool))
+
+
+def _piece_groups(traj: Trajectory, breaks: np.ndarray) -> np.ndarray | None:
+    """Index of the first piece of each motion segment (and S at the end) when every motion
+    segment is a run of whole pieces (the same test as :func:`_restrict`), else None."""
+    a, b = breaks[:-1], breaks[1:]
+    i0 = traj.segment_index(a)
+    i1 = traj.segment_index(b - 1e-12 * np.maximum(1.0, np.abs(b)))
+    whole = np.isclose(traj.breaks[i0], a) & np.isclose(traj.breaks[i1 + 1], b)
+    runs = np.all(i1 >= i0) and np.all(i1[:-1] + 1 == i0[1:]) and i1[-1] == traj.n_segments - 1
+    if a.size == 0 or not whole.all() or not runs:
+        return None
+    return np.append(i0, traj.n_segments)
+
+
+def _group_extrema(traj: Trajectory, seg: np.ndarray, order: int):
+    """(min, max) of one order on each motion segment, shape (M, n), from the kept extrema."""
+    vmin, _, vmax, _ = piece_extrema(traj)
+    starts = seg[:-1]
+    return (np.minimum.reduceat(vmin[order], starts, axis=0)[: starts.size],
+            np.maximum.reduceat(vmax[order], starts, axis=0)[: starts.size])
+
+
+def _segment_extrema(traj, breaks: np.ndarray, order: int):
+    """(min, max) of one order on each motion segment, one sub-trajectory per segment."""
+    lo, hi = [], []
+    name = ("position", "velocity")[order]
+    for a, b in zip(breaks[:-1], breaks[1:]):
         if isinstance(traj, Trajectory):
             piece = _restrict(traj, a, b)
         else:
@@ -91,23 +135,9 @@ def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1
             piece = SampledTrajectory(traj.t[m], traj.position[m], traj.velocity[m],
                                       traj.acceleration[m], traj.jerk[m], traj.joint_names)
         ex = extrema(piece, max_order=1)
-        x0, xf = ends[s], ends[s + 1]
-        d = xf - x0
-        sgn = np.where(d >= 0, 1.0, -1.0)
-        beyond = np.where(sgn > 0, ex.maximum["position"] - xf, xf - ex.minimum["position"])
-        behind = np.where(sgn > 0, x0 - ex.minimum["position"], ex.maximum["position"] - x0)
-        excess = np.maximum(0.0, np.maximum(beyond, behind))
-        scale = np.maximum(np.abs(d), 1e-300)
-        tol = rtol * np.maximum(1.0, np.abs(d))
-        excess = np.where(excess > tol, excess, 0.0)
-        p = np.where(np.abs(d) > 0, 100.0 * excess / scale, np.where(excess > 0, np.inf, 0.0))
-        ab = np.maximum(ab, excess)
-        pct = np.maximum(pct, p)
-        vmin, vmax = ex.minimum["velocity"], ex.maximum["velocity"]
-        vtol = rtol * np.maximum(1.0, ex.peak["velocity"])
-        reverse = np.where(sgn > 0, vmin < -vtol, vmax > vtol)
-        mono &= ~reverse
-    return Overshoot(pct, ab, mono)
+        lo.append(ex.minimum[name])
+        hi.append(ex.maximum[name])
+    return np.array(lo), np.array(hi)
 
 
 def _restrict(traj: Trajectory, a: float, b: float) -> Trajectory:

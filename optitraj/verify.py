@@ -5,11 +5,12 @@ CONTINUOUS interval lie at the segment ends or at real roots of the (k+1)-th der
 peaks are evaluated there (not on a grid). For sampled trajectories the same quantities are
 taken over the samples and the check is labelled ``sampled`` with its resolution.
 
-Why the candidate set is safe: the roots of each derivative polynomial are computed with
-batched companion-matrix eigenvalues in normalized segment time, and the REAL PART of every
-root inside the segment is kept, whatever its imaginary part. Evaluating at extra points inside
-the interval can never raise the maximum above the true one, and keeping all of them means a
-true critical point is never dropped because round-off gave it a small imaginary part.
+The roots come from :mod:`optitraj.extrema_kernel` (one compiled derivative cascade per piece
+and joint gives every order at once; why its candidate set is safe is said there). The
+extrema of a trajectory are found ONCE and kept on it (:func:`piece_extrema`): the verdict,
+the peaks, the overshoot per motion segment and the report all read them. The per-piece
+companion-eigenvalue implementation this replaced is kept as the test oracle
+(:mod:`optitraj.extrema_reference`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .extrema_reference import _poly_extrema_reference, real_roots_in_unit  # noqa: F401
 from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory, _derivative_coeffs, _horner
 
 QUANTITIES = ORDER_NAMES  # position, velocity, acceleration, jerk
@@ -238,64 +240,41 @@ def with_sampled(ver: Verification, checks: list[SampledCheck], joint_names: tup
                    sampled=tuple(ver.sampled) + tuple(checks))
 
 
-# ---------------------------------------------------------------------------- root finding
-def real_roots_in_unit(coeffs: np.ndarray, rel_tol: float = 1e-13) -> list[np.ndarray]:
-    """Candidate critical points in [0, 1] of many polynomials at once.
+# ---------------------------------------------------------------------------- extrema
+MAX_ORDER = 3  # position..jerk: what every check and metric reads
 
-    Parameters
-    ----------
-    coeffs : array, shape (P, K)
-        Ascending-power coefficients in normalized time.
+
+def piece_extrema(traj: Trajectory):
+    """Exact per-piece extrema of position..jerk, computed once per trajectory and kept.
 
     Returns
     -------
-    list of P arrays: real parts of all roots lying in [0, 1].
+    vmin, tmin, vmax, tmax : arrays, shape (4, S, n)
+        Min / max of each derivative on each piece and the LOCAL time where it occurs.
+
+    Why kept on the trajectory: a ``Trajectory`` is immutable, and the verdict, the peaks,
+    the overshoot per motion segment and the report all read the same extrema; finding them
+    once is what makes the certificate cheap next to the planner.
     """
-    P, K = coeffs.shape
-    scale = np.max(np.abs(coeffs), axis=1)
-    significant = np.abs(coeffs) > rel_tol * np.maximum(scale, 1e-300)[:, None]
-    deg = np.where(significant.any(axis=1), K - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
-    out: list[np.ndarray] = [np.empty(0)] * P
-    for d in np.unique(deg):
-        if d < 1:
-            continue
-        idx = np.nonzero(deg == d)[0]
-        c = coeffs[idx, : d + 1]
-        monic = c[:, :d] / c[:, d : d + 1]
-        comp = np.zeros((idx.size, d, d))
-        comp[:, 0, :] = -monic[:, ::-1]
-        if d > 1:
-            comp[:, np.arange(1, d), np.arange(0, d - 1)] = 1.0
-        roots = np.linalg.eigvals(comp)
-        re = roots.real
-        for row, i in enumerate(idx):
-            r = re[row]
-            out[i] = r[(r >= 0.0) & (r <= 1.0)]
-    return out
+    cached = traj.__dict__.get("_piece_extrema")
+    if cached is None:
+        from .extrema_kernel import piece_extrema as kernel
+
+        cached = kernel(traj.coeffs, traj.durations, MAX_ORDER)
+        for a in cached:
+            a.setflags(write=False)
+        object.__setattr__(traj, "_piece_extrema", cached)
+    return cached
 
 
-def _poly_extrema(traj: Trajectory, order: int):
-    """Exact min/max and max-abs of the order-th derivative, per joint, with times."""
-    S, n, K = traj.coeffs.shape
-    h = traj.durations
-    c = _derivative_coeffs(traj.coeffs, order)  # local time
-    # normalized time u in [0,1]: coefficient k scales by h^k
-    cu = c * (h[:, None, None] ** np.arange(K)[None, None, :])
-    dcu = _derivative_coeffs(cu, 1).reshape(S * n, K)
-    roots = real_roots_in_unit(dcu)
-    vmax = np.full(n, -np.inf)
-    vmin = np.full(n, np.inf)
-    tmax = np.zeros(n)
-    tmin = np.zeros(n)
-    for s in range(S):
-        for j in range(n):
-            u = np.concatenate([[0.0, 1.0], roots[s * n + j]])
-            vals = _horner(cu[s, j][None, :], u)
-            imax, imin = int(np.argmax(vals)), int(np.argmin(vals))
-            if vals[imax] > vmax[j]:
-                vmax[j], tmax[j] = vals[imax], traj.breaks[s] + u[imax] * h[s]
-            if vals[imin] < vmin[j]:
-                vmin[j], tmin[j] = vals[imin], traj.breaks[s] + u[imin] * h[s]
+def _reduce_pieces(traj: Trajectory, order: int, lo: int = 0, hi: int | None = None):
+    """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak) of one order over pieces ``lo:hi``."""
+    vmin_p, tmin_p, vmax_p, tmax_p = (a[order, lo:hi] for a in piece_extrema(traj))
+    cols = np.arange(vmin_p.shape[1])
+    imin, imax = np.argmin(vmin_p, axis=0), np.argmax(vmax_p, axis=0)
+    vmin, vmax = vmin_p[imin, cols], vmax_p[imax, cols]
+    tmin = traj.breaks[lo:][imin] + tmin_p[imin, cols]
+    tmax = traj.breaks[lo:][imax] + tmax_p[imax, cols]
     peak = np.maximum(np.abs(vmax), np.abs(vmin))
     tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
     return vmin, tmin, vmax, tmax, peak, tpeak
@@ -307,7 +286,8 @@ def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema
     for k in range(max_order + 1):
         name = ORDER_NAMES[k]
         if isinstance(traj, Trajectory):
-            vmin, tmin, vmax, tmax, pk, tpk = _poly_extrema(traj, k)
+            vmin, tmin, vmax, tmax, pk, tpk = (_reduce_pieces(traj, k) if k <= MAX_ORDER
+                                               else _poly_extrema_reference(traj, k))
         else:
             a = traj.sample(traj.t, k)
             imin, imax = np.argmin(a, axis=0), np.argmax(a, axis=0)
@@ -387,24 +367,9 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
                 violations.append(Violation(name, names[j], float(ex.peak_time[name][j]),
                                             float(ex.peak[name][j]), float(lim[j]), float(r[j])))
             rel_excess.append(float(np.max(r - 1.0)))
-    cond_err = 0.0
+    cond_err = max(_condition_error(traj, conditions or []),
+                   _continuity_error(traj, continuity_order))
     notes: list[str] = []
-    for (t, order, values) in conditions or []:
-        got = traj.sample(np.array([t]), order, clip=False)[0]
-        want = np.asarray(values, dtype=float)
-        mask = np.isfinite(want)
-        if mask.any():
-            err = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
-            cond_err = max(cond_err, float(np.max(err)))
-    if isinstance(traj, Trajectory) and continuity_order is not None and traj.n_segments > 1:
-        orders = ([continuity_order] * (traj.n_segments - 1) if np.ndim(continuity_order) == 0
-                  else list(continuity_order))
-        for i, o in enumerate(orders):
-            for k in range(o + 1):
-                left = _horner(_derivative_coeffs(traj.coeffs[i], k), traj.durations[i])
-                right = _derivative_coeffs(traj.coeffs[i + 1], k)[:, 0]
-                err = np.abs(left - right) / np.maximum(1.0, np.abs(right))
-                cond_err = max(cond_err, float(np.max(err)))
     if isinstance(traj, SampledTrajectory):
         method, resolution = "sampled", traj.resolution
         # only what a limit actually checks: an estimated jerk nobody limits is not a caveat
@@ -420,6 +385,38 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
     violations.sort(key=lambda v: -v.ratio)
     return Verification(method, resolution, ex, limits, ratios, tuple(violations),
                         max(0.0, max(rel_excess)), worst, cond_err, certified, tuple(notes))
+
+
+def _condition_error(traj, conditions) -> float:
+    """Largest relative error of the stated values (one batched evaluation per order)."""
+    err = 0.0
+    for order in sorted({int(o) for (_t, o, _v) in conditions}):
+        rows = [(float(t), np.asarray(v, dtype=float)) for (t, o, v) in conditions if o == order]
+        want = np.array([np.broadcast_to(v, (traj.n_joints,)) for _t, v in rows])
+        got = traj.sample(np.array([t for t, _v in rows]), order, clip=False)
+        mask = np.isfinite(want)
+        if mask.any():
+            e = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
+            err = max(err, float(np.max(e)))
+    return err
+
+
+def _continuity_error(traj, continuity_order) -> float:
+    """Largest relative jump of derivatives 0..order at interior breakpoints (all at once)."""
+    if not isinstance(traj, Trajectory) or continuity_order is None or traj.n_segments < 2:
+        return 0.0
+    m = traj.n_segments - 1
+    orders = np.broadcast_to(np.asarray(continuity_order, dtype=int), (m,))
+    err = 0.0
+    for k in range(int(orders.max()) + 1):
+        at = orders >= k
+        if not at.any():
+            continue
+        c = _derivative_coeffs(traj.coeffs, k)
+        left = _horner(c[:-1][at], traj.durations[:-1][at][:, None])
+        right = c[1:][at][..., 0]
+        err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
+    return err
 
 
 def time_scale_to_fit(verification: Verification) -> float:

@@ -96,7 +96,9 @@ def test_near_repeated_interior_roots(gap):
     a = 0.9
     q = P([-a, 1.0]) * P([-(a + gap), 1.0])
     tr = _traj([0.0, 0.7, 1.8], [[_from_velocity(L - q**2)]] * 2)
-    v = _check(tr, a + gap / 2, t_tol=gap / 2 + 1e-4 * (gap < 1e-5))
+    # Why the 1e-8: a maximum this flat (v'' = -2 gap^2 at each peak) has the same floating-
+    # point value over ~sqrt(eps L / gap^2) around it; the value is asserted to 1e-13
+    v = _check(tr, a + gap / 2, t_tol=gap / 2 + 1e-4 * (gap < 1e-5) + 1e-8)
     assert v.peaks["velocity"][0] <= L * (1 + 1e-15)
 
 

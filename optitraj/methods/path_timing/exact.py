@@ -1,12 +1,10 @@
-"""Exact composition ``q(t) = p(s(t))`` and a vectorized exact peak finder for the re-solve loop.
+"""Exact peaks, slow-downs and node repair of the path-timing laws.
 
-Composition: on a time piece whose ``s(t)`` stays inside one cubic piece ``k`` of the path,
-``p_k(sigma) = sum_m c_km sigma^m`` with ``sigma(tau) = s(tau) - knot_k`` a polynomial in local
-time, so ``q`` is the polynomial ``sum_m c_km sigma(tau)^m`` (degree ``3 deg(s)``), expanded
-here exactly for all pieces at once (any path degree ``d_p``: degree ``d_p deg(s)``).
+Composition ``q(t) = p(s(t))`` is :func:`optitraj.curves.composition.compose` (shared with the
+exact conversion of TOPP-RA's output).
 
 Peaks: the planner decides whether to back off its limits from the exact peaks of the composed
-motion (roots of the next derivative, all pieces and joints in one batched eigenvalue call).
+motion (the compiled extrema of :mod:`optitraj.extrema_kernel`, all pieces and joints at once).
 The independent certificate of a result is still :func:`optitraj.verify.verify`, run by
 :func:`optitraj.solve`; this is the planner's own, faster copy of the same mathematics.
 
@@ -20,42 +18,9 @@ import warnings
 
 import numpy as np
 
+from ...curves.composition import compose  # noqa: F401  (re-exported: the planner's name)
+from ...extrema_kernel import piece_extrema
 from ...trajectory import Trajectory
-
-
-def _polymul_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise product of ascending polynomials a (P, ka), b (P, kb) -> (P, ka + kb - 1)."""
-    P, ka = a.shape
-    kb = b.shape[1]
-    out = np.zeros((P, ka + kb - 1))
-    for i in range(ka):
-        out[:, i: i + kb] += a[:, i: i + 1] * b
-    return out
-
-
-def compose(path_coeffs: np.ndarray, knots: np.ndarray, seg: np.ndarray, law: np.ndarray,
-            breaks: np.ndarray, names: tuple[str, ...] = ()) -> Trajectory:
-    """Exact ``p(s(t))`` for time pieces that each stay inside one path piece.
-
-    Parameters
-    ----------
-    path_coeffs : (K, n, d_p+1) ascending coefficients of the path pieces in ``s - knot``.
-    knots : (K+1,) path knots.
-    seg : (P,) index of the path piece each time piece lies in.
-    law : (P, d+1) ascending coefficients of ``s`` in local time on each piece.
-    breaks : (P+1,) time breaks.
-    """
-    sig = np.array(law, float)
-    sig[:, 0] -= knots[seg]
-    c = path_coeffs[seg]  # (P, n, 4)
-    deg = (c.shape[2] - 1) * (sig.shape[1] - 1)
-    P, n = sig.shape[0], c.shape[1]
-    out = np.zeros((P, n, deg + 1))
-    pw = np.ones((P, 1))
-    for m in range(c.shape[2]):
-        out[:, :, : pw.shape[1]] += c[:, :, m, None] * pw[:, None, :]
-        pw = _polymul_rows(pw, sig)
-    return Trajectory(np.asarray(breaks, float), out, names)
 
 
 def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
@@ -74,57 +39,19 @@ def stretch_factor(ratios: list) -> float:
                float(np.cbrt(ratios[2].max())), 1.0)
 
 
-def _deriv(c: np.ndarray) -> np.ndarray:
-    k = np.arange(1, c.shape[-1])
-    return c[..., 1:] * k
-
-
-def _critical_points(d: np.ndarray) -> np.ndarray:
-    """Real parts of every root of each row of ``d`` (ascending), clipped to [0, 1], NaN-free.
-
-    Rows are grouped by their effective degree (one batched eigenvalue call per degree);
-    complex roots add their real part as an extra candidate, which cannot hide a maximum.
-    """
-    P, K = d.shape
-    scale = np.maximum(np.abs(d).max(axis=1), 1e-300)
-    sig = np.abs(d) > 1e-13 * scale[:, None]
-    deg = np.where(sig.any(axis=1), K - 1 - np.argmax(sig[:, ::-1], axis=1), 0)
-    out = np.zeros((P, max(K - 1, 1)))
-    for dg in np.unique(deg):
-        if dg < 1:
-            continue
-        idx = np.flatnonzero(deg == dg)
-        c = d[idx, : dg + 1]
-        comp = np.zeros((idx.size, dg, dg))
-        comp[:, 0, :] = -(c[:, :dg] / c[:, dg: dg + 1])[:, ::-1]
-        if dg > 1:
-            comp[:, np.arange(1, dg), np.arange(dg - 1)] = 1.0
-        out[idx, :dg] = np.clip(np.linalg.eigvals(comp).real, 0.0, 1.0)
-    return out
-
-
 def peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
     """Exact max |d^k q / dt^k| per joint, k = 1..max_order (a list of (n,) arrays)."""
     return [p.max(axis=0) for p in piece_peaks(traj, max_order)]
 
 
 def piece_peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
-    """Exact max |d^k q / dt^k| per piece and joint, k = 1..max_order (list of (S, n))."""
-    S, n, K = traj.coeffs.shape
-    h = traj.durations
-    cu = traj.coeffs * (h[:, None, None] ** np.arange(K))  # normalized time u in [0, 1]
-    out = []
-    for _ in range(max_order):
-        cu = _deriv(cu) / h[:, None, None]  # d/dt in normalized coefficients
-        rows = cu.reshape(S * n, -1)
-        cand = [np.zeros((rows.shape[0], 1)), np.ones((rows.shape[0], 1))]
-        cand.append(_critical_points(_deriv(rows)))
-        u = np.hstack(cand)
-        vals = np.zeros_like(u)
-        for j in range(rows.shape[1] - 1, -1, -1):
-            vals = vals * u + rows[:, j: j + 1]
-        out.append(np.abs(vals).max(axis=1).reshape(S, n))
-    return out
+    """Exact max |d^k q / dt^k| per piece and joint, k = 1..max_order (list of (S, n)).
+
+    The same compiled extrema as the certificate (:mod:`optitraj.extrema_kernel`); the
+    certificate of a result is still computed by :func:`optitraj.solve`, on its own.
+    """
+    vmin, _, vmax, _ = piece_extrema(traj.coeffs, traj.durations, max_order)
+    return [np.maximum(np.abs(vmin[k]), np.abs(vmax[k])) for k in range(1, max_order + 1)]
 
 
 def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):

@@ -1,0 +1,204 @@
+"""Exact extrema of every piece of a piecewise polynomial, all derivative orders in one pass.
+
+For one polynomial ``p`` of degree ``D`` on ``u in [0, 1]`` (a piece in normalized time), the
+extrema of ``p^(m)`` lie at ``u = 0``, ``u = 1`` or at real roots of ``p^(m+1)``. The roots of
+every derivative are found by one CASCADE from the top: ``p^(D)`` is constant; on each interval
+between consecutive roots of ``p^(k+1)`` (and the ends), ``p^(k)`` is monotone, so it has at
+most one root there, and a sign change brackets it. A bracketed root is refined by safeguarded
+Newton (bisection whenever a Newton step leaves the bracket or converges too slowly), to the
+last bits of ``u``. One cascade per (piece, joint) gives the candidates of every order at once.
+
+Why this and not companion eigenvalues (the reference implementation in
+:func:`optitraj.verify._poly_extrema_reference`): the same candidate set, but no eigenvalue
+solve per polynomial, no division by a leading coefficient (a tiny or zero leading
+coefficient is just a polynomial of lower degree here), and a compiled loop over pieces.
+
+Why the candidate set is safe: evaluating the polynomial at extra points inside the interval
+never raises its maximum above the true one, so the roots of ``p^(m+2)`` are candidates of
+order ``m`` too. A root of ``p^(m+1)`` of even multiplicity (no sign change) is not an extremum
+of ``p^(m)``; a pair of roots so close that round-off hides their sign change lies within
+round-off of a root of ``p^(m+2)``, which is a candidate: the peak cannot be missed by more
+than the round-off of one evaluation.
+
+Compiled by numba when it is installed (``OPTITRAJ_NO_JIT=1`` disables it); without it the
+same functions run as Python (correct, slow).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+try:  # optional compiled path
+    import numba as _nb
+except ImportError:  # pragma: no cover - exercised where numba is absent
+    _nb = None
+
+COMPILED = _nb is not None and os.environ.get("OPTITRAJ_NO_JIT", "") in ("", "0")
+MAX_ITER = 200  # per bracketed root; bisection alone halves [0, 1] to 1e-60 in 200 steps
+
+
+def _njit(f):
+    """``numba.njit(cache=True)`` or the identity: one source for both paths."""
+    return _nb.njit(cache=True, error_model="numpy", nogil=True)(f) if COMPILED else f
+
+
+@_njit
+def _eval(d, k, n, u):
+    """Value at ``u`` of row ``k`` of ``d`` (ascending, first ``n`` entries)."""
+    v = 0.0
+    for i in range(n - 1, -1, -1):
+        v = v * u + d[k, i]
+    return v
+
+
+@_njit
+def _root(d, k, n, a, b, fa, fb):
+    """The root of row ``k`` (monotone on [a, b], ``fa * fb < 0``) by safeguarded Newton:
+    a Newton step when it stays inside the bracket and halves the step at least as fast as
+    bisection would, else bisection; stops when the bracket is one floating-point step."""
+    lo, hi = (a, b) if fa < 0.0 else (b, a)  # f(lo) < 0 < f(hi)
+    dx_old = abs(b - a)
+    x = 0.5 * (a + b)
+    for _ in range(MAX_ITER):
+        f = _eval(d, k, n, x)
+        if f == 0.0:
+            return x
+        if f < 0.0:
+            lo = x
+        else:
+            hi = x
+        df = _eval(d, k + 1, n - 1, x)
+        x_new = x - f / df if df != 0.0 else lo
+        left, right = min(lo, hi), max(lo, hi)
+        if not (left < x_new < right) or abs(2.0 * f) > abs(dx_old * df):
+            x_new = 0.5 * (lo + hi)
+            if x_new == lo or x_new == hi:
+                return x_new
+        dx_old = abs(x_new - x)
+        if x_new == x:
+            return x
+        x = x_new
+    return x
+
+
+@_njit
+def _level_roots(d, k, n, brk, nb, out):
+    """Roots in (0, 1) of row ``k`` (``n`` coefficients) between the sorted breakpoints
+    ``brk[:nb]`` (0, the roots of row ``k + 1``, 1); written to ``out``, count returned."""
+    cnt = 0
+    fa = _eval(d, k, n, brk[0])
+    for i in range(nb - 1):
+        a, b = brk[i], brk[i + 1]
+        fb = _eval(d, k, n, b)
+        if fa == 0.0:
+            if i > 0:
+                out[cnt] = a
+                cnt += 1
+        elif fb != 0.0 and (fa < 0.0) != (fb < 0.0):
+            out[cnt] = _root(d, k, n, a, b, fa, fb)
+            cnt += 1
+        fa = fb
+    return cnt
+
+
+@_njit
+def _one(c, K, max_order, d, roots, nroot, brk, res, p):
+    """Extrema of orders 0..max_order of one polynomial ``c`` (K ascending, normalized time)
+    into ``res[:, :, p]`` = (min, u_min, max, u_max) per order."""
+    for i in range(K):
+        d[0, i] = c[i]
+    for k in range(1, K):
+        for i in range(K - k):
+            d[k, i] = d[k - 1, i + 1] * (i + 1)
+    nroot[K - 1] = 0  # the top derivative is a constant: no isolated root
+    for k in range(K - 2, 0, -1):
+        n = K - k
+        brk[0] = 0.0
+        m = nroot[k + 1]
+        for i in range(m):
+            brk[1 + i] = roots[k + 1, i]
+        brk[m + 1] = 1.0
+        nroot[k] = _level_roots(d, k, n, brk, m + 2, roots[k])
+    for m in range(min(max_order + 1, K)):
+        n = K - m
+        v0 = _eval(d, m, n, 0.0)
+        v1 = _eval(d, m, n, 1.0)
+        mn, un, mx, ux = v0, 0.0, v0, 0.0
+        if v1 < mn:
+            mn, un = v1, 1.0
+        if v1 > mx:
+            mx, ux = v1, 1.0
+        for lev in range(m + 1, min(m + 3, K)):
+            for i in range(nroot[lev]):
+                u = roots[lev, i]
+                v = _eval(d, m, n, u)
+                if v < mn:
+                    mn, un = v, u
+                if v > mx:
+                    mx, ux = v, u
+        res[m, 0, p], res[m, 1, p], res[m, 2, p], res[m, 3, p] = mn, un, mx, ux
+
+
+@_njit
+def _all(cu, max_order, res):
+    P, K = cu.shape
+    d = np.zeros((K, K))
+    roots = np.zeros((K + 1, K + 1))
+    nroot = np.zeros(K + 1, np.int64)
+    brk = np.zeros(K + 2)
+    for p in range(P):
+        _one(cu[p], K, max_order, d, roots, nroot, brk, res, p)
+
+
+def unit_extrema(cu: np.ndarray, max_order: int = 3) -> np.ndarray:
+    """Extrema over ``u in [0, 1]`` of the derivatives d^m/du^m, m = 0..max_order, of many
+    polynomials.
+
+    Parameters
+    ----------
+    cu : array, shape (P, K)
+        Ascending coefficients in ``u``.
+    max_order : int
+
+    Returns
+    -------
+    array, shape (max_order + 1, 4, P)
+        Per order: minimum, its ``u``, maximum, its ``u`` (the first candidate among
+        ``0, 1, roots...`` on ties). Orders above the degree give zeros.
+    """
+    cu = np.ascontiguousarray(cu, dtype=float)
+    P, K = cu.shape
+    res = np.zeros((max_order + 1, 4, P))
+    if K == 0 or P == 0:
+        return res
+    _all(cu, int(max_order), res)
+    return res
+
+
+def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3):
+    """Exact extrema of the k-th TIME derivative of every piece and joint, k = 0..max_order.
+
+    Parameters
+    ----------
+    coeffs : array, shape (S, n, K)
+        Ascending powers of the local time ``tau = t - breaks[s]``.
+    durations : array, shape (S,)
+        Piece durations (> 0).
+    max_order : int
+
+    Returns
+    -------
+    vmin, tmin, vmax, tmax : arrays, shape (max_order + 1, S, n)
+        Minimum and maximum of each derivative over each piece's continuous interval, and the
+        local time ``tau`` where they occur.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    h = np.asarray(durations, dtype=float)
+    S, n, K = c.shape
+    cu = c * (h[:, None, None] ** np.arange(K))  # normalized time u in [0, 1]
+    res = unit_extrema(cu.reshape(S * n, K), max_order).reshape(max_order + 1, 4, S, n)
+    scale = h[None, :, None] ** -np.arange(max_order + 1)[:, None, None]  # d/dt = d/du / h
+    tau = h[None, :, None]
+    return (res[:, 0] * scale, res[:, 1] * tau, res[:, 2] * scale, res[:, 3] * tau)
