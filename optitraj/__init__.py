@@ -27,6 +27,7 @@ _LAZY = {
     "parse_spec": ("optitraj.spec.loader", "parse_spec"),
     "json_schema": ("optitraj.spec.loader", "json_schema"),
     "solve": ("optitraj.solving", "solve"),
+    "solve_many": ("optitraj.many", "solve_many"),
     "SolveResult": ("optitraj.solving", "SolveResult"),
     "certify": ("optitraj.certification", "certify"),
     "PLANNERS": ("optitraj.planners", "load_planners"),

@@ -18,7 +18,7 @@ LAYERS = [
     ("optitraj.cli", 5),
     ("optitraj.bench", 4), ("optitraj.batch", 4), ("optitraj.execute", 4),
     ("optitraj.report", 3),  # writers, figures, console: used by bench and batch, never the reverse
-    ("optitraj.solving", 2), ("optitraj.comparison", 2),
+    ("optitraj.solving", 2), ("optitraj.comparison", 2), ("optitraj.many", 2),
     ("optitraj.methods", 1), ("optitraj.baselines", 1),
     ("optitraj", 0),  # the core: status, errors, trajectory, verify, metrics, certification,
                       # planners (interface + registry), curves, robots, spec, control

@@ -3,6 +3,8 @@ windows, one ``solve_group`` (the planner's own search), metrics and assembly.""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...planners import Planner, PlanOutput
@@ -17,12 +19,15 @@ from .cases import (
     explain_empty,
     joint_limits,
     precheck,
+    window_skip_reason,
     windows,
 )
 
 _WARM: list = []  # (the compiled code is loaded: MinTimeBase.warm_up)
 
 
+NO_WINDOW_NOTE = ("not computed: no_overshoot is false, so the motion may overshoot and no "
+                  "no-overshoot window constrains tm (set no_overshoot: true to get it)")
 NO_OVERSHOOT_HINT = ("allow overshoot with no_overshoot: false (the boundary states force it), "
                      "or change the boundary velocities")
 
@@ -31,6 +36,8 @@ class MinTimeBase(Planner):
     """Shared plan(): per group solve T, windows, metrics, assembly."""
 
     kinds = ("min_time_p2p",)
+    #: compute the exact windows for every case (the planner decides feasibility with them)
+    window_always = True
 
     def solve_group(self, s0, s1, jl, sgn, degree, case, w_all):  # -> (T, status, stats)
         raise NotImplementedError
@@ -56,54 +63,122 @@ class MinTimeBase(Planner):
                               suggestion=NO_OVERSHOOT_HINT if forced else "")
         if np.all(s0 == s1) and np.all(s0[:, 1:] == 0):
             raise ValueError("start equals end and every joint is at rest: nothing to plan")
-        jl = joint_limits(lim, case.n_joints)
-        D = s1[:, 0] - s0[:, 0]
-        sgn = np.sign(D) if case.no_overshoot else np.zeros(case.n_joints)
+        jl = fp.JointLimits.from_limits(lim, (case.n_joints,))  # (lim is per joint already)
+        sgn = np.sign(s1[:, 0] - s0[:, 0]) if case.no_overshoot else np.zeros(case.n_joints)
         groups = case.group_index()
+        skip = None if self.window_always else window_skip_reason(case)
         T, info, stats = np.zeros(len(groups)), [], {}
         status = Status.OPTIMAL
         for g, idx in enumerate(groups):
             gl = fp.JointLimits(*(getattr(jl, k)[idx] for k in ("lo", "hi", "vmax", "amax", "jmax")))
-            w_no, w_all = windows(s0[idx], s1[idx], gl, sgn[idx], case.degree)
-            entry = {"joints": [names[i] for i in idx], "no_overshoot_window_s": _fmt_window(w_no)[:1][0] if w_no else None,
-                     "no_overshoot_windows_s": _fmt_window(w_no), "feasible_window_s": _fmt_window(w_all),
-                     "min_feasible_time_s": (float(w_all[0][0]) if w_all else None)}
-            if not w_all:
-                msg, overshoot_would = explain_empty(w_no, w_all, s0[idx], s1[idx], gl, case.degree)
-                # the limits alone would allow a motion: only the no-overshoot requirement stops it
-                hint = NO_OVERSHOOT_HINT if case.no_overshoot and overshoot_would else ""
-                return PlanOutput(Status.INFEASIBLE, None, lim, message=f"group {entry['joints']}: {msg}",
-                                  metrics={"groups": [entry]}, suggestion=hint)
-            still = np.all(s0[idx] == s1[idx]) and np.all(s0[idx, 1:] == 0)
-            if still:  # a group that does not move: tm = 0, it holds its position
-                entry.update(tm_s=0.0, binding=None)
-                info.append(entry)
-                continue
-            if w_all[0][0] <= 0:
-                return PlanOutput(Status.INFEASIBLE, None, lim, metrics={"groups": [entry]},
-                                  message=f"group {entry['joints']}: the limits allow arbitrarily short "
-                                  "motions (infimum tm = 0, not attained); add an acceleration or jerk limit")
-            Tg, st, gstats = self.solve_group(s0[idx], s1[idx], gl, sgn[idx], case.degree, case, w_all)
-            stats[f"group{g}"] = gstats
-            if not st.ok:
-                return PlanOutput(st, None, lim, message=f"group {entry['joints']}: {gstats.get('message', '')}",
-                                  solver_stats=stats, metrics={"groups": [entry]})
-            if st == Status.FEASIBLE:
-                status = st
-            T[g] = Tg
-            entry["tm_s"] = float(Tg)
-            entry["binding"] = binding(Tg, s0[idx], s1[idx], gl, sgn[idx], case.degree, [names[i] for i in idx])
+            got = self._plan_group(s0[idx], s1[idx], gl, sgn[idx], case, [names[i] for i in idx], lim, skip, g)
+            if isinstance(got, PlanOutput):
+                return replace(got, solver_stats={**stats, **got.solver_stats})
+            entry, T[g], st, gstats = got
+            if gstats is not None:
+                stats[f"group{g}"] = gstats
+            status = Status.FEASIBLE if st == Status.FEASIBLE else status
             info.append(entry)
         traj, conds = assemble(s0, s1, T, groups, case.degree, names)
-        metrics = _summary(info)
-        out = PlanOutput(status, traj, lim, objective=float(np.max(T)), solver=self.solver_name,
-                         conditions=conds, metrics=metrics, solver_stats=stats)
-        return out
+        metrics = _summary(info, case.no_overshoot, skip)
+        return PlanOutput(status, traj, lim, objective=float(np.max(T)), solver=self.solver_name,
+                          conditions=conds, metrics=metrics, solver_stats=stats)
+
+    def _plan_group(self, s0, s1, gl, sgn, case, names, lim, skip, g):
+        """One synchronized group: ``(entry, T, status, stats)``, or a PlanOutput that ends the plan.
+
+        The exact windows are computed when the case needs them (``skip`` is None) or when the
+        planner's own answer is not proven minimal without them (``solve_group`` returns
+        ``T = None``; only the fast planner does, when ``w_all`` is None).
+        """
+        entry = {"joints": names}
+        w = None if skip else windows(s0, s1, gl, sgn, case.degree)
+        if np.all(s0 == s1) and np.all(s0[:, 1:] == 0):  # a group that does not move: tm = 0
+            entry.update(_window_entry(w, case.no_overshoot), tm_s=0.0, binding=None)
+            return entry, 0.0, Status.OPTIMAL, None
+        for _ in range(2):
+            if w is not None:
+                entry.update(_window_entry(w, case.no_overshoot))
+                fail = _window_failure(w, s0, s1, gl, case, entry, lim)
+                if fail is not None:
+                    return fail
+            Tg, st, gstats = self.solve_group(s0, s1, gl, sgn, case.degree, case, None if w is None else w[1])
+            if Tg is not None or w is not None:
+                break
+            w = windows(s0, s1, gl, sgn, case.degree)  # not proven minimal alone: the window decides
+        if not st.ok:
+            return PlanOutput(st, None, lim, message=f"group {names}: {gstats.get('message', '')}",
+                              solver_stats={f"group{g}": gstats}, metrics={"groups": [entry]})
+        if w is None:
+            entry.update(_window_entry(None, case.no_overshoot))
+        gstats = dict(gstats)
+        entry["tm_s"] = float(Tg)
+        b = gstats.pop("binding", None)  # (the planner's exact margin data at T, joint as index)
+        entry["binding"] = ({**b, "joint": names[b["joint"]]} if b else
+                            binding(Tg, s0, s1, gl, sgn, case.degree, names))
+        return entry, float(Tg), st, gstats
 
     solver_name = ""
 
 
-def _summary(info: list[dict]) -> dict:
+def proven_output(case: MinTimeCase, lim: Limits, T: float, bind: dict, stats: dict,
+                  solver: str) -> PlanOutput:
+    """The plan of a one-group case whose minimum time ``T`` was proven without the windows.
+
+    What :meth:`MinTimeBase.plan` returns for such a case (same trajectory, conditions and
+    metrics), for callers that ran the search themselves (:func:`optitraj.many.solve_many`).
+    ``bind``: the binding constraint at ``T`` with the joint as an index.
+    """
+    names = case.joint_names
+    entry = {"joints": list(names), **_window_entry(None, case.no_overshoot), "tm_s": float(T),
+             "binding": {**bind, "joint": names[bind["joint"]]}}
+    s0, s1 = case.states()
+    traj, conds = assemble(s0, s1, np.array([T]), case.group_index(), case.degree, names)
+    return PlanOutput(Status.OPTIMAL, traj, lim, objective=float(T), solver=solver, conditions=conds,
+                      metrics=_summary([entry], case.no_overshoot, window_skip_reason(case)),
+                      solver_stats={"group0": stats})
+
+
+def _window_entry(w, no_overshoot: bool) -> dict:
+    """The window fields of a group entry; None where the windows were not computed.
+
+    Why no no-overshoot window without ``no_overshoot``: the motion may overshoot, so there is
+    none to report (the reason goes to ``no_overshoot_window_note``, see :func:`_summary`).
+    """
+    if w is None:
+        return {"no_overshoot_window_s": None, "no_overshoot_windows_s": None,
+                "feasible_window_s": None, "min_feasible_time_s": None}
+    w_no, w_all = w
+    has = no_overshoot and bool(w_no)
+    return {"no_overshoot_window_s": _fmt_window(w_no)[0] if has else None,
+            "no_overshoot_windows_s": _fmt_window(w_no) if no_overshoot else None,
+            "feasible_window_s": _fmt_window(w_all),
+            "min_feasible_time_s": float(w_all[0][0]) if w_all else None}
+
+
+def _window_failure(w, s0, s1, gl, case, entry, lim) -> PlanOutput | None:
+    """The INFEASIBLE outcome that the exact windows show (empty; infimum 0), else None."""
+    w_no, w_all = w
+    if not w_all:
+        msg, overshoot_would = explain_empty(w_no, w_all, s0, s1, gl, case.degree)
+        # the limits alone would allow a motion: only the no-overshoot requirement stops it
+        hint = NO_OVERSHOOT_HINT if case.no_overshoot and overshoot_would else ""
+        return PlanOutput(Status.INFEASIBLE, None, lim, message=f"group {entry['joints']}: {msg}",
+                          metrics={"groups": [entry]}, suggestion=hint)
+    if w_all[0][0] <= 0:
+        return PlanOutput(Status.INFEASIBLE, None, lim, metrics={"groups": [entry]},
+                          message=f"group {entry['joints']}: the limits allow arbitrarily short "
+                          "motions (infimum tm = 0, not attained); add an acceleration or jerk limit")
+    return None
+
+
+def _summary(info: list[dict], no_overshoot: bool, skip: str | None) -> dict:
+    """Plan metrics from the group entries (one group: scalars; several: lists and ``groups``).
+
+    ``no_overshoot_window_note`` (only when the no-overshoot window is None for a reason
+    other than "empty"): why. The limits' ``feasible_window_s`` is reported when it was
+    computed (needed by the case, or to decide a search that was not proven minimal).
+    """
     one = len(info) == 1
     keys = ("tm_s", "no_overshoot_window_s", "feasible_window_s", "min_feasible_time_s")
     m = {("min_time_s" if k == "tm_s" else k): (info[0][k] if one else [e[k] for e in info]) for k in keys}
@@ -114,8 +189,10 @@ def _summary(info: list[dict]) -> dict:
         m["no_overshoot_windows_s"] = info[0]["no_overshoot_windows_s"]
         w = info[0]["no_overshoot_window_s"]
         m["no_overshoot_window_hi"] = None if w is None else w[1]
+    if not no_overshoot:
+        skipped = skip and any(e["feasible_window_s"] is None for e in info if e["binding"] is not None)
+        m["no_overshoot_window_note"] = NO_WINDOW_NOTE + ("; " + skip if skipped else "")
     return m
-
 
 
 def _group_inputs(start, end, limits: Limits, no_overshoot: bool, degree: int):

@@ -20,7 +20,10 @@ Two planners take the case kind ``min_time_p2p``:
 
 Metrics (both planners): ``min_time_s``, ``no_overshoot_window_s`` ``[lo, hi]`` (hi null when
 unbounded), ``feasible_window_s`` (the set with the limits added), ``binding`` (constraint and
-joint active at the optimum), per group when there are several groups.
+joint active at the optimum), per group when there are several groups. With
+``no_overshoot: false`` there is no no-overshoot window (null, the reason in
+``no_overshoot_window_note``), and ``min_time_fast`` skips the ~30 ms feasible window too
+when its search proves the minimum (:func:`window_skip_reason`, :mod:`.fastpath.proven`).
 """
 
 
@@ -31,7 +34,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, FiniteFloat, model_validator
 
-from ...curves.polynomial import boundary_polynomial, taylor_shift
+from ...curves.polynomial import normalized_coefficients, taylor_shift
 from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
 from ...spec.loader import register_case
 from ...trajectory import Trajectory
@@ -204,6 +207,20 @@ def windows(s0, s1, jl: fp.JointLimits, sgn, degree):
     return w_no, fp.feasible_window(s0, s1, jl, sgn, degree)
 
 
+def window_skip_reason(case) -> str | None:
+    """None when the case needs the exact tm windows, else why they are not computed.
+
+    Needed: ``no_overshoot: true`` (the no-overshoot window is part of the answer) or a paper
+    value about a window (``paper: {no_overshoot_window_hi: ...}``). Why skip otherwise: the
+    window costs ~30 ms per group, ~50x the search (issue 26), and the fast search proves its
+    own minimum (:mod:`.fastpath.proven`); when it cannot, the planner computes the window.
+    """
+    if case.no_overshoot or any("window" in k for k in (getattr(case, "paper", None) or {})):
+        return None
+    return ("the exact feasible window was not computed either: no metric or figure of the case "
+            "needs it, and the search's minimum is proven without it")
+
+
 def explain_empty(w_no, w_all, s0, s1, jl, degree) -> tuple[str, bool]:
     """Why no motion time is feasible, and whether allowing overshoot would give one."""
     if not w_no:
@@ -221,6 +238,12 @@ def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
     Returns (trajectory, conditions). Raises ValueError when a group that finishes early does
     not end at rest (it could not hold its final state).
     """
+    if len(groups) == 1 and T[0] > 0:  # one synchronized group, one piece (Why: the common
+        Tg = float(T[0])               # case; the general path below costs ~3x more)
+        poly = normalized_coefficients(s0, s1, Tg, degree) / Tg ** np.arange(degree + 1)[None, :]
+        conds = ([(t0, k, s0[:, k]) for k in range(s0.shape[1])]
+                 + [(t0 + Tg, k, s1[:, k].copy()) for k in range(s1.shape[1])])
+        return Trajectory(np.array([t0, t0 + Tg]), poly[None], names), conds
     Tf = float(np.max(T))
     n = s0.shape[0]
     cuts = np.unique(np.concatenate([[0.0, Tf], T]))
@@ -235,11 +258,13 @@ def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
             bad = [names[i] for i in idx if np.any(s1[i, 1:] != 0)]
             raise ValueError(f"joints {bad} finish before the others but do not end at rest "
                              "(vf = af = 0), so they cannot hold their final state; synchronize them")
-        poly = boundary_polynomial(s0[idx], s1[idx], Tg, degree).coeffs[0] if Tg > 0 else None
+        # (the coefficients of boundary_polynomial, without building its Trajectory)
+        poly = (normalized_coefficients(s0[idx], s1[idx], Tg, degree) / Tg ** np.arange(K)[None, :]
+                if Tg > 0 else None)
         for s in range(S):
             a = cuts[s]
             if poly is not None and a < Tg * (1 - 1e-12):
-                coeffs[s, idx] = taylor_shift(poly, a)
+                coeffs[s, idx] = taylor_shift(poly, a) if a > 0 else poly  # (a shift by 0 is exact)
             else:
                 coeffs[s, idx, 0] = s1[idx, 0]
         for k in range(s1.shape[1] if Tg > 0 else 0):

@@ -1,5 +1,6 @@
 """``min_time_fast``: the minimum motion time by the exact fast path (no NLP), cross-checked
-against the exact feasible window (paper 000, beyond the paper)."""
+against the exact feasible window when the case needs the windows (``no_overshoot: true``) or
+when the compiled search cannot prove its minimum alone (paper 000, beyond the paper)."""
 
 from __future__ import annotations
 
@@ -26,7 +27,13 @@ class MinTimeFast(MinTimeBase):
             return "min_time_fast minimizes tm only; energy_weight > 0 needs min_time_ipopt"
         return r
 
+    window_always = False
+
     def solve_group(self, s0, s1, jl, sgn, degree, case, w_all):
+        """(T, status, stats) of one group; ``T = None`` when ``w_all`` is None and the
+        compiled search cannot prove its minimum alone (the caller then computes the window)."""
+        if w_all is None:
+            return _proven_group(s0, s1, jl, sgn, degree)
         t = time.perf_counter()
         Tb, _, _, _ = fp.min_time_one(s0, s1, jl, sgn, degree)
         found = bool(np.isfinite(Tb))
@@ -43,6 +50,27 @@ class MinTimeFast(MinTimeBase):
             T = Tw
             stats["note"] = "scan missed the first feasible window; exact window minimum used"
         return T, Status.OPTIMAL, stats
+
+
+def _proven_group(s0, s1, jl, sgn, degree):
+    """The compiled search alone, accepted only when it proves its minimum (no window needed).
+
+    Certificate of the answer: the exact root-based margin at T (>= 1e-13, the binding
+    constraint, joint and instant) and the exchange method's proven lower bound from a
+    positive necessary bound (:mod:`.fastpath.proven`). Why not the numpy
+    :func:`~.fastpath.group_margin` here: it evaluates the same exact margin in ~0.4 ms, 50x the
+    search; tests/test_min_time_proven.py and tests/test_solve_many.py check that it agrees
+    (>= 0, the same value to 1e-12) at these answers.
+    """
+    t = time.perf_counter()
+    r = fp.proven.search_one(s0, s1, jl, sgn, degree)
+    if r is None or not (r[5] and np.isfinite(r[0]) and r[1] >= fp.jit.SAFE):
+        return None, Status.OPTIMAL, {}
+    T, m, w, j, u, _ = r
+    stats = {"search_s": time.perf_counter() - t, "scan_found": True, "window_min_s": None,
+             "certificate": "exact margin at tm; minimum proven by the exchange bound",
+             "binding": {"constraint": fp.NAMES[w], "joint": j, "margin": m, "u": u}}
+    return T, Status.OPTIMAL, stats
 
 
 def min_time_fast(start, end, limits: Limits, no_overshoot: bool = True, degree: int = 5):

@@ -42,7 +42,7 @@ a proven lower bound certified by one exact evaluation; :func:`min_time_one` and
 variable ``OPTITRAJ_NO_JIT=1`` selects the numpy / plain-Python code).
 """
 
-from . import jit
+from . import jit, proven
 from .margins import NAMES, OVERSHOOT_TOL, end_multiplicity, end_signs_ok, group_margin, margins
 from .poly import (
                       JointLimits,
@@ -67,5 +67,5 @@ from .window import constraint_polys, feasible_window, scale_radii, window_candi
 __all__ = ["NAMES", "OVERSHOOT_TOL", "JointLimits", "MinTimeBatch", "char_scales", "char_time",
            "coeffs_at", "constraint_polys", "deriv", "end_multiplicity", "end_signs_ok",
            "feasible_window", "group_margin", "horner", "jit", "lower_bound", "margins",
-           "min_time_batch", "min_time_one", "reverse_tensor", "scale_radii", "state_tensor", "unit_extrema",
+           "min_time_batch", "min_time_one", "proven", "reverse_tensor", "scale_radii", "state_tensor", "unit_extrema",
            "window_candidates", "_pad", "_rep", "_sub"]

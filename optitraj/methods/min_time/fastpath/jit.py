@@ -267,7 +267,9 @@ def _work(n, D1, m1):
 @_njit(error_model="numpy")
 def _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, base, span, n_scan, rtol, W, sampled=True):
     """Group p of the batch arrays (S0, S1: (P, n, r); limits and signs (P, n)) in the
-    workspace W: (status, T, margin, worst, joint, lower bound, rounds); status 1 = use numpy."""
+    workspace W: (status, T, margin, worst, joint, lower bound, rounds); status 1 = use numpy.
+    ``rounds = -1`` marks the exchange method's answer: minimal to rtol above ``base`` (proven,
+    see :func:`_exchange`), so minimal over all T > 0 when the lower bound L is > 0."""
     Y, Yr, k0, k1, PK, S, SB, Q = W
     proven = False
     bad, b0, L = _prep_into(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, Y, Yr, k0, k1, PK)
@@ -280,7 +282,7 @@ def _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, base, span, n_scan, rtol,
     if Y.shape[1] == 6 and Y.shape[2] == 3 and sampled:
         st, T, f, Ts = _exchange(Y, Yr, PK, S, SB, Q, base, rtol)
         if st == 0:  # minimal to rtol: T feasible, nothing below Ts feasible
-            return 0, T, f[0], f[1], f[2], L, 0
+            return 0, T, f[0], f[1], f[2], L, -1
         if st == 2:  # some necessary condition fails for every T >= base
             return 0, np.nan, f[0], f[1], f[2], L, 0
         if not Ts < 1e60:

@@ -1,0 +1,107 @@
+"""Point-to-point minimum time, 7 joints: ot.solve end to end, the planner, ot.solve_many, vs Ruckig.
+
+Usage: .venv/bin/python benchmarks/bench_p2p_end_to_end.py [--problems 1000] [--single 200]
+
+Random problems from the benchmark suite's generator (``optitraj.bench.suite.gen_point_to_point``:
+moving start toward the target, rest at the end, v/a limits), ``method: min_time_fast``,
+``no_overshoot: false`` (the issue-26 row; with ``no_overshoot: true`` the case asks for the
+exact windows, reported on a few problems as a separate line). Per problem, medians of:
+
+(a) ``ot.solve(case, "min_time_fast")`` end to end (plan, verify, metrics, result);
+(b) the planner alone (``SolveResult.solve_time_s``);
+(c) ``ot.solve_many(cases)`` over all problems / P, as a list of SolveResult and as arrays
+    (``as_arrays=True``), after a warm-up call;
+
+each against Ruckig's ``calculate()`` on the same boundary states and v/a limits with the jerk
+limit set to the polynomial's exact peak jerk (as ``optitraj.baselines.ruckig_planner``), on
+Ruckig's own clock only (its input setup and our conversions are not timed). All in one process.
+Targets (issue 26): (a) <= 100x Ruckig (aim 50x); (c) <= 1x Ruckig (aim 0.5x).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import optitraj as ot
+from optitraj.bench.suite import gen_point_to_point
+from optitraj.spec.loader import parse_spec
+
+
+def make_cases(P: int, seed: int = 0, no_overshoot: bool = False):
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(P):
+        d = {**gen_point_to_point(7, rng), "name": f"p{i}", "method": "min_time_fast",
+             "no_overshoot": no_overshoot}
+        out.append(parse_spec({"name": "bench", "cases": [d]}).cases[0])
+    return out
+
+
+def ruckig_seconds(case, jerk, repeats: int = 20) -> float:
+    """Median of Ruckig ``calculate()`` (its own clock) on the case's boundary states."""
+    from ruckig import InputParameter, Ruckig
+    from ruckig import Trajectory as RTraj
+
+    s0, s1 = case.states()
+    lim = case.numeric_limits().for_joints(case.n_joints)
+    n = case.n_joints
+    otg, inp, tr = Ruckig(n), InputParameter(n), RTraj(n)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = (s0[:, k].tolist() for k in range(3))
+    inp.target_position, inp.target_velocity, inp.target_acceleration = (s1[:, k].tolist() for k in range(3))
+    inp.max_velocity, inp.max_acceleration = lim.velocity.tolist(), lim.acceleration.tolist()
+    inp.max_jerk = np.maximum(jerk, 1e-9).tolist()
+    ts = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        otg.calculate(inp, tr)
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def timed(f):
+    t = time.perf_counter()
+    out = f()
+    return out, time.perf_counter() - t
+
+
+def main(P: int, single: int) -> None:
+    cases = make_cases(P)
+    ot.solve(cases[0], "min_time_fast")  # one-time loading of the compiled code
+    ot.solve_many(cases[:300])
+    ot.solve_many(cases[:300], as_arrays=True)
+    e2e, plan, ruck = [], [], []
+    for c in cases[:single]:
+        r, dt = timed(lambda c=c: ot.solve(c, "min_time_fast"))
+        e2e.append(dt)
+        plan.append(r.solve_time_s)
+        ruck.append(ruckig_seconds(c, r.verification.peaks["jerk"]))
+    many = [timed(lambda: ot.solve_many(cases))[1] / P for _ in range(3)]
+    arr_runs = [timed(lambda: ot.solve_many(cases, as_arrays=True)) for _ in range(5)]
+    A = arr_runs[0][0]
+    arr = [dt / P for _, dt in arr_runs]
+    rk = float(np.median(ruck))
+    print(f"7-joint p2p, min_time_fast, no_overshoot: false; {single} single problems, batch of {P}")
+    print(f"  Ruckig calculate() per problem (median):      {rk * 1e6:9.2f} us")
+    for label, v in (("(a) ot.solve end to end", np.median(e2e)), ("(b) planner alone (solve_time_s)", np.median(plan)),
+                     ("(c) ot.solve_many -> SolveResult", np.median(many)),
+                     ("(c) ot.solve_many as_arrays", np.median(arr))):
+        print(f"  {label:44s} {v * 1e6:9.2f} us  = {v / rk:8.2f} x Ruckig")
+    print(f"  certified by solve_many: {int(A.certified.sum())}/{P}; one by one (batched rows): {len(A.results)} cases")
+    ref = [ot.solve(c, "min_time_fast") for c in cases[:50]]
+    dev = max(abs(A.duration_s[i] - r.duration_s) / r.duration_s for i, r in enumerate(ref))
+    print(f"  max relative duration difference solve_many vs ot.solve (50 problems): {dev:.3g}")
+    win = make_cases(5, seed=1, no_overshoot=True)
+    ot.solve(win[0], "min_time_fast")
+    tw = np.median([timed(lambda c=c: ot.solve(c, "min_time_fast"))[1] for c in win])
+    print(f"  (no_overshoot: true, the exact windows asked for: ot.solve {tw * 1e3:.2f} ms = {tw / rk:.0f} x Ruckig)")
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problems", type=int, default=1000)
+    ap.add_argument("--single", type=int, default=200)
+    a = ap.parse_args()
+    main(a.problems, a.single)

@@ -1,0 +1,148 @@
+"""The compiled search with the data that proves its answer (numba; beyond the paper).
+
+:func:`search_one` and :func:`search_many` run the compiled search of :mod:`.jit` from the
+necessary lower bound and return, per synchronized group, the minimum time ``T`` with the
+exact root-based margin at ``T`` (the binding constraint, joint and instant) and a flag
+``proven``: the exchange method's bound (:func:`.jit._exchange`) shows that nothing below
+``T (1 - rtol)`` is feasible AND that bound starts from a strictly positive necessary lower
+bound ``L`` (mean-value bounds), so ``T`` is the global minimum over every ``T > 0``.
+
+Why: the exact feasible window (:func:`.window.feasible_window`) was the planners' guard
+against a search that steps over a narrow feasible window; it costs ~30 ms per group. Where
+the minimum is proven, that guard adds nothing, and a caller that does not need the window
+for its own sake (``no_overshoot: false``) can skip it. Where it is not proven (other degrees,
+the scan fallback, ``L = 0``, degenerate scales) the caller computes the window as before.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import jit as _jit
+from .jit import _CHUNK, _f, _inv, _mg, _njit, _solve, _work
+from .jit_margin import _nb
+
+
+@dataclass(frozen=True)
+class ProvenSearch:
+    """Result of :func:`search_many` (arrays of shape (P,)).
+
+    Attributes
+    ----------
+    T : float array -- minimum time found (NaN: none, or ``status`` 1)
+    margin : float array -- exact relative margin at ``T`` (>= :data:`.jit.SAFE` when found)
+    worst, joint : int arrays -- binding constraint (index into ``NAMES``) and joint at ``T``
+    u : float array -- normalized instant where it binds (NaN when the kernel does not say)
+    proven : bool array -- ``T`` is the global minimum (see the module notes)
+    status : int array -- 0 computed here, 1 degenerate scales (use the numpy search)
+    """
+
+    T: np.ndarray
+    margin: np.ndarray
+    worst: np.ndarray
+    joint: np.ndarray
+    u: np.ndarray
+    proven: np.ndarray
+    status: np.ndarray
+
+
+@_njit(error_model="numpy")
+def _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out):
+    """Group p into ``out[p]`` = (status, T, margin, worst, joint, u, proven) (floats)."""
+    st, T, mg, w, j, L, it = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span, n_scan,
+                                    rtol, W)
+    u = np.nan
+    if st == 0 and T == T:  # the workspace still holds this group's tensors: margin data at T
+        f = _mg(W[0], W[1], W[4], W[5], T)
+        mg, w, j = f[0], f[1], f[2]
+        if f[3][0] >= 0:
+            u = f[3][2]
+    out[p, 0], out[p, 1], out[p, 2], out[p, 3], out[p, 4], out[p, 5] = st, T, mg, w, j, u
+    out[p, 6] = 1.0 if (st == 0 and T == T and it < 0 and L > 0) else 0.0
+
+
+@_njit(error_model="numpy")
+def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, a, b, out):
+    W = _work(S0.shape[1], inv.shape[0], m + 1)
+    for p in range(a, b):
+        _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out)
+
+
+@_njit(error_model="numpy", parallel=True)
+def _range_par(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, out):
+    P = S0.shape[0]
+    nc = (P + _CHUNK - 1) // _CHUNK
+    for c in _nb.prange(nc):
+        _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, c * _CHUNK,
+               min(P, (c + 1) * _CHUNK), out)
+
+
+def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float = 1e4,
+                n_scan: int = 64, rtol: float = 1e-13, parallel: bool | None = None) -> ProvenSearch:
+    """Compiled minimum-time search of P groups with the proof data of each answer.
+
+    Parameters
+    ----------
+    start, end : array, shape (P, n, r)
+    lim : JointLimits with arrays broadcastable to (P, n)
+    no_overshoot : bool or array (P, n)
+    parallel : bool, optional
+        Spread chunks of groups over numba's threads (default: 256 groups or more and more
+        than one thread); the result does not depend on it. Same ``fork`` caveat as
+        :func:`.jit.min_time_batch`.
+
+    Returns
+    -------
+    ProvenSearch
+    """
+    s0, s1 = _f(start), _f(end)
+    P, n = s0.shape[:2]
+    sgn = np.where(np.broadcast_to(no_overshoot, (P, n)), np.sign(s1[..., 0] - s0[..., 0]), 0.0)
+    lims = [_f(np.broadcast_to(np.asarray(getattr(lim, k), float), (P, n)))
+            for k in ("lo", "hi", "vmax", "amax", "jmax")]
+    m, inv = _inv(degree)
+    out = np.empty((P, 7))
+    if parallel is None:
+        parallel = P >= 4 * _CHUNK and _nb.get_num_threads() > 1
+    args = (s0, s1, inv, m, _f(sgn), *lims, float(span), int(n_scan), float(rtol))
+    if parallel:
+        _range_par(*args, out)
+    else:
+        _range(*args, 0, P, out)
+    return _result(out)
+
+
+def _result(out: np.ndarray) -> ProvenSearch:
+    return ProvenSearch(out[:, 1].copy(), out[:, 2].copy(), out[:, 3].astype(int),
+                        out[:, 4].astype(int), out[:, 5].copy(), out[:, 6] > 0,
+                        out[:, 0].astype(int))
+
+
+_OUT1 = np.empty((1, 7))
+
+
+def search_one(start, end, lim, sgn, degree: int = 5, span: float = 1e4, n_scan: int = 64,
+               rtol: float = 1e-13) -> tuple[float, float, int, int, float, bool] | None:
+    """:func:`search_many` for ONE group, lean: ``start, end`` (n, r), ``lim`` arrays (n,),
+    ``sgn`` (n,) (``sign(D)`` where no overshoot is required, else 0).
+
+    Returns ``(T, margin, worst, joint, u, proven)``, or None for degenerate scales (the
+    caller then uses the numpy search) and where numba is not available.
+    """
+    if not _jit.AVAILABLE:
+        return None
+    m, inv = _inv(degree)
+    s0 = _f(start)
+    n, r = s0.shape
+    W = _jit._WORK.get((n, degree))
+    if W is None:
+        W = _jit._WORK[(n, degree)] = _work(n, inv.shape[0], m + 1)
+    row = lambda a: _f(a).reshape(1, n)  # noqa: E731
+    _at(s0.reshape(1, n, r), _f(end).reshape(1, n, r), 0, inv, m, row(sgn), row(lim.lo), row(lim.hi),
+        row(lim.vmax), row(lim.amax), row(lim.jmax), float(span), int(n_scan), float(rtol), W, _OUT1)
+    o = _OUT1[0]
+    if o[0] != 0:
+        return None
+    return float(o[1]), float(o[2]), int(o[3]), int(o[4]), float(o[5]), bool(o[6] > 0)
