@@ -26,6 +26,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest tests
 
+# the benchmark suite, and docs/benchmarks.md regenerated from it (make bench BENCH_ARGS=--quick)
+bench: $(STAMP)
+	$(BIN)/optitraj bench benchmarks/suite.yaml -o results/bench --overwrite --doc docs/benchmarks.md $(BENCH_ARGS)
+
 mutation: $(STAMP)
 	$(BIN)/python scripts/mutation.py $(MUTATION_ARGS)
 

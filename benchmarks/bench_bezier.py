@@ -9,12 +9,21 @@ Prints, for the same random start/target states (position + orientation, 6-D):
   ``o_{i+1} o_i^-1``) with comparable limits (1 m/s, 2 m/s^2, 10 m/s^3; 1 rad/s, 2 rad/s^2,
   10 rad/s^3);
 * batched (vectorized numpy) replanning of 10,000 targets, per target;
-* ratios (targets: closed form <= 3x Ruckig; batched per target <= Ruckig per call);
+* the geometry-only timings above are labelled as such: they are NOT a complete trajectory and
+  are not compared with a target (Ruckig's ``calculate()`` is a complete one);
 * motion comparison on a subset: duration and peak jerk of the complete verified Bezier plan
   (``plan_segment``: limits, TOPP-RA where needed, synchronization) vs Ruckig;
 * the COMPLETE replanning with the jerk-limited law (:func:`complete`): geometry + both time
   laws (``optitraj.methods.bezier.jerk.replan_jerk_into``) vs Ruckig ``calculate()``, latency
-  (scalar and batched), exact certification of every plan for v, a, j, durations.
+  (scalar and batched), exact certification of every plan for v, a, j, durations; the targets
+  (complete <= 3x Ruckig; batched per target <= Ruckig per call) are checked here only.
+
+Like for like: Ruckig gets the SAME boundary states as our law, accelerations included (ours
+start and end at ``C''(0) s0^2`` etc., not at rest): :func:`end_accelerations` reads them from
+each plan (linear: exact; angular: a one-sided difference of the angular velocity over 1e-6 of
+the duration; Ruckig's orientation DoFs are the rotation vector of ``o_{i+1} o_i^-1``, whose
+rates at the start are the angular velocity and acceleration -- at the end, the same
+approximation the velocities already use).
 
 Usage: ``.venv/bin/python benchmarks/bench_bezier.py [--quick]``
 """
@@ -60,6 +69,33 @@ def per_call(fn, n_calls: int, repeats: int = 5) -> float:
     return float(np.median(best))
 
 
+def end_accelerations(pos, sb, law) -> tuple[list[float], list[float]]:
+    """Start and end accelerations (6-D: x, y, z, then angular) of one plan of ours.
+
+    ``pos``: the position trajectory; ``sb`` the orientation's spherical Bezier and ``law`` its
+    time law (``sample(t, order)``, ``tf``).
+    """
+    a = pos.sample(np.array([0.0, pos.tf]), 2)
+    T = float(law.tf)
+    h = 1e-6 * T
+
+    def w(t):
+        t = np.atleast_1d(float(t))
+        return (sb.rate(np.clip(law.sample(t)[:, 0], 0.0, 1.0)) * law.sample(t, 1))[0]
+
+    return ([*a[0], *((w(h) - w(0.0)) / h)], [*a[1], *((w(T) - w(T - h)) / h)])
+
+
+def ruckig_takes(otg, inp, traj, Result) -> bool:
+    """Whether Ruckig accepts and solves ``inp`` (it raises on a state beyond its limits)."""
+    from ruckig import RuckigError
+
+    try:
+        return otg.calculate(inp, traj) in (Result.Working, Result.Finished)
+    except RuckigError:
+        return False
+
+
 def ruckig_setup():
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
@@ -94,7 +130,7 @@ def main(quick: bool = False) -> None:
     otg, inp, traj, Result = ruckig_setup()
     R = [ruckig_inputs(S, i) for i in range(n_lat)]
 
-    def rk(i):
+    def rk(i):  # zero boundary accelerations: a reference latency only (no target below)
         inp.current_position, inp.current_velocity, inp.target_position, inp.target_velocity = R[i]
         inp.current_acceleration = [0.0] * 6
         inp.target_acceleration = [0.0] * 6
@@ -117,18 +153,15 @@ def main(quick: bool = False) -> None:
                           **LIM).k for i in range(50)])
     kb = replan_batch(**{k: S[k][:50] for k in S}, **LIM)["k"]
 
-    print("paper 004 replanning latency (same process, same random targets)")
-    print(f"  closed form (scalar)        : {t_cf * 1e6:9.2f} us / replanning")
-    print(f"  CVXPY + Clarabel QP (k only): {t_qp * 1e6:9.2f} us / call")
-    print(f"  Ruckig calculate(), 6 DoF   : {t_rk * 1e6:9.2f} us / call   ({bad} non-working)")
-    print(f"  batched numpy, N = {N}  : {t_b * 1e6:9.3f} us / target  (total {t_b * N * 1e3:.2f} ms)")
-    print("  (geometry only, no time law: not a complete trajectory; the complete replanning "
-          "is timed in the last section)")
-    print(f"  ratio closed form / Ruckig  : {t_cf / t_rk:7.3f}   (target <= 3)   "
-          f"{'OK' if t_cf <= 3 * t_rk else 'MISSED'}")
-    print(f"  ratio batched / Ruckig      : {t_b / t_rk:7.4f}   (target <= 1)   "
-          f"{'OK' if t_b <= t_rk else 'MISSED'}")
-    print(f"  ratio CVXPY / Ruckig        : {t_qp / t_rk:7.1f}")
+    print("paper 004 GEOMETRY-ONLY latency (k, control points, inner orientations, path rates; "
+          "no time law, not a complete trajectory: not comparable with Ruckig, no target here; "
+          "the complete replanning vs Ruckig is the last section)")
+    print(f"  geometry only, closed form (scalar)  : {t_cf * 1e6:9.2f} us / replanning")
+    print(f"  geometry only, CVXPY + Clarabel QP (k): {t_qp * 1e6:9.2f} us / call")
+    print(f"  geometry only, batched numpy, N = {N}: {t_b * 1e6:9.3f} us / target "
+          f"(total {t_b * N * 1e3:.2f} ms)")
+    print(f"  for scale: Ruckig calculate(), 6 DoF, rest accelerations: {t_rk * 1e6:9.2f} us / call "
+          f"({bad} non-working)")
     print(f"  ratio CVXPY / closed form   : {t_qp / t_cf:7.1f}")
     print(f"  scalar vs batched k, max |diff| over 50: {np.max(np.abs(kk - kb)):.2e}")
     n_j = 30 if quick else 200
@@ -156,7 +189,7 @@ def motions(S, n: int, k_floor: str, alpha: float) -> None:
     from optitraj.verify import exact_peaks
 
     otg, inp, traj, Result = ruckig_setup()
-    rows, skipped = [], 0
+    rows, skipped, rejected = [], 0, 0
     for i in range(n):
         wp = []
         for e in ("0", "1"):
@@ -176,10 +209,10 @@ def motions(S, n: int, k_floor: str, alpha: float) -> None:
             continue
         (inp.current_position, inp.current_velocity, inp.target_position,
          inp.target_velocity) = ruckig_inputs(S, i)
-        inp.current_acceleration = [0.0] * 6
-        inp.target_acceleration = [0.0] * 6
-        if otg.calculate(inp, traj) not in (Result.Working, Result.Finished):
-            skipped += 1
+        inp.current_acceleration, inp.target_acceleration = end_accelerations(
+            seg.position, seg.spherical, seg.ori_law)
+        if not ruckig_takes(otg, inp, traj, Result):
+            rejected += 1
             continue
         rt = ruckig_to_trajectory(traj)
         jb = float(np.max(exact_peaks(seg.position, 3)["jerk"]))
@@ -187,7 +220,8 @@ def motions(S, n: int, k_floor: str, alpha: float) -> None:
         rows.append((seg.duration, traj.duration, jb, jr))
     r = np.array(rows)
     print(f"\nmotions, k_floor={k_floor}, alpha={alpha}: {len(rows)} of {n} targets planned "
-          f"({skipped} with no Bezier time law within the limits)")
+          f"({skipped} with no Bezier time law within the limits; {rejected} where Ruckig "
+          "rejects our boundary state, an end acceleration beyond its per-axis limit)")
     print(f"  duration  Bezier / Ruckig : median {np.median(r[:, 0] / r[:, 1]):.3f}, "
           f"min {np.min(r[:, 0] / r[:, 1]):.3f}, max {np.max(r[:, 0] / r[:, 1]):.3f}")
     print(f"  peak position jerk [m/s^3]: Bezier median {np.median(r[:, 2]):.3g} "
@@ -207,8 +241,9 @@ def _interleaved(fns, n_calls: list[int], repeats: int) -> list[float]:
     return [float(np.median(r)) for r in runs]
 
 
-def traj_pos_duration(otg, inp, traj, S, i) -> float:
-    """Ruckig's duration for the position DoFs alone (x, y, z), same limits."""
+def traj_pos_duration(otg, inp, traj, S, i, acc) -> float:
+    """Ruckig's duration for the position DoFs alone (x, y, z), same limits and boundary
+    accelerations ``acc`` (start, end; 6-D each, the first three used)."""
     from ruckig import InputParameter, Ruckig, Trajectory
 
     o3, i3, t3 = Ruckig(3), InputParameter(3), Trajectory(3)
@@ -216,6 +251,7 @@ def traj_pos_duration(otg, inp, traj, S, i) -> float:
     cp, cv, tp, tv = ruckig_inputs(S, i)
     i3.current_position, i3.current_velocity = cp[:3], cv[:3]
     i3.target_position, i3.target_velocity = tp[:3], tv[:3]
+    i3.current_acceleration, i3.target_acceleration = acc[0][:3], acc[1][:3]
     o3.calculate(i3, t3)
     return float(t3.duration)
 
@@ -240,6 +276,24 @@ def path_following(points: np.ndarray, v0: np.ndarray, v1: np.ndarray, t_law: fl
     r = optitraj.solve(case, planner="path_topp")
     return (r.duration_s if r.trajectory is not None else np.nan, t_law, float(r.certified),
             r.solve_time_s)
+
+
+def plan_accelerations(rows) -> list[tuple[list[float], list[float]]]:
+    """Boundary accelerations of each planned row (zeros where no plan: Ruckig then gets rest)."""
+    from optitraj.curves.bezier import CubicBezier, SphericalBezier, compose
+    from optitraj.methods.bezier import jerk as mj
+    from optitraj.methods.bezier.jerk_plan import law_trajectory
+
+    out = []
+    for row in rows:
+        r = mj.unpack(row)
+        if r is None:
+            out.append(([0.0] * 6, [0.0] * 6))
+            continue
+        pos = compose(CubicBezier(r.control_points), law_trajectory(r.position))
+        out.append(end_accelerations(pos, SphericalBezier(r.control_quaternions),
+                                     law_trajectory(r.orientation)))
+    return out
 
 
 def complete(quick: bool = False) -> None:
@@ -270,12 +324,16 @@ def complete(quick: bool = False) -> None:
     mj.replan_jerk_into(out, *args[0], **lim)  # load / compile once, not timed
     otg, inp, traj, Result = ruckig_setup()
     R = [ruckig_inputs(S, i) for i in range(n_lat)]
-    z6 = [0.0] * 6
-
-    def rk(i):
+    A = plan_accelerations(mj.replan_jerk_batch(**{k: S[k][:n_lat] for k in S}, **lim))
+    for i in range(n_lat):
         inp.current_position, inp.current_velocity, inp.target_position, inp.target_velocity = R[i]
-        inp.current_acceleration = z6
-        inp.target_acceleration = z6
+        inp.current_acceleration, inp.target_acceleration = A[i]
+        if not ruckig_takes(otg, inp, traj, Result):  # same problem or none: rest for both
+            A[i] = ([0.0] * 6, [0.0] * 6)
+
+    def rk(i):  # the same boundary states as our law, accelerations included
+        inp.current_position, inp.current_velocity, inp.target_position, inp.target_velocity = R[i]
+        inp.current_acceleration, inp.target_acceleration = A[i]
         return otg.calculate(inp, traj)
 
     def ours(i):
@@ -322,11 +380,13 @@ def complete(quick: bool = False) -> None:
                    and op["jerk"] <= 10.0 * 1.01)
         (inp.current_position, inp.current_velocity, inp.target_position,
          inp.target_velocity) = ruckig_inputs(S, i)
+        inp.current_acceleration, inp.target_acceleration = A[i]
         otg.calculate(inp, traj)
         ratios.append(r.duration / traj.duration)
         cp, cv, tp, tv = ruckig_inputs(S, i)
         i3.current_position, i3.current_velocity = cp[:3], cv[:3]
         i3.target_position, i3.target_velocity = tp[:3], tv[:3]
+        i3.current_acceleration, i3.target_acceleration = A[i][0][:3], A[i][1][:3]
         o3.calculate(i3, t3)
         row = sb_rows[i].copy()  # the position law alone (before synchronization)
         c = mj.coefficients(row, 0, lim["vmax"], lim["amax"], lim["jmax"])
@@ -337,10 +397,12 @@ def complete(quick: bool = False) -> None:
             path_rows.append(path_following(r.control_points, S["v0"][i], S["v1"][i], mj._dur(pr)))
         i3.current_position, i3.current_velocity = cp[3:], cv[3:]
         i3.target_position, i3.target_velocity = tp[3:], tv[3:]
+        i3.current_acceleration, i3.target_acceleration = A[i][0][3:], A[i][1][3:]
         i3.max_velocity, i3.max_acceleration, i3.max_jerk = ([x / 3 ** 0.5] * 3 for x in (1.0, 2.0, 10.0))
-        o3.calculate(i3, t3)
+        took = ruckig_takes(o3, i3, t3, Result)  # our end state may exceed the reduced limits
         i3.max_velocity, i3.max_acceleration, i3.max_jerk = [1.0] * 3, [2.0] * 3, [10.0] * 3
-        ratios_ns.append(r.duration / max(traj_pos_duration(otg, inp, traj, S, i), t3.duration))
+        if took:
+            ratios_ns.append(r.duration / max(traj_pos_duration(otg, inp, traj, S, i, A[i]), t3.duration))
     q = np.percentile(ratios, [0, 10, 50, 90, 100])
     print("\ncomplete replanning, jerk-limited law (geometry + position and orientation laws, "
           "synchronized) vs Ruckig 6 DoF calculate(); same targets, same limits "
@@ -356,7 +418,8 @@ def complete(quick: bool = False) -> None:
     print(f"  position law alone (before synchronization) / Ruckig 3 DoF x, y, z: median "
           f"{np.median(ratios_pos):.3f}")
     print(f"  duration / Ruckig with orientation limits / sqrt(3) per axis (so that its |w|, "
-          f"|dw|, |ddw| stay within ours, which are norms): median {np.median(ratios_ns):.3f}")
+          f"|dw|, |ddw| stay within ours, which are norms), {len(ratios_ns)} targets it takes: "
+          f"median {np.median(ratios_ns):.3f}")
     if path_rows:
         pr_ = np.array(path_rows, float)  # (T path_topp, T position law, certified, solve s)
         ok = pr_[:, 2] > 0
@@ -366,8 +429,10 @@ def complete(quick: bool = False) -> None:
               f"{int(ok.sum())}/{len(path_rows)}; duration / the position law alone: median "
               + (f"{np.median(rr):.3f} (min {rr.min():.3f}, max {rr.max():.3f})" if ok.any() else "-")
               + f"; solve median {np.median(pr_[:, 3]) * 1e3:.0f} ms")
-    print(f"complete replanning / Ruckig: {t_c / t_rk:.3f}")
-    print(f"batched complete / Ruckig: {t_b / t_rk:.3f}")
+    print(f"complete replanning / Ruckig: {t_c / t_rk:.3f}   (target <= 3)   "
+          f"{'OK' if t_c <= 3 * t_rk else 'MISSED'}")
+    print(f"batched complete / Ruckig: {t_b / t_rk:.3f}   (target <= 1)   "
+          f"{'OK' if t_b <= t_rk else 'MISSED'}")
     print(f"complete plans certified (v, a, j): {n_ok}/{M}")
     print(f"duration / Ruckig median: {q[2]:.3f}")
 

@@ -3,22 +3,24 @@
 Usage: .venv/bin/python benchmarks/bench_waypoints.py [--quick] [--sizes 5 10 20 50] [--per-size 4]
 
 Problems: the bench suite's random 7-joint family (:func:`optitraj.bench.suite.gen_waypoints`,
-seeded per size), W waypoints, rest at both ends. On each problem:
+seeded per size), W waypoints. Each problem is run twice, as two separate problems:
 
-- TOPP-RA on the same path as the ``toppra_path`` baseline: ``SplineInterpolator`` through the
-  waypoints with the accumulated chord length as parameter, joint velocity + acceleration
-  constraints, constant-acceleration parametrizer, 101 grid points per segment. Timed: TOPP-RA's
-  own computation (path, instance, ``compute_trajectory``), best of 3.
-- chained rest-to-rest Ruckig (``ruckig_chain``): its duration, for the "never longer" check.
-- ours (``waypoints_ipopt``, default ``bounds: bernstein``): the same path and v/a limits plus the
-  jerk and position limits; once at rest (duration ratios), once with a nonzero start velocity
-  and acceleration (the case TOPP-RA cannot take). Timed: the planner's ``plan`` (warm start,
-  IPOPT, the exact certificate; the first problem of a structure also builds the program:
-  "cold"; the others only set parameters: "warm").
+- at rest at both ends;
+- with a moving start (a nonzero start velocity and acceleration).
 
-Prints, by W: median solve-time ratio to TOPP-RA (cold, warm at rest, warm moving start), median
-and max duration ratio to TOPP-RA, max ratio to chained Ruckig, certified %, median IPOPT
-iterations, and which bound of the fallback chain answered. Wall times on a shared machine are
+On each, TOPP-RA is the ``toppra_path`` baseline (``optitraj.baselines.waypoint_baselines``:
+its cubic spline through the same waypoints, chord-length parameter, the same v/a limits) on
+THAT problem: at rest, or with the same start velocity (the spline's start tangent along it;
+the start acceleration cannot be imposed on TOPP-RA and is left out, its certificate shows it).
+Durations are "vs TOPP-RA on its spline path through the same waypoints (our geometry between
+waypoints is free)". TOPP-RA's time is its own computation (``solver_stats["compute_s"]``:
+``TOPPRA(...)`` + ``compute_trajectory``), best of 3; ours is the planner's ``plan`` (warm
+start, IPOPT; the first problem of a structure also builds the program: "cold", the others
+only set parameters: "warm"). Chained rest-to-rest Ruckig (at rest only): its duration.
+
+Prints one row per (W, start): median planner-time ratio to TOPP-RA's compute (cold, warm),
+median and max duration ratio to TOPP-RA on the same problem, max ratio to chained Ruckig,
+certified %, median IPOPT iterations, the bounds used. Wall times on a shared machine are
 noisy; the ratios are taken per problem in the same process.
 """
 
@@ -34,28 +36,15 @@ import optitraj as ot
 from optitraj.bench.suite import gen_waypoints
 
 
-def toppra_time(q: np.ndarray, vmax: np.ndarray, amax: np.ndarray, repeats: int = 3) -> tuple[float, float, float]:
-    """(best wall time of TOPP-RA's own computation, duration, best CPU time) on the baseline's path."""
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-
-    ta.setup_logging("WARNING")
-    best, dur, best_cpu = np.inf, np.nan, np.inf
+def toppra_time(case, repeats: int = 3) -> dict:
+    """TOPP-RA (the ``toppra_path`` baseline) on ``case``: best own compute time, duration,
+    certified."""
+    best, r = np.inf, None
     for _ in range(repeats):
-        t, c = time.perf_counter(), time.process_time()
-        chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-        ss = chord / chord[-1]
-        path = ta.SplineInterpolator(ss, q)
-        grid = np.unique(np.concatenate([np.linspace(a, b, 101) for a, b in zip(ss[:-1], ss[1:])]))
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.stack([-vmax, vmax], 1)),
-                            constraint.JointAccelerationConstraint(np.stack([-amax, amax], 1))], path,
-                           gridpoints=grid, parametrizer="ParametrizeConstAccel")
-        out = inst.compute_trajectory(0.0, 0.0)
-        best = min(best, time.perf_counter() - t)
-        best_cpu = min(best_cpu, time.process_time() - c)
-        dur = out.duration if out is not None else np.nan
-    return best, float(dur), best_cpu
+        r = ot.solve(case, "toppra_path")
+        best = min(best, r.solver_stats.get("compute_s", np.inf))
+    return {"compute_s": float(best), "duration": r.duration_s or np.nan, "certified": r.certified,
+            "status": r.status.value}
 
 
 def case_of(raw: dict, **extra):
@@ -84,6 +73,9 @@ def run_ours(planner, case) -> dict:
             "build_s": float(out.metrics.get("build_s", 0.0))}
 
 
+START = ("rest", "moving")
+
+
 def bench_size(W: int, per_size: int, seed: int, joints: int = 7, options: dict | None = None) -> dict:
     from optitraj.methods.waypoints import bernstein as wb
     from optitraj.methods.waypoints.ipopt import WaypointsIpopt
@@ -95,58 +87,61 @@ def bench_size(W: int, per_size: int, seed: int, joints: int = 7, options: dict 
     rows = []
     for i in range(per_size):
         raw = {**gen_waypoints(W, rng, joints), "name": f"w{W}_{i}"}
-        q = np.asarray(raw["positions"], float)
-        lim = raw["limits"]
-        t_topp, d_topp, c_topp = toppra_time(q, np.asarray(lim["velocity"]), np.asarray(lim["acceleration"]))
-        ruck = ot.solve(case_of(raw), "ruckig_chain")
+        mov = moving_start(raw, rng)
         opts = options or {}
-        rest = run_ours(planner, case_of(raw, **opts))
-        mov = run_ours(planner, case_of(raw, **moving_start(raw, rng), **opts))
-        rows.append({"toppra_s": t_topp, "toppra_cpu_s": c_topp, "toppra_duration": d_topp,
-                     "ruckig_duration": ruck.duration_s, "rest": rest, "moving": mov})
-        print(f"  W={W} #{i}: toppra {t_topp * 1e3:.1f} ms; ours rest {rest['wall']:.2f} s "
-              f"({rest['iterations']} it, {rest['bounds']}, certified {rest['certified']}), moving "
-              f"{mov['wall']:.2f} s ({mov['iterations']} it, {mov['bounds']}, certified {mov['certified']}); "
-              f"duration x{rest['duration'] / d_topp:.3f} TOPP-RA, x{rest['duration'] / ruck.duration_s:.3f} Ruckig",
-              flush=True)
+        ruck = ot.solve(case_of(raw), "ruckig_chain")
+        row = {"ruckig_duration": ruck.duration_s}
+        for start, extra in (("rest", {}), ("moving", mov)):
+            topp_extra = {"start_velocity": mov["start_velocity"]} if start == "moving" else {}
+            row[start] = {"ours": run_ours(planner, case_of(raw, **extra, **opts)),
+                          "toppra": toppra_time(case_of(raw, **topp_extra))}
+            o, t = row[start]["ours"], row[start]["toppra"]
+            print(f"  W={W} #{i} {start}: TOPP-RA {t['compute_s'] * 1e3:.1f} ms; ours {o['wall']:.2f} s "
+                  f"({o['iterations']} it, {o['bounds']}, certified {o['certified']}); duration "
+                  f"x{o['duration'] / t['duration']:.3f} TOPP-RA", flush=True)
+        rows.append(row)
     return {"W": W, "rows": rows}
 
 
-def summarize(res: dict) -> dict:
+def summarize(res: dict, start: str) -> dict:
+    """One row: the ``start`` problems of one W, each against TOPP-RA on that same problem."""
     rows = res["rows"]
-    tt = np.array([r["toppra_s"] for r in rows])
-    rest_w = np.array([r["rest"]["wall"] for r in rows])
-    mov_w = np.array([r["moving"]["wall"] for r in rows])
-    warm = np.concatenate([rest_w[1:] / tt[1:], mov_w / tt])
-    tc = np.array([r["toppra_cpu_s"] for r in rows])
-    warm_cpu = np.concatenate([np.array([r["rest"]["cpu"] for r in rows])[1:] / tc[1:],
-                               np.array([r["moving"]["cpu"] for r in rows]) / tc])
-    runs = [r[k] for r in rows for k in ("rest", "moving")]
-    return {
-        "W": res["W"], "n": len(rows),
-        "toppra_ms": float(np.median(tt) * 1e3),
-        "cold_s": float(rest_w[0]), "cold_ratio": float(rest_w[0] / tt[0]),
-        "warm_s": float(np.median(np.concatenate([rest_w[1:], mov_w]))),
-        "warm_ratio": float(np.median(warm)), "warm_cpu_ratio": float(np.median(warm_cpu)),
-        "dur_ratio_med": float(np.median([r["rest"]["duration"] / r["toppra_duration"] for r in rows])),
-        "dur_ratio_max": float(np.max([r["rest"]["duration"] / r["toppra_duration"] for r in rows])),
-        "ruckig_ratio_max": float(np.max([r["rest"]["duration"] / r["ruckig_duration"] for r in rows])),
-        "certified_pct": 100.0 * float(np.mean([u["certified"] for u in runs])),
-        "iters_med": float(np.median([u["iterations"] for u in runs])),
-        "bounds": sorted({u["bounds"] for u in runs}),
-    }
+    tt = np.array([r[start]["toppra"]["compute_s"] for r in rows])
+    wall = np.array([r[start]["ours"]["wall"] for r in rows])
+    dur = np.array([r[start]["ours"]["duration"] / r[start]["toppra"]["duration"] for r in rows])
+    runs = [r[start]["ours"] for r in rows]
+    cold = start == "rest"  # the rest problems run first: the first builds the program
+    warm = wall[1:] / tt[1:] if cold else wall / tt
+    out = {"W": res["W"], "start": start, "n": len(rows), "toppra_ms": float(np.median(tt) * 1e3),
+           "cold_ratio": float(wall[0] / tt[0]) if cold else None,
+           "warm_ratio": float(np.median(warm)) if warm.size else None,
+           "dur_ratio_med": float(np.median(dur)), "dur_ratio_max": float(np.max(dur)),
+           "toppra_certified_pct": 100.0 * float(np.mean([r[start]["toppra"]["certified"] for r in rows])),
+           "certified_pct": 100.0 * float(np.mean([u["certified"] for u in runs])),
+           "iters_med": float(np.median([u["iterations"] for u in runs])),
+           "bounds": sorted({u["bounds"] for u in runs})}
+    if start == "rest":
+        out["ruckig_ratio_max"] = float(np.max([r["rest"]["ours"]["duration"] / r["ruckig_duration"]
+                                                for r in rows]))
+    return out
+
+
+def _x(v, fmt: str) -> str:
+    return "–" if v is None else format(v, fmt) + "x"
 
 
 def print_table(summ: list[dict]) -> None:
-    print("\n| W | problems | TOPP-RA ms | cold s (x TOPP-RA) | warm s (x TOPP-RA, median) | warm CPU x TOPP-RA CPU "
-          "| duration x TOPP-RA (median / max) | max x chained Ruckig | certified | IPOPT it (median) | bounds used |")
+    print("\nduration vs TOPP-RA on its spline path through the same waypoints (our geometry "
+          "between waypoints is free); times: ours plan() / TOPP-RA's own compute_s")
+    print("\n| W | start | problems | TOPP-RA compute ms | cold x TOPP-RA | warm x TOPP-RA (median) "
+          "| duration x TOPP-RA (median / max) | max x chained Ruckig | certified ours / TOPP-RA "
+          "| IPOPT it (median) | bounds used |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for s in summ:
-        print(f"| {s['W']} | {s['n']} | {s['toppra_ms']:.1f} | {s['cold_s']:.2f} ({s['cold_ratio']:.0f}x) | "
-              f"{s['warm_s']:.2f} ({s['warm_ratio']:.1f}x) | {s['warm_cpu_ratio']:.1f}x | "
-              f"{s['dur_ratio_med']:.3f} / {s['dur_ratio_max']:.3f} | "
-              f"{s['ruckig_ratio_max']:.3f} | {s['certified_pct']:.0f} % | {s['iters_med']:.0f} | "
-              f"{', '.join(s['bounds'])} |")
+        print(f"| {s['W']} | {s['start']} | {s['n']} | {s['toppra_ms']:.1f} | {_x(s['cold_ratio'], '.0f')} | "
+              f"{_x(s['warm_ratio'], '.1f')} | {s['dur_ratio_med']:.3f} / {s['dur_ratio_max']:.3f} | "
+              f"{_x(s.get('ruckig_ratio_max'), '.3f')} | {s['certified_pct']:.0f} % / "
+              f"{s['toppra_certified_pct']:.0f} % | {s['iters_med']:.0f} | {', '.join(s['bounds'])} |")
 
 
 def main() -> None:
@@ -163,7 +158,7 @@ def main() -> None:
     t0 = time.perf_counter()
     opts = {k: v for k, v in (("accuracy", a.accuracy), ("subdivisions", a.subdivisions)) if v is not None}
     results = [bench_size(W, per, a.seed, options=opts) for W in sizes]
-    summ = [summarize(r) for r in results]
+    summ = [summarize(r, start) for r in results for start in START]
     print_table(summ)
     print(f"\nwall time {time.perf_counter() - t0:.0f} s")
     if a.json:

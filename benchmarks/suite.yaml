@@ -1,5 +1,6 @@
 # optitraj benchmark suite: every applicable method on the SAME inputs, certified the same way.
-#   optitraj bench benchmarks/suite.yaml -o results/bench          (full; ~10 min, progress bar)
+#   make bench   (full suite; writes results/bench and regenerates docs/benchmarks.md)
+#   optitraj bench benchmarks/suite.yaml -o results/bench          (full, progress bar)
 #   optitraj bench benchmarks/suite.yaml -o results/bench --quick  (README main job, CI)
 #   add --workers 2 (local processes) or --scheduler tcp://HOST:PORT (Dask) to scale out
 name: optitraj-suite
@@ -29,7 +30,7 @@ families:
     per_size: 3
     seed: 7
     repeats: 1
-    methods: [waypoints_ipopt, min_time_rest_chain, ruckig_chain, toppra_path]
+    methods: [waypoints_ipopt, min_time_rest_chain, ruckig_chain, toppra_path, copp_waypoints]
   # TOPP-RA's problem on random 7-joint spline paths (issue 17): our certified time-optimal law
   # vs TOPP-RA on the same path and v/a limits
   - name: path_7dof
@@ -38,7 +39,18 @@ families:
     sizes: [10, 20, 50]
     per_size: 3
     seed: 17
-    methods: [path_topp, toppra_path_min_time]
+    methods: [path_topp, toppra_path_min_time, copp_path_min_time]
+  # the same paths with the generated jerk limit: our jerk-limited law vs COPP's TOPP3, with a
+  # station before each knot (meets its limits: the headline row) and on the plain grid
+  - name: path_7dof_jerk
+    generator: path
+    joints: 7
+    jerk: true
+    sizes: [10, 20]
+    per_size: 2
+    seed: 17
+    repeats: 1
+    methods: [path_topp, copp_path_jerk, copp_path_jerk_plain]
   # random Bezier replanning targets (paper 004)
   - name: bezier_replan
     generator: bezier_replan
@@ -52,3 +64,4 @@ quick:
     waypoints_7dof: {sizes: [3, 4], per_size: 1}
     bezier_replan: {per_size: 3}
     path_7dof: {sizes: [10], per_size: 1}
+    path_7dof_jerk: {sizes: [10], per_size: 1}

@@ -295,10 +295,13 @@ def bench(
     workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
+    doc: Annotated[Optional[Path], typer.Option("--doc", help="Also write the benchmarks page "
+                                                "here (e.g. docs/benchmarks.md).")] = None,
 ) -> None:
     """Every applicable method on the same problems; results.csv, report.md, report.html."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from .bench.doc import benchmarks_page, check_page_path, page_command, write_page
     from .bench.run import run_suite, suite_problems
     from .bench.suite import load_suite
     from .bench.writer import BENCH_FILES, write_bench
@@ -309,7 +312,9 @@ def bench(
     try:
         s = load_suite(suite)
         check_output_dir(out, "bench", overwrite, BENCH_FILES)
-    except UserError as exc:
+        if doc is not None:
+            check_page_path(doc)
+    except (UserError, FileNotFoundError) as exc:
         _user_error(exc)
     if quick:
         s = s.quick_version()
@@ -340,6 +345,9 @@ def bench(
     for n in notes:
         console.print(f"  {n}", highlight=False)
     console.print(f"wrote {path}/results.csv, report.md, report.html", highlight=False)
+    if doc is not None:
+        page = benchmarks_page(records, notes, page_command(suite, out, quick, doc), quick, root)
+        console.print(f"wrote {write_page(doc, page)}", highlight=False)
 
 
 @app.command()

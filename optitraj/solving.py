@@ -19,6 +19,7 @@ from .metrics import acceleration_energy, kappa_jerk, overshoot
 from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
 from .spec.loader import Spec, _ensure_registered
 from .status import Status
+from .threads import planner_threads
 from .trajectory import SampledTrajectory, Trajectory
 from .units import UNKNOWN, by_unit, si_units
 from .verify import Limits, Verification, time_scale_to_fit, verify, with_sampled
@@ -103,6 +104,7 @@ class SolveResult:
                              "sampled": [c.to_dict() for c in v.sampled]}),
             "max_violation": None if v is None else v.max_violation,
             "solve_time_s": self.solve_time_s,
+            "timing": {k: self.solver_stats.get(k) for k in ("compute_s", "total_s")},
             "objective": self.objective,
             "solver": self.solver,
             "message": self.message,
@@ -232,7 +234,15 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
 
 
 def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
-    """Solve one validated case and verify the result independently."""
+    """Solve one validated case and verify the result independently.
+
+    Two clocks land in ``solver_stats``: ``compute_s``, the planner's (or the baseline
+    tool's) own computation, set by the planner (its whole ``plan()`` when it sets none); and
+    ``total_s``, from the case's inputs to the certified result (planning, conversion to the
+    exact form, the check, the metrics), without the baselines the case asks to compare with
+    (``baselines_s``) and another method's reference trajectory (``reference_s``).
+    """
+    t_start = time.perf_counter()
     p = get_planner(planner, case)
     reason = p.accepts(case)
     if reason is not None:
@@ -253,7 +263,8 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
                            message=f"reference for {p.name}: {exc}")
     t0 = time.perf_counter()
     try:
-        out = p.plan(case, **kwargs)
+        with planner_threads():  # one BLAS thread per solve (see optitraj.threads)
+            out = p.plan(case, **kwargs)
     except ValueError as exc:
         return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
                            solve_time_s=time.perf_counter() - t0, message=str(exc))
@@ -263,8 +274,10 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
                            Limits(), solve_time_s=time.perf_counter() - t0,
                            message=f"internal error: {tb}")
     elapsed = time.perf_counter() - t0
+    stats = {"compute_s": elapsed, **out.solver_stats}
     if prep_s:
-        out = replace(out, solver_stats={**out.solver_stats, "reference_s": prep_s})
+        stats["reference_s"] = prep_s
+    out = replace(out, solver_stats=stats)
     if getattr(case, "baselines", None) and out.trajectory is not None:
         # the comparison the case asks for, composed here and not in the method; recorded
         # apart (baselines_s) and not part of the method's solve time
@@ -281,6 +294,9 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
                 "solver that takes them")
         out = replace(out, message=f"{out.message}; {note}" if out.message else note)
     result = _finish(case, p, out, elapsed)
+    st = result.solver_stats
+    total = time.perf_counter() - t_start - st.get("baselines_s", 0.0) - st.get("reference_s", 0.0)
+    result = replace(result, solver_stats={**st, "total_s": total})
     log.info("%s: %s -> %s in %.4g s, %s", case.name, p.name, result.status.value, elapsed,
              "certified" if result.certified else "NOT certified")
     log.debug("%s: solver stats %s", case.name, {k: v for k, v in out.solver_stats.items()

@@ -7,7 +7,6 @@ import pytest
 from optitraj.methods.min_time import MinTimeCase
 from optitraj.solving import solve_case
 from optitraj.status import Status
-from optitraj.verify import exact_peaks
 
 REST = dict(name="b", start=[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], end=[[1.0, 0.0, 0.0], [-0.5, 0.0, 0.0]],
             limits={"velocity": 1.0, "acceleration": 2.0, "position": [[-0.1, 1.1], [-0.6, 1.1]]})
@@ -22,10 +21,35 @@ def test_ruckig_at_equal_peak_jerk_is_no_slower_and_exactly_certified():
     assert b["status"] == "optimal" and b["check"] == "exact"
     # Ruckig is time-optimal under v/a/j limits the polynomial itself satisfies
     assert b["duration_s"] <= r.duration_s * (1 + 1e-9)
-    np.testing.assert_allclose(b["jerk_limit_used"], exact_peaks(r.trajectory)["jerk"])
+    # the polynomial's peak jerk from an independent oracle: scipy PPoly, |j| at the piece ends
+    # and at the roots of its derivative (optitraj's exact_peaks is not used on either side)
+    np.testing.assert_allclose(b["jerk_limit_used"], _scipy_peak(r.trajectory, 3), rtol=1e-9)
     # its exact certificate vs the same v/a limits (community Ruckig respects them)
     assert b["certified"], b["violations"]
     assert b["condition_error"] < 1e-9
+
+
+def _scipy_peak(traj, order: int) -> np.ndarray:
+    """Per joint max |d^order q / dt^order| of a piecewise polynomial, via scipy only."""
+    from scipy.interpolate import PPoly
+
+    pp = traj.to_ppoly().derivative(order)
+    out = []
+    for j in range(traj.n_joints):
+        one = PPoly(pp.c[:, :, j], pp.x)
+        cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
+        out.append(float(np.max(np.abs(one(cand[np.isfinite(cand)])))))
+    return np.array(out)
+
+
+def _scipy_max(traj, joint: int) -> float:
+    """Largest position of one joint (scipy PPoly: the piece ends and the velocity's roots)."""
+    from scipy.interpolate import PPoly
+
+    pp = traj.to_ppoly()
+    one = PPoly(pp.c[:, :, joint], pp.x)
+    cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
+    return float(np.max(one(cand[np.isfinite(cand)])))
 
 
 def test_toppra_on_the_polynomial_path_is_faster_but_only_grid_feasible():
@@ -128,9 +152,11 @@ def test_ruckig_does_not_enforce_position_limits_and_we_measure_it():
                     limits={"velocity": 2.5, "acceleration": 3.0, "jerk": 50.0, "position": [-0.1, 0.6]})
     rk = solve_case(c, "ruckig")
     assert rk.status.ok
-    v = rk.verification
-    over = float(np.max(v.extrema.maximum["position"]))
-    # the certificate is honest either way: certified iff the range is respected
-    assert rk.certified == (over <= 0.6 * (1 + 1e-9) and not v.violations)
-    if over > 0.6:
-        assert any(x.quantity == "position" for x in v.violations)
+    # the overshoot from an independent oracle (scipy on Ruckig's exact piecewise cubic): it
+    # leaves the range, so the certificate must say so, with the same peak
+    over = _scipy_max(rk.trajectory, 0)
+    assert over > 0.6 * 1.05
+    assert not rk.certified
+    pos = [x for x in rk.verification.violations if x.quantity == "position"]
+    assert pos and pos[0].value == pytest.approx(over, rel=1e-9)
+    assert float(np.max(rk.verification.extrema.maximum["position"])) == pytest.approx(over, rel=1e-9)

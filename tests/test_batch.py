@@ -28,7 +28,7 @@ def _slow_tasks(n=8):
 
 
 def _strip(rec):
-    return {k: v for k, v in rec.items() if k not in ("solve_time_s", "wall_time_s")}
+    return {k: v for k, v in rec.items() if k not in ("solve_time_s", "wall_time_s", "timing")}
 
 
 def test_sweep_parsing_and_validation():

@@ -47,21 +47,28 @@ families:
             assert float(row["duration_ratio"]) == pytest.approx(want, rel=1e-15, abs=0), row
             n_slower += want > 1 + 1e-6
     assert n_slower >= 2  # the two methods differ on each wp problem: a real comparison
-    # headline: per (method, baseline) the medians over problems of the duration and solve-time
-    # ratios, from the csv rows; report.md prints them with 3 significant digits
+    # headline: per (method, baseline) the medians over problems of the duration ratio, the
+    # planner ratio (ours compute_s / theirs) and the end-to-end ratio (ours total_s / their
+    # compute_s), from the csv rows; report.md prints them with 3 significant digits
     md = (out / "report.md").read_text()
     wp = {(row["problem"], row["method"]): row for row in rows if row["family"] == "wp"}
     probs = sorted({p for p, _ in wp})
-    d = [float(wp[p, "min_time_rest_chain"]["duration_s"]) / float(wp[p, "ruckig_chain"]["duration_s"])
-         for p in probs]
-    st = [float(wp[p, "min_time_rest_chain"]["solve_time_s"]) / float(wp[p, "ruckig_chain"]["solve_time_s"])
-          for p in probs]
-    line = (f"| wp | min_time_rest_chain | ruckig_chain | 2 | {np.median(d):.3g} | {np.median(st):.3g} "
-            "| 100 | 100 |")
+    ours, theirs = "min_time_rest_chain", "ruckig_chain"
+    d = [float(wp[p, ours]["duration_s"]) / float(wp[p, theirs]["duration_s"]) for p in probs]
+    pl = [float(wp[p, ours]["compute_s"]) / float(wp[p, theirs]["compute_s"]) for p in probs]
+    e2e = [float(wp[p, ours]["total_s"]) / float(wp[p, theirs]["compute_s"]) for p in probs]
+    line = (f"| wp | {ours} | {theirs} | 2 | {np.median(d):.3g} | {np.median(pl):.3g} "
+            f"| {np.median(e2e):.3g} | 100 | 100 |")
     assert line in md.splitlines(), md
     assert np.median(d) != 1.0
+    # Ruckig's clock is its calculate() alone: less than its planner's wall time (which also
+    # converts its output to the exact form)
+    for p in probs:
+        assert 0 < float(wp[p, theirs]["compute_s"]) < float(wp[p, theirs]["solve_time_s"])
+    assert "`compute_s`: the tool's own computation" in md
     # the CLI headline table prints the same medians (4 significant digits)
-    assert f"{np.median(d):.4g}" in r.output and f"{np.median(st):.4g}" in r.output
+    for x in (d, pl, e2e):
+        assert f"{np.median(x):.4g}" in r.output
     assert "## wp" in md and "Headline" in md and "## Machine" in md
     html = (out / "report.html").read_text()
     assert "data:image/png;base64," in html and "<table>" in html
@@ -73,3 +80,27 @@ def test_bad_suite_is_a_user_error(tmp_path):
     r = CliRunner().invoke(app, ["bench", str(suite), "-o", str(tmp_path / "o")])
     assert r.exit_code == 2 and "repeats" in r.output and "generator" in r.output
     assert not (tmp_path / "o").exists()
+
+
+def test_bench_doc_page_is_one_current_page(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(f"""name: tiny
+repeats: 1
+specs:
+  - spec: {ROOT / 'problems' / 'puma560_polynomial_joint.yaml'}
+    cases: [quintic]
+""")
+    page = tmp_path / "benchmarks.md"
+    r = CliRunner().invoke(app, ["bench", str(suite), "-o", str(tmp_path / "b"), "--doc", str(page)])
+    assert r.exit_code == 0, r.output
+    text = page.read_text()
+    assert f"optitraj bench {suite} -o {tmp_path / 'b'} --overwrite --doc {page}" in text
+    assert "the full suite" in text and "commit " in text and "## Machine" in text
+    for key in ("- cpu: ", "- cores: ", "- numpy: ", "- blas: ", "threads: "):
+        assert key in text, key
+    assert "## puma560_polynomial_joint" in text and "Update (" not in text
+    # a --doc folder that does not exist: a message before anything runs, no traceback
+    r = CliRunner().invoke(app, ["bench", str(suite), "-o", str(tmp_path / "c"),
+                                 "--doc", str(tmp_path / "nope" / "b.md")])
+    assert r.exit_code == 2 and "does not exist" in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "c").exists()

@@ -83,11 +83,14 @@ def test_randomized_ipopt_fast_agreement():
 
 def test_limit_is_active_at_the_optimum():
     rng = np.random.default_rng(3)
+    checked = 0
     for i in range(6):
         c = rand_case(rng, n=2, jerk=bool(i % 2))
         r = solve_case(c, "min_time_fast")
-        if not r.ok:
+        if not r.ok:  # an honest non-ok status is allowed; it must match the NLP's verdict
+            assert solve_case(c, "min_time_ipopt").status == r.status, (i, r.message)
             continue
+        checked += 1
         v = r.verification
         worst = max(float(np.max(x)) for x in v.ratios.values())
         # some rate or position limit is exactly active: peak / limit = 1
@@ -102,6 +105,7 @@ def test_limit_is_active_at_the_optimum():
         lim = c.numeric_limits()
         bad = (not verify(faster, lim).certified) or r.metrics["binding"]["constraint"] == "overshoot"
         assert bad
+    assert checked == 6  # every case was checked, none skipped (all 6 solve)
 
 
 def test_batched_fast_path_matches_single_problems_and_windows():

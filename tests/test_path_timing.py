@@ -114,9 +114,19 @@ def test_jerk_limit_never_exceeded_scipy_roots(with_jerk):
 
 
 def test_jerk_limit_costs_time_over_no_jerk(with_jerk):
+    # oracles independent of the jerk run's own metrics: the same path and v/a limits solved
+    # WITHOUT the jerk limit, by our planner and by TOPP-RA (toppra's own solve)
+    q = np.array(Q7)[:4, :3].tolist()
+    va = case(positions=q, limits={"velocity": 2.0, "acceleration": 4.0})
+    ours, topp = optitraj.solve(va), optitraj.solve(va, "toppra_path_min_time")
+    assert ours.certified and topp.duration_s is not None
     m = with_jerk.metrics
-    assert m["jerk_cost_vs_no_jerk"] >= 1.0
-    assert with_jerk.duration_s == pytest.approx(m["no_jerk_duration_s"] * m["jerk_cost_vs_no_jerk"])
+    # what the jerk run reports as its no-jerk duration is that of the no-jerk problem
+    assert m["no_jerk_duration_s"] == pytest.approx(ours.duration_s, rel=1e-9)
+    assert m["jerk_cost_vs_no_jerk"] == pytest.approx(with_jerk.duration_s / ours.duration_s, rel=1e-9)
+    # the jerk limit (active: see the test above) costs time over either no-jerk optimum
+    assert with_jerk.duration_s > ours.duration_s * 1.01
+    assert with_jerk.duration_s > topp.duration_s * 1.01
 
 
 def test_toppra_baseline_refuses_jerk_with_reason():

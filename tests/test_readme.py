@@ -6,6 +6,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
 import optitraj as ot
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +30,15 @@ def test_readme_python_block_runs_verbatim(tmp_path):
     assert (tmp_path / "quintic.csv").read_text().startswith("t[s],q_theta[rad],")
     lines = out.stdout.splitlines()
     assert lines[-2] == "True"                 # the dict-built case solved and certified
-    assert 0 < float(lines[-1]) < 10           # the scipy spline's worst ratio, a number
+    # the scipy spline's worst ratio: its peak speed over the limit 1.0, from an independent
+    # oracle (a cubic's velocity is a parabola: piece ends and the acceleration's roots)
+    spline = CubicSpline([0, 1, 2, 3], np.array([[0, 0], [0.4, 0.2], [0.9, 0.5], [1.0, 0.6]]))
+    vel = spline.derivative()
+    roots = vel.derivative().roots(extrapolate=False)  # one array per coordinate
+    cand = np.concatenate([vel.x, *[np.asarray(r, float) for r in roots]])
+    peak = float(np.max(np.abs(vel(cand[np.isfinite(cand)]))))
+    assert float(lines[-1]) == pytest.approx(peak / 1.0, rel=1e-9)
+    assert peak != pytest.approx(1.0, rel=1e-3)  # a ratio that is not 1 by accident
 
 
 def test_spec_error_is_a_value_error():

@@ -103,7 +103,8 @@ class RuckigPlanner(Planner):
             t_calc += time.perf_counter() - t
             if res not in (Result.Working, Result.Finished):
                 return PlanOutput(Status.SOLVER_FAILED, None, lim, solver="ruckig",
-                                  message=f"Ruckig calculate() returned {res}")
+                                  message=f"Ruckig calculate() returned {res}",
+                                  solver_stats={"compute_s": t_calc})
             trajs.append(ruckig_to_trajectory(tr, tuple(case.joint_names[i] for i in idx)))
         traj = trajs[0] if len(trajs) == 1 else merge_groups(trajs, groups, case.n_joints, case.joint_names)
         conds = [(0.0, k, s0[:, k]) for k in range(min(3, s0.shape[1]))]
@@ -117,4 +118,4 @@ class RuckigPlanner(Planner):
                           "community Ruckig (measured)",
                           metrics={"jerk_limit_used": [float(x) for x in jerk],
                                    "jerk_limit_source": "case" if lim.jerk is not None else "peak jerk of the optimized polynomial"},
-                          solver_stats={"calculate_s": t_calc})
+                          solver_stats={"compute_s": t_calc})  # calculate() only, summed over groups

@@ -120,13 +120,16 @@ class ToppraPlanner(Planner):
                 a = lim.acceleration[idx]
                 cons.append(constraint.JointAccelerationConstraint(np.stack([-a, a], 1)))
             grid = np.linspace(0.0, 1.0, GRID + 1)
-            inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeSpline")
+            # compute_s: TOPP-RA's own work only (instance + compute_trajectory); our exact
+            # conversion, the const-accel sampling and its check below are not on its clock
             t = time.perf_counter()
+            inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeSpline")
             jnt = inst.compute_trajectory(1.0 / Tg, 1.0 / Tg)
             t_comp += time.perf_counter() - t
             if jnt is None:
                 return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra",
-                                  message="TOPP-RA found no parameterization (infeasible at the boundary speeds)")
+                                  message="TOPP-RA found no parameterization (infeasible at the boundary speeds)",
+                                  solver_stats={"compute_s": t_comp})
             names = tuple(case.joint_names[i] for i in idx)
             trajs.append(Trajectory.from_ppoly(jnt.cspl, names))
             sd = inst.problem_data.sd_vec

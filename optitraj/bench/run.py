@@ -48,6 +48,24 @@ def _waypoints_of(case) -> np.ndarray | None:
     return None
 
 
+#: the clocks of a run, medians over the repeats (see :func:`clocks`)
+CLOCKS = ("compute_s", "total_s", "solve_time_s")
+
+
+def clocks(r) -> dict[str, float]:
+    """The two clocks of one result, plus the planner's wall time.
+
+    ``compute_s``: the tool's own computation (a baseline's planner records it, e.g. Ruckig's
+    ``calculate()``; for our planners the whole ``plan``, every stage). ``total_s``: from the
+    case's inputs to the certified result (planner, conversion, check, metrics), set by
+    :func:`optitraj.solving.solve_case`. ``solve_time_s``: the planner's ``plan`` call.
+    """
+    st = r.solver_stats
+    return {"compute_s": float(st.get("compute_s", r.solve_time_s)),
+            "total_s": float(st.get("total_s", r.solve_time_s)),
+            "solve_time_s": float(r.solve_time_s)}
+
+
 def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
     """All methods on one problem; returns one record per method."""
     from ..planners import load_planners
@@ -58,11 +76,12 @@ def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
     names = list(p.methods) if p.methods else sorted(
         n for n, pl in load_planners().items() if case.kind in pl.kinds)
     results: dict[str, Any] = {}
-    times: dict[str, list[float]] = {n: [] for n in names}
+    times: dict[str, dict[str, list[float]]] = {n: {k: [] for k in CLOCKS} for n in names}
     for _ in range(p.repeats):
         for n in names:
             r = solve_case(case, n)
-            times[n].append(r.solve_time_s)
+            for k, v in clocks(r).items():
+                times[n][k].append(v)
             results[n] = r
     wp = _waypoints_of(case)
     recs = []
@@ -75,7 +94,7 @@ def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
             "certified": r.certified,
             "certificate": None if v is None else (v.method if v.resolution is None
                                                   else f"{v.method}@{v.resolution:.3g}s"),
-            "solve_time_s": statistics.median(times[n]),
+            **{k: statistics.median(v) for k, v in times[n].items()},
             "message": r.message,
         }
         if v is not None:

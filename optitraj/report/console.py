@@ -74,11 +74,13 @@ def headline_table(rows: list[dict], n_runs: int) -> Table:
     t = Table(title=f"benchmark headline ({n_runs} runs): optitraj / baseline on the same "
                     "problems, medians; < 1: optitraj shorter or faster", title_justify="left")
     for col in ("family", "optitraj method", "baseline (the 1.0)", "problems", "duration ratio",
-                "solve-time ratio", "certified: ours / baseline"):
+                "planner: compute_s ratio", "end to end: total_s / their compute_s",
+                "certified: ours / baseline"):
         t.add_column(col)
     for h in rows:
         t.add_row(Text(h["family"]), Text(h["method"]), Text(h["baseline"]), str(h["problems"]),
-                  _fmt(h["median_duration_ratio"], 4), _fmt(h["median_solve_time_ratio"], 4),
+                  _fmt(h["median_duration_ratio"], 4), _fmt(h["median_planner_ratio"], 4),
+                  _fmt(h["median_end_to_end_ratio"], 4),
                   f"{h['certified_pct']:.0f} % / {h['baseline_certified_pct']:.0f} %")
     return t
 

@@ -10,8 +10,12 @@ with the check that every time piece's ``s(t)`` stays inside its path piece).
 
 from __future__ import annotations
 
+import time
+from dataclasses import replace
+
 import numpy as np
 
+from ...extrema_kernel import piece_extrema
 from ...planners import Planner, PlanOutput, planner
 from ...status import Status
 from ...trajectory import Trajectory
@@ -26,19 +30,10 @@ def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) 
 
     ``law`` (P, d+1) ascending coefficients in local time; exact extrema of each polynomial.
     """
-    from numpy.polynomial import polynomial as npoly
-
     k = path.knots
     seg = np.clip(np.searchsorted(k, law[:, 0], side="right") - 1, 0, k.size - 2)
-    worst = 0.0
-    h = np.diff(breaks)
-    for i in range(law.shape[0]):
-        c = law[i]
-        d = npoly.polyder(c)
-        r = npoly.polyroots(d) if np.any(d[1:]) else np.array([])
-        r = r.real[(np.abs(r.imag) < 1e-12) & (r.real > 0) & (r.real < h[i])] if r.size else r
-        vals = npoly.polyval(np.concatenate([[0.0, h[i]], r]), c)
-        worst = max(worst, float(k[seg[i]] - vals.min()), float(vals.max() - k[seg[i] + 1]))
+    vmin, _, vmax, _ = piece_extrema(law[:, None, :], np.diff(breaks), 0)
+    worst = max(float(np.max(k[seg] - vmin[0, :, 0])), float(np.max(vmax[0, :, 0] - k[seg + 1])))
     return max(worst, 0.0)
 
 
@@ -53,6 +48,13 @@ class PathTopp(Planner):
         return super().accepts(case)
 
     def plan(self, case) -> PlanOutput:
+        """The law of :meth:`_plan`; ``solver_stats["compute_s"]`` is the whole planner, every
+        stage (the stages' own times: ``topp_compute_s``, ``jerk_compute_s``)."""
+        t0 = time.perf_counter()
+        out = self._plan(case)
+        return replace(out, solver_stats={**out.solver_stats, "compute_s": time.perf_counter() - t0})
+
+    def _plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
         issue = case.path_issue()
         if issue:
@@ -69,7 +71,7 @@ class PathTopp(Planner):
             return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
                               message="no time law reaches the end: the boundary path speeds are "
                               "not reachable under the limits")
-        stats = {"compute_s": info["compute_s"], "rounds": info["rounds"]}
+        stats = {"topp_compute_s": info["compute_s"], "rounds": info["rounds"]}
         metrics = {"path_deviation": 0.0, "grid_points": info["grid_points"],
                    "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
                    "no_jerk_time_stretch": info.get("time_stretch", 1.0),
