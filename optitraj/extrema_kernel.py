@@ -152,6 +152,34 @@ def _all(cu, max_order, res):
         _one(cu[p], K, max_order, d, roots, nroot, brk, res, p)
 
 
+@_njit
+def _all_time(c, h, max_order, vmin, tmin, vmax, tmax):
+    """Per piece and joint of ``c`` (S, n, K; local time), normalized to u in [0, 1], the
+    extrema of each time derivative written to the (max_order + 1, S, n) outputs."""
+    S, n, K = c.shape
+    d = np.zeros((K, K))
+    roots = np.zeros((K + 1, K + 1))
+    nroot = np.zeros(K + 1, np.int64)
+    brk = np.zeros(K + 2)
+    cu = np.zeros(K)
+    res = np.zeros((max_order + 1, 4, 1))
+    for s in range(S):
+        hs = h[s]
+        for j in range(n):
+            f = 1.0
+            for k in range(K):
+                cu[k] = c[s, j, k] * f
+                f *= hs
+            _one(cu, K, max_order, d, roots, nroot, brk, res, 0)
+            f = 1.0
+            for m in range(max_order + 1):
+                vmin[m, s, j] = res[m, 0, 0] / f
+                tmin[m, s, j] = res[m, 1, 0] * hs
+                vmax[m, s, j] = res[m, 2, 0] / f
+                tmax[m, s, j] = res[m, 3, 0] * hs
+                f *= hs
+
+
 def unit_extrema(cu: np.ndarray, max_order: int = 3) -> np.ndarray:
     """Extrema over ``u in [0, 1]`` of the derivatives d^m/du^m, m = 0..max_order, of many
     polynomials.
@@ -194,11 +222,9 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3)
         Minimum and maximum of each derivative over each piece's continuous interval, and the
         local time ``tau`` where they occur.
     """
-    c = np.asarray(coeffs, dtype=float)
-    h = np.asarray(durations, dtype=float)
-    S, n, K = c.shape
-    cu = c * (h[:, None, None] ** np.arange(K))  # normalized time u in [0, 1]
-    res = unit_extrema(cu.reshape(S * n, K), max_order).reshape(max_order + 1, 4, S, n)
-    scale = h[None, :, None] ** -np.arange(max_order + 1)[:, None, None]  # d/dt = d/du / h
-    tau = h[None, :, None]
-    return (res[:, 0] * scale, res[:, 1] * tau, res[:, 2] * scale, res[:, 3] * tau)
+    c = np.ascontiguousarray(coeffs, dtype=float)
+    h = np.ascontiguousarray(durations, dtype=float)
+    out = np.zeros((4, max_order + 1) + c.shape[:2])
+    if c.size:
+        _all_time(c, h, int(max_order), out[0], out[1], out[2], out[3])
+    return out[0], out[1], out[2], out[3]

@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from .trajectory import SampledTrajectory, Trajectory, _derivative_coeffs
-from .verify import extrema, piece_extrema
+from .extrema_kernel import _njit
+from .trajectory import SampledTrajectory, Trajectory
+from .verify import derivative_stack, evaluate, extrema, piece_extrema
 
 
 def _integrate_square(coeffs: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -32,10 +33,19 @@ def _integrate_square(coeffs: np.ndarray, h: np.ndarray) -> np.ndarray:
 def _square_integral(traj: Trajectory | SampledTrajectory, order: int) -> np.ndarray:
     """Per joint ``int (d^order q / dt^order)^2 dt`` over the whole trajectory, shape (n,)."""
     if isinstance(traj, Trajectory):
-        c = _derivative_coeffs(traj.coeffs, order)
-        return _integrate_square(c, traj.durations).sum(axis=0)
+        return _integrate_square(derivative_stack(traj)[order], traj.durations).sum(axis=0)
     x = traj.sample(traj.t, order)
     return np.trapezoid(x**2, traj.t, axis=0)
+
+
+def square_integrals(traj: Trajectory | SampledTrajectory) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint ``int a^2 dt`` and ``int j^2 dt`` in one pass, each shape (n,)."""
+    if isinstance(traj, Trajectory):
+        both = _integrate_square(derivative_stack(traj)[2:4].reshape((-1,) + traj.coeffs.shape[1:]),
+                                 np.tile(traj.durations, 2))
+        S = traj.n_segments
+        return both[:S].sum(axis=0), both[S:].sum(axis=0)
+    return _square_integral(traj, 2), _square_integral(traj, 3)
 
 
 def jerk_integral(traj: Trajectory | SampledTrajectory) -> np.ndarray:
@@ -78,33 +88,58 @@ def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1
     if breaks is None:
         breaks = traj.breaks if isinstance(traj, Trajectory) else np.array([traj.t0, traj.tf])
     breaks = np.asarray(breaks, dtype=float)
-    ends = traj.sample(breaks, 0)
-    seg = _piece_groups(traj, breaks) if isinstance(traj, Trajectory) else None
+    exact = isinstance(traj, Trajectory) and traj.t0 <= breaks.min() and breaks.max() <= traj.tf
+    ends = evaluate(traj, breaks, np.zeros(breaks.size, int)) if exact else traj.sample(breaks, 0)
+    seg = _piece_groups(traj, breaks) if exact else None
     if seg is not None:  # the motion segments are runs of whole pieces: the kept extrema
         ex = [_group_extrema(traj, seg, k) for k in range(2)]
     else:
         ex = [_segment_extrema(traj, breaks, k) for k in range(2)]
     (pmin, pmax), (vmin, vmax) = ex
-    x0, xf = ends[:-1], ends[1:]
-    d = xf - x0
-    sgn = np.where(d >= 0, 1.0, -1.0)
-    beyond = np.where(sgn > 0, pmax - xf, xf - pmin)
-    behind = np.where(sgn > 0, x0 - pmin, pmax - x0)
-    excess = np.maximum(0.0, np.maximum(beyond, behind))
-    scale = np.maximum(np.abs(d), 1e-300)
-    tol = rtol * np.maximum(1.0, np.abs(d))
-    excess = np.where(excess > tol, excess, 0.0)
-    p = np.where(np.abs(d) > 0, 100.0 * excess / scale, np.where(excess > 0, np.inf, 0.0))
-    vtol = rtol * np.maximum(1.0, np.maximum(np.abs(vmin), np.abs(vmax)))
-    reverse = np.where(sgn > 0, vmin < -vtol, vmax > vtol)
-    n = traj.n_joints
-    return Overshoot(np.max(p, axis=0, initial=0.0), np.max(excess, axis=0, initial=0.0),
-                     ~np.any(reverse, axis=0) if reverse.size else np.ones(n, dtype=bool))
+    pct, ab, mono = _overshoot_core(np.ascontiguousarray(ends), np.ascontiguousarray(pmin),
+                                    np.ascontiguousarray(pmax), np.ascontiguousarray(vmin),
+                                    np.ascontiguousarray(vmax), float(rtol))
+    return Overshoot(pct, ab, mono)
+
+
+@_njit
+def _overshoot_core(ends, pmin, pmax, vmin, vmax, rtol):
+    """Worst overshoot (percent, absolute) and monotonicity per joint over the motion
+    segments: ``ends`` (M+1, n) positions at the segment ends, the rest (M, n) extrema.
+
+    Why compiled: ~25 small array operations in numpy cost ~40 us on a one-piece motion,
+    more than the rest of its certificate; the arithmetic is the same.
+    """
+    M, n = pmin.shape
+    pct, ab = np.zeros(n), np.zeros(n)
+    mono = np.ones(n, np.bool_)
+    for s in range(M):
+        for j in range(n):
+            x0, xf = ends[s, j], ends[s + 1, j]
+            d = xf - x0
+            up = d >= 0
+            beyond = pmax[s, j] - xf if up else xf - pmin[s, j]
+            behind = x0 - pmin[s, j] if up else pmax[s, j] - x0
+            exc = max(0.0, beyond, behind)
+            if not exc > rtol * max(1.0, abs(d)):
+                exc = 0.0
+            if abs(d) > 0:
+                p = 100.0 * exc / max(abs(d), 1e-300)
+            else:
+                p = np.inf if exc > 0 else 0.0
+            ab[j] = max(ab[j], exc)
+            pct[j] = max(pct[j], p)
+            vtol = rtol * max(1.0, abs(vmin[s, j]), abs(vmax[s, j]))
+            if (vmin[s, j] < -vtol) if up else (vmax[s, j] > vtol):
+                mono[j] = False
+    return pct, ab, mono
 
 
 def _piece_groups(traj: Trajectory, breaks: np.ndarray) -> np.ndarray | None:
     """Index of the first piece of each motion segment (and S at the end) when every motion
     segment is a run of whole pieces (the same test as :func:`_restrict`), else None."""
+    if breaks.size == 2 and breaks[0] == traj.t0 and breaks[-1] == traj.tf:
+        return np.array([0, traj.n_segments])  # the whole motion (Why: the common case, cheap)
     a, b = breaks[:-1], breaks[1:]
     i0 = traj.segment_index(a)
     i1 = traj.segment_index(b - 1e-12 * np.maximum(1.0, np.abs(b)))

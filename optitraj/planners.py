@@ -81,6 +81,10 @@ class Planner:
     #: True when the planner passes a case's ``solver_options`` / ``time_limit_s`` to its
     #: iterative solver; otherwise solve() notes in the message that they were not used
     uses_solver_options: ClassVar[bool] = False
+    #: run with one BLAS thread (:mod:`optitraj.threads`); False only for planners whose
+    #: whole cost is a few microseconds of compiled scalar code, where setting the limit
+    #: (~10 us) would be most of the solve
+    limits_blas: ClassVar[bool] = True
 
     def accepts(self, case) -> str | None:
         """``None`` if the planner can solve ``case``, else the reason it cannot."""

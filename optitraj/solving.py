@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .comparison import reference_trajectory, run_baselines
-from .metrics import acceleration_energy, kappa_jerk, overshoot
+from .metrics import overshoot, square_integrals
 from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
 from .spec.loader import Spec, _ensure_registered
 from .status import Status
@@ -168,10 +168,11 @@ def _motion_breaks(traj, conditions) -> np.ndarray:
 
 def _common_metrics(traj, v: Verification, conditions=None, units=()) -> dict[str, Any]:
     ov = overshoot(traj, breaks=_motion_breaks(traj, conditions))
+    acc2, jerk2 = square_integrals(traj)
     out: dict[str, Any] = {
         "duration_s": traj.duration,
-        "kappa_jerk": kappa_jerk(traj),
-        "acceleration_energy": float(np.sum(acceleration_energy(traj))),  # sum_i int a_i^2 dt
+        "kappa_jerk": float(np.sqrt(np.mean(jerk2))),  # paper 001 eq. (18), as kappa_jerk()
+        "acceleration_energy": float(np.sum(acc2)),  # sum_i int a_i^2 dt
     }
     units = tuple(units) or (UNKNOWN,) * traj.n_joints
     for q in ("velocity", "acceleration", "jerk"):
@@ -263,7 +264,7 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
                            message=f"reference for {p.name}: {exc}")
     t0 = time.perf_counter()
     try:
-        with planner_threads():  # one BLAS thread per solve (see optitraj.threads)
+        with planner_threads(p.limits_blas):  # one BLAS thread (see optitraj.threads)
             out = p.plan(case, **kwargs)
     except ValueError as exc:
         return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),

@@ -70,9 +70,10 @@ def _controller():
 
 
 @contextmanager
-def planner_threads():
-    """Run the body with the project's BLAS thread policy (see the module docstring)."""
-    n = _threads()
+def planner_threads(limit: bool = True):
+    """Run the body with the project's BLAS thread policy (see the module docstring);
+    ``limit=False`` leaves the libraries as they are."""
+    n = _threads() if limit else None
     ctl = None if n is None else _controller()
     with (nullcontext() if ctl is None else ctl.limit(limits=n, user_api="blas")):
         yield

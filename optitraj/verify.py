@@ -75,6 +75,8 @@ class Limits:
         ValueError
             When a limit has neither one value nor ``n`` values (names the limit).
         """
+        if all(getattr(self, q) is None or len(getattr(self, q)) == n for q in QUANTITIES):
+            return self  # already one value per joint (Why: verify calls this on every check)
         kw = {}
         for name in QUANTITIES:
             v = getattr(self, name)
@@ -267,38 +269,77 @@ def piece_extrema(traj: Trajectory):
     return cached
 
 
-def _reduce_pieces(traj: Trajectory, order: int, lo: int = 0, hi: int | None = None):
-    """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak) of one order over pieces ``lo:hi``."""
-    vmin_p, tmin_p, vmax_p, tmax_p = (a[order, lo:hi] for a in piece_extrema(traj))
-    cols = np.arange(vmin_p.shape[1])
-    imin, imax = np.argmin(vmin_p, axis=0), np.argmax(vmax_p, axis=0)
-    vmin, vmax = vmin_p[imin, cols], vmax_p[imax, cols]
-    tmin = traj.breaks[lo:][imin] + tmin_p[imin, cols]
-    tmax = traj.breaks[lo:][imax] + tmax_p[imax, cols]
+def derivative_stack(traj: Trajectory) -> np.ndarray:
+    """Coefficients of position..jerk of every piece and joint, shape (4, S, n, K), kept.
+
+    Row ``m`` holds ``c_{i+m} (i+m)!/i!`` (ascending powers of local time); the falling
+    factorials are exact integers, so each coefficient is one rounding of the product.
+    """
+    cached = traj.__dict__.get("_derivative_stack")
+    if cached is None:
+        c = traj.coeffs
+        K = c.shape[-1]
+        cached = np.zeros((MAX_ORDER + 1,) + c.shape)
+        i = np.arange(K, dtype=float)
+        fall = np.ones(K)
+        cached[0] = c
+        for m in range(1, min(MAX_ORDER, K - 1) + 1):
+            fall = fall[1:] * (i[m:] - m + 1) if m > 1 else i[1:]
+            cached[m, ..., : K - m] = c[..., m:] * fall
+        cached.setflags(write=False)
+        object.__setattr__(traj, "_derivative_stack", cached)
+    return cached
+
+
+def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``d^order q / dt^order`` at times ``t`` (C,), one order per time: (C, n). Horner on
+    the kept derivative stack, right-continuous at breakpoints, extrapolating at the ends."""
+    seg = traj.segment_index(t)
+    c = derivative_stack(traj)[order, seg]  # (C, n, K)
+    tau = (t - traj.breaks[seg])[:, None]
+    out = c[..., -1].copy()
+    for k in range(c.shape[-1] - 2, -1, -1):
+        out *= tau
+        out += c[..., k]
+    return out
+
+
+def _reduce_pieces(traj: Trajectory, lo: int = 0, hi: int | None = None):
+    """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak), each (4, n), over pieces ``lo:hi``."""
+    vmin_p, tmin_p, vmax_p, tmax_p = (a[:, lo:hi] for a in piece_extrema(traj))
+    imin, imax = vmin_p.argmin(axis=1), vmax_p.argmax(axis=1)  # (4, n)
+    k = np.arange(vmin_p.shape[0])[:, None]
+    j = np.arange(vmin_p.shape[2])[None, :]
+    vmin, vmax = vmin_p[k, imin, j], vmax_p[k, imax, j]
+    start = traj.breaks[lo:]
+    tmin = start[imin] + tmin_p[k, imin, j]
+    tmax = start[imax] + tmax_p[k, imax, j]
     peak = np.maximum(np.abs(vmax), np.abs(vmin))
     tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
     return vmin, tmin, vmax, tmax, peak, tpeak
 
 
+def _sampled_extrema(traj: SampledTrajectory, max_order: int):
+    """The same six arrays (max_order + 1, n) over the samples."""
+    a = np.stack([traj.sample(traj.t, k) for k in range(max_order + 1)])  # (k, N, n)
+    imin, imax = np.argmin(a, axis=1)[:, None], np.argmax(a, axis=1)[:, None]
+    vmin = np.take_along_axis(a, imin, 1)[:, 0]
+    vmax = np.take_along_axis(a, imax, 1)[:, 0]
+    tmin, tmax = traj.t[imin[:, 0]], traj.t[imax[:, 0]]
+    peak = np.maximum(np.abs(vmin), np.abs(vmax))
+    return vmin, tmin, vmax, tmax, peak, np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+
+
 def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema:
     """Per-joint extrema of position..jerk: exact for ``Trajectory``, over samples otherwise."""
-    peak, peak_t, mn, mn_t, mx, mx_t = {}, {}, {}, {}, {}, {}
-    for k in range(max_order + 1):
-        name = ORDER_NAMES[k]
-        if isinstance(traj, Trajectory):
-            vmin, tmin, vmax, tmax, pk, tpk = (_reduce_pieces(traj, k) if k <= MAX_ORDER
-                                               else _poly_extrema_reference(traj, k))
-        else:
-            a = traj.sample(traj.t, k)
-            imin, imax = np.argmin(a, axis=0), np.argmax(a, axis=0)
-            cols = np.arange(a.shape[1])
-            vmin, vmax = a[imin, cols], a[imax, cols]
-            tmin, tmax = traj.t[imin], traj.t[imax]
-            pk = np.maximum(np.abs(vmin), np.abs(vmax))
-            tpk = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
-        mn[name], mn_t[name], mx[name], mx_t[name] = vmin, tmin, vmax, tmax
-        peak[name], peak_t[name] = pk, tpk
-    return Extrema(peak, peak_t, mn, mn_t, mx, mx_t)
+    if isinstance(traj, Trajectory):
+        arrays = _reduce_pieces(traj)
+    else:
+        arrays = _sampled_extrema(traj, max_order)
+    names = ORDER_NAMES[: max_order + 1]
+    vmin, tmin, vmax, tmax, pk, tpk = ({name: a[k] for k, name in enumerate(names)}
+                                       for a in arrays)
+    return Extrema(pk, tpk, vmin, tmin, vmax, tmax)
 
 
 def exact_peaks(traj: Trajectory, max_order: int = 3) -> dict[str, np.ndarray]:
@@ -335,38 +376,7 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
     n = traj.n_joints
     limits = (limits or Limits()).for_joints(n)
     ex = extrema(traj)
-    ratios: dict[str, np.ndarray] = {}
-    violations: list[Violation] = []
-    rel_excess = [0.0]
-    names = traj.joint_names
-    for name in QUANTITIES:
-        lim = getattr(limits, name)
-        if lim is None:
-            continue
-        if name == "position":
-            # ratio: distance from the range centre over the half-range (1 = on the limit)
-            lo, hi = lim[:, 0], lim[:, 1]
-            c, half = (lo + hi) / 2.0, (hi - lo) / 2.0
-            above = (ex.maximum[name] - c) / half
-            below = (c - ex.minimum[name]) / half
-            r = np.maximum(above, below)
-            ratios[name] = r
-            for j in np.nonzero(r > 1.0 + rtol)[0]:
-                if above[j] >= below[j]:
-                    v = Violation(name, names[j], float(ex.maximum_time[name][j]),
-                                  float(ex.maximum[name][j]), float(hi[j]), float(r[j]))
-                else:
-                    v = Violation(name, names[j], float(ex.minimum_time[name][j]),
-                                  float(ex.minimum[name][j]), float(lo[j]), float(r[j]))
-                violations.append(v)
-            rel_excess.append(float(np.max(r - 1.0)))
-        else:
-            r = ex.peak[name] / lim
-            ratios[name] = r
-            for j in np.nonzero(r > 1.0 + rtol)[0]:
-                violations.append(Violation(name, names[j], float(ex.peak_time[name][j]),
-                                            float(ex.peak[name][j]), float(lim[j]), float(r[j])))
-            rel_excess.append(float(np.max(r - 1.0)))
+    ratios, violations, excess = _limit_ratios(ex, limits, traj.joint_names, rtol)
     cond_err = max(_condition_error(traj, conditions or []),
                    _continuity_error(traj, continuity_order))
     notes: list[str] = []
@@ -378,27 +388,78 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
             notes.append("estimated by finite differences: " + ", ".join(checked))
     else:
         method, resolution = "exact", None
-    worst = max([float(np.max(r)) for r in ratios.values()], default=0.0)
+    worst = max([float(r.max()) for r in ratios.values()], default=0.0)
     certified = not violations and cond_err <= atol
     if cond_err > atol:
         notes.append(f"conditions/continuity not met: max relative error {cond_err:.3g}")
     violations.sort(key=lambda v: -v.ratio)
     return Verification(method, resolution, ex, limits, ratios, tuple(violations),
-                        max(0.0, max(rel_excess)), worst, cond_err, certified, tuple(notes))
+                        max(0.0, excess), worst, cond_err, certified, tuple(notes))
+
+
+_SYMMETRIC = QUANTITIES[1:]  # velocity, acceleration, jerk: bounds on the absolute value
+
+
+def _limit_ratios(ex: Extrema, limits: Limits, names, rtol: float):
+    """Per-quantity peak/limit ratios, the violations (ratio > 1 + rtol) and the largest
+    relative excess; position as distance from the range centre over the half-range."""
+    ratios: dict[str, np.ndarray] = {}
+    violations: list[Violation] = []
+    excess = 0.0
+    pos = limits.position
+    if pos is not None:
+        lo, hi = pos[:, 0], pos[:, 1]
+        c, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+        above = (ex.maximum["position"] - c) / half
+        below = (c - ex.minimum["position"]) / half
+        r = np.maximum(above, below)
+        ratios["position"] = r
+        excess = max(excess, float(r.max()) - 1.0)
+        for j in np.flatnonzero(r > 1.0 + rtol):
+            side = "maximum" if above[j] >= below[j] else "minimum"
+            bound = hi[j] if above[j] >= below[j] else lo[j]
+            violations.append(Violation("position", names[j],
+                                        float(getattr(ex, side + "_time")["position"][j]),
+                                        float(getattr(ex, side)["position"][j]), float(bound),
+                                        float(r[j])))
+    for name in _SYMMETRIC:
+        lim = getattr(limits, name)
+        if lim is None:
+            continue
+        r = ex.peak[name] / lim
+        ratios[name] = r
+        worst = float(r.max())
+        excess = max(excess, worst - 1.0)
+        if worst <= 1.0 + rtol:
+            continue
+        for j in np.flatnonzero(r > 1.0 + rtol):
+            violations.append(Violation(name, names[j], float(ex.peak_time[name][j]),
+                                        float(ex.peak[name][j]), float(lim[j]), float(r[j])))
+    return ratios, violations, excess
 
 
 def _condition_error(traj, conditions) -> float:
-    """Largest relative error of the stated values (one batched evaluation per order)."""
-    err = 0.0
-    for order in sorted({int(o) for (_t, o, _v) in conditions}):
-        rows = [(float(t), np.asarray(v, dtype=float)) for (t, o, v) in conditions if o == order]
-        want = np.array([np.broadcast_to(v, (traj.n_joints,)) for _t, v in rows])
-        got = traj.sample(np.array([t for t, _v in rows]), order, clip=False)
-        mask = np.isfinite(want)
-        if mask.any():
-            e = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
-            err = max(err, float(np.max(e)))
-    return err
+    """Largest relative error of the stated values (all evaluated in one batched pass)."""
+    if not conditions:
+        return 0.0
+    n = traj.n_joints
+    t = np.array([c[0] for c in conditions], dtype=float)
+    order = np.array([c[1] for c in conditions], dtype=int)
+    try:
+        want = np.array([c[2] for c in conditions], dtype=float).reshape(t.size, n)
+    except ValueError:  # scalars among the values: broadcast one by one
+        want = np.array([np.broadcast_to(np.asarray(c[2], dtype=float), (n,))
+                         for c in conditions])
+    if isinstance(traj, Trajectory) and order.max() <= MAX_ORDER:
+        got = evaluate(traj, t, order)
+    else:
+        got = np.array([traj.sample(np.array([ti]), int(o), clip=False)[0]
+                        for ti, o in zip(t, order)])
+    mask = np.isfinite(want)
+    if not mask.any():
+        return 0.0
+    e = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
+    return float(np.max(e))
 
 
 def _continuity_error(traj, continuity_order) -> float:

@@ -19,6 +19,7 @@ from .cases import _fmt_window, _lim1, explain_empty, windows
 @planner("min_time_fast")
 class MinTimeFast(MinTimeBase):
     description = "Exact root-based feasibility + bracketing search over tm (no NLP)."
+    limits_blas = False  # compiled scalar search, no BLAS (optitraj.threads)
     solver_name = "fastpath"
 
     def accepts(self, case) -> str | None:

@@ -19,8 +19,8 @@ import warnings
 import numpy as np
 
 from ...curves.composition import compose  # noqa: F401  (re-exported: the planner's name)
-from ...extrema_kernel import piece_extrema
 from ...trajectory import Trajectory
+from ...verify import piece_extrema as kept_extrema
 
 
 def stretch(breaks: np.ndarray, law: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray]:
@@ -47,10 +47,13 @@ def peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
 def piece_peaks(traj: Trajectory, max_order: int = 3) -> list[np.ndarray]:
     """Exact max |d^k q / dt^k| per piece and joint, k = 1..max_order (list of (S, n)).
 
-    The same compiled extrema as the certificate (:mod:`optitraj.extrema_kernel`); the
-    certificate of a result is still computed by :func:`optitraj.solve`, on its own.
+    The certificate's own extrema (:func:`optitraj.verify.piece_extrema`), found once and kept
+    on the immutable trajectory. Why that is still an independent check: they are a function
+    of the trajectory alone (its coefficients), computed by the certificate's code whoever
+    asks first; the planner's back-off decision and :func:`optitraj.solve`'s verdict read the
+    same numbers instead of finding them twice.
     """
-    vmin, _, vmax, _ = piece_extrema(traj.coeffs, traj.durations, max_order)
+    vmin, _, vmax, _ = kept_extrema(traj)
     return [np.maximum(np.abs(vmin[k]), np.abs(vmax[k])) for k in range(1, max_order + 1)]
 
 
