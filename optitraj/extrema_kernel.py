@@ -44,6 +44,16 @@ def _njit(f):
     return _nb.njit(cache=True, error_model="numpy", nogil=True)(f) if COMPILED else f
 
 
+def _njit_parallel(f):
+    """As :func:`_njit`, with numba's ``prange`` spread over its threads."""
+    return _nb.njit(cache=True, error_model="numpy", nogil=True, parallel=True)(f) \
+        if COMPILED else f
+
+
+_prange = _nb.prange if COMPILED else range
+CHUNK = 256  # pieces per parallel task (each task has its own workspace)
+
+
 @_njit
 def _eval(d, k, n, u):
     """Value at ``u`` of row ``k`` of ``d`` (ascending, first ``n`` entries)."""
@@ -153,17 +163,18 @@ def _all(cu, max_order, res):
 
 
 @_njit
-def _all_time(c, h, max_order, vmin, tmin, vmax, tmax):
-    """Per piece and joint of ``c`` (S, n, K; local time), normalized to u in [0, 1], the
-    extrema of each time derivative written to the (max_order + 1, S, n) outputs."""
+def _all_time(c, h, max_order, vmin, tmin, vmax, tmax, lo=0, hi=-1):
+    """Per piece ``lo:hi`` and joint of ``c`` (S, n, K; local time), normalized to u in
+    [0, 1], the extrema of each time derivative written to the (max_order + 1, S, n) outputs."""
     S, n, K = c.shape
+    hi = S if hi < 0 else hi
     d = np.zeros((K, K))
     roots = np.zeros((K + 1, K + 1))
     nroot = np.zeros(K + 1, np.int64)
     brk = np.zeros(K + 2)
     cu = np.zeros(K)
     res = np.zeros((max_order + 1, 4, 1))
-    for s in range(S):
+    for s in range(lo, hi):
         hs = h[s]
         for j in range(n):
             f = 1.0
@@ -178,6 +189,14 @@ def _all_time(c, h, max_order, vmin, tmin, vmax, tmax):
                 vmax[m, s, j] = res[m, 2, 0] / f
                 tmax[m, s, j] = res[m, 3, 0] * hs
                 f *= hs
+
+
+@_njit_parallel
+def _all_time_parallel(c, h, max_order, vmin, tmin, vmax, tmax):
+    S = c.shape[0]
+    nc = (S + CHUNK - 1) // CHUNK
+    for k in _prange(nc):
+        _all_time(c, h, max_order, vmin, tmin, vmax, tmax, k * CHUNK, min(S, (k + 1) * CHUNK))
 
 
 def unit_extrema(cu: np.ndarray, max_order: int = 3) -> np.ndarray:
@@ -205,7 +224,8 @@ def unit_extrema(cu: np.ndarray, max_order: int = 3) -> np.ndarray:
     return res
 
 
-def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3):
+def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3,
+                  parallel: bool = False):
     """Exact extrema of the k-th TIME derivative of every piece and joint, k = 0..max_order.
 
     Parameters
@@ -215,6 +235,8 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3)
     durations : array, shape (S,)
         Piece durations (> 0).
     max_order : int
+    parallel : bool
+        Spread chunks of pieces over numba's threads (the result does not depend on it).
 
     Returns
     -------
@@ -226,5 +248,6 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3)
     h = np.ascontiguousarray(durations, dtype=float)
     out = np.zeros((4, max_order + 1) + c.shape[:2])
     if c.size:
-        _all_time(c, h, int(max_order), out[0], out[1], out[2], out[3])
+        run = _all_time_parallel if parallel and c.shape[0] > CHUNK else _all_time
+        run(c, h, int(max_order), out[0], out[1], out[2], out[3])
     return out[0], out[1], out[2], out[3]

@@ -87,17 +87,9 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray):
         from .extrema_kernel import piece_extrema as kernel
     except ImportError:  # pragma: no cover - before the compiled kernel existed
         return _extrema_per_piece(coeffs, durations)
-    S = coeffs.shape[0]
-    if not COMPILED or S < 512:
-        return kernel(coeffs, durations, 3)
-    # Why threads: the compiled kernel releases the GIL (nogil); halves of the pieces run on
-    # two cores (the result does not depend on the split: each piece is independent)
-    from concurrent.futures import ThreadPoolExecutor
-
-    h = S // 2
-    with ThreadPoolExecutor(2) as ex:
-        a, b = ex.map(lambda sl: kernel(coeffs[sl], durations[sl], 3), (slice(0, h), slice(h, S)))
-    return tuple(np.concatenate([x, y], axis=1) for x, y in zip(a, b))
+    # Why numba's threads and not a thread pool: the pool's start (~7 ms) cost more than the
+    # kernel on 1,000 problems; the result does not depend on the split (pieces are independent)
+    return kernel(coeffs, durations, 3, parallel=COMPILED and coeffs.shape[0] >= 512)
 
 
 def _extrema_per_piece(coeffs, durations):
