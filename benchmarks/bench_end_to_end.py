@@ -149,7 +149,7 @@ def _p2p(quick: bool) -> None:
         print(f"\n3. point to point: not run ({exc})")
         return
     print("\n3. point to point (min_time_p2p, 7 joints, min_time_fast) vs Ruckig calculate()")
-    p2p.main(["--quick"] if quick else [])
+    p2p.main(300, 50) if quick else p2p.main(1000, 200)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -11,6 +11,9 @@ exact windows, reported on a few problems as a separate line). Per problem, medi
 (b) the planner alone (``SolveResult.solve_time_s``);
 (c) ``ot.solve_many(cases)`` over all problems / P, as a list of SolveResult and as arrays
     (``as_arrays=True``), after a warm-up call;
+(d) the same batched search and exact certificate from arrays of boundary states and limits
+    (``optitraj.many.plan_arrays`` + ``certify_arrays``; reading the cases is off the clock,
+    as Ruckig's InputParameter set-up is off its clock);
 
 each against Ruckig's ``calculate()`` on the same boundary states and v/a limits with the jerk
 limit set to the polynomial's exact peak jerk (as ``optitraj.baselines.ruckig_planner``), on
@@ -61,6 +64,20 @@ def ruckig_seconds(case, jerk, repeats: int = 20) -> float:
     return float(np.median(ts))
 
 
+def _array_core(cases):
+    """(d): from arrays of boundary states and limits (what Ruckig's InputParameter holds,
+    read once from the cases outside the clock) to certified coefficients: the batched search
+    and the exact certificate (``optitraj.many.plan_arrays`` + ``certify_arrays``)."""
+    from optitraj.many import case_arrays, certify_arrays, plan_arrays
+
+    s0, s1, jl = case_arrays(cases)
+    no = [c.no_overshoot for c in cases]
+    t = time.perf_counter()
+    r, coeffs = plan_arrays(s0, s1, jl, no, cases[0].degree)
+    cert = certify_arrays(coeffs, r.T, s0, s1, jl)
+    return cert, time.perf_counter() - t
+
+
 def timed(f):
     t = time.perf_counter()
     out = f()
@@ -82,12 +99,14 @@ def main(P: int, single: int) -> None:
     arr_runs = [timed(lambda: ot.solve_many(cases, as_arrays=True)) for _ in range(5)]
     A = arr_runs[0][0]
     arr = [dt / P for _, dt in arr_runs]
+    core = [_array_core(cases)[1] / P for _ in range(5)]
     rk = float(np.median(ruck))
     print(f"7-joint p2p, min_time_fast, no_overshoot: false; {single} single problems, batch of {P}")
     print(f"  Ruckig calculate() per problem (median):      {rk * 1e6:9.2f} us")
     for label, v in (("(a) ot.solve end to end", np.median(e2e)), ("(b) planner alone (solve_time_s)", np.median(plan)),
                      ("(c) ot.solve_many -> SolveResult", np.median(many)),
-                     ("(c) ot.solve_many as_arrays", np.median(arr))):
+                     ("(c) ot.solve_many as_arrays", np.median(arr)),
+                     ("(d) arrays in: plan_arrays + certify_arrays", np.median(core))):
         print(f"  {label:44s} {v * 1e6:9.2f} us  = {v / rk:8.2f} x Ruckig")
     print(f"  certified by solve_many: {int(A.certified.sum())}/{P}; one by one (batched rows): {len(A.results)} cases")
     ref = [ot.solve(c, "min_time_fast") for c in cases[:50]]

@@ -1,6 +1,6 @@
 """Waypoint minimum-time planner (``waypoints_ipopt``) vs TOPP-RA and chained Ruckig, one process.
 
-Usage: .venv/bin/python benchmarks/bench_waypoints.py [--quick] [--sizes 5 10 20 50] [--per-size 4]
+Usage: .venv/bin/python benchmarks/bench_waypoints.py [--quick] [--sizes 20 50 100] [--per-size 4]
 
 Problems: the bench suite's random 7-joint family (:func:`optitraj.bench.suite.gen_waypoints`,
 seeded per size), W waypoints. Each problem is run twice, as two separate problems:
@@ -14,14 +14,22 @@ THAT problem: at rest, or with the same start velocity (the spline's start tange
 the start acceleration cannot be imposed on TOPP-RA and is left out, its certificate shows it).
 Durations are "vs TOPP-RA on its spline path through the same waypoints (our geometry between
 waypoints is free)". TOPP-RA's time is its own computation (``solver_stats["compute_s"]``:
-``TOPPRA(...)`` + ``compute_trajectory``), best of 3; ours is the planner's ``plan`` (warm
-start, IPOPT; the first problem of a structure also builds the program: "cold", the others
-only set parameters: "warm"). Chained rest-to-rest Ruckig (at rest only): its duration.
+``TOPPRA(...)`` + ``compute_trajectory``), best of 3. Ours is measured on two clocks:
 
-Prints one row per (W, start): median planner-time ratio to TOPP-RA's compute (cold, warm),
-median and max duration ratio to TOPP-RA on the same problem, max ratio to chained Ruckig,
-certified %, median IPOPT iterations, the bounds used. Wall times on a shared machine are
-noisy; the ratios are taken per problem in the same process.
+- planner: ``solver_stats["compute_s"]`` of ``ot.solve`` (the planner's whole ``plan``: warm
+  start, IPOPT, LP polish, its own exact check);
+- end to end: wall time around ``ot.solve`` from outside (spec object in, certified
+  ``SolveResult`` out: planner, independent verification, metrics).
+
+Cold = the first problem of a size (the program is built: the cache of that structure is
+cleared first), warm = the others (same structure, new data). Chained rest-to-rest Ruckig (at
+rest only): its duration.
+
+Prints one row per (W, start): TOPP-RA's compute, ours planner and end to end (median, warm)
+and their ratios to TOPP-RA's compute on the same problem, cold end to end and cold / warm,
+median and max duration ratio to TOPP-RA, max ratio to chained Ruckig, certified %, median
+IPOPT iterations, the solver step that answered (and whether a fallback ran). Wall times on a
+shared machine are noisy; the ratios are taken per problem in the same process.
 """
 
 from __future__ import annotations
@@ -61,16 +69,17 @@ def moving_start(raw: dict, rng: np.random.Generator) -> dict:
             "start_acceleration": (0.2 * a * rng.uniform(-1, 1, a.size)).round(4).tolist()}
 
 
-def run_ours(planner, case) -> dict:
+def run_ours(case) -> dict:
+    """``ot.solve`` on ``case``, timed from outside (end to end) and by its planner clock."""
     t, c = time.perf_counter(), time.process_time()
-    out = planner.plan(case)
+    r = ot.solve(case)
     wall, cpu = time.perf_counter() - t, time.process_time() - c
-    cert = out.trajectory is not None and ot.verify(out.trajectory, out.limits, conditions=out.conditions,
-                                                     continuity_order=out.continuity_order).certified
-    return {"wall": wall, "cpu": cpu, "status": out.status.value, "certified": bool(cert),
-            "duration": out.trajectory.duration if out.trajectory is not None else np.nan,
-            "iterations": int(out.metrics.get("ipopt_iterations", -1)), "bounds": out.metrics.get("bounds", "?"),
-            "build_s": float(out.metrics.get("build_s", 0.0))}
+    fb = r.solver_stats.get("fallback") or []
+    return {"wall": wall, "cpu": cpu, "planner": float(r.solver_stats.get("compute_s", np.nan)),
+            "status": r.status.value, "certified": bool(r.certified),
+            "duration": r.duration_s or np.nan, "iterations": int(r.metrics.get("ipopt_iterations", -1)),
+            "bounds": str(r.metrics.get("bounds", "?")), "fallback": len(fb) > 0,
+            "build_s": float(r.metrics.get("build_s", 0.0))}
 
 
 START = ("rest", "moving")
@@ -78,10 +87,8 @@ START = ("rest", "moving")
 
 def bench_size(W: int, per_size: int, seed: int, joints: int = 7, options: dict | None = None) -> dict:
     from optitraj.methods.waypoints import bernstein as wb
-    from optitraj.methods.waypoints.ipopt import WaypointsIpopt
 
     rng = np.random.default_rng([seed, W])
-    planner = WaypointsIpopt()
     for key in [k for k in wb._CACHE if k[1] == W - 1]:
         del wb._CACHE[key]  # cold: the first problem of this structure builds the program
     rows = []
@@ -93,10 +100,11 @@ def bench_size(W: int, per_size: int, seed: int, joints: int = 7, options: dict 
         row = {"ruckig_duration": ruck.duration_s}
         for start, extra in (("rest", {}), ("moving", mov)):
             topp_extra = {"start_velocity": mov["start_velocity"]} if start == "moving" else {}
-            row[start] = {"ours": run_ours(planner, case_of(raw, **extra, **opts)),
+            row[start] = {"ours": run_ours(case_of(raw, **extra, **opts)),
                           "toppra": toppra_time(case_of(raw, **topp_extra))}
             o, t = row[start]["ours"], row[start]["toppra"]
-            print(f"  W={W} #{i} {start}: TOPP-RA {t['compute_s'] * 1e3:.1f} ms; ours {o['wall']:.2f} s "
+            print(f"  W={W} #{i} {start}: TOPP-RA {t['compute_s'] * 1e3:.1f} ms; ours {o['planner']:.3f} s planner, "
+                  f"{o['wall']:.3f} s end to end "
                   f"({o['iterations']} it, {o['bounds']}, certified {o['certified']}); duration "
                   f"x{o['duration'] / t['duration']:.3f} TOPP-RA", flush=True)
         rows.append(row)
@@ -107,18 +115,25 @@ def summarize(res: dict, start: str) -> dict:
     """One row: the ``start`` problems of one W, each against TOPP-RA on that same problem."""
     rows = res["rows"]
     tt = np.array([r[start]["toppra"]["compute_s"] for r in rows])
-    wall = np.array([r[start]["ours"]["wall"] for r in rows])
-    dur = np.array([r[start]["ours"]["duration"] / r[start]["toppra"]["duration"] for r in rows])
     runs = [r[start]["ours"] for r in rows]
+    wall = np.array([u["wall"] for u in runs])
+    plan = np.array([u["planner"] for u in runs])
+    dur = np.array([u["duration"] / r[start]["toppra"]["duration"] for u, r in zip(runs, rows)])
     cold = start == "rest"  # the rest problems run first: the first builds the program
-    warm = wall[1:] / tt[1:] if cold else wall / tt
+    w = slice(1, None) if cold and len(rows) > 1 else slice(None)
     out = {"W": res["W"], "start": start, "n": len(rows), "toppra_ms": float(np.median(tt) * 1e3),
-           "cold_ratio": float(wall[0] / tt[0]) if cold else None,
-           "warm_ratio": float(np.median(warm)) if warm.size else None,
-           "dur_ratio_med": float(np.median(dur)), "dur_ratio_max": float(np.max(dur)),
+           "planner_ms": float(np.median(plan[w]) * 1e3), "e2e_ms": float(np.median(wall[w]) * 1e3),
+           "planner_ratio": float(np.median(plan[w] / tt[w])), "e2e_ratio": float(np.median(wall[w] / tt[w])),
+           "cold_ms": float(wall[0] * 1e3) if cold else None,
+           "cold_over_warm": float(wall[0] / np.median(wall[w])) if cold else None,
+           # Why nan-aware: TOPP-RA returns no motion on some short moving-start problems
+           "dur_ratio_med": float(np.nanmedian(dur)) if np.isfinite(dur).any() else np.nan,
+           "dur_ratio_max": float(np.nanmax(dur)) if np.isfinite(dur).any() else np.nan,
+           "toppra_none": int(np.sum(~np.isfinite(dur))),
            "toppra_certified_pct": 100.0 * float(np.mean([r[start]["toppra"]["certified"] for r in rows])),
            "certified_pct": 100.0 * float(np.mean([u["certified"] for u in runs])),
            "iters_med": float(np.median([u["iterations"] for u in runs])),
+           "fallbacks": int(sum(u["fallback"] for u in runs)),
            "bounds": sorted({u["bounds"] for u in runs})}
     if start == "rest":
         out["ruckig_ratio_max"] = float(np.max([r["rest"]["ours"]["duration"] / r["ruckig_duration"]
@@ -131,30 +146,34 @@ def _x(v, fmt: str) -> str:
 
 
 def print_table(summ: list[dict]) -> None:
-    print("\nduration vs TOPP-RA on its spline path through the same waypoints (our geometry "
-          "between waypoints is free); times: ours plan() / TOPP-RA's own compute_s")
-    print("\n| W | start | problems | TOPP-RA compute ms | cold x TOPP-RA | warm x TOPP-RA (median) "
+    print("\nduration vs TOPP-RA on its spline path through the same waypoints (our geometry between "
+          "waypoints is free); ratios: ours / TOPP-RA's own compute_s on the same problem, median over "
+          "the warm problems; cold: the first problem of a size, end to end")
+    print("\n| W | start | problems | TOPP-RA ms | planner ms (x) | end to end ms (x) | cold ms (/ warm) "
           "| duration x TOPP-RA (median / max) | max x chained Ruckig | certified ours / TOPP-RA "
-          "| IPOPT it (median) | bounds used |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| IPOPT it | fallbacks | answered by |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for s in summ:
-        print(f"| {s['W']} | {s['start']} | {s['n']} | {s['toppra_ms']:.1f} | {_x(s['cold_ratio'], '.0f')} | "
-              f"{_x(s['warm_ratio'], '.1f')} | {s['dur_ratio_med']:.3f} / {s['dur_ratio_max']:.3f} | "
-              f"{_x(s.get('ruckig_ratio_max'), '.3f')} | {s['certified_pct']:.0f} % / "
-              f"{s['toppra_certified_pct']:.0f} % | {s['iters_med']:.0f} | {', '.join(s['bounds'])} |")
+        cold = "–" if s["cold_ms"] is None else f"{s['cold_ms']:.0f} ({s['cold_over_warm']:.1f}x)"
+        none = f" ({s['toppra_none']} without a TOPP-RA motion)" if s["toppra_none"] else ""
+        print(f"| {s['W']} | {s['start']} | {s['n']} | {s['toppra_ms']:.1f} | {s['planner_ms']:.0f} "
+              f"({s['planner_ratio']:.1f}x) | {s['e2e_ms']:.0f} ({s['e2e_ratio']:.1f}x) | {cold} | "
+              f"{s['dur_ratio_med']:.3f} / {s['dur_ratio_max']:.3f} | {_x(s.get('ruckig_ratio_max'), '.3f')} | "
+              f"{s['certified_pct']:.0f} % / {s['toppra_certified_pct']:.0f} %{none} | {s['iters_med']:.0f} | "
+              f"{s['fallbacks']} | {', '.join(s['bounds'])} |")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="W = 5 and 8, 2 problems each (well under a minute)")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[5, 10, 20, 50])
+    ap.add_argument("--quick", action="store_true", help="W = 5 and 10, 2 problems each (well under a minute)")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[20, 50, 100])
     ap.add_argument("--per-size", type=int, default=4)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--json", help="write the raw rows and the summary here")
     ap.add_argument("--accuracy", choices=["fast", "tight"], help="the case's accuracy (default: the planner's)")
     ap.add_argument("--subdivisions", type=int, help="the case's subdivisions (default: the planner's)")
     a = ap.parse_args()
-    sizes, per = ([5, 8], 2) if a.quick else (a.sizes, a.per_size)
+    sizes, per = ([5, 10], 2) if a.quick else (a.sizes, a.per_size)
     t0 = time.perf_counter()
     opts = {k: v for k, v in (("accuracy", a.accuracy), ("subdivisions", a.subdivisions)) if v is not None}
     results = [bench_size(W, per, a.seed, options=opts) for W in sizes]

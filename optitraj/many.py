@@ -191,7 +191,7 @@ def _batchable(case, planner) -> bool:
             and getattr(case, "time_limit_s", None) is None)
 
 
-def _case_arrays(cases):
+def case_arrays(cases):
     """Boundary states (P, n, m+1) and JointLimits (P, n) in SI of cases of one (n, degree).
 
     Why in bulk: converting each case through its methods (``states``, ``numeric_limits``)
@@ -229,7 +229,7 @@ def _bulk_rate(values, n):
 
 
 def _case_arrays_one_by_one(cases):
-    """As :func:`_case_arrays` through each case's methods; also the SI Limits of each."""
+    """As :func:`case_arrays` through each case's methods; also the SI Limits of each."""
     from .methods.min_time.fastpath import JointLimits
 
     states = [c.states() for c in cases]
@@ -293,7 +293,7 @@ def _keep_extrema(traj, ext) -> None:
 def _batch_arrays(cases, idx, parallel):
     """Array rows of the batchable cases ``idx`` (one shape) and the unproven ones left over."""
     sub = [cases[i] for i in idx]
-    s0, s1, jl = _case_arrays(sub)
+    s0, s1, jl = case_arrays(sub)
     r, coeffs = plan_arrays(s0, s1, jl, [c.no_overshoot for c in sub], sub[0].degree, parallel)
     good = np.nonzero(r.proven & (r.margin >= 1e-13))[0]
     cert = certify_arrays(coeffs[good], r.T[good], s0[good], s1[good],

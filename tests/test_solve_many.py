@@ -118,9 +118,9 @@ def test_batched_answers_pass_the_numpy_exact_check():
     # the cross-check the planner no longer runs per solve: the batched numpy margin at every
     # proven answer is >= 0 (the same certificate as the window path)
     cases = suite_cases(60, seed=9)
-    from optitraj.many import _case_arrays, plan_arrays
+    from optitraj.many import case_arrays, plan_arrays
 
-    s0, s1, jl = _case_arrays(cases)
+    s0, s1, jl = case_arrays(cases)
     r, _ = plan_arrays(s0, s1, jl, np.zeros(60, bool))
     assert r.proven.all()
     m = fp.group_margin(fp.state_tensor(s0, s1), r.T, jl, np.zeros((60, 7)), Yr=fp.reverse_tensor(s0, s1))[0]
