@@ -17,23 +17,11 @@ import numpy as np
 
 from .extrema_kernel import _njit
 from .trajectory import SampledTrajectory, Trajectory
-from .verify import derivative_stack, evaluate, extrema, piece_extrema
+from .verify import evaluate, extrema, piece_extrema
 
 
-def _integrate_square(coeffs: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """int_0^h p(tau)^2 dtau for ascending coeffs (S, n, K) and durations h (S,): (S, n)."""
-    K = coeffs.shape[-1]
-    sq = np.zeros(coeffs.shape[:-1] + (2 * K - 1,))
-    for i in range(K):  # the square's coefficients, all pieces and joints at once
-        sq[..., i: i + K] += coeffs[..., i: i + 1] * coeffs
-    powers = np.arange(1, 2 * K)
-    return np.einsum("snk,sk->sn", sq, h[:, None] ** powers / powers)
-
-
-def _square_integral(traj: Trajectory | SampledTrajectory, order: int) -> np.ndarray:
-    """Per joint ``int (d^order q / dt^order)^2 dt`` over the whole trajectory, shape (n,)."""
-    if isinstance(traj, Trajectory):
-        return _integrate_square(derivative_stack(traj)[order], traj.durations).sum(axis=0)
+def _sampled_square_integral(traj: SampledTrajectory, order: int) -> np.ndarray:
+    """Per joint ``int (d^order q / dt^order)^2 dt`` over the samples (trapezoidal rule)."""
     x = traj.sample(traj.t, order)
     return np.trapezoid(x**2, traj.t, axis=0)
 
@@ -41,16 +29,49 @@ def _square_integral(traj: Trajectory | SampledTrajectory, order: int) -> np.nda
 def square_integrals(traj: Trajectory | SampledTrajectory) -> tuple[np.ndarray, np.ndarray]:
     """Per joint ``int a^2 dt`` and ``int j^2 dt`` in one pass, each shape (n,)."""
     if isinstance(traj, Trajectory):
-        both = _integrate_square(derivative_stack(traj)[2:4].reshape((-1,) + traj.coeffs.shape[1:]),
-                                 np.tile(traj.durations, 2))
-        S = traj.n_segments
-        return both[:S].sum(axis=0), both[S:].sum(axis=0)
-    return _square_integral(traj, 2), _square_integral(traj, 3)
+        out = np.zeros((2, traj.n_joints))
+        _square_integrals(np.ascontiguousarray(traj.coeffs), np.ascontiguousarray(traj.durations),
+                          out)
+        return out[0], out[1]
+    return _sampled_square_integral(traj, 2), _sampled_square_integral(traj, 3)
+
+
+@_njit
+def _square_integrals(c, h, out):
+    """``out[m - 2, j] += int_0^h (d^m p / dt^m)^2 dt`` for m = 2, 3 over every piece:
+    the square's coefficients, then exact integration of each power.
+
+    Why compiled: on thousands of pieces the array form spends more in temporaries than in
+    arithmetic (~3 ms at 1,500 pieces x 7 joints, about the whole certificate)."""
+    S, n, K = c.shape
+    d = np.zeros(K)
+    sq = np.zeros(2 * K)
+    for s in range(S):
+        for j in range(n):
+            for m in (2, 3):
+                if K <= m:
+                    continue
+                L = K - m
+                for i in range(L):
+                    f = 1.0
+                    for r in range(m):
+                        f *= i + m - r
+                    d[i] = c[s, j, i + m] * f
+                for p in range(2 * L - 1):
+                    sq[p] = 0.0
+                for i in range(L):
+                    for k in range(L):
+                        sq[i + k] += d[i] * d[k]
+                acc, hp = 0.0, h[s]
+                for p in range(2 * L - 1):
+                    acc += sq[p] * hp / (p + 1)
+                    hp *= h[s]
+                out[m - 2, j] += acc
 
 
 def jerk_integral(traj: Trajectory | SampledTrajectory) -> np.ndarray:
     """Per joint ``int j(t)^2 dt`` over the whole trajectory, shape (n,)."""
-    return _square_integral(traj, 3)
+    return square_integrals(traj)[1]
 
 
 def kappa_jerk(traj: Trajectory | SampledTrajectory) -> float:
@@ -60,7 +81,7 @@ def kappa_jerk(traj: Trajectory | SampledTrajectory) -> float:
 
 def acceleration_energy(traj: Trajectory | SampledTrajectory) -> np.ndarray:
     """Per joint ``int a(t)^2 dt`` (energy proxy without a dynamic model)."""
-    return _square_integral(traj, 2)
+    return square_integrals(traj)[0]
 
 
 @dataclass(frozen=True)

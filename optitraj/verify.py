@@ -20,8 +20,17 @@ from typing import Any
 
 import numpy as np
 
+from .extrema import (  # noqa: F401  (re-exported: the names the project always used)
+    MAX_ORDER,
+    Extrema,
+    _falling,
+    evaluate,
+    exact_peaks,
+    extrema,
+    piece_extrema,
+)
 from .extrema_reference import _poly_extrema_reference, real_roots_in_unit  # noqa: F401
-from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory, _derivative_coeffs, _horner
+from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory
 
 QUANTITIES = ORDER_NAMES  # position, velocity, acceleration, jerk
 
@@ -115,18 +124,6 @@ class Violation:
                     f"outside its limit {self.limit:.6g}")
         return (f"{self.quantity} of {self.joint} reaches {abs(self.value):.6g} at "
                 f"t={self.time:.6g} s, limit {self.limit:.6g} (ratio {self.ratio:.6g})")
-
-
-@dataclass(frozen=True)
-class Extrema:
-    """Per-joint extrema of position..jerk and when they occur (arrays of shape (n,))."""
-
-    peak: dict[str, np.ndarray]          # max |x^(k)|
-    peak_time: dict[str, np.ndarray]
-    minimum: dict[str, np.ndarray]       # min x^(k)
-    minimum_time: dict[str, np.ndarray]
-    maximum: dict[str, np.ndarray]       # max x^(k)
-    maximum_time: dict[str, np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -240,111 +237,6 @@ def with_sampled(ver: Verification, checks: list[SampledCheck], joint_names: tup
     return replace(ver, violations=tuple(viol), ratios=ratios, notes=tuple(notes),
                    worst_ratio=worst, max_violation=max(0.0, max(excess)), certified=ok,
                    sampled=tuple(ver.sampled) + tuple(checks))
-
-
-# ---------------------------------------------------------------------------- extrema
-MAX_ORDER = 3  # position..jerk: what every check and metric reads
-
-
-def piece_extrema(traj: Trajectory):
-    """Exact per-piece extrema of position..jerk, computed once per trajectory and kept.
-
-    Returns
-    -------
-    vmin, tmin, vmax, tmax : arrays, shape (4, S, n)
-        Min / max of each derivative on each piece and the LOCAL time where it occurs.
-
-    Why kept on the trajectory: a ``Trajectory`` is immutable, and the verdict, the peaks,
-    the overshoot per motion segment and the report all read the same extrema; finding them
-    once is what makes the certificate cheap next to the planner.
-    """
-    cached = traj.__dict__.get("_piece_extrema")
-    if cached is None:
-        from .extrema_kernel import piece_extrema as kernel
-
-        cached = kernel(traj.coeffs, traj.durations, MAX_ORDER)
-        for a in cached:
-            a.setflags(write=False)
-        object.__setattr__(traj, "_piece_extrema", cached)
-    return cached
-
-
-def derivative_stack(traj: Trajectory) -> np.ndarray:
-    """Coefficients of position..jerk of every piece and joint, shape (4, S, n, K), kept.
-
-    Row ``m`` holds ``c_{i+m} (i+m)!/i!`` (ascending powers of local time); the falling
-    factorials are exact integers, so each coefficient is one rounding of the product.
-    """
-    cached = traj.__dict__.get("_derivative_stack")
-    if cached is None:
-        c = traj.coeffs
-        K = c.shape[-1]
-        cached = np.zeros((MAX_ORDER + 1,) + c.shape)
-        i = np.arange(K, dtype=float)
-        fall = np.ones(K)
-        cached[0] = c
-        for m in range(1, min(MAX_ORDER, K - 1) + 1):
-            fall = fall[1:] * (i[m:] - m + 1) if m > 1 else i[1:]
-            cached[m, ..., : K - m] = c[..., m:] * fall
-        cached.setflags(write=False)
-        object.__setattr__(traj, "_derivative_stack", cached)
-    return cached
-
-
-def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
-    """``d^order q / dt^order`` at times ``t`` (C,), one order per time: (C, n). Horner on
-    the kept derivative stack, right-continuous at breakpoints, extrapolating at the ends."""
-    seg = traj.segment_index(t)
-    c = derivative_stack(traj)[order, seg]  # (C, n, K)
-    tau = (t - traj.breaks[seg])[:, None]
-    out = c[..., -1].copy()
-    for k in range(c.shape[-1] - 2, -1, -1):
-        out *= tau
-        out += c[..., k]
-    return out
-
-
-def _reduce_pieces(traj: Trajectory, lo: int = 0, hi: int | None = None):
-    """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak), each (4, n), over pieces ``lo:hi``."""
-    vmin_p, tmin_p, vmax_p, tmax_p = (a[:, lo:hi] for a in piece_extrema(traj))
-    imin, imax = vmin_p.argmin(axis=1), vmax_p.argmax(axis=1)  # (4, n)
-    k = np.arange(vmin_p.shape[0])[:, None]
-    j = np.arange(vmin_p.shape[2])[None, :]
-    vmin, vmax = vmin_p[k, imin, j], vmax_p[k, imax, j]
-    start = traj.breaks[lo:]
-    tmin = start[imin] + tmin_p[k, imin, j]
-    tmax = start[imax] + tmax_p[k, imax, j]
-    peak = np.maximum(np.abs(vmax), np.abs(vmin))
-    tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
-    return vmin, tmin, vmax, tmax, peak, tpeak
-
-
-def _sampled_extrema(traj: SampledTrajectory, max_order: int):
-    """The same six arrays (max_order + 1, n) over the samples."""
-    a = np.stack([traj.sample(traj.t, k) for k in range(max_order + 1)])  # (k, N, n)
-    imin, imax = np.argmin(a, axis=1)[:, None], np.argmax(a, axis=1)[:, None]
-    vmin = np.take_along_axis(a, imin, 1)[:, 0]
-    vmax = np.take_along_axis(a, imax, 1)[:, 0]
-    tmin, tmax = traj.t[imin[:, 0]], traj.t[imax[:, 0]]
-    peak = np.maximum(np.abs(vmin), np.abs(vmax))
-    return vmin, tmin, vmax, tmax, peak, np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
-
-
-def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema:
-    """Per-joint extrema of position..jerk: exact for ``Trajectory``, over samples otherwise."""
-    if isinstance(traj, Trajectory):
-        arrays = _reduce_pieces(traj)
-    else:
-        arrays = _sampled_extrema(traj, max_order)
-    names = ORDER_NAMES[: max_order + 1]
-    vmin, tmin, vmax, tmax, pk, tpk = ({name: a[k] for k, name in enumerate(names)}
-                                       for a in arrays)
-    return Extrema(pk, tpk, vmin, tmin, vmax, tmax)
-
-
-def exact_peaks(traj: Trajectory, max_order: int = 3) -> dict[str, np.ndarray]:
-    """Exact max |x^(k)(t)| over the continuous time range, per joint, k = 0..max_order."""
-    return extrema(traj, max_order).peak
 
 
 # ---------------------------------------------------------------------------- verification
@@ -469,13 +361,19 @@ def _continuity_error(traj, continuity_order) -> float:
     m = traj.n_segments - 1
     orders = np.broadcast_to(np.asarray(continuity_order, dtype=int), (m,))
     err = 0.0
-    for k in range(int(orders.max()) + 1):
+    c, h = traj.coeffs, traj.durations[:-1]
+    K = c.shape[-1]
+    # the end values of pieces 0..S-2 and the start values of pieces 1..S-1, order by order
+    powers = h[:, None] ** np.arange(K)[None, :]  # (S-1, K)
+    top = min(int(orders.max()), K - 1)
+    table = _falling(K, top)  # (i + k)! / i!
+    for k in range(top + 1):
+        fall = table[k, : K - k]
         at = orders >= k
         if not at.any():
             continue
-        c = _derivative_coeffs(traj.coeffs, k)
-        left = _horner(c[:-1][at], traj.durations[:-1][at][:, None])
-        right = c[1:][at][..., 0]
+        left = np.einsum("snk,sk->sn", c[:-1][at][..., k:] * fall, powers[at][:, : K - k])
+        right = c[1:][at][..., k] * fall[0]
         err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
     return err
 

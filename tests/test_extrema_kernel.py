@@ -233,3 +233,26 @@ def test_compiled_and_python_paths_agree(tmp_path):
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=120)
     np.testing.assert_allclose(unit_extrema(cu, 3), np.load(tmp_path / "py.npy"),
                                rtol=1e-14, atol=1e-15)
+
+
+def test_evaluate_and_continuity_agree_with_sampling_and_repeated_differentiation():
+    """The one-pass evaluation of conditions equals Trajectory.sample; the continuity jumps
+    equal those of derivative coefficients differentiated one order at a time (any order)."""
+    from optitraj.trajectory import _derivative_coeffs, _horner
+    from optitraj.verify import _continuity_error, evaluate
+
+    rng = np.random.default_rng(8)
+    for K in (1, 3, 6, 9):
+        h = rng.uniform(0.1, 2.0, 5)
+        traj = Trajectory(np.concatenate([[0.0], np.cumsum(h)]), rng.normal(size=(5, 3, K)))
+        t = np.concatenate([traj.breaks, rng.uniform(traj.t0, traj.tf, 7)])
+        for m in range(4):
+            got = evaluate(traj, t, np.full(t.size, m))
+            np.testing.assert_allclose(got, traj.sample(t, m, clip=False), rtol=1e-12, atol=1e-12)
+        for o in range(K + 1):
+            ref = 0.0
+            for k in range(o + 1):
+                c = _derivative_coeffs(traj.coeffs, k)
+                left, right = _horner(c[:-1], h[:-1][:, None]), c[1:][..., 0]
+                ref = max(ref, float(np.max(np.abs(left - right) / np.maximum(1, np.abs(right)))))
+            assert _continuity_error(traj, o) == pytest.approx(ref, rel=1e-12, abs=1e-15)

@@ -26,6 +26,7 @@ exact composed motion (:meth:`PathMinTimeCase.sampled_checks`), every
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -296,7 +297,16 @@ class PathMinTimeCase(CaseBase):
         return path_parameter(self.q(), self.path_parameter)
 
     def path(self) -> GeometricPath:
-        """The geometric path p(s) on [0, 1] (SI units)."""
+        """The geometric path p(s) on [0, 1] (SI units), built once per case.
+
+        Why kept: the planner, the end conditions, the position check and the torque rows all
+        read it (building the spline and its derivatives cost ~0.2 ms each time); the case is
+        frozen, so the path cannot go stale.
+        """
+        return self._path
+
+    @cached_property
+    def _path(self) -> GeometricPath:
         if self.bspline is not None:
             return bspline_path(np.asarray(self.bspline.knots, float), self.q(), self.bspline.degree)
         if self.bezier is not None:
@@ -304,6 +314,10 @@ class PathMinTimeCase(CaseBase):
         return spline_path(self.ss(), self.q())
 
     def numeric_limits(self) -> Limits:
+        return self._numeric_limits
+
+    @cached_property
+    def _numeric_limits(self) -> Limits:  # (an immutable Limits of a frozen case)
         return self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
 
     def dynamics(self):

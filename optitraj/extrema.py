@@ -1,0 +1,128 @@
+"""Exact extrema of a trajectory, found once and kept on it.
+
+For a piecewise polynomial the extrema of position..jerk on every piece come from the compiled
+cascade of :mod:`optitraj.extrema_kernel` (why its candidate set is safe is said there); for a
+sampled trajectory they are taken over the samples. :func:`piece_extrema` and
+:func:`derivative_stack` keep their arrays on the (immutable) trajectory, so the verdict, the
+peaks, the overshoot per motion segment, the integral metrics and the report read the same
+numbers instead of finding them again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory
+
+
+@dataclass(frozen=True)
+class Extrema:
+    """Per-joint extrema of position..jerk and when they occur (arrays of shape (n,))."""
+
+    peak: dict[str, np.ndarray]          # max |x^(k)|
+    peak_time: dict[str, np.ndarray]
+    minimum: dict[str, np.ndarray]       # min x^(k)
+    minimum_time: dict[str, np.ndarray]
+    maximum: dict[str, np.ndarray]       # max x^(k)
+    maximum_time: dict[str, np.ndarray]
+
+
+MAX_ORDER = 3  # position..jerk: what every check and metric reads
+
+
+def piece_extrema(traj: Trajectory):
+    """Exact per-piece extrema of position..jerk, computed once per trajectory and kept.
+
+    Returns
+    -------
+    vmin, tmin, vmax, tmax : arrays, shape (4, S, n)
+        Min / max of each derivative on each piece and the LOCAL time where it occurs.
+
+    Why kept on the trajectory: a ``Trajectory`` is immutable, and the verdict, the peaks,
+    the overshoot per motion segment and the report all read the same extrema; finding them
+    once is what makes the certificate cheap next to the planner.
+    """
+    cached = traj.__dict__.get("_piece_extrema")
+    if cached is None:
+        from .extrema_kernel import piece_extrema as kernel
+
+        cached = kernel(traj.coeffs, traj.durations, MAX_ORDER)
+        for a in cached:
+            a.setflags(write=False)
+        object.__setattr__(traj, "_piece_extrema", cached)
+    return cached
+
+
+def _falling(K: int, max_order: int = MAX_ORDER) -> np.ndarray:
+    """``(i + m)! / i!`` for m = 0..max_order, i = 0..K-1 (exact integers up to 2^53)."""
+    i = np.arange(K, dtype=float)
+    out = np.ones((max_order + 1, K))
+    for m in range(1, max_order + 1):
+        out[m] = out[m - 1] * (i + m)
+    return out
+
+
+def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """``d^order q / dt^order`` at times ``t`` (C,), one order (<= 3) per time: (C, n).
+
+    Right-continuous at breakpoints, extrapolating at the ends; only the pieces that hold the
+    times are differentiated (coefficient ``i`` of the m-th derivative is
+    ``c_{i+m} (i+m)!/i!``, one rounding of an exact integer factor), then Horner.
+    """
+    seg = traj.segment_index(t)
+    c = traj.coeffs[seg]  # (C, n, K)
+    K = c.shape[-1]
+    src = np.arange(K)[None, :] + order[:, None]  # (C, K): which coefficient lands at power i
+    fac = np.where(src < K, _falling(K)[order, :], 0.0)
+    d = np.take_along_axis(c, np.minimum(src, K - 1)[:, None, :], axis=2) * fac[:, None, :]
+    tau = (t - traj.breaks[seg])[:, None]
+    out = d[..., -1].copy()
+    for k in range(K - 2, -1, -1):
+        out *= tau
+        out += d[..., k]
+    return out
+
+
+def _reduce_pieces(traj: Trajectory, lo: int = 0, hi: int | None = None):
+    """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak), each (4, n), over pieces ``lo:hi``."""
+    vmin_p, tmin_p, vmax_p, tmax_p = (a[:, lo:hi] for a in piece_extrema(traj))
+    imin, imax = vmin_p.argmin(axis=1), vmax_p.argmax(axis=1)  # (4, n)
+    k = np.arange(vmin_p.shape[0])[:, None]
+    j = np.arange(vmin_p.shape[2])[None, :]
+    vmin, vmax = vmin_p[k, imin, j], vmax_p[k, imax, j]
+    start = traj.breaks[lo:]
+    tmin = start[imin] + tmin_p[k, imin, j]
+    tmax = start[imax] + tmax_p[k, imax, j]
+    peak = np.maximum(np.abs(vmax), np.abs(vmin))
+    tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+    return vmin, tmin, vmax, tmax, peak, tpeak
+
+
+def _sampled_extrema(traj: SampledTrajectory, max_order: int):
+    """The same six arrays (max_order + 1, n) over the samples."""
+    a = np.stack([traj.sample(traj.t, k) for k in range(max_order + 1)])  # (k, N, n)
+    imin, imax = np.argmin(a, axis=1)[:, None], np.argmax(a, axis=1)[:, None]
+    vmin = np.take_along_axis(a, imin, 1)[:, 0]
+    vmax = np.take_along_axis(a, imax, 1)[:, 0]
+    tmin, tmax = traj.t[imin[:, 0]], traj.t[imax[:, 0]]
+    peak = np.maximum(np.abs(vmin), np.abs(vmax))
+    return vmin, tmin, vmax, tmax, peak, np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+
+
+def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema:
+    """Per-joint extrema of position..jerk: exact for ``Trajectory``, over samples otherwise."""
+    if isinstance(traj, Trajectory):
+        arrays = _reduce_pieces(traj)
+    else:
+        arrays = _sampled_extrema(traj, max_order)
+    names = ORDER_NAMES[: max_order + 1]
+    vmin, tmin, vmax, tmax, pk, tpk = ({name: a[k] for k, name in enumerate(names)}
+                                       for a in arrays)
+    return Extrema(pk, tpk, vmin, tmin, vmax, tmax)
+
+
+def exact_peaks(traj: Trajectory, max_order: int = 3) -> dict[str, np.ndarray]:
+    """Exact max |x^(k)(t)| over the continuous time range, per joint, k = 0..max_order."""
+    return extrema(traj, max_order).peak
