@@ -1,25 +1,30 @@
-"""Issue 17: time-optimal path following vs TOPP-RA on the SAME path, in one process.
+"""Issues 17 and 28: time-optimal path following vs TOPP-RA and COPP on the SAME path, in one process.
 
-For random 7-joint spline paths through 10/20/50 waypoints (the ``path_7dof`` generator of the
-bench suite), prints per size:
+For random 7-joint spline paths (the ``path_7dof`` generator of the bench suite), the no-jerk
+table (issue 28, item 5) prints per size (default 10, 20, 40 waypoints), medians over the
+paths of each tool's best of ``--repeats`` runs after a warm-up:
 
-* duration ratio of ``path_topp`` without a jerk limit vs TOPP-RA (``toppra_path_min_time``:
-  same SplineInterpolator path, same v/a limits, toppra's default grid) -- target 0.98-1.03;
-* certified %: every result goes through ``optitraj.solve``'s exact check (TOPP-RA's too);
-* duration cost of the jerk limit: jerk-limited ``path_topp`` vs TOPP-RA and vs our no-jerk law;
-* median solve-time ratio vs TOPP-RA's own computation (``compute_trajectory``, without the
-  exact conversion we add) -- target <= 10x; the jerk-limited solve separately (median and
-  max: the first path of a size also builds the NLP), its NLP iterations over all rounds and
-  how many paths needed the IPOPT fallback.
+* TOPP-RA's own computation (``toppra_path_min_time``, ``solver_stats["compute_s"]``) and
+  COPP TOPP2-RA's (``copp_path_min_time``, its Rust calls only), on the same path and grid;
+* ours (``path_topp`` without a jerk limit): the planner (``solver_stats["compute_s"]``: the
+  compiled reachability pass, the exact composition, the exact peaks of the back-off
+  decision) and end to end (``optitraj.solve`` timed from outside: planner, exact
+  certificate, metrics);
+* the ratios to COPP (issue 28's targets: end to end <= 10x, planner <= 2x), durations vs
+  TOPP-RA, certified share of each tool.
 
-Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 50] [--per-size 3]
-[--jerk-constraints collocation|bernstein] [--jerk-resolves N]``
+``--jerk`` adds issue 17's jerk-limited rows (``path_topp`` with the jerk limit: duration vs
+TOPP-RA and vs our no-jerk law, certified %, solve time vs TOPP-RA, NLP iterations, fallbacks).
+
+Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 40] [--per-size 3]
+[--repeats 3] [--jerk] [--jerk-constraints collocation|bernstein] [--jerk-resolves N]``
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import time
 
 import numpy as np
 
@@ -30,6 +35,60 @@ from optitraj.spec.loader import parse_spec
 
 def _case(raw: dict, name: str):
     return parse_spec({"name": "bench", "cases": [{**raw, "name": name}]}).cases[0]
+
+
+def _best(case, planner: str, repeats: int):
+    """Best of ``repeats`` runs: (result of the fastest, its compute_s, end-to-end seconds)."""
+    best = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = optitraj.solve(case, planner)
+        e2e = time.perf_counter() - t0
+        if best is None or e2e < best[2]:
+            best = (r, r.solver_stats.get("compute_s"), e2e)
+    return best
+
+
+def run_no_jerk(sizes: list[int], per_size: int, repeats: int, seed: int = 28) -> list[dict]:
+    """Issue 28's no-jerk rows: TOPP-RA, COPP TOPP2-RA and ours on the same paths."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for size in sizes:
+        for i in range(per_size):
+            raw = gen_path(size, rng, 7)
+            c0 = _case(raw, f"p{size}_{i}")
+            rec = {"size": size}
+            for key, name in (("toppra", "toppra_path_min_time"), ("copp", "copp_path_min_time"),
+                              ("ours", "path_topp")):
+                optitraj.solve(c0, name)  # warm-up: first-call costs are reported apart
+                r, cs, e2e = _best(c0, name, repeats)
+                rec.update({f"{key}_s": cs, f"{key}_e2e": e2e, f"{key}_T": r.duration_s,
+                            f"{key}_cert": r.certified})
+            rows.append(rec)
+            print(f"  {size:3d} waypoints #{i}: TOPP-RA {1e3 * rec['toppra_s']:.2f} ms, COPP "
+                  f"{1e3 * rec['copp_s']:.2f} ms, ours {1e3 * rec['ours_s']:.2f} / "
+                  f"{1e3 * rec['ours_e2e']:.2f} ms; T ours/TOPP-RA "
+                  f"{rec['ours_T'] / rec['toppra_T']:.6f}", flush=True)
+    return rows
+
+
+def report_no_jerk(rows: list[dict]) -> None:
+    med = statistics.median
+    print("\nno jerk (medians; ms) | TOPP-RA | COPP TOPP2-RA | ours planner | ours end to end | "
+          "planner / COPP | end to end / COPP | T ours / TOPP-RA | T COPP / TOPP-RA | "
+          "certified ours / TOPP-RA / COPP")
+    for size in sorted({r["size"] for r in rows}):
+        rs = [r for r in rows if r["size"] == size]
+        m = {k: med(r[k] for r in rs) for k in ("toppra_s", "copp_s", "ours_s", "ours_e2e")}
+        tr = [r["ours_T"] / r["toppra_T"] for r in rs]
+        tc = med(r["copp_T"] / r["toppra_T"] for r in rs)
+        cert = " / ".join(f"{100 * np.mean([r[f'{k}_cert'] for r in rs]):.0f} %"
+                          for k in ("ours", "toppra", "copp"))
+        print(f"{size:4d} waypoints | {1e3 * m['toppra_s']:.2f} | {1e3 * m['copp_s']:.2f} | "
+              f"{1e3 * m['ours_s']:.2f} | {1e3 * m['ours_e2e']:.2f} | "
+              f"{med(r['ours_s'] / r['copp_s'] for r in rs):.2f}x | "
+              f"{med(r['ours_e2e'] / r['copp_s'] for r in rs):.2f}x | "
+              f"{min(tr):.6f}-{max(tr):.6f} | {tc:.6f} | {cert}")
 
 
 def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17,
@@ -94,9 +153,10 @@ def report(rows: list[dict], jerk: bool) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 and 20 waypoints, 1 path each")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 40])
     ap.add_argument("--per-size", type=int, default=3)
-    ap.add_argument("--no-jerk", action="store_true", help="skip the jerk-limited solves (slow)")
+    ap.add_argument("--repeats", type=int, default=3, help="runs per tool and path (best kept)")
+    ap.add_argument("--jerk", action="store_true", help="also the jerk-limited rows (slow)")
     ap.add_argument("--jerk-constraints", choices=["collocation", "bernstein"], default="collocation",
                     help="how the jerk-limited NLP states the limits (the case field of that name)")
     ap.add_argument("--jerk-resolves", type=int, default=None, choices=range(11), metavar="0..10",
@@ -105,11 +165,13 @@ def main() -> None:
     a = ap.parse_args()
     sizes, per = ([10, 20], 1) if a.quick else (a.sizes, a.per_size)
     optitraj.solve(_case(gen_path(4, np.random.default_rng(0), 7), "warm"), "path_topp")  # imports
-    print(f"jerk-limited NLP: jerk_constraints = {a.jerk_constraints}, jerk_resolves = "
-          f"{'case default' if a.jerk_resolves is None else a.jerk_resolves}")
-    rows = run(sizes, per, not a.no_jerk, jerk_constraints=a.jerk_constraints,
-               jerk_resolves=a.jerk_resolves)
-    report(rows, not a.no_jerk)
+    report_no_jerk(run_no_jerk(sizes, per, a.repeats))
+    if a.jerk:
+        print(f"\njerk-limited NLP: jerk_constraints = {a.jerk_constraints}, jerk_resolves = "
+              f"{'case default' if a.jerk_resolves is None else a.jerk_resolves}")
+        rows = run(sizes, per, True, jerk_constraints=a.jerk_constraints,
+                   jerk_resolves=a.jerk_resolves)
+        report(rows, True)
 
 
 if __name__ == "__main__":

@@ -66,7 +66,7 @@ class PathTopp(Planner):
         tl = case.torque_limits()
         torque = None if tl is None else (case.dynamics(), tl, case.torque_check_resolution_s)
         traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names,
-                                  torque)
+                                  torque, warm_start=lim.jerk is not None)
         if traj is None:
             return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
                               message="no time law reaches the end: the boundary path speeds are "

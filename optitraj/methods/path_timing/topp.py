@@ -11,10 +11,12 @@ joint velocity and acceleration of the constant-``u`` motion are
     q''    = (p'(s) + 2 theta ds_i p''(s)) u + p''(s) x_i
 
 -- still linear in ``(u, x_i)``, so they are rows of TOPP-RA's canonical linear constraint and
-the reachability algorithm (toppra's own solver, a 2-D LP per stage) solves the problem exactly
-as it solves its own. Why reuse toppra's solver: the problem is TOPP-RA's with more rows per
-stage; the reachability analysis is optimal for it (Pham & Pham 2018), fast, and already a
-dependency; what is new is that the result holds between the grid points.
+the reachability algorithm (a 2-D LP per stage) solves the problem exactly as it solves its
+own. The pass is :mod:`.reach` (TOPP-RA's algorithm, compiled; no Python per stage), on the
+rows of :func:`.collocation.collocated_rows`; toppra's own solver on the same rows
+(:func:`collocated_constraint`) is the fallback when the compiled pass reports numerical
+trouble, the warm start of the jerk NLP (``WARM_START_SOLVER``) and the tests' cross-check.
+What is new against TOPP-RA is that the result holds between the grid points.
 
 Between collocation points a peak may still poke out. The composed motion is an exact
 piecewise polynomial (degree 6), so :func:`optitraj.verify.verify` finds every peak exactly; a
@@ -34,12 +36,18 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .collocation import collocation_points, toppra_collocated
+from .collocation import collocated_rows, collocation_points, toppra_collocated
 from .dynamics import collocated_torque_constraint, torque_check
 from .exact import compose, peaks, stretch
+from .reach import INFEASIBLE, OK, reachability
 
 THETAS = (0.0, 0.5, 1.0)  # collocation points per grid interval (fractions of ds)
 STRETCH_MAX = 1e-3  # largest excess repaired by a uniform slow-down (at rest at both ends)
+# Why toppra's solver for the jerk NLP's warm start: the NLP (fatrop, then IPOPT) depends on
+# round-off in its start -- measured: door_bspline_jerk solves from toppra's profile and fails
+# (IPOPT iteration limit) from the compiled pass's, which differs by 4e-14 (issue 28, item 4).
+# Set to "auto" once the jerk law no longer depends on it.
+WARM_START_SOLVER = "toppra"
 
 
 def path_grid(path: GeometricPath, per_segment: int) -> np.ndarray:
@@ -82,11 +90,33 @@ def collocated_constraint(vmax: np.ndarray, amax: np.ndarray, thetas=THETAS):
 
 
 def solve_topp(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
-               sd0: float, sd1: float, torque=None) -> np.ndarray | None:
+               sd0: float, sd1: float, torque=None, solver: str = "auto") -> np.ndarray | None:
     """One TOPP-RA solve with the collocated limits: path speeds ``sd`` at the grid, or None.
 
     ``torque``: optional ``(model, tmax)``, the dynamic model and |tau| bound (n,).
+    ``solver``: ``"auto"`` (the compiled pass of :mod:`.reach`; toppra's solver when it
+    reports numerical trouble), ``"compiled"`` (None on trouble too) or ``"toppra"``.
     """
+    if solver in ("auto", "compiled"):
+        st, sd = solve_reach(path, grid, vmax, amax, sd0, sd1, torque)
+        if st == OK:
+            return sd
+        if st == INFEASIBLE or solver == "compiled":
+            return None
+    return solve_toppra(path, grid, vmax, amax, sd0, sd1, torque)
+
+
+def solve_reach(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
+                sd0: float, sd1: float, torque=None) -> tuple[int, np.ndarray | None]:
+    """The compiled reachability pass on the rows of :func:`collocated_rows`: (status, sd)."""
+    a, b, lo, hi, xmax = collocated_rows(path, grid, vmax, amax, THETAS, torque)
+    st, xs, _ = reachability(a, b, lo, hi, xmax, np.diff(grid), sd0**2, sd1**2)
+    return st, (np.sqrt(np.maximum(xs, 0.0)) if st == OK else None)
+
+
+def solve_toppra(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
+                 sd0: float, sd1: float, torque=None) -> np.ndarray | None:
+    """The same problem by toppra's own solver (Python per stage, Seidel 2-D LPs)."""
     import toppra as ta
     import toppra.algorithm as algo
 
@@ -96,7 +126,7 @@ def solve_topp(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np
         cons.append(collocated_torque_constraint(torque[0], torque[1], THETAS))
     inst = algo.TOPPRA(cons, path, gridpoints=grid)
     _, sd, _ = inst.compute_parameterization(sd0, sd1)
-    if sd is None:
+    if sd is None or not np.all(np.isfinite(sd)):
         return None
     return np.maximum(np.asarray(sd, float), 0.0)
 
@@ -129,12 +159,14 @@ def backoff(ratio: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
 
 
 def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
-                 per_segment: int, max_backoff: int, names: tuple[str, ...], torque=None):
+                 per_segment: int, max_backoff: int, names: tuple[str, ...], torque=None,
+                 warm_start: bool = False):
     """The certified time-optimal law without a jerk limit.
 
     ``torque``: optional ``(model, tmax, resolution_s)``; torque is collocated like the other
     limits and checked by :func:`.dynamics.torque_check` (sampled) on each composed result; a
     joint whose sampled torque exceeds its limit has that limit backed off and the law re-solved.
+    ``warm_start``: the law is the jerk NLP's warm start (solved by ``WARM_START_SOLVER``).
 
     Returns
     -------
@@ -147,19 +179,19 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
     af = np.ones(lim.velocity.size)
     tf = np.ones(lim.velocity.size)
     info: dict = {"grid_points": int(grid.size), "rounds": 0}
+    solver = WARM_START_SOLVER if warm_start else "auto"
     t0 = time.perf_counter()
     traj: Trajectory | None = None
     for rnd in range(max_backoff + 1):
         info["rounds"] = rnd + 1
         tq = None if torque is None else (torque[0], torque[1] * tf)
-        sd = solve_topp(path, grid, lim.velocity * vf, lim.acceleration * af, sd0, sd1, tq)
+        sd = solve_topp(path, grid, lim.velocity * vf, lim.acceleration * af, sd0, sd1, tq, solver)
         if sd is None:
             info.update(compute_s=time.perf_counter() - t0, sd=None)
             return None, info
         breaks, law = const_accel_law(grid, sd)
         traj = compose_on_path(path, breaks, law, names)
-        pv, pa = peaks(traj, 2)
-        rv, ra = pv / lim.velocity, pa / lim.acceleration
+        rv, ra = _ratios(path, grid, sd, traj, lim)
         rt = _torque_ratio(torque, traj)
         info.update(sd=sd, grid=grid, s_law=(breaks, law), worst_ratio=float(max(rv.max(), ra.max())),
                     torque_ratio=float(rt.max()) if torque is not None else None)
@@ -167,16 +199,9 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
             break
         lam = max(rv.max(), np.sqrt(ra.max())) * (1 + 1e-9)
         if sd0 == 0 and sd1 == 0 and lam <= 1 + STRETCH_MAX and rt.max() <= 1 + 1e-9:
-            # Why: a small excess costs less duration as an exact uniform slow-down than a
-            # re-solve costs time; the end speeds are 0, so the slow-down keeps them. Torque
-            # does not scale with the slow-down (gravity does not), so it is checked again.
-            sb, sl = stretch(breaks, law, lam)
-            st = compose_on_path(path, sb, sl, names)
-            rt2 = _torque_ratio(torque, st)
-            if rt2.max() <= 1 + 1e-9:
-                traj, breaks, law = st, sb, sl
-                info.update(sd=sd / lam, s_law=(breaks, law), time_stretch=float(lam),
-                            torque_ratio=float(rt2.max()) if torque is not None else None)
+            st = _stretched(torque, traj, breaks, law, lam, info)
+            if st is not None:
+                traj = st
                 break
         vf, af, tf = vf * backoff(rv), af * backoff(ra), tf * backoff(rt)
     info.update(compute_s=time.perf_counter() - t0,
@@ -184,6 +209,79 @@ def time_optimal(path: GeometricPath, lim: Limits, sd0: float, sd1: float,
     if torque is not None:
         info["backoff"]["torque"] = tf.tolist()
     return traj, info
+
+
+def _ratios(path: GeometricPath, grid: np.ndarray, sd: np.ndarray, traj: Trajectory,
+            lim: Limits) -> tuple[np.ndarray, np.ndarray]:
+    """Exact peak/limit ratios per joint of the composed law: velocity, acceleration.
+
+    Why two sources: :func:`grid_law_peaks` (closed form along ``s``) is ~10x cheaper than the
+    extrema of the degree-6 composition, and a law that is backed off or slowed down is
+    certified on ANOTHER trajectory, so the composition's extrema would be found for nothing.
+    A law accepted as it is, is confirmed on the certificate's own extrema
+    (:func:`.exact.peaks`, kept on the trajectory for the certificate to reuse).
+    """
+    pk = grid_law_peaks(path, grid, sd)
+    if pk is not None:
+        rv, ra = pk[0] / lim.velocity, pk[1] / lim.acceleration
+        if rv.max() > 1 + 1e-9 or ra.max() > 1 + 1e-9:
+            return rv, ra
+    pv, pa = peaks(traj, 2)
+    return pv / lim.velocity, pa / lim.acceleration
+
+
+def grid_law_peaks(path: GeometricPath, grid: np.ndarray, sd: np.ndarray):
+    """Exact max |q'|, |q''| per joint of ``p(s(t))`` for a grid profile on a cubic path.
+
+    With ``p1, p2, p3`` the path's derivatives at ``s_i``, on interval ``i`` (``sigma = s - s_i``,
+    ``x = x_i + 2 u sigma``) the joint acceleration ``A = p'(s) u + p''(s) x`` is the quadratic
+    ``A0 + A1 sigma + A2 sigma^2``, ``A0 = p1 u + p2 x_i``, ``A1 = 3 u p2 + p3 x_i``,
+    ``A2 = 5/2 u p3``; and ``d(q'^2)/ds = d(p'^2 x)/ds = 2 p' A``: the speed peaks at the ends
+    or at a root of ``A``. Candidates are clipped into the interval (a point inside never
+    raises a maximum). Returns ``(pv (n,), pa (n,))``, or None for a path of another degree.
+    """
+    if path.ascending().shape[2] != 4:
+        return None
+    s0, ds = grid[:-1], np.diff(grid)[:, None]
+    x = sd**2
+    xi = x[:-1, None]
+    u = (x[1:, None] - xi) / (2 * ds)
+    P1, P2, P3 = path(s0, 1), path(s0, 2), path(s0, 3)
+    A0, A1, A2 = P1 * u + P2 * xi, 3 * u * P2 + P3 * xi, 2.5 * u * P3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vert = -A1 / (2 * A2)
+        q = -0.5 * (A1 + np.copysign(np.sqrt(np.maximum(A1**2 - 4 * A2 * A0, 0.0)), A1))
+        roots = (q / A2, A0 / q, -A0 / A1)  # stable quadratic roots; the linear root
+    acc = [np.abs(A0), np.abs(A0 + ds * (A1 + ds * A2))]
+    vel = [P1**2 * xi, (P1 + ds * (P2 + ds * P3 / 2)) ** 2 * x[1:, None]]
+    sg = np.clip(np.nan_to_num(vert, nan=0.0), 0.0, ds)
+    acc.append(np.abs(A0 + sg * (A1 + sg * A2)))
+    for r in roots:
+        sg = np.clip(np.nan_to_num(r, nan=0.0), 0.0, ds)
+        vel.append((P1 + sg * (P2 + sg * P3 / 2)) ** 2 * (xi + 2 * u * sg))
+    return np.sqrt(np.max(np.maximum.reduce(vel), axis=0)), np.max(np.maximum.reduce(acc), axis=0)
+
+
+def _stretched(torque, traj: Trajectory, breaks: np.ndarray, law: np.ndarray, lam: float,
+               info: dict) -> Trajectory | None:
+    """The law slowed down by ``lam`` (``info`` updated), or None when torque then fails.
+
+    Why: a small excess costs less duration as an exact uniform slow-down than a re-solve
+    costs time; the end speeds are 0, so the slow-down keeps them. Torque does not scale with
+    the slow-down (gravity does not), so it is checked again. ``q(t / lam)`` is the composed
+    motion with its breaks times ``lam`` and local coefficient ``k`` over ``lam^k`` -- the
+    composition of the stretched law, without composing again.
+    """
+    sb, sl = stretch(breaks, law, lam)
+    c = np.asarray(traj.coeffs, float)
+    st = Trajectory(np.asarray(traj.breaks, float) * lam, c / lam ** np.arange(c.shape[2]),
+                    traj.joint_names)
+    rt2 = _torque_ratio(torque, st)
+    if rt2.max() > 1 + 1e-9:
+        return None
+    info.update(sd=info["sd"] / lam, s_law=(sb, sl), time_stretch=float(lam),
+                torque_ratio=float(rt2.max()) if torque is not None else None)
+    return st
 
 
 def _torque_ratio(torque, traj: Trajectory) -> np.ndarray:
