@@ -51,6 +51,17 @@ def _njit_parallel(f):
 
 
 _prange = _nb.prange if COMPILED else range
+
+
+def writable(a) -> np.ndarray:
+    """A C-contiguous float array that is writable (a copy of a read-only one).
+
+    Why: numba's fast dispatch types only writable arrays; a read-only argument (every
+    ``Trajectory`` keeps its arrays read-only) takes its slow path, ~40 us a call, more than
+    the kernel on a one-piece motion. The kernels never write their inputs.
+    """
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
 CHUNK = 256  # pieces per parallel task (each task has its own workspace)
 
 
@@ -163,11 +174,13 @@ def _all(cu, max_order, res):
 
 
 @_njit
-def _all_time(c, h, max_order, vmin, tmin, vmax, tmax, lo=0, hi=-1):
+def _all_time(c, h, max_order, vmin, tmin, vmax, tmax, lo, hi):
     """Per piece ``lo:hi`` and joint of ``c`` (S, n, K; local time), normalized to u in
-    [0, 1], the extrema of each time derivative written to the (max_order + 1, S, n) outputs."""
+    [0, 1], the extrema of each time derivative written to the (max_order + 1, S, n) outputs.
+
+    Why no default arguments: numba's fast dispatch does not take omitted arguments; a call
+    relying on a default goes through its slow path (~60 us)."""
     S, n, K = c.shape
-    hi = S if hi < 0 else hi
     d = np.zeros((K, K))
     roots = np.zeros((K + 1, K + 1))
     nroot = np.zeros(K + 1, np.int64)
@@ -215,7 +228,7 @@ def unit_extrema(cu: np.ndarray, max_order: int = 3) -> np.ndarray:
         Per order: minimum, its ``u``, maximum, its ``u`` (the first candidate among
         ``0, 1, roots...`` on ties). Orders above the degree give zeros.
     """
-    cu = np.ascontiguousarray(cu, dtype=float)
+    cu = writable(cu)
     P, K = cu.shape
     res = np.zeros((max_order + 1, 4, P))
     if K == 0 or P == 0:
@@ -244,10 +257,11 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3,
         Minimum and maximum of each derivative over each piece's continuous interval, and the
         local time ``tau`` where they occur.
     """
-    c = np.ascontiguousarray(coeffs, dtype=float)
-    h = np.ascontiguousarray(durations, dtype=float)
+    c, h = writable(coeffs), writable(durations)
     out = np.zeros((4, max_order + 1) + c.shape[:2])
     if c.size:
-        run = _all_time_parallel if parallel and c.shape[0] > CHUNK else _all_time
-        run(c, h, int(max_order), out[0], out[1], out[2], out[3])
+        if parallel and c.shape[0] > CHUNK:
+            _all_time_parallel(c, h, int(max_order), out[0], out[1], out[2], out[3])
+        else:
+            _all_time(c, h, int(max_order), out[0], out[1], out[2], out[3], 0, c.shape[0])
     return out[0], out[1], out[2], out[3]

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .extrema_kernel import _njit
+from .extrema_kernel import _njit, writable
 from .trajectory import SampledTrajectory, Trajectory
 from .verify import evaluate, extrema, piece_extrema
 
@@ -30,8 +30,7 @@ def square_integrals(traj: Trajectory | SampledTrajectory) -> tuple[np.ndarray, 
     """Per joint ``int a^2 dt`` and ``int j^2 dt`` in one pass, each shape (n,)."""
     if isinstance(traj, Trajectory):
         out = np.zeros((2, traj.n_joints))
-        _square_integrals(np.ascontiguousarray(traj.coeffs), np.ascontiguousarray(traj.durations),
-                          out)
+        _square_integrals(writable(traj.coeffs), writable(traj.durations), out)
         return out[0], out[1]
     return _sampled_square_integral(traj, 2), _sampled_square_integral(traj, 3)
 
@@ -117,9 +116,8 @@ def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1
     else:
         ex = [_segment_extrema(traj, breaks, k) for k in range(2)]
     (pmin, pmax), (vmin, vmax) = ex
-    pct, ab, mono = _overshoot_core(np.ascontiguousarray(ends), np.ascontiguousarray(pmin),
-                                    np.ascontiguousarray(pmax), np.ascontiguousarray(vmin),
-                                    np.ascontiguousarray(vmax), float(rtol))
+    pct, ab, mono = _overshoot_core(*(writable(a) for a in (ends, pmin, pmax, vmin, vmax)),
+                                    float(rtol))
     return Overshoot(pct, ab, mono)
 
 
