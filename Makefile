@@ -22,6 +22,7 @@ setup: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/optitraj solve problems -o results
 	$(BIN)/optitraj bench benchmarks/suite.yaml -o results/bench --quick
+	@echo "optitraj is installed in $(BIN)/, not on PATH: run $(BIN)/optitraj, or first: source $(BIN)/activate"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest tests

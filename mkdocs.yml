@@ -17,7 +17,9 @@ nav:
   - User guide:
       - Specs, solving, certifying: guide.md
       - result.json fields: result-json.md
+      - Field reference: reference/index.md   # one page per case kind, scripts/field_reference.py
       - Waypoints beyond the papers: waypoints.md
+      - Path timing: path_timing.md
       - Benchmarks: benchmarks.md
   - Reproduction of the papers:
       - Overview: reproduction.md
@@ -39,6 +41,8 @@ nav:
   - API reference: api.md
   - Architecture: architecture.md
   - Testing and mutation testing: testing.md
+hooks:
+  - scripts/field_reference.py   # generates reference/<kind>.md from the case models
 plugins:
   - search
   # the paired .ipynb are rendered; executed (figures included) when OPTITRAJ_DOCS_EXECUTE=true,

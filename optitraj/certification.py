@@ -13,6 +13,7 @@ Users report that time-parameterization tools exceed their own limits between gr
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,7 @@ from pydantic import Field
 
 from .spec.common import UNIT_SCALE, LimitsSpec, Unit
 from .trajectory import SampledTrajectory, Trajectory
-from .trajectory_io import read_csv, read_trajectory_json
+from .trajectory_io import read_csv, read_csv_units, read_trajectory_json
 from .verify import Limits, Verification, verify
 
 
@@ -32,7 +33,13 @@ class LimitsFile(LimitsSpec):
 
 
 def load_limits(path: str | Path, n: int) -> Limits:
-    """Read a limits YAML file for ``n`` joints (field errors raise SpecError)."""
+    """Read a limits YAML file for ``n`` joints, in SI (field errors raise SpecError)."""
+    return load_limits_file(path, n)[0]
+
+
+def load_limits_file(path: str | Path, n: int) -> tuple[Limits, str | None]:
+    """:func:`load_limits` and the file's ``units`` (``rad``, ``deg``, ``m``, ``mm``; None when
+    the file does not say: its values are SI, of whichever kind the joints are)."""
     from .errors import SpecError, SpecIssue
     from .spec.loader import load_model
 
@@ -44,7 +51,79 @@ def load_limits(path: str | Path, n: int) -> Limits:
     issues = lf.joint_count_issues(n)
     if issues:
         raise SpecError(str(path), [SpecIssue(".".join(map(str, p)), m) for p, m in issues])
-    return lf.to_limits(n, UNIT_SCALE[lf.units])
+    return lf.to_limits(n, UNIT_SCALE[lf.units]), lf.units if "units" in lf.model_fields_set else None
+
+
+@dataclass(frozen=True)
+class CertifyReport:
+    """A :class:`~optitraj.verify.Verification` with the units to show it in.
+
+    Attributes
+    ----------
+    verification : Verification
+        Everything in SI.
+    si_units : tuple of str, shape (n,)
+        SI unit of each joint's position (``rad``, ``m``; ``SI`` when nobody said).
+    user_units : tuple of (str or None), shape (n,)
+        The unit the user wrote the joint's limits (else its CSV column) in, when it is not
+        SI (``deg``, ``mm``): values are shown in it beside SI. None otherwise.
+    joint_names : tuple of str, shape (n,)
+    """
+
+    verification: Verification
+    si_units: tuple[str, ...]
+    user_units: tuple[str | None, ...]
+    joint_names: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The verification's JSON record with the joints' SI units."""
+        return {**self.verification.to_dict(), "joint_names": list(self.joint_names),
+                "units": list(self.si_units)}
+
+
+def _joint_units(traj_path, names, csv_units, limit_unit: str | None):
+    """(si_units, user_units) of a CSV's joints and the limits file's unit; a limits file in
+    deg for a joint the CSV gives in m (or the reverse) is refused, naming the column."""
+    from .errors import TrajectoryInputError
+    from .units import INPUT_UNITS, SI_OF, UNKNOWN
+
+    si, user = [], []
+    for name, cu in zip(names, csv_units):
+        if cu is not None and limit_unit is not None and SI_OF[cu] != SI_OF[limit_unit]:
+            raise TrajectoryInputError(
+                f"{traj_path}: column 'q_{name}' is in [{cu}] but the limits are in "
+                f"{limit_unit} (units: {limit_unit}): a joint is an angle or a length, not both")
+        base = cu or limit_unit
+        si.append(INPUT_UNITS[base][1] if base else UNKNOWN)
+        shown = limit_unit if limit_unit in ("deg", "mm") else cu
+        user.append(shown if shown in ("deg", "mm") else None)
+    return tuple(si), tuple(user)
+
+
+def certify_report(traj: Any, limits: Limits | dict | str | Path | None = None, *,
+                   rtol: float = 1e-9, joint_names: tuple[str, ...] = ()) -> CertifyReport:
+    """:func:`certify`, with the units of the input (CSV header, limits file) for display.
+
+    Raises
+    ------
+    TrajectoryInputError
+        A CSV's unit is unknown or contradicts the limits file's ``units``.
+    """
+    csv_units = None
+    if isinstance(traj, (str, Path)) and Path(traj).suffix != ".json":
+        tr, csv_units = read_csv_units(traj)
+    else:
+        tr = as_trajectory(traj, joint_names)
+    limit_unit = None
+    if isinstance(limits, (str, Path)):
+        lim, limit_unit = load_limits_file(limits, tr.n_joints)
+    elif isinstance(limits, dict):
+        lim = LimitsSpec.model_validate(limits).to_limits(tr.n_joints)
+    else:
+        lim = limits or Limits()
+    names = tr.joint_names or tuple(f"q{i + 1}" for i in range(tr.n_joints))
+    si, user = _joint_units(traj, names, csv_units or (None,) * tr.n_joints, limit_unit)
+    return CertifyReport(verify(tr, lim, rtol=rtol), si, user, names)
 
 
 def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
@@ -198,8 +277,11 @@ def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
     ----------
     traj : Trajectory, SampledTrajectory, scipy PPoly, toppra parametrizer, ruckig Trajectory,
         or path to a CSV file (``t`` then ``q_<joint>`` [``qd_``, ``qdd_``, ``qddd_``] columns,
-        checked over its samples) or to optitraj's ``<case>.trajectory.json`` (checked exactly).
-    limits : Limits, dict of LimitsSpec fields, or path to a limits YAML file.
+        checked over its samples; a unit in brackets such as ``q_a[deg]``, ``qd_a[deg/s]``
+        converts the column to SI, a column without one is SI) or to optitraj's
+        ``<case>.trajectory.json`` (checked exactly).
+    limits : Limits, dict of LimitsSpec fields (SI), or path to a limits YAML file (in its
+        ``units``, SI by default).
 
     Returns
     -------
@@ -208,11 +290,4 @@ def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
         worst excess per joint and limit with its time; ``worst_ratio`` is the largest
         peak/limit.
     """
-    tr = as_trajectory(traj, joint_names)
-    if isinstance(limits, (str, Path)):
-        lim = load_limits(limits, tr.n_joints)
-    elif isinstance(limits, dict):
-        lim = LimitsSpec.model_validate(limits).to_limits(tr.n_joints)
-    else:
-        lim = limits or Limits()
-    return verify(tr, lim, rtol=rtol)
+    return certify_report(traj, limits, rtol=rtol, joint_names=joint_names).verification

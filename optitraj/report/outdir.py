@@ -62,6 +62,11 @@ def read_manifest(out: str | Path) -> dict[str, Any] | None:
     return doc if isinstance(doc, dict) and isinstance(doc.get("files"), list) else None
 
 
+def replaced_files(out: str | Path) -> list[str]:
+    """Files the last run in ``out`` wrote over that optitraj had not written (--overwrite)."""
+    return list((read_manifest(out) or {}).get("replaced_foreign") or [])
+
+
 def _nearest_existing(p: Path) -> Path:
     for a in (p, *p.parents):
         if os.path.lexists(a):
@@ -263,8 +268,11 @@ class Staging:
                                   "nothing was written. Move it, or pass --overwrite to replace it")
         keep = set(keep)
         files = sorted(set(new) | keep)
+        # Why recorded: --overwrite replaces the user's same-named files; the CLI lists them
+        replaced = [rel for rel in new if os.path.lexists(self.out / rel) and rel not in prev]
         manifest = {"tool": "optitraj", "kind": self.kind, "optitraj_version": __version__,
-                    "run_id": self.run_id, "written_at": utc_now(), **meta, "files": files}
+                    "run_id": self.run_id, "written_at": utc_now(), **meta, "files": files,
+                    "replaced_foreign": replaced}
         journal = {"moves": new, "delete": sorted(prev - set(files)), "manifest": manifest}
         _write_json_atomic(self.path / _JOURNAL, journal)
         _apply_commit(self.out, self.path)

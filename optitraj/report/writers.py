@@ -211,7 +211,8 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
                   plots: bool = True, csv_dt: float | None = None,
                   extra_files: dict[str, str] | None = None, *, overwrite: bool = False,
                   merge: bool = False, case_order: Sequence[str] | None = None,
-                  papers: dict[str, dict] | None = None, reproduction: str = "") -> Path:
+                  papers: dict[str, dict] | None = None, reproduction: str = "",
+                  title: str | None = None, csv_rate: float | None = None) -> Path:
     """Write result.json, <case>.csv, <case>.png and summary.md into ``out_dir``.
 
     Files are staged and moved into place at the end; only files an earlier optitraj run wrote
@@ -229,6 +230,12 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         Order of the cases in result.json after a merge (the spec's order).
     papers : dict
         The paper's printed numbers of kept cases, by name (for summary.md).
+    title : str, optional
+        summary.md's heading: the spec's ``name`` (default: the file's stem).
+    csv_rate : float, optional
+        Sample each CSV at this rate [Hz] from the start, uniformly (the last sample at or
+        before the end). Default: 1000 uniform intervals plus every breakpoint of the
+        trajectory (steps may then be much shorter than the rest).
     """
     results = list(results)
     with Staging(out_dir, "solve", overwrite, protect=[spec_path]) as st:
@@ -237,7 +244,8 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         for r in results:
             before = set(os.listdir(tmp))
             if r.trajectory is not None:
-                r.trajectory.to_csv(tmp / f"{r.name}.csv", dt=csv_dt, units=r.units or None)
+                write_case_csv(r.trajectory, tmp / f"{r.name}.csv", r.units or None, csv_dt,
+                               csv_rate)
                 if r.trajectory.exact:  # the exact coefficients, reloadable with Trajectory.from_dict
                     r.trajectory.to_json(tmp / f"{r.name}.trajectory.json")
                 if plots:
@@ -268,14 +276,37 @@ def write_results(results: Sequence, out_dir: str | Path, spec_path: str,
         doc = {"spec": str(spec_path), "optitraj_version": __version__, "cases": records}
         (tmp / "result.json").write_text(json.dumps(doc, indent=2, allow_nan=False))
         images = {n for n, fs in case_files.items() if f"{n}.png" in fs}
-        (tmp / "summary.md").write_text(summary_markdown(entries, spec_path, papers=papers,
-                                                         reproduction=reproduction,
-                                                         images=images))
+        (tmp / "summary.md").write_text(summary_markdown(entries, spec_path, title=title,
+                                                         papers=papers, images=images,
+                                                         reproduction=reproduction))
         for fname, text in (extra_files or {}).items():
             (tmp / fname).write_text(text)
         st.commit({"spec": str(spec_path), "spec_path": str(Path(spec_path).resolve()),
                    "cases": case_files}, keep=keep)
     return st.out
+
+
+def write_case_csv(traj, path: Path, units, dt: float | None = None,
+                   rate: float | None = None) -> None:
+    """A case's CSV: :meth:`~optitraj.trajectory.Trajectory.to_csv`'s grid (uniform plus every
+    breakpoint), or with ``rate`` [Hz] samples at ``t0 + k / rate`` only, for a controller that
+    plays a fixed rate."""
+    if rate is None:
+        traj.to_csv(path, dt=dt, units=units)
+        return
+    import csv
+
+    import numpy as np
+
+    from ..trajectory import csv_header
+
+    n = int(np.floor((traj.tf - traj.t0) * rate * (1 + 1e-12))) + 1
+    t = traj.t0 + np.arange(n) / rate
+    data = np.hstack([t[:, None]] + [traj.sample(t, k) for k in range(4)])
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(csv_header(traj.joint_names, units))
+        w.writerows([repr(float(x)) for x in row] for row in data)
 
 
 def index_markdown(entries: dict[str, dict], run_id: str, started: str) -> str:

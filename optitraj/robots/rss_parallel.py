@@ -162,7 +162,7 @@ class RSSParallel:
         G = dot(d, d) + self.l1**2 - self.l2**2
         return E, F, G
 
-    def ik(self, pose, branch: int | None = None):
+    def ik(self, pose, branch: int | None = None, clip: float | None = None):
         """Joint angles (eq. 2) for a pose ``(x, y, z, alpha, beta, gamma)``.
 
         Parameters
@@ -170,19 +170,27 @@ class RSSParallel:
         pose : sequence of 6 floats/arrays (shape (N,)) or CasADi scalars
         branch : int, optional
             ``+1`` or ``-1`` (default :attr:`branch`).
+        clip : float, optional
+            Clip the argument of ``acos`` to ``[-clip, clip]`` (``clip < 1``). Why: IPOPT's
+            trial steps may leave the workspace, where ``acos`` and its derivatives are NaN
+            (CasADi warns ``NaN detected``); clipped, they stay finite and the reach
+            constraint ``(G/R)^2 <= reach < 1`` rejects such points. Reachable poses inside
+            the clip give the same angles.
 
         Returns
         -------
         list of 6 joint angles (same type as the pose components). Unreachable poses give
-        NaN (numpy); use :meth:`reach_margin` to test reachability.
+        NaN (numpy, no ``clip``); use :meth:`reach_margin` to test reachability.
         """
         o = ops_for(*pose)
         s = self.branch if branch is None else branch
         out = []
         for i in range(6):
             E, F, G = self.ik_coefficients(pose, i, o)
-            R = o.sqrt(E * E + F * F)
-            out.append(o.atan2(E, F) + s * o.acos(-G / R))
+            c = -G / o.sqrt(E * E + F * F)
+            if clip is not None:
+                c = _clip(c, clip)
+            out.append(o.atan2(E, F) + s * o.acos(c))
         return out
 
     def reach_margin(self, pose) -> np.ndarray:
@@ -350,6 +358,11 @@ def _default_solve(J_rows, rhs):
     return [x[i].reshape(shape) for i in range(6)]
 
 
+#: bound on the acos argument in the symbolic joint jet; the reach limit (G/R)^2 <= reach
+#: (< 1, default 0.9) keeps every accepted pose far inside it
+ACOS_CLIP = 1.0 - 1e-9
+
+
 class JointJet:
     """Joint angle, velocity, acceleration, jerk (eq. 2-6) and torque (eq. 7) of a pose motion.
 
@@ -366,7 +379,7 @@ class JointJet:
         s = ca.SX.sym("s")
         X = [ca.SX.sym(f"x{r}", 6) for r in range(4)]
         xs = X[0] + X[1] * s + X[2] * s**2 / 2 + X[3] * s**3 / 6
-        th = ca.vertcat(*robot.ik([xs[i] for i in range(6)]))
+        th = ca.vertcat(*robot.ik([xs[i] for i in range(6)], clip=ACOS_CLIP))
         d1 = ca.jacobian(th, s)
         d2 = ca.jacobian(d1, s)
         d3 = ca.jacobian(d2, s)
@@ -387,6 +400,15 @@ class JointJet:
 
 
 _JETS: dict = {}
+
+
+def _clip(c, bound: float):
+    """``c`` clipped to ``[-bound, bound]`` (numpy or CasADi)."""
+    if _is_casadi(c):
+        import casadi as ca
+
+        return ca.fmin(ca.fmax(c, -bound), bound)
+    return np.clip(c, -bound, bound)
 
 
 def joint_jet(robot: "RSSParallel") -> "JointJet":

@@ -13,27 +13,38 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.text import Text
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="optitraj: trajectory optimization from the literature, verified exactly.")
-# Why: off a terminal rich falls back to 80 columns, which truncates the results table.
-# markup/emoji off: user text (spec and case names, values, CSV columns, paths) is printed
-# literally, never read as console markup; styles are given as Text objects instead.
-console = Console(width=None if sys.stdout.isatty() else 160, markup=False, emoji=False)
-err_console = Console(stderr=True, width=None if sys.stderr.isatty() else 160, markup=False,
-                      emoji=False)
-
-EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_WORKERS_LOST = 0, 1, 2, 3
-EXIT_INTERRUPTED = 130  # the shell's convention for a command ended by SIGINT
+from .common import (  # noqa: F401  (console, err_console, _print_notes: used by tests)
+    CSV_RATE_HELP,
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_INVALID,
+    EXIT_OK,
+    EXIT_WORKERS_LOST,
+    OVERWRITE_HELP,
+    _check_out,
+    _load_warning,
+    _positive,
+    _print_notes,
+    _print_replaced,
+    _select,
+    _user_error,
+    app,
+    command,
+    console,
+    err_console,
+)
 
 
 @app.callback()
-def _main(verbose: Annotated[int, typer.Option("--verbose", "-v", count=True,
+def _main(verbose: Annotated[int, typer.Option("--verbose", "-v", count=True, show_default=False,
                                               help="Log progress to stderr (-v info, -vv debug).")] = 0) -> None:
     """optitraj: trajectory optimization from the literature, verified exactly."""
+    from ..report.console import output_width
+
+    console.width, err_console.width = output_width(sys.stdout), output_width(sys.stderr)
     if verbose:
         import logging
 
@@ -41,69 +52,13 @@ def _main(verbose: Annotated[int, typer.Option("--verbose", "-v", count=True,
                             format="%(levelname)s %(name)s: %(message)s", stream=sys.stderr)
 
 
-def _user_error(exc: Exception) -> None:
-    err_console.print(Text.assemble(("error:", "bold red"), " ", str(exc)), highlight=False,
-                      soft_wrap=True)
-    raise typer.Exit(EXIT_INVALID)
-
-
-def _print_notes(results) -> None:
-    from .report.console import notes
-
-    for line in notes(results):
-        console.print(line, highlight=False)
-
-
-def _load_warning(spec: Path):
-    """load_spec, printing each SpecWarning (a likely mistake in a valid spec) on stderr."""
-    import warnings
-
-    from .errors import SpecWarning, UserError
-    from .spec.loader import load_spec
-
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", SpecWarning)
-        try:
-            s = load_spec(spec)
-        except UserError as exc:
-            _user_error(exc)
-    for w in seen:
-        if issubclass(w.category, SpecWarning):
-            err_console.print(Text.assemble(("warning:", "bold yellow"), " ", str(w.message)),
-                              highlight=False, soft_wrap=True)
-    return s
-
-
-def _select(spec: Path, case):
-    """Load SPEC and pick the --case cases; typer.Exit(2) on bad input."""
-    s = _load_warning(spec)
-    if case:
-        unknown = [c for c in case if c not in s.case_names]
-        if unknown:
-            _user_error(ValueError(f"--case: no case named {', '.join(unknown)} in {spec} "
-                                   f"(cases: {', '.join(s.case_names)})"))
-        return s, [c for c in s.cases if c.name in case]
-    return s, list(s.cases)
-
-
-def _check_out(out: Path, spec: Path, cases, case, overwrite: bool, no_plots: bool) -> None:
-    """Before solving: OUT can take this result (typer.Exit(2) with one line otherwise)."""
-    from .errors import UserError
-    from .report.writers import check_solve_output
-
-    try:
-        check_solve_output(out, spec, [c.name for c in cases], merge=bool(case),
-                           overwrite=overwrite, plots=not no_plots)
-    except UserError as exc:
-        _user_error(exc)
-
-
 def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
-               overwrite: bool = False, checked: bool = False, time_limit: float | None = None):
+               overwrite: bool = False, checked: bool = False, time_limit: float | None = None,
+               csv_rate: float | None = None):
     """Solve one spec file; returns (results, spec) or raises typer.Exit(2) on bad input."""
-    from .errors import UserError
-    from .report.writers import write_results
-    from .solving import solve_case
+    from ..errors import UserError
+    from ..report.writers import write_results
+    from ..solving import solve_case
 
     s, cases = _select(spec, case)
     if time_limit is not None:
@@ -115,17 +70,17 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
         from rich.progress import Progress
 
         with Progress(console=err_console, transient=True) as progress:
-            task = progress.add_task(escape(f"solving {spec.name}"), total=len(cases))
+            task = progress.add_task(escape(f"solving {s.name}"), total=len(cases))
             for c in cases:
-                progress.update(task, description=escape(f"solving {spec.stem}: {c.name}"))
+                progress.update(task, description=escape(f"solving {s.name}: {c.name}"))
                 results.append(solve_case(c, planner))
                 progress.advance(task)
     else:
         results = [solve_case(c, planner) for c in cases]
-    from .report.console import baselines_table, results_table
+    from ..report.console import baselines_table, results_table
 
-    console.print(results_table(results, f"{s.name} ({spec})"))
-    base = baselines_table(results)
+    console.print(results_table(results, f"{s.name} ({spec})", width=console.width))
+    base = baselines_table(results, width=console.width)
     if base is not None:
         console.print(base)
     _print_notes(results)
@@ -134,39 +89,41 @@ def _solve_one(spec: Path, out: Optional[Path], case, planner, no_plots: bool,
         try:
             path = write_results(results, out, str(spec), plots=not no_plots, overwrite=overwrite,
                                  merge=bool(case), case_order=s.case_names, papers=papers,
-                                 reproduction=s.reproduction)
+                                 reproduction=s.reproduction, title=s.name, csv_rate=csv_rate)
         except UserError as exc:
             _user_error(exc)
-        console.print(f"wrote {path}/result.json, CSV, plots and summary.md", highlight=False)
+        console.print(f"wrote {path}/result.json, CSV, {'' if no_plots else 'plots and '}"
+                      "summary.md", highlight=False)
+        _print_replaced(path)
+    elif not checked:
+        console.print("no files written; use -o DIR to write result.json, CSV, plots and "
+                      "summary.md", highlight=False)
     return results, s
 
 
-OVERWRITE_HELP = ("Write into a non-empty folder optitraj did not write: its same-named files "
-                  "are replaced, no other file is touched.")
-
-
-@app.command()
+@command(short_help="Solve a spec (or a folder of specs); table, result.json, CSV, PNG.")
 def solve(
-    spec: Annotated[Path, typer.Argument(help="YAML problem spec, or a folder of specs.")],
-    out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Output directory.")] = None,
-    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases (merged into an earlier result in OUT).")] = None,
-    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
+    spec: Annotated[Path, typer.Argument(metavar="SPEC", show_default=False, help="YAML problem spec, or a folder of specs.")],
+    out: Annotated[Optional[Path], typer.Option("-o", "--out", metavar="DIR", help="Output folder; without it nothing is written.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", metavar="NAME", help="Only this case (repeat for more), merged into an earlier result in DIR.")] = None,
+    planner: Annotated[Optional[str], typer.Option(metavar="NAME", help="Planner name (default: per kind; see optitraj list).")] = None,
     no_plots: Annotated[bool, typer.Option("--no-plots", help="Skip PNG plots.")] = False,
-    time_limit: Annotated[Optional[float], typer.Option("--time-limit", min=1e-9, help="Wall-clock limit [s] of each case's iterative solver (sets time_limit_s).")] = None,
+    time_limit: Annotated[Optional[float], typer.Option("--time-limit", callback=_positive, metavar="SECONDS", help="Wall-clock limit of each case's iterative solver (sets time_limit_s).")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
+    csv_rate: Annotated[Optional[float], typer.Option("--csv-rate", callback=_positive, metavar="HZ", help=CSV_RATE_HELP)] = None,
 ) -> None:
     """Solve every case of SPEC, print a table, write result.json / CSV / PNG / summary.md.
 
-    With a folder, every *.yaml in it is solved into OUT/<spec name>/ and OUT/summary.md
-    indexes them (saying which specs this run wrote). OUT keeps every file optitraj did not
+    With a folder, every *.yaml in it is solved into DIR/<spec name>/ and DIR/summary.md
+    indexes them (saying which specs this run wrote). DIR keeps every file optitraj did not
     write (README, "Output folders"). Exit 0 if every case is solved and certified, 1
-    otherwise, 2 on bad input or an unusable OUT (found before solving).
+    otherwise, 2 on bad input or an unusable DIR (found before solving).
     """
-    from .spec.bundled import resolve_spec
+    from ..spec.bundled import resolve_spec
 
     spec = resolve_spec(spec)
     if planner is not None:
-        from .planners import load_planners
+        from ..planners import load_planners
 
         PLANNERS = load_planners()
 
@@ -174,9 +131,9 @@ def solve(
             _user_error(ValueError(f"--planner: unknown planner {planner!r} "
                                    f"(known: {', '.join(sorted(PLANNERS))})"))
     if spec.is_dir():
-        from .errors import UserError
-        from .report.writers import FolderIndex
-        from .spec.loader import load_spec
+        from ..errors import UserError
+        from ..report.writers import FolderIndex
+        from ..spec.loader import load_spec
 
         files = sorted(spec.glob("*.yaml"))
         if not files:
@@ -202,42 +159,44 @@ def solve(
         all_ok = True
         for f in files:
             results, s = _solve_one(f, None if out is None else out / f.stem, case, planner,
-                                    no_plots, overwrite, checked=True, time_limit=time_limit)
+                                    no_plots, overwrite, checked=True, time_limit=time_limit,
+                                    csv_rate=csv_rate)
             all_ok &= all(r.ok for r in results)
             if index is not None:
                 index.done(f.stem, s.name, results)
-        if out is not None:
-            console.print(f"wrote {out}/summary.md", highlight=False)
+        console.print(f"wrote {out}/summary.md" if out is not None else
+                      "no files written; use -o DIR to write the results", highlight=False)
         raise typer.Exit(EXIT_OK if all_ok else EXIT_FAILED)
-    results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite, time_limit=time_limit)
+    results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite, time_limit=time_limit,
+                            csv_rate=csv_rate)
     raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
 
 
-@app.command()
+@command(short_help="Many independent solves (a sweep over spec fields), local or Dask.")
 def batch(
-    spec: Annotated[Path, typer.Argument(help="YAML problem spec.")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="Output directory (records/ streamed there).")],
-    sweep: Annotated[Optional[list[str]], typer.Option("--sweep", "-s", help="'path.to.field=start:stop:num', 'path=log:a:b:n' or 'path=a,b,c'; repeat for a product.")] = None,
-    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", help="Only these cases.")] = None,
-    planner: Annotated[Optional[str], typer.Option(help="Planner name (default: per kind).")] = None,
-    workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
-    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    spec: Annotated[Path, typer.Argument(metavar="SPEC", show_default=False, help="YAML problem spec.")],
+    out: Annotated[Path, typer.Option("-o", "--out", metavar="DIR", help="Output folder (records/ streamed there).")],
+    sweep: Annotated[Optional[list[str]], typer.Option("--sweep", "-s", metavar="FIELD=VALUES", help="A field inside each case and its values: start:stop:num, log:start:stop:num or a,b,c (e.g. jerk_weight=log:0.001:1:8, limits.velocity=0.5,1); repeat for a product.")] = None,
+    case: Annotated[Optional[list[str]], typer.Option("--case", "-c", metavar="NAME", help="Only this case (repeat for more).")] = None,
+    planner: Annotated[Optional[str], typer.Option(metavar="NAME", help="Planner name (default: per kind).")] = None,
+    workers: Annotated[int, typer.Option("--workers", "-w", min=1, metavar="N", help="Local worker processes.")] = 1,
+    scheduler: Annotated[Optional[str], typer.Option(metavar="ADDRESS", help="Dask scheduler address tcp://HOST:PORT.")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Skip solves whose record exists.")] = False,
     overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Run many independent solves (a sweep over spec fields) locally or on Dask.
 
     Every task is validated before anything runs; each finished solve is written at once to
-    OUT/records/<key>.json; OUT/batch.csv, batch.md (and batch.png for one swept field) at the end.
-    Exit 3 if worker processes died more often than the pool restarts them: the records so far
-    are kept and the printed ``--resume`` command continues the batch.
+    DIR/records/<key>.json; DIR/batch.csv, batch.md (and batch.png for one swept field) at the
+    end. Exit 3 if worker processes died more often than the pool restarts them: the records
+    so far are kept and the printed command (with --resume) continues the batch.
     """
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .batch import BATCH_FILES, Sweep, build_tasks, resume_command, run_batch, write_summary
-    from .errors import UserError
-    from .execute import WorkersLost, make_executor
-    from .report.outdir import check_output_dir, claim
+    from ..batch import BATCH_FILES, Sweep, build_tasks, resume_command, run_batch, write_summary
+    from ..errors import UserError
+    from ..execute import WorkersLost, make_executor
+    from ..report.outdir import check_output_dir, claim
 
     try:
         sweeps = [Sweep.parse(x) for x in sweep or []]
@@ -287,27 +246,26 @@ def batch(
     raise typer.Exit(EXIT_OK if counts["bad"] == 0 else EXIT_FAILED)
 
 
-@app.command()
+@command(short_help="Every method and baseline on the same problems; report.md, .html.")
 def bench(
-    suite: Annotated[Path, typer.Argument(help="Suite YAML.")] = Path("benchmarks/suite.yaml"),
-    out: Annotated[Path, typer.Option("-o", "--out", help="Output directory.")] = Path("results/bench"),
+    suite: Annotated[Path, typer.Argument(metavar="SUITE", help="Suite YAML.")] = Path("benchmarks/suite.yaml"),
+    out: Annotated[Path, typer.Option("-o", "--out", metavar="DIR", help="Output folder.")] = Path("results/bench"),
     quick: Annotated[bool, typer.Option("--quick", help="Small subset (README main job, CI).")] = False,
-    workers: Annotated[int, typer.Option("--workers", "-w", min=1, help="Local worker processes.")] = 1,
-    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address tcp://HOST:PORT.")] = None,
+    workers: Annotated[int, typer.Option("--workers", "-w", min=1, metavar="N", help="Local worker processes.")] = 1,
+    scheduler: Annotated[Optional[str], typer.Option(metavar="ADDRESS", help="Dask scheduler address tcp://HOST:PORT.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
-    doc: Annotated[Optional[Path], typer.Option("--doc", help="Also write the benchmarks page "
-                                                "here (e.g. docs/benchmarks.md).")] = None,
+    doc: Annotated[Optional[Path], typer.Option("--doc", metavar="FILE", help="Also write the benchmarks page here (e.g. docs/benchmarks.md).")] = None,
 ) -> None:
     """Every applicable method on the same problems; results.csv, report.md, report.html."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .bench.doc import benchmarks_page, check_page_path, page_command, write_page
-    from .bench.run import run_suite, suite_problems
-    from .bench.suite import load_suite
-    from .bench.writer import BENCH_FILES, write_bench
-    from .errors import UserError
-    from .execute import make_executor
-    from .report.outdir import check_output_dir
+    from ..bench.doc import benchmarks_page, check_page_path, page_command, write_page
+    from ..bench.run import run_suite, suite_problems
+    from ..bench.suite import load_suite
+    from ..bench.writer import BENCH_FILES, write_bench
+    from ..errors import UserError
+    from ..execute import make_executor
+    from ..report.outdir import check_output_dir
 
     try:
         s = load_suite(suite)
@@ -338,8 +296,8 @@ def bench(
         path = write_bench(s, records, notes, out, quick, root, overwrite=overwrite)
     except UserError as exc:
         _user_error(exc)
-    from .bench.report import headline
-    from .report.console import headline_table
+    from ..bench.report import headline
+    from ..report.console import headline_table
 
     console.print(headline_table(headline(records), len(records)))
     for n in notes:
@@ -350,10 +308,10 @@ def bench(
         console.print(f"wrote {write_page(doc, page)}", highlight=False)
 
 
-@app.command()
-def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -> None:
+@command(short_help="Check a spec; list every problem with its field path.")
+def validate(spec: Annotated[Path, typer.Argument(metavar="SPEC", show_default=False, help="YAML problem spec.")]) -> None:
     """Check SPEC and list every problem with its field path; exit 2 if invalid."""
-    from .spec.bundled import resolve_spec
+    from ..spec.bundled import resolve_spec
 
     spec = resolve_spec(spec)
     s = _load_warning(spec)
@@ -361,10 +319,10 @@ def validate(spec: Annotated[Path, typer.Argument(help="YAML problem spec.")]) -
                   highlight=False)
 
 
-@app.command()
-def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Write to file.")] = None) -> None:
+@command(short_help="Print the JSON Schema of spec files (editor completion).")
+def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", metavar="FILE", help="Write to this file.")] = None) -> None:
     """Print the JSON Schema of spec files (for editor completion/validation)."""
-    from .spec.loader import json_schema
+    from ..spec.loader import json_schema
 
     text = json.dumps(json_schema(), indent=2)
     if out is None:
@@ -377,55 +335,58 @@ def schema(out: Annotated[Optional[Path], typer.Option("-o", "--out", help="Writ
         console.print(f"wrote {out}")
 
 
-@app.command("list")
-def list_(problems: Annotated[Optional[Path], typer.Option(help="Folder of specs (default: ./problems if it exists, else the bundled specs).")] = None) -> None:
+@command("list", short_help="List case kinds, planners and the bundled problem specs.")
+def list_(problems: Annotated[Optional[Path], typer.Option(metavar="DIR", help="Folder of specs (default: ./problems if it exists, else the bundled specs).")] = None) -> None:
     """List case kinds, planners and the bundled problem specs."""
-    from .report.console import kinds_table, specs_table
+    from ..report.console import kinds_table, specs_table
 
     console.print(kinds_table())
     if problems is None:
-        from .spec.bundled import bundled_dir
+        from ..spec.bundled import bundled_dir
 
         problems = Path("problems") if Path("problems").is_dir() else bundled_dir()
     if problems.is_dir():
         console.print(specs_table(problems))
 
 
-@app.command()
+@command(short_help="Check a trajectory from any tool against limits (CSV or JSON).")
 def certify(
-    traj: Annotated[Path, typer.Argument(help="Trajectory CSV: t, q_<j>.. [qd_<j>.., qdd_<j>.., qddd_<j>..].")],
-    limits: Annotated[Path, typer.Option("--limits", "-l", help="Limits YAML (position/velocity/acceleration/jerk, units).")],
-    json_out: Annotated[Optional[Path], typer.Option("--json", help="Write the report as JSON.")] = None,
+    traj: Annotated[Path, typer.Argument(metavar="TRAJECTORY", show_default=False, help="A CSV (t, q_<joint>.., optional qd_, qdd_, qddd_ columns; units in brackets, e.g. q_a[deg], qd_a[deg/s], else SI), or an optitraj <case>.trajectory.json (checked exactly).")],
+    limits: Annotated[Path, typer.Option("--limits", "-l", metavar="FILE", help="Limits YAML: position, velocity, acceleration, jerk, and units (rad, deg, m, mm; default SI).")],
+    json_out: Annotated[Optional[Path], typer.Option("--json", metavar="FILE", help="Also write the report as JSON.")] = None,
 ) -> None:
-    """Independent limit check of a trajectory made by any tool; exit 1 if a limit is exceeded."""
-    from .certification import certify as _certify
-    from .errors import UserError
+    """Independent limit check of a trajectory made by any tool; exit 1 if a limit is exceeded.
+
+    A CSV is checked over its samples (derivatives it lacks are estimated by finite
+    differences); a .trajectory.json written by optitraj solve is checked exactly, over
+    continuous time. Values and limits are printed in SI, and in deg or mm beside SI where
+    the input used them. Exit 2 on unreadable input or an unknown or inconsistent unit.
+    """
+    from ..certification import certify_report
+    from ..errors import UserError
 
     if json_out is not None and (json_out.is_dir() or not json_out.parent.is_dir()):
         why = "it is a folder" if json_out.is_dir() else f"{json_out.parent} is not a folder"
         _user_error(ValueError(f"--json: cannot write {json_out} ({why})"))
     try:
-        ver = _certify(traj, limits)
+        rep = certify_report(traj, limits)
     except UserError as exc:
         _user_error(exc)
     except ValueError as exc:  # e.g. derivatives estimated from the samples overflow
         _user_error(ValueError(f"{traj}: {exc}"))
-    from .report.console import certify_lines
+    from ..report.console import certify_lines
 
-    for item in certify_lines(traj, ver):
-        console.print(item, highlight=False)
+    for item in certify_lines(traj, rep):
+        console.print(item, highlight=False, soft_wrap=isinstance(item, Text))
     if json_out is not None:
         try:
-            json_out.write_text(json.dumps(ver.to_dict(), indent=2))
+            json_out.write_text(json.dumps(rep.to_dict(), indent=2))
         except OSError as exc:
             _user_error(ValueError(f"--json: cannot write {json_out} ({exc.strerror or exc})"))
-    raise typer.Exit(EXIT_OK if ver.certified else EXIT_FAILED)
+    raise typer.Exit(EXIT_OK if rep.verification.certified else EXIT_FAILED)
 
 
 def main() -> None:
     """Console-script entry point."""
-    app()
+    app(prog_name="optitraj")
 
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

@@ -1,0 +1,5 @@
+"""``python -m optitraj.cli``."""
+
+from . import main
+
+main()
