@@ -11,6 +11,7 @@ numbers instead of finding them again.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -55,12 +56,15 @@ def piece_extrema(traj: Trajectory):
     return cached
 
 
+@lru_cache(maxsize=64)
 def _falling(K: int, max_order: int = MAX_ORDER) -> np.ndarray:
-    """``(i + m)! / i!`` for m = 0..max_order, i = 0..K-1 (exact integers up to 2^53)."""
+    """``(i + m)! / i!`` for m = 0..max_order, i = 0..K-1 (exact integers up to 2^53);
+    read-only, kept per shape."""
     i = np.arange(K, dtype=float)
     out = np.ones((max_order + 1, K))
     for m in range(1, max_order + 1):
         out[m] = out[m - 1] * (i + m)
+    out.setflags(write=False)
     return out
 
 
@@ -72,16 +76,23 @@ def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
     ``c_{i+m} (i+m)!/i!``, one rounding of an exact integer factor), then Horner.
     """
     seg = traj.segment_index(t)
-    c = traj.coeffs[seg]  # (C, n, K)
+    tau = t - traj.breaks[seg]
+    c = traj.coeffs
     K = c.shape[-1]
-    src = np.arange(K)[None, :] + order[:, None]  # (C, K): which coefficient lands at power i
-    fac = np.where(src < K, _falling(K)[order, :], 0.0)
-    d = np.take_along_axis(c, np.minimum(src, K - 1)[:, None, :], axis=2) * fac[:, None, :]
-    tau = (t - traj.breaks[seg])[:, None]
-    out = d[..., -1].copy()
-    for k in range(K - 2, -1, -1):
-        out *= tau
-        out += d[..., k]
+    fall = _falling(K)
+    out = np.zeros((t.size, c.shape[1]))
+    for m in np.unique(order):  # a few orders: one pass each
+        m = int(m)
+        at = slice(None) if order.min() == order.max() else order == m
+        if m >= K:
+            continue
+        d = c[seg[at], :, m:] * fall[m, : K - m]
+        v = d[..., -1].copy()
+        x = tau[at][:, None]
+        for k in range(K - m - 2, -1, -1):
+            v *= x
+            v += d[..., k]
+        out[at] = v
     return out
 
 

@@ -29,6 +29,7 @@ when its search proves the minimum (:func:`window_skip_reason`, :mod:`.fastpath.
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -94,6 +95,13 @@ class P2PFields(CaseBase):
 
     def states(self) -> tuple[np.ndarray, np.ndarray]:
         """(start, end) as arrays of shape (n, m+1) in SI units (missing orders zero)."""
+        s0, s1 = self._states
+        return s0.copy(), s1.copy()
+
+    @cached_property
+    def _states(self) -> tuple[np.ndarray, np.ndarray]:
+        # Why kept: the case is frozen and a point-to-point solve is ~0.1 ms, a tenth of which
+        # went to reading the rows again (callers get copies: arrays are mutable)
         m = (self.degree - 1) // 2
         out = []
         for rows in (self.start, self.end):
@@ -104,6 +112,10 @@ class P2PFields(CaseBase):
         return out[0], out[1]
 
     def numeric_limits(self) -> Limits:
+        return self._numeric_limits
+
+    @cached_property
+    def _numeric_limits(self) -> Limits:  # (an immutable Limits of a frozen case)
         if self.limits is None:
             return Limits()
         lim = self.limits.to_limits(self.n_joints, 1.0)
