@@ -25,7 +25,7 @@ import numpy as np
 import yaml
 
 from .errors import SpecError, SpecIssue, UserError
-from .execute.tasks import Task, run_task, task_key
+from .execute.tasks import Task, chunked, run_chunk, task_key
 from .report.outdir import recover, write_text_atomic
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
@@ -165,11 +165,13 @@ def run_batch(tasks: list[Task], out_dir: str | Path, executor, resume: bool = F
     for t in tasks:
         if t.key in done and on_record:
             on_record(done[t.key])
-    for task, rec in executor.map_unordered(run_task, todo):
-        _write_atomic(rec_dir / f"{task.key}.json", json.dumps(rec, allow_nan=False, default=str))
-        done[task.key] = rec
-        if on_record:
-            on_record(rec)
+    # point-to-point tasks go in chunks through solve_many; records still stream per chunk
+    for chunk, recs in executor.map_unordered(run_chunk, chunked(todo)):
+        for task, rec in zip(chunk, recs):
+            _write_atomic(rec_dir / f"{task.key}.json", json.dumps(rec, allow_nan=False, default=str))
+            done[task.key] = rec
+            if on_record:
+                on_record(rec)
     return [done[t.key] for t in tasks]
 
 

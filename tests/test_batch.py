@@ -353,3 +353,42 @@ def test_run_batch_creates_a_new_nested_output_folder(tmp_path):
     recs = run_batch(tasks, tmp_path / "new" / "nested", LocalExecutor(1))
     assert [r["key"] for r in recs] == [t.key for t in tasks]
     assert (tmp_path / "new" / "nested" / "records" / f"{tasks[0].key}.json").is_file()
+
+
+def test_point_to_point_sweep_goes_through_solve_many_with_the_same_records(tmp_path):
+    """p2p tasks run in chunks through ot.solve_many (one batched search and certificate);
+    every record equals the one-by-one record (timings aside), invalid values included, and a
+    case's own ``method`` is honoured."""
+    from optitraj.execute.tasks import CHUNK, Task, chunked, run_task
+
+    spec = tmp_path / "p2p.yaml"
+    spec.write_text("""
+name: p2p_sweep
+cases:
+  - name: fast
+    kind: min_time_p2p
+    method: min_time_fast
+    no_overshoot: false
+    start: [[0, 0.1, 0], [0.2, 0, 0]]
+    end: [[1.0, 0, 0], [0.6, 0, 0]]
+    limits: {velocity: 1.0, acceleration: 2.0}
+  - name: nlp
+    kind: min_time_p2p
+    method: min_time_ipopt
+    start: [[0, 0, 0]]
+    end: [[1.0, 0, 0]]
+    limits: {velocity: 1.0, acceleration: 2.0}
+""")
+    tasks = build_tasks(spec, [Sweep.parse("limits.velocity=0.5:1.5:70")], cases=["fast"])
+    tasks += build_tasks(spec, [Sweep.parse("limits.velocity=2")], cases=["fast", "nlp"])
+    bad = {**tasks[0].case, "limits": {"velocity": -1.0, "acceleration": 2.0}}
+    tasks.insert(3, Task("bad_one", tasks[0].spec_name, bad, {"limits.velocity": -1.0}))
+    items = chunked(tasks)
+    assert max(len(i) for i in items) == CHUNK and sum(len(i) for i in items) == len(tasks)
+    got = run_batch(tasks, tmp_path / "out", LocalExecutor(1))
+    ref = [run_task(t) for t in tasks]
+    assert [_strip(r) for r in got] == [_strip(r) for r in ref]
+    assert [r["key"] for r in got if r["status"] == "invalid"] == ["bad_one"]
+    assert {r["method"] for r in got if r["case"] == "nlp" and r["status"] != "invalid"} == \
+        {"min_time_ipopt"}
+    assert all(r["certified"] for r in got if r["status"] != "invalid")
