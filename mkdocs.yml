@@ -20,6 +20,7 @@ nav:
       - Field reference: reference/index.md   # one page per case kind, scripts/field_reference.py
       - Waypoints beyond the papers: waypoints.md
       - Path timing: path_timing.md
+      - Robots from a URDF: robots.md
       - Benchmarks: benchmarks.md
   - Reproduction of the papers:
       - Overview: reproduction.md

@@ -9,6 +9,13 @@ Users report that time-parameterization tools exceed their own limits between gr
   cubic path spline composed with piecewise-quadratic s(t)), or a Ruckig ``Trajectory`` (its
   piecewise-constant-jerk phases are converted to an exact piecewise cubic);
 - over the samples, at the stated resolution, for anything else (a CSV log, arrays).
+
+With a robot (``robot=`` an example-robot-data name, or ``urdf=`` a file), joint torque is
+checked too, by the robot's inverse dynamics (Pinocchio's RNEA, :mod:`optitraj.robots`) on
+samples: an exact trajectory at both ends of every piece and at most ``torque_resolution_s``
+apart inside it (both one-sided values at a break), a sampled one at its own samples. Torque is
+never exact (``tau(t)`` is not a polynomial); the report says so and at which resolution. The
+torque limits are the limits file's ``torque``, else the URDF's efforts.
 """
 
 from __future__ import annotations
@@ -20,16 +27,25 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from .spec.common import UNIT_SCALE, LimitsSpec, Unit
+from .spec.common import UNIT_SCALE, LimitsSpec, PositiveOrList, Unit
 from .trajectory import SampledTrajectory, Trajectory
 from .trajectory_io import read_csv, read_csv_units, read_trajectory_json
-from .verify import Limits, Verification, verify
+from .verify import Limits, SampledCheck, Verification, verify, with_sampled
 
 
 class LimitsFile(LimitsSpec):
-    """A YAML file of limits for ``optitraj certify`` (LimitsSpec plus ``units``)."""
+    """A YAML file of limits for ``optitraj certify`` (LimitsSpec plus ``units`` and ``torque``)."""
 
     units: Unit = Field("rad", description="Unit of the limit values (results are SI).")
+    torque: PositiveOrList | None = Field(
+        None, description="|joint torque| bound [N m; N for a prismatic joint], one value or one "
+        "per joint; checked with a robot (certify --robot / --urdf), else the URDF's efforts.")
+
+    def joint_count_issues(self, n: int) -> list[tuple[tuple, str]]:
+        out = super().joint_count_issues(n)
+        if isinstance(self.torque, list) and len(self.torque) != n:
+            out.append((("torque",), f"{len(self.torque)} values for {n} joints"))
+        return out
 
 
 def load_limits(path: str | Path, n: int) -> Limits:
@@ -40,18 +56,26 @@ def load_limits(path: str | Path, n: int) -> Limits:
 def load_limits_file(path: str | Path, n: int) -> tuple[Limits, str | None]:
     """:func:`load_limits` and the file's ``units`` (``rad``, ``deg``, ``m``, ``mm``; None when
     the file does not say: its values are SI, of whichever kind the joints are)."""
+
+    lf = load_limits_model(path, n, torque_ok=False)
+    return lf.to_limits(n, UNIT_SCALE[lf.units]), lf.units if "units" in lf.model_fields_set else None
+
+
+def load_limits_model(path: str | Path, n: int, torque_ok: bool) -> LimitsFile:
+    """The validated limits file (``torque_ok``: a torque limit alone is something to check)."""
     from .errors import SpecError, SpecIssue
     from .spec.loader import load_model
 
     lf: LimitsFile = load_model(path, LimitsFile)
-    if all(getattr(lf, k) is None for k in ("position", "velocity", "acceleration", "jerk")):
+    if not torque_ok and all(getattr(lf, k) is None
+                             for k in ("position", "velocity", "acceleration", "jerk")):
         # Why: a file with no limit would certify anything ("within limits", exit 0).
         raise SpecError(str(path), [SpecIssue("<root>", "no limit given: nothing to check (give "
                                               "position, velocity, acceleration and/or jerk)")])
     issues = lf.joint_count_issues(n)
     if issues:
         raise SpecError(str(path), [SpecIssue(".".join(map(str, p)), m) for p, m in issues])
-    return lf.to_limits(n, UNIT_SCALE[lf.units]), lf.units if "units" in lf.model_fields_set else None
+    return lf
 
 
 @dataclass(frozen=True)
@@ -101,29 +125,112 @@ def _joint_units(traj_path, names, csv_units, limit_unit: str | None):
 
 
 def certify_report(traj: Any, limits: Limits | dict | str | Path | None = None, *,
-                   rtol: float = 1e-9, joint_names: tuple[str, ...] = ()) -> CertifyReport:
+                   rtol: float = 1e-9, joint_names: tuple[str, ...] = (), robot: str | None = None,
+                   urdf: str | Path | None = None, torque_resolution_s: float = 1e-3) -> CertifyReport:
     """:func:`certify`, with the units of the input (CSV header, limits file) for display.
 
     Raises
     ------
     TrajectoryInputError
-        A CSV's unit is unknown or contradicts the limits file's ``units``.
+        A CSV's unit is unknown or contradicts the limits file's ``units``; the robot cannot
+        be loaded or does not fit the trajectory's joints.
     """
     csv_units = None
     if isinstance(traj, (str, Path)) and Path(traj).suffix != ".json":
         tr, csv_units = read_csv_units(traj)
     else:
         tr = as_trajectory(traj, joint_names)
-    limit_unit = None
+    limit_unit, torque = None, None
+    with_robot = robot is not None or urdf is not None
     if isinstance(limits, (str, Path)):
-        lim, limit_unit = load_limits_file(limits, tr.n_joints)
+        lf = load_limits_model(limits, tr.n_joints, with_robot)
+        lim, torque = lf.to_limits(tr.n_joints, UNIT_SCALE[lf.units]), lf.torque
+        limit_unit = lf.units if "units" in lf.model_fields_set else None
     elif isinstance(limits, dict):
         lim = LimitsSpec.model_validate(limits).to_limits(tr.n_joints)
     else:
         lim = limits or Limits()
     names = tr.joint_names or tuple(f"q{i + 1}" for i in range(tr.n_joints))
     si, user = _joint_units(traj, names, csv_units or (None,) * tr.n_joints, limit_unit)
-    return CertifyReport(verify(tr, lim, rtol=rtol), si, user, names)
+    ver = verify(tr, lim, rtol=rtol)
+    if with_robot:
+        check = robot_torque_check(tr, robot, urdf, torque, torque_resolution_s)
+        ver = with_sampled(ver, [check], names, rtol=rtol)
+    return CertifyReport(ver, si, user, names)
+
+
+def robot_torque_check(tr, robot: str | None, urdf: str | Path | None, torque=None,
+                       resolution_s: float = 1e-3) -> SampledCheck:
+    """The sampled torque check of ``tr`` on a robot (see the module notes).
+
+    ``robot`` names an example-robot-data model, ``urdf`` a file; the trajectory's joints are
+    the robot's by name when every name is one of its joints, else its default joints in
+    order. ``torque``: limit(s) [N m], else the URDF's efforts.
+    """
+    from .errors import TrajectoryInputError
+    from .robots.urdf import RobotModelError, load_named, load_urdf, read_joints
+
+    try:
+        path = Path(urdf) if urdf is not None else None
+        if path is None:
+            from .robots.urdf import example_robot_path
+
+            path = example_robot_path(robot)
+        movable = {j.name for j in read_joints(path)}
+        chosen = tr.joint_names if set(tr.joint_names) <= movable else None
+        rb = load_named(robot, chosen) if urdf is None else load_urdf(path, chosen)
+        if rb.n != tr.n_joints:
+            raise RobotModelError(f"{rb.source} has {rb.n} joints ({', '.join(rb.joint_names)}), "
+                                  f"the trajectory {tr.n_joints}")
+        tl = rb.limit("effort") if torque is None else np.broadcast_to(
+            np.asarray(torque, float), (rb.n,))
+        if np.isnan(tl).any():
+            raise RobotModelError(f"the URDF gives no effort limit for joint "
+                                  f"{rb.joint_names[int(np.argmax(np.isnan(tl)))]}: give torque "
+                                  "in the limits file")
+        model = rb.dynamics()
+    except RobotModelError as e:
+        raise TrajectoryInputError(f"robot: {e}") from None
+    if isinstance(tr, SampledTrajectory):
+        t, q, qd, qdd, step = tr.t, tr.position, tr.velocity, tr.acceleration, tr.resolution
+    else:
+        t, q, qd, qdd, step = sample_motion(tr, resolution_s)
+    return torque_check_samples(model, t, q, qd, qdd, step, tl)
+
+
+def sample_motion(traj: Trajectory, resolution: float, with_pieces: bool = False):
+    """Times and ``q, q', q''`` (each (M, n)) at both ends of every piece and <= resolution apart.
+
+    Returns
+    -------
+    t (M,), q, qd, qdd (M, n), actual largest step [s] (and the piece of each sample (M,))
+    """
+    h = np.asarray(traj.durations, float)
+    m = np.maximum(np.ceil(h / resolution - 1e-9).astype(int), 1)
+    seg = np.repeat(np.arange(h.size), m + 1)
+    frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in m])
+    tau = frac * h[seg]
+    c = np.asarray(traj.coeffs, float)[seg]  # (M, n, K) ascending in local time
+    K = c.shape[-1]
+    pw = tau[:, None] ** np.arange(K)  # (M, K)
+    k = np.arange(K)
+    q = np.einsum("mnk,mk->mn", c, pw)
+    qd = np.einsum("mnk,mk->mn", c[..., 1:] * k[1:], pw[:, :-1])
+    qdd = np.einsum("mnk,mk->mn", c[..., 2:] * (k[2:] * (k[2:] - 1)), pw[:, :-2])
+    t = np.asarray(traj.breaks, float)[seg] + tau
+    if with_pieces:
+        return t, q, qd, qdd, float(np.max(h / m)), seg
+    return t, q, qd, qdd, float(np.max(h / m))
+
+
+def torque_check_samples(model, t, q, qd, qdd, step: float, limit) -> SampledCheck:
+    """Peak ``|tau|`` per joint over samples (``model.rne``) against ``limit`` (n,)."""
+    tau = np.abs(model.rne(q, qd, qdd))
+    i = np.argmax(tau, axis=0)
+    peak = tau[i, np.arange(tau.shape[1])]
+    lim = np.asarray(limit, float)
+    return SampledCheck("torque", "N m", step, int(np.size(t)), peak, np.asarray(t)[i], lim,
+                        peak / lim)
 
 
 def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
@@ -270,7 +377,8 @@ def as_trajectory(obj: Any, joint_names: tuple[str, ...] = ()) -> Trajectory | S
 
 
 def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
-            rtol: float = 1e-9, joint_names: tuple[str, ...] = ()) -> Verification:
+            rtol: float = 1e-9, joint_names: tuple[str, ...] = (), robot: str | None = None,
+            urdf: str | Path | None = None, torque_resolution_s: float = 1e-3) -> Verification:
     """Independent limit check of a trajectory from any tool.
 
     Parameters
@@ -281,7 +389,10 @@ def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
         converts the column to SI, a column without one is SI) or to optitraj's
         ``<case>.trajectory.json`` (checked exactly).
     limits : Limits, dict of LimitsSpec fields (SI), or path to a limits YAML file (in its
-        ``units``, SI by default).
+        ``units``, SI by default; with a robot it may give ``torque``).
+    robot, urdf : str, optional
+        An example-robot-data model (``panda``, ``ur5``, ...) or a URDF file: joint torque is
+        checked too, on samples every ``torque_resolution_s`` seconds at most.
 
     Returns
     -------
@@ -290,4 +401,5 @@ def certify(traj: Any, limits: Limits | dict | str | Path | None = None, *,
         worst excess per joint and limit with its time; ``worst_ratio`` is the largest
         peak/limit.
     """
-    return certify_report(traj, limits, rtol=rtol, joint_names=joint_names).verification
+    return certify_report(traj, limits, rtol=rtol, joint_names=joint_names, robot=robot,
+                          urdf=urdf, torque_resolution_s=torque_resolution_s).verification

@@ -354,6 +354,8 @@ def certify(
     traj: Annotated[Path, typer.Argument(metavar="TRAJECTORY", show_default=False, help="A CSV (t, q_<joint>.., optional qd_, qdd_, qddd_ columns; units in brackets, e.g. q_a[deg], qd_a[deg/s], else SI), or an optitraj <case>.trajectory.json (checked exactly).")],
     limits: Annotated[Path, typer.Option("--limits", "-l", metavar="FILE", help="Limits YAML: position, velocity, acceleration, jerk, and units (rad, deg, m, mm; default SI).")],
     json_out: Annotated[Optional[Path], typer.Option("--json", metavar="FILE", help="Also write the report as JSON.")] = None,
+    robot: Annotated[Optional[str], typer.Option("--robot", metavar="NAME", help="Also check joint torque on this example-robot-data robot (panda, ur5, ...).")] = None,
+    urdf: Annotated[Optional[Path], typer.Option("--urdf", metavar="FILE", help="Also check joint torque on the robot of this URDF file.")] = None,
 ) -> None:
     """Independent limit check of a trajectory made by any tool; exit 1 if a limit is exceeded.
 
@@ -361,6 +363,8 @@ def certify(
     differences); a .trajectory.json written by optitraj solve is checked exactly, over
     continuous time. Values and limits are printed in SI, and in deg or mm beside SI where
     the input used them. Exit 2 on unreadable input or an unknown or inconsistent unit.
+    With --robot or --urdf, joint torque (Pinocchio's inverse dynamics) is checked on samples
+    against the limits file's torque, else the URDF's efforts.
     """
     from ..certification import certify_report
     from ..errors import UserError
@@ -368,8 +372,10 @@ def certify(
     if json_out is not None and (json_out.is_dir() or not json_out.parent.is_dir()):
         why = "it is a folder" if json_out.is_dir() else f"{json_out.parent} is not a folder"
         _user_error(ValueError(f"--json: cannot write {json_out} ({why})"))
+    if robot is not None and urdf is not None:
+        _user_error(ValueError("give --robot or --urdf, not both"))
     try:
-        rep = certify_report(traj, limits)
+        rep = certify_report(traj, limits, robot=robot, urdf=urdf)
     except UserError as exc:
         _user_error(exc)
     except ValueError as exc:  # e.g. derivatives estimated from the samples overflow

@@ -17,9 +17,14 @@ Only the time law ``s(t)`` is planned, so the motion ``q(t) = p(s(t))`` deviates
 by zero by construction (the planners report ``path_deviation: 0``).
 
 Torque limits (``limits.torque``, N m per joint) need a dynamic model: the case names its
-robot (``robot: puma560``, see :data:`ROBOTS`); the torque along the path is
-``tau = a(s) s'' + b(s) s'^2 + c(s)`` from our own recursive Newton-Euler
-(:mod:`optitraj.robots.rne`). The certificate checks torque by sampled inverse dynamics on the
+robot, ``robot: puma560`` (see :data:`ROBOTS`: our own recursive Newton-Euler,
+:mod:`optitraj.robots.rne`), or a URDF robot, ``robot: {urdf: PATH}`` (relative to the
+working directory) or ``robot: {model: panda}`` (example-robot-data, :mod:`optitraj.robots.urdf`)
+with Pinocchio's RNEA (:mod:`optitraj.robots.pinocchio_dynamics`). For a URDF robot ``joints:``
+names the actuated joints (default: the arm's), and its position, velocity and effort limits
+apply unless ``limits`` gives them (:meth:`PathMinTimeCase.limit_sources` says which came from
+where; the planners put it in the result's metrics). The torque along the path is
+``tau = a(s) s'' + b(s) s'^2 + c(s)``. The certificate checks torque by sampled inverse dynamics on the
 exact composed motion (:meth:`PathMinTimeCase.sampled_checks`), every
 ``torque_check_resolution_s`` seconds: sampled, not exact (``tau(t)`` is not a polynomial).
 """
@@ -34,6 +39,7 @@ from pydantic import Field, model_validator
 from scipy.interpolate import CubicSpline, PPoly
 
 from ...robots.puma560 import puma560_dynamics
+from ...robots.urdf import RobotModelError, load_named, load_urdf, merged_limits
 from ...spec.common import (
     UNIT_SCALE,
     CaseBase,
@@ -45,7 +51,7 @@ from ...spec.common import (
 )
 from ...spec.loader import register_case
 from ...verify import Limits, SampledCheck
-from .dynamics import torque_check
+from .dynamics import PathTorqueFit, torque_check
 
 #: robots with a dynamic model a ``path_min_time`` case can name (``robot:``), and their joints
 ROBOTS = {"puma560": (puma560_dynamics, 6)}
@@ -159,6 +165,23 @@ class PathLimitsSpec(LimitsSpec):
         return out
 
 
+class RobotSpec(StrictModel):
+    """A URDF robot: a file (``urdf``) or an example-robot-data model (``model``), not both."""
+
+    urdf: str | None = Field(None, description="Path of a URDF file (relative to the working directory).")
+    model: str | None = Field(None, description="A robot of example-robot-data: panda, ur3, ur5, ur10, xarm7, ...")
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.urdf is None) == (self.model is None):
+            raise_problems([((), "give exactly one of urdf, model")])
+        return self
+
+    def load(self, joints):
+        """The robot with the chosen joints (:class:`optitraj.robots.urdf.UrdfRobot`)."""
+        return load_named(self.model, joints) if self.model else load_urdf(self.urdf, joints)
+
+
 class BSplinePathSpec(StrictModel):
     """A clamped B-spline path: ``len(knots) = len(control_points) + degree + 1``."""
 
@@ -200,8 +223,9 @@ class PathMinTimeCase(CaseBase):
     bspline: BSplinePathSpec | None = Field(
         None, description="Instead of positions: a clamped B-spline path (degree, knots, control_points).")
     limits: PathLimitsSpec = Field(description="velocity and acceleration required; jerk, position, torque optional.")
-    robot: Literal["puma560"] | None = Field(
-        None, description="Robot whose dynamic model gives the joint torques (needed by limits.torque).")
+    robot: Literal["puma560"] | RobotSpec | None = Field(
+        None, description="Robot whose dynamic model gives the joint torques (needed by limits.torque): "
+        "puma560, {urdf: PATH} or {model: NAME} (a URDF robot also gives joint names and limits).")
     torque_check_resolution_s: float = Field(
         1e-3, ge=1e-4, le=0.1, description="Time step of the certificate's sampled torque check [s].")
     start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
@@ -252,14 +276,17 @@ class PathMinTimeCase(CaseBase):
                               "parameter must increase)") for i in np.flatnonzero(steps <= 0)]
         if self.joints is not None and len(self.joints) != n:
             problems.append((("joints",), f"{len(self.joints)} names for {n} joints"))
+        urdf_issues = self._urdf_issues(n) if isinstance(self.robot, RobotSpec) else None
         for key in ("velocity", "acceleration"):
-            if getattr(self.limits, key) is None:
+            if getattr(self.limits, key) is None and not (key == "velocity" and urdf_issues is not None):
                 problems.append((("limits", key), "required for a minimum-time problem"))
         problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(n)]
         if self.limits.torque is not None and self.robot is None:
             problems.append((("limits", "torque"), "needs a dynamic model: name the robot "
                              "(robot: puma560)"))
-        if self.robot is not None:
+        if urdf_issues:
+            problems += urdf_issues
+        elif isinstance(self.robot, str):
             if self.units not in ("rad", "deg"):
                 problems.append((("units",), f"robot {self.robot} has revolute joints: "
                                  "units rad or deg"))
@@ -268,6 +295,50 @@ class PathMinTimeCase(CaseBase):
                                  f"joints, the path {n}"))
         raise_problems(problems)
         return self
+
+    def _urdf_issues(self, n: int) -> list[tuple[tuple, str]]:
+        """Problems of a URDF robot against the path (empty: it loads and fits)."""
+        try:
+            robot = self._urdf
+        except RobotModelError as e:
+            return [(tuple(e.field.split(".")), str(e))]
+        if robot.n != n:
+            return [(("robot",), f"{robot.n} chosen joints ({', '.join(robot.joint_names)}), "
+                     f"the path {n}")]
+        kinds = set(robot.units)
+        if UNIT_SCALE[self.units] != 1.0 and kinds != {"m" if self.units == "mm" else "rad"}:
+            return [(("units",), f"the robot's joints are in {', '.join(sorted(kinds))}: units "
+                     f"{self.units} does not fit them all (use rad / m)")]
+        if self.limits.joint_count_issues(n):
+            return []  # reported by the limits' own check
+        try:
+            self._merged  # noqa: B018 (loads and caches the merged limits)
+        except RobotModelError as e:
+            return [(tuple(e.field.split(".")), str(e))]
+        return []
+
+    @cached_property
+    def _urdf(self):
+        """The URDF robot (or None): loaded once per case (the case is frozen)."""
+        return None if not isinstance(self.robot, RobotSpec) else self.robot.load(self.joints)
+
+    @cached_property
+    def _merged(self) -> tuple[dict, dict]:
+        lim = self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
+        spec = {"position": lim.position, "velocity": lim.velocity, "torque": self.limits.torque}
+        if spec["torque"] is not None:
+            spec["torque"] = np.broadcast_to(np.asarray(spec["torque"], float), (self.n_joints,))
+        return merged_limits(self._urdf, spec)
+
+    def limit_sources(self) -> dict | None:
+        """Where each limit came from (``spec``, ``urdf``, ``none``) for a URDF robot, else None."""
+        if self._urdf is None:
+            return None
+        src = dict(self._merged[1])
+        for key in ("acceleration", "jerk"):
+            src[key] = "spec" if getattr(self.limits, key) is not None else "none"
+        return {"robot": self._urdf.source, "joints": list(self._urdf.joint_names),
+                "locked_joints": list(self._urdf.locked), "limit_sources": src}
 
     @property
     def n_joints(self) -> int:
@@ -281,6 +352,8 @@ class PathMinTimeCase(CaseBase):
     def joint_names(self) -> tuple[str, ...]:
         if self.joints:
             return tuple(self.joints)
+        if self._urdf is not None:
+            return self._urdf.joint_names
         if self.bezier is not None and self.n_joints == 3:
             return ("x", "y", "z")
         return tuple(f"q{i + 1}" for i in range(self.n_joints))
@@ -318,14 +391,28 @@ class PathMinTimeCase(CaseBase):
 
     @cached_property
     def _numeric_limits(self) -> Limits:  # (an immutable Limits of a frozen case)
-        return self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
+        lim = self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
+        if self._urdf is None:
+            return lim
+        vals = self._merged[0]
+        return Limits(vals["position"], vals["velocity"], lim.acceleration, lim.jerk)
 
     def dynamics(self):
-        """The robot's dynamic model (:class:`optitraj.robots.rne.DHDynamics`), or None."""
-        return None if self.robot is None else ROBOTS[self.robot][0]()
+        """The robot's dynamic model, or None: :class:`optitraj.robots.rne.DHDynamics` for a
+        bundled robot, a :class:`.dynamics.PathTorqueFit` of Pinocchio's for a URDF robot."""
+        if isinstance(self.robot, str):
+            return ROBOTS[self.robot][0]()
+        return None if self._urdf is None else self._urdf_dynamics
+
+    @cached_property
+    def _urdf_dynamics(self) -> PathTorqueFit:
+        return PathTorqueFit(self._urdf.dynamics(), self.path())
 
     def torque_limits(self) -> np.ndarray | None:
-        """|tau| bound per joint [N m], shape (n,), or None."""
+        """|tau| bound per joint [N m], shape (n,), or None (a URDF robot: its efforts unless
+        the spec gives ``limits.torque``)."""
+        if self._urdf is not None:
+            return self._merged[0]["torque"]
         t = self.limits.torque
         return None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
 

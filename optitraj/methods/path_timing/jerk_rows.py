@@ -35,13 +35,17 @@ def _path_derivative(c, sg, order: int):
     return out
 
 
-def _torque(dyn, c, th: float, h, s0, v0, a0, j, kn):
-    """Joint torques (RNE on the symbols) at the fraction ``th`` of a piece."""
+def _torque(dyn, c, th: float, h, s0, v0, a0, j, kn, w):
+    """Joint torques at the fraction ``th`` of a piece: RNE on the symbols for a model that has
+    a symbolic form (:class:`optitraj.robots.rne.DHDynamics`), else ``a s'' + b s'^2 + c`` from
+    the model's fit along the path (:class:`.dynamics.PathTorqueFit`, e.g. Pinocchio's RNEA)."""
     from ...robots.rne import rne_symbolic
 
     t = th * h
     sg = s0 + v0 * t + a0 * t**2 / 2 + j * t**3 / 6 - kn
     sd, sdd = v0 + a0 * t + j * t**2 / 2, a0 + j * t
+    if hasattr(dyn, "symbolic_torque"):
+        return dyn.symbolic_torque(w * sg, kn, sdd, sd**2)
     p1, p2 = _path_derivative(c, sg, 1), _path_derivative(c, sg, 2)
     return rne_symbolic(dyn, _path_derivative(c, sg, 0), p1 * sd, p1 * sdd + p2 * sd**2)
 
@@ -91,8 +95,9 @@ def _piece_function(n: int, D: int = 4, dyn=None, taus: tuple | None = None):
     """CasADi map-able function: one piece's joint v/a/j at the collocation points, and s'.
 
     ``D``: number of coefficients of a path piece (degree + 1; 4 for the cubic splines).
-    ``dyn``: a dynamic model (:class:`optitraj.robots.rne.DHDynamics`); then the joint torques
-    at the collocation points follow (RNE on the symbols).
+    ``dyn``: a dynamic model (:class:`optitraj.robots.rne.DHDynamics`, or a
+    :class:`.dynamics.PathTorqueFit`); then the joint torques at the collocation points follow
+    (:func:`_torque`).
     Inputs ``(h, s0, v0, a0, j, kn, c, w)``: the piece's duration and start state, the first
     knot of its path piece, that piece's coefficients ``c`` (n, D) ascending in ``s - kn``, and
     ``w = 1 / the path piece's length``. ``taus``: the collocation points (fractions of the
@@ -117,7 +122,7 @@ def _piece_function(n: int, D: int = 4, dyn=None, taus: tuple | None = None):
             vel.append(qd)
             acc.append(qdd)
             if dyn is not None:
-                trq.append(_torque(dyn, c, th, h, s0, v0, a0, j, kn))
+                trq.append(_torque(dyn, c, th, h, s0, v0, a0, j, kn, w))
         if th in speed:
             sdv.append(sd)
     out = ca.vertcat(*vel, *acc, *jrk, *sdv, *trq)
@@ -163,7 +168,8 @@ def _bernstein_piece_function(n: int, D: int = 4, dyn=None):
         # map of curves.bernstein.bernstein_matrix, written on the symbols term by term)
         bern = [sum(comb(i, k) / comb(d, k) * h**k * cur[k] for k in range(i + 1)) for i in range(d + 1)]
         groups.append(bern[:-1] if order < 3 else bern)
-    trq = [] if dyn is None else [_torque(dyn, c, th, h, s0, v0, a0, j, kn) for th in TAU_STATE]
+    trq = [] if dyn is None else [_torque(dyn, c, th, h, s0, v0, a0, j, kn, w)
+                             for th in TAU_STATE]
     out = ca.vertcat(*groups[0], *groups[1], *groups[2], v0 + a0 * h / 2, *trq)
     return ca.Function("piece_bernstein", [h, s0, v0, a0, j, kn, c, w], [out])
 
