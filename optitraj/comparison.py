@@ -19,17 +19,30 @@ from .status import Status
 from .trajectory import Trajectory
 from .verify import Limits, verify, with_sampled
 
-#: planner whose result is the reference of a baseline, per case kind
-REFERENCE_PLANNER = {"min_time_p2p": "min_time_fast"}
+
+def reference_planner(case, planner=None) -> str:
+    """The name of the planner whose result is the reference for ``case``.
+
+    A baseline that needs a reference declares it (``reference_planner = "name"`` on its
+    class); with ``planner`` given, its declaration, else the one declaration of the baselines
+    that take the case's kind (no central table: a new family declares its own).
+    """
+    if planner is not None:
+        names = {getattr(planner, "reference_planner", None)} - {None}
+    else:
+        names = {getattr(p, "reference_planner", None) for p in load_planners().values()
+                 if case.kind in getattr(p, "kinds", ())} - {None}
+    if len(names) != 1:
+        raise ValueError(f"no reference planner for case kind {case.kind!r}" if not names else
+                         f"the baselines of case kind {case.kind!r} declare different "
+                         f"reference planners: {sorted(names)}")
+    return names.pop()
 
 
-def reference_trajectory(case) -> Trajectory:
-    """The optimized polynomial of ``case`` (its kind's reference planner; planners never run
-    the baselines themselves, so the case is passed as it is)."""
-    name = REFERENCE_PLANNER.get(case.kind)
-    if name is None:
-        raise ValueError(f"no reference planner for case kind {case.kind!r}")
-    out = load_planners()[name].plan(case)
+def reference_trajectory(case, planner=None) -> Trajectory:
+    """The optimized polynomial of ``case`` (see :func:`reference_planner`; planners never
+    run the baselines themselves, so the case is passed as it is)."""
+    out = load_planners()[reference_planner(case, planner)].plan(case)
     if out.trajectory is None:
         raise ValueError(f"the optimized polynomial does not exist: {out.message}")
     return out.trajectory

@@ -1,7 +1,10 @@
 """The layout rules of docs/architecture.md, checked on the code's own imports (AST, every
 import statement, including those inside functions): no import circle inside optitraj/, imports
 go down the layers, methods never import baselines or the report layer, matplotlib only in the
-report layer, no module over 450 lines."""
+report layer, no module over 450 lines; the method families are the folders of
+optitraj/methods/ (derived from the tree), and a family imports another only where its
+``__init__.py`` declares it (``USES``). The checks take a package root, so
+tests/test_add_a_family.py runs them on a temporary copy with a toy family added."""
 
 from __future__ import annotations
 
@@ -27,10 +30,10 @@ LAYERS = [
 APART = [("optitraj.methods", "optitraj.baselines"), ("optitraj.baselines", "optitraj.methods")]
 
 
-def _modules() -> dict[str, Path]:
+def _modules(pkg: Path = PKG) -> dict[str, Path]:
     out = {}
-    for p in sorted(PKG.rglob("*.py")):
-        parts = list(p.relative_to(PKG.parent).with_suffix("").parts)
+    for p in sorted(pkg.rglob("*.py")):
+        parts = list(p.relative_to(pkg.parent).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
         out[".".join(parts)] = p
@@ -48,7 +51,7 @@ def layer(name: str) -> int:
     return next(n for prefix, n in LAYERS if _within(name, prefix))
 
 
-def imports_of(name: str, path: Path) -> set[str]:
+def imports_of(name: str, path: Path, modules: dict[str, Path] = MODULES) -> set[str]:
     """Modules of optitraj that ``name`` imports (resolved; ``from pkg import mod`` -> pkg.mod)."""
     tree = ast.parse(path.read_text())
     pkg = name if path.name == "__init__.py" else name.rpartition(".")[0]
@@ -67,12 +70,61 @@ def imports_of(name: str, path: Path) -> set[str]:
                 continue
             for a in node.names:
                 sub = f"{mod}.{a.name}"
-                out.add(sub if sub in MODULES else mod)
+                out.add(sub if sub in modules else mod)
     out.discard(name)
-    return {m for m in out if m in MODULES}
+    return {m for m in out if m in modules}
 
 
-GRAPH = {m: imports_of(m, p) for m, p in MODULES.items()}
+def import_graph(modules: dict[str, Path]) -> dict[str, set[str]]:
+    return {m: imports_of(m, p, modules) for m, p in modules.items()}
+
+
+GRAPH = import_graph(MODULES)
+
+
+# ---- method families: the folders of optitraj/methods/, and what each declares it uses
+
+def families(pkg: Path = PKG) -> list[str]:
+    """The method families: every package folder of ``optitraj/methods/``."""
+    return sorted(p.name for p in (pkg / "methods").iterdir()
+                  if p.is_dir() and (p / "__init__.py").exists())
+
+
+def family_of(name: str) -> str | None:
+    parts = name.split(".")
+    return parts[2] if len(parts) > 2 and parts[:2] == ["optitraj", "methods"] else None
+
+
+def declared_uses(pkg: Path, family: str) -> set[str]:
+    """The families ``family`` declares it builds on: ``USES = ("a", ...)`` in its
+    ``__init__.py`` (read from the source, not imported)."""
+    tree = ast.parse((pkg / "methods" / family / "__init__.py").read_text())
+    for node in tree.body:
+        targets = (node.targets if isinstance(node, ast.Assign) else
+                   [node.target] if isinstance(node, ast.AnnAssign) else [])
+        if any(isinstance(t, ast.Name) and t.id == "USES" for t in targets):
+            return set(ast.literal_eval(node.value))
+    return set()
+
+
+#: cross-family imports not declared yet, each with its reason. Why here and not in the
+#: family: methods/waypoints/ is being rewritten by its owner, who moves this into
+#: waypoints/__init__.py's USES (or imports a PoseSpec moved to the core) and deletes the line.
+PENDING = {("waypoints", "interpolation"): "waypoints/planner.py: PoseSpec of interpolation.cartesian"}
+
+
+def undeclared_cross_family(graph: dict[str, set[str]], pkg: Path = PKG) -> list[str]:
+    """``a -> b`` for every import from one family into another that ``a``'s family does not
+    declare (``USES``) and that is not :data:`PENDING`."""
+    uses = {f: declared_uses(pkg, f) for f in families(pkg)}
+    bad = []
+    for a, deps in sorted(graph.items()):
+        fa = family_of(a)
+        for b in sorted(deps):
+            fb = family_of(b)
+            if fa and fb and fa != fb and fb not in uses.get(fa, ()) and (fa, fb) not in PENDING:
+                bad.append(f"{a} -> {b}")
+    return bad
 
 
 def _cycles(graph) -> list[list[str]]:
@@ -149,8 +201,34 @@ def test_no_module_over_450_lines():
 
 
 def test_one_folder_per_method_family():
-    families = sorted(p.name for p in (PKG / "methods").iterdir()
-                      if p.is_dir() and (p / "__init__.py").exists())
-    assert families == ["bezier", "bspline", "interpolation", "min_time", "mixing", "path_timing",
-                        "scara", "waypoints"]
+    # derived from the tree: a family is a folder with an __init__.py, nothing else lists them
+    fams = families()
+    assert {"bezier", "min_time", "path_timing"} <= set(fams)  # (a sanity check of the walk)
     assert not (PKG / "formulations").exists() and not (PKG / "fastpath").exists()
+    for f in fams:  # each family registers at least one planner, in its own folder
+        sources = [p.read_text() for p in (PKG / "methods" / f).rglob("*.py")]
+        assert any("@planner(" in src for src in sources), f
+
+
+def test_a_family_imports_another_only_where_it_declares_it():
+    assert undeclared_cross_family(GRAPH) == []
+
+
+def test_declared_uses_name_families_and_are_used():
+    fams = families()
+    for f in fams:
+        for g in declared_uses(PKG, f):
+            assert g in fams, f"{f} declares USES {g!r}: not a family"
+            used = any(family_of(a) == f and any(family_of(b) == g for b in deps)
+                       for a, deps in GRAPH.items())
+            assert used, f"{f} declares USES {g!r} but imports nothing from it"
+    for (f, g), why in PENDING.items():  # a pending exception that no longer applies goes
+        assert any(family_of(a) == f and any(family_of(b) == g for b in deps)
+                   for a, deps in GRAPH.items()), f"PENDING {(f, g)} ({why}) is gone: delete it"
+
+
+def test_the_family_checker_sees_an_undeclared_import():
+    graph = {"optitraj.methods.mixing.planner": {"optitraj.methods.min_time.cases"},
+             "optitraj.methods.bezier.planner": {"optitraj.methods.scara.sync"}}
+    assert undeclared_cross_family(graph) == ["optitraj.methods.bezier.planner -> "
+                                              "optitraj.methods.scara.sync"]

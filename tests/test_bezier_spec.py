@@ -10,8 +10,8 @@ import pytest
 from optitraj import solve
 from optitraj.curves import quaternion as qt
 from optitraj.errors import SpecError
+from optitraj.methods.bezier.cases import BezierReplanCase
 from optitraj.methods.bezier.fast import replan, replan_batch
-from optitraj.methods.bezier.planner import BezierReplanCase
 from optitraj.spec.loader import load_spec, parse_spec
 
 SPEC = Path(__file__).resolve().parents[1] / "problems" / "lightweight_arm_bezier.yaml"

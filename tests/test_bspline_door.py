@@ -10,7 +10,7 @@ from optitraj.status import Status
 
 
 def _case(**kw):
-    from optitraj.methods.bspline.planner import DoorCase
+    from optitraj.methods.bspline.cases import DoorCase
 
     return DoorCase(name="t", **kw)
 
@@ -31,8 +31,9 @@ def test_min_jerk_lowers_kappa_jerk_and_ipopt_converges():
     assert all(run["status"] == "Solve_Succeeded" for run in opt.metrics["ipopt"])
     assert opt.metrics["kappa_jerk"] < base.metrics["kappa_jerk"]
     # agreement with a dense scan of T1 of the same index (independent of IPOPT)
+    from optitraj.methods.bspline.cases import TABLE4
     from optitraj.methods.bspline.door import JointJet, door_key_poses
-    from optitraj.methods.bspline.planner import TABLE4, kappa_jerk_gauss
+    from optitraj.methods.bspline.planner import kappa_jerk_gauss
     from optitraj.robots.rss_parallel import RSSParallel
 
     jet = JointJet(RSSParallel())
@@ -62,8 +63,8 @@ def test_spec_errors_name_fields():
 
 def _scan(degree, T1s, rotations=None):
     """Numeric indices over a T1 grid (independent of IPOPT)."""
+    from optitraj.methods.bspline.cases import TABLE4
     from optitraj.methods.bspline.door import deformation_indices, door_key_poses
-    from optitraj.methods.bspline.planner import TABLE4
 
     P = door_key_poses(0.7, 0.025, 0.01, -1.0, np.array(rotations or TABLE4))
     out = []

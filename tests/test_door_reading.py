@@ -94,8 +94,8 @@ def test_tiny_blend_sweep_runs_and_chooses_by_T1(tmp_path, spec_cases):
 
 def test_geometry_scan_agrees_with_the_planner_and_the_angle_claim():
     scan = _script("door_geometry_scan")
+    from optitraj.methods.bspline.cases import TABLE4
     from optitraj.methods.bspline.door import door_key_poses
-    from optitraj.methods.bspline.planner import TABLE4
 
     P = door_key_poses(0.7, 0.025, 0.01, -1.0, np.array(TABLE4))
     lo, hi = scan.angle_range_deg(P, 0.028, 5)

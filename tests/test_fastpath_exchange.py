@@ -116,7 +116,7 @@ def test_sampled_bound_never_skips_a_feasible_time(seed, n, zeros, pos, jerk, no
     assert Ts >= base
     hi = base * 1e4 if never else Ts
     grid = np.geomspace(base, hi, 600)[:-1] if hi > base else np.array([base])
-    m = exact(np.repeat(s0, grid.size, 0), np.repeat(s1, grid.size, 0), fp._rep(lim, grid.size),
+    m = exact(np.repeat(s0, grid.size, 0), np.repeat(s1, grid.size, 0), fp.repeat_limits(lim, grid.size),
               np.repeat(sgn, grid.size, 0), grid)
     assert np.all(m < 1e-9), (base, Ts, never, grid[np.argmax(m)], m.max())
 
@@ -134,18 +134,18 @@ def test_minimum_is_global_by_dense_brute_force_and_never_above_the_numpy_search
     assert both.sum() >= 40, both.sum()
     assert np.all(J.T[both] <= N.T[both] * (1 + 1e-9))  # the exchange never does worse
     ok = np.nonzero(J.found)[0]
-    assert np.all(exact(s0[ok], s1[ok], fp._sub(lim, ok), sgn[ok], J.T[ok]) >= 0)
+    assert np.all(exact(s0[ok], s1[ok], fp.take_limits(lim, ok), sgn[ok], J.T[ok]) >= 0)
     # nothing feasible below the answer: 800 exact checks per problem on [L, T (1 - 1e-9)]
     G = 800
     for i in ok:
         grid = np.geomspace(max(J.lower[i], 1e-9), J.T[i] * (1 - 1e-9), G)
-        m = exact(np.repeat(s0[i:i + 1], G, 0), np.repeat(s1[i:i + 1], G, 0), fp._rep(fp._sub(lim, slice(i, i + 1)), G),
+        m = exact(np.repeat(s0[i:i + 1], G, 0), np.repeat(s1[i:i + 1], G, 0), fp.repeat_limits(fp.take_limits(lim, slice(i, i + 1)), G),
                   np.repeat(sgn[i:i + 1], G, 0), grid)
         assert np.all(m < 0), (i, J.T[i], grid[np.argmax(m)], m.max())
     # and where it finds nothing, the brute force finds nothing either
     for i in np.nonzero(~J.found)[0][:20]:
         grid = np.geomspace(max(J.lower[i], 1e-9), max(J.lower[i], 1e-9) * 1e4, G)
-        m = exact(np.repeat(s0[i:i + 1], G, 0), np.repeat(s1[i:i + 1], G, 0), fp._rep(fp._sub(lim, slice(i, i + 1)), G),
+        m = exact(np.repeat(s0[i:i + 1], G, 0), np.repeat(s1[i:i + 1], G, 0), fp.repeat_limits(fp.take_limits(lim, slice(i, i + 1)), G),
                   np.repeat(sgn[i:i + 1], G, 0), grid)
         assert np.all(m < 0), (i, grid[np.argmax(m)], m.max())
 

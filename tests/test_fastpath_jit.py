@@ -67,11 +67,11 @@ def test_jit_batch_agrees_with_numpy_batch_and_is_certified(degree, jerk, pos, n
     # every JIT answer passes the exact batched check; where the two searches disagree on
     # feasibility (a window narrower than one scan step), the other one's time is certified
     ok = J.found
-    assert np.all(exact_margin(s0[ok], s1[ok], fp._sub(lim, ok), sgn[ok], J.T[ok], degree) >= 0)
+    assert np.all(exact_margin(s0[ok], s1[ok], fp.take_limits(lim, ok), sgn[ok], J.T[ok], degree) >= 0)
     only_n = N.found & ~J.found
     assert only_n.sum() <= 2
     # minimality: 1 - 1e-9 below the answer is infeasible
-    m_lo = exact_margin(s0[ok], s1[ok], fp._sub(lim, ok), sgn[ok], J.T[ok] * (1 - 1e-9), degree)
+    m_lo = exact_margin(s0[ok], s1[ok], fp.take_limits(lim, ok), sgn[ok], J.T[ok] * (1 - 1e-9), degree)
     assert np.all((m_lo < 0) | (J.T[ok] <= J.lower[ok] * (1 + 1e-9)))
 
 

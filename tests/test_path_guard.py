@@ -59,7 +59,7 @@ def test_an_abandoned_thread_runs_at_the_weakest_priority():
 
 def test_a_fatrop_solve_past_its_deadline_falls_back_to_ipopt(monkeypatch):
     import optitraj
-    from optitraj.methods.path_timing import jerk, jerk_fatrop
+    from optitraj.methods.path_timing import jerk_fatrop, jerk_nlp
     from optitraj.spec.loader import parse_spec
 
     # a 3-joint spline path that fatrop solves when it has the time (tests/test_path_jerk_solvers.py)
@@ -67,15 +67,15 @@ def test_a_fatrop_solve_past_its_deadline_falls_back_to_ipopt(monkeypatch):
            "positions": [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]],
            "limits": {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}}
     case = parse_spec({"name": "t", "cases": [raw]}).cases[0]
-    monkeypatch.setattr(jerk, "_SOLVERS", {})
+    monkeypatch.setattr(jerk_nlp, "_SOLVERS", {})
     monkeypatch.setattr(jerk_fatrop, "DEADLINE", (1e-4, 0.0))  # no real solve answers so fast
     r = optitraj.solve(case)
     assert any("no answer within" in f for f in r.solver_stats["nlp_fallback"]), r.solver_stats
     assert r.solver_stats["nlp_solver"] == "ipopt" and r.certified
-    broken = [s for s in jerk._SOLVERS.values() if getattr(s, "broken", False)]
+    broken = [s for s in jerk_nlp._SOLVERS.values() if getattr(s, "broken", False)]
     assert broken  # the abandoned solver is marked and ...
     monkeypatch.setattr(jerk_fatrop, "DEADLINE", (60.0, 0.0))
     r2 = optitraj.solve(case)
     assert "nlp_fallback" not in r2.solver_stats and r2.solver_stats["nlp_solver"] == "fatrop"
     assert r2.certified  # ... a new one is built: fatrop answers when it has the time
-    assert all(s not in jerk._SOLVERS.values() for s in broken)
+    assert all(s not in jerk_nlp._SOLVERS.values() for s in broken)

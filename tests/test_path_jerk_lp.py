@@ -8,12 +8,14 @@ the same step): both must certify and agree on the duration.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 from test_path_jerk_solvers import LIM, case, scipy_jerk_peak  # the 3-joint path, shared
 
 import optitraj
-from optitraj.methods.path_timing import jerk, jerk_lp
+from optitraj.methods.path_timing import jerk, jerk_lp, jerk_nlp, planner
 from optitraj.methods.path_timing.jerk_rows import _piece_function
 
 
@@ -57,7 +59,7 @@ def test_row_jacobian_matches_finite_differences(D):
 @pytest.fixture()
 def fresh(monkeypatch):
     """Solver caches of this test only (the steps and the NLP re-solve are compared)."""
-    monkeypatch.setattr(jerk, "_SOLVERS", {})
+    monkeypatch.setattr(jerk_nlp, "_SOLVERS", {})
     monkeypatch.setattr(jerk_lp, "_JAC", {})
     return monkeypatch
 
@@ -69,7 +71,8 @@ def test_rest_to_rest_law_is_refined_by_lp_steps_and_agrees_with_the_nlp_resolve
     assert r.solver == "fatrop + LP steps (HiGHS) (after toppra-reachability warm start)"
     assert r.certified and r.status.value == "optimal"
     assert scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
-    fresh.setattr(jerk, "RESOLVE", "nlp")
+    # the same case with solve_jerk's option resolve="nlp" (the NLP re-solve)
+    fresh.setattr(planner, "solve_jerk", functools.partial(jerk.solve_jerk, resolve="nlp"))
     n = optitraj.solve(case())
     assert n.solver_stats["jerk_round_solvers"] == ["nlp", "nlp"] and n.certified
     assert "LP" not in n.solver

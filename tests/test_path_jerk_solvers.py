@@ -13,7 +13,7 @@ import pytest
 from scipy.interpolate import PPoly
 
 import optitraj
-from optitraj.methods.path_timing import jerk as jerk_mod
+from optitraj.methods.path_timing import jerk_nlp as jerk_mod
 from optitraj.methods.path_timing.exact import compose
 from optitraj.methods.path_timing.jerk_fatrop import StageSolver
 from optitraj.methods.path_timing.jerk_rows import TAU, TAU_SPEED, TAU_STATE, _piece_function

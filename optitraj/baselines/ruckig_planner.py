@@ -45,9 +45,41 @@ def merge_groups(trajs: list[Trajectory], groups, n: int, names) -> Trajectory:
     return Trajectory(cuts, coeffs, names)
 
 
+def assemble_groups(trajs: list[Trajectory], groups, case, s0: np.ndarray, s1: np.ndarray):
+    """One trajectory from the per-group ones and its boundary conditions.
+
+    Parameters
+    ----------
+    trajs : list of Trajectory
+        One per group (``groups[i]``: the joint indices of ``trajs[i]``).
+    case : MinTimeCase
+        Gives ``n_joints`` and ``joint_names``.
+    s0, s1 : ndarray, shape (n, k)
+        Start and end states (position, velocity, acceleration columns).
+
+    Returns
+    -------
+    traj : Trajectory
+        :func:`merge_groups` of the groups (the one trajectory when there is one group).
+    conditions : list of (t, order, values)
+        The start state at 0 for every joint; each group's end state at its own end time
+        (``nan`` for the joints of other groups).
+    """
+    n = case.n_joints
+    traj = trajs[0] if len(trajs) == 1 else merge_groups(trajs, groups, n, case.joint_names)
+    conds = [(0.0, k, s0[:, k]) for k in range(min(3, s0.shape[1]))]
+    for tr_g, idx in zip(trajs, groups):
+        for k in range(min(3, s1.shape[1])):
+            v = np.full(n, np.nan)
+            v[idx] = s1[idx, k]
+            conds.append((tr_g.tf, k, v))
+    return traj, conds
+
+
 @planner("ruckig")
 class RuckigPlanner(Planner):
     kinds = ("min_time_p2p",)
+    reference_planner = "min_time_fast"  # the optimized polynomial (needs_reference)
     description = "Ruckig (community) time-optimal jerk-limited profile, exact piecewise cubic."
 
     def accepts(self, case) -> str | None:
@@ -106,13 +138,7 @@ class RuckigPlanner(Planner):
                                   message=f"Ruckig calculate() returned {res}",
                                   solver_stats={"compute_s": t_calc})
             trajs.append(ruckig_to_trajectory(tr, tuple(case.joint_names[i] for i in idx)))
-        traj = trajs[0] if len(trajs) == 1 else merge_groups(trajs, groups, case.n_joints, case.joint_names)
-        conds = [(0.0, k, s0[:, k]) for k in range(min(3, s0.shape[1]))]
-        for tr_g, idx in zip(trajs, groups):
-            for k in range(min(3, s1.shape[1])):
-                v = np.full(case.n_joints, np.nan)
-                v[idx] = s1[idx, k]
-                conds.append((tr_g.tf, k, v))
+        traj, conds = assemble_groups(trajs, groups, case, s0, s1)
         return PlanOutput(Status.OPTIMAL, traj, lim, objective=traj.duration, solver="ruckig",
                           conditions=conds, message="position limits and no-overshoot are not enforced by "
                           "community Ruckig (measured)",

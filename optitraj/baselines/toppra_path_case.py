@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from ..certification import toppra_to_trajectory
 from ..planners import Planner, PlanOutput, planner
 from ..status import Status
@@ -45,25 +43,23 @@ class ToppraPathMinTime(Planner):
 
     def plan(self, case, reference=None) -> PlanOutput:
         import toppra as ta
-        import toppra.algorithm as algo
-        import toppra.constraint as constraint
 
-        ta.setup_logging("WARNING")
+        from ..adapters import toppra as adapter
+
+        adapter.quiet()
         lim = case.numeric_limits()
         if case.positions is not None:
             path = ta.SplineInterpolator(case.ss(), case.q())
         else:
             path = case.path()  # the exact pieces (toppra has no Bezier or B-spline class)
-        v, a = lim.velocity, lim.acceleration
-        cons = [constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
-                constraint.JointAccelerationConstraint(np.stack([-a, a], 1))]
         tl = case.torque_limits()
-        if tl is not None:
-            model = case.dynamics()
-            cons.append(constraint.JointTorqueConstraint(
-                lambda q, qd, qdd: model.rne(q, qd, qdd), np.stack([-tl, tl], 1), np.zeros(tl.size)))
+        model = None if tl is None else case.dynamics()
+        cons = adapter.constraints(lim.velocity, lim.acceleration, torque=tl,
+                                   inverse_dynamics=None if model is None else
+                                   (lambda q, qd, qdd: model.rne(q, qd, qdd)))
         t0 = time.perf_counter()
-        inst = algo.TOPPRA(cons, path, parametrizer="ParametrizeConstAccel")
+        # toppra's own grid (gridpoints=None): what a user gets without choosing one
+        inst = adapter.instance(cons, path, parametrizer="ParametrizeConstAccel")
         out = inst.compute_trajectory(case.start_path_velocity, case.end_path_velocity)
         compute_s = time.perf_counter() - t0
         if out is None:

@@ -28,7 +28,7 @@ import numpy as np
 from ..planners import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import SampledTrajectory, Trajectory
-from .ruckig_planner import merge_groups
+from .ruckig_planner import assemble_groups
 
 GRID = 400      # TOPP-RA grid points along s
 SAMPLES = 20001  # dense check of the const-accel composition
@@ -62,6 +62,7 @@ def _poly_path(c: np.ndarray):
 @planner("toppra")
 class ToppraPlanner(Planner):
     kinds = ("min_time_p2p",)
+    reference_planner = "min_time_fast"  # the optimized polynomial (needs_reference)
     description = "TOPP-RA time-optimal re-parameterization of the optimized polynomial's path."
 
     def _hard_reason(self, case) -> str | None:
@@ -96,9 +97,9 @@ class ToppraPlanner(Planner):
         return True
 
     def plan(self, case, reference: Trajectory | None = None) -> PlanOutput:
-        import toppra.algorithm as algo
-        import toppra.constraint as constraint
         from toppra.parametrizer import ParametrizeConstAccel
+
+        from ..adapters import toppra as adapter
 
         s0, s1 = case.states()
         lim = case.numeric_limits().for_joints(case.n_joints)
@@ -110,20 +111,14 @@ class ToppraPlanner(Planner):
         for idx in groups:
             # the group's own motion time: where its end state is reached in the reference
             Tg = _group_time(ref, idx)
-            c = _to_normalized(ref, idx, Tg)
-            path = _poly_path(c)
-            cons = []
-            if lim.velocity is not None:
-                v = lim.velocity[idx]
-                cons.append(constraint.JointVelocityConstraint(np.stack([-v, v], 1)))
-            if lim.acceleration is not None:
-                a = lim.acceleration[idx]
-                cons.append(constraint.JointAccelerationConstraint(np.stack([-a, a], 1)))
-            grid = np.linspace(0.0, 1.0, GRID + 1)
+            path = _poly_path(_to_normalized(ref, idx, Tg))
+            cons = adapter.constraints(None if lim.velocity is None else lim.velocity[idx],
+                                       None if lim.acceleration is None else lim.acceleration[idx])
+            grid = adapter.uniform_grid(GRID)
             # compute_s: TOPP-RA's own work only (instance + compute_trajectory); our exact
             # conversion, the const-accel sampling and its check below are not on its clock
             t = time.perf_counter()
-            inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeSpline")
+            inst = adapter.instance(cons, path, grid, parametrizer="ParametrizeSpline")
             jnt = inst.compute_trajectory(1.0 / Tg, 1.0 / Tg)
             t_comp += time.perf_counter() - t
             if jnt is None:
@@ -136,31 +131,31 @@ class ToppraPlanner(Planner):
             ca = ParametrizeConstAccel(path, inst.problem_data.gridpoints, sd)
             ts = np.linspace(0.0, float(ca.duration), SAMPLES)
             sampled.append(SampledTrajectory(ts, ca(ts, 0), ca(ts, 1), ca(ts, 2), None, names))
-        traj = trajs[0] if len(trajs) == 1 else merge_groups(trajs, groups, case.n_joints, case.joint_names)
-        conds = [(0.0, k, s0[:, k]) for k in range(min(3, s0.shape[1]))]
-        for tr_g, idx in zip(trajs, groups):
-            for k in range(min(3, s1.shape[1])):
-                v = np.full(case.n_joints, np.nan)
-                v[idx] = s1[idx, k]
-                conds.append((tr_g.tf, k, v))
-        metrics = {"toppra_grid_points": GRID + 1}
-        from ..verify import Limits, verify
-
-        checks = []
-        for smp, idx in zip(sampled, groups):
-            sub = lim.for_joints(case.n_joints)
-            sl = Limits(None if sub.position is None else sub.position[idx],
-                        *(None if getattr(sub, k) is None else getattr(sub, k)[idx] for k in ("velocity", "acceleration", "jerk")))
-            vs = verify(smp, sl)
-            checks.append({"resolution_s": vs.resolution, "worst_ratio": vs.worst_ratio,
-                           "certified": bool(vs.certified), "duration_s": smp.duration,
-                           "violations": [x.describe() for x in vs.violations],
-                           "note": "exact path composed with TOPP-RA's piecewise-constant sdd, sampled"})
-        metrics["const_accel_sampled_check"] = checks
+        traj, conds = assemble_groups(trajs, groups, case, s0, s1)
+        metrics = {"toppra_grid_points": GRID + 1,
+                   "const_accel_sampled_check": _sampled_checks(sampled, groups, lim, case.n_joints)}
         return PlanOutput(Status.OPTIMAL, traj, lim, objective=traj.duration, solver="toppra",
                           conditions=conds, metrics=metrics, solver_stats={"compute_s": t_comp},
                           message="limits enforced at TOPP-RA grid points only; boundary speed sd = 1/tm "
                           "matches v0, vf exactly; boundary accelerations are not imposed")
+
+
+def _sampled_checks(sampled: list[SampledTrajectory], groups, lim, n: int) -> list[dict]:
+    """The sampled check of each group's const-accel composition against its joints' limits."""
+    from ..verify import Limits, verify
+
+    checks = []
+    sub = lim.for_joints(n)
+    for smp, idx in zip(sampled, groups):
+        sl = Limits(None if sub.position is None else sub.position[idx],
+                    *(None if getattr(sub, k) is None else getattr(sub, k)[idx]
+                      for k in ("velocity", "acceleration", "jerk")))
+        vs = verify(smp, sl)
+        checks.append({"resolution_s": vs.resolution, "worst_ratio": vs.worst_ratio,
+                       "certified": bool(vs.certified), "duration_s": smp.duration,
+                       "violations": [x.describe() for x in vs.violations],
+                       "note": "exact path composed with TOPP-RA's piecewise-constant sdd, sampled"})
+    return checks
 
 
 def _group_time(ref: Trajectory, idx) -> float:

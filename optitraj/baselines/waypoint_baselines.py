@@ -25,11 +25,12 @@ import time
 
 import numpy as np
 
-from ..backends import quiet_toppra
 from ..certification import ruckig_to_trajectory, toppra_to_trajectory
 from ..planners import Planner, PlanOutput, planner
 from ..status import Status
 from ..trajectory import concatenate
+
+GRID_PER_SEGMENT = 101  # TOPP-RA grid points per waypoint segment (ends shared)
 
 
 def _rest_only(case) -> str | None:
@@ -138,24 +139,20 @@ class ToppraPath(Planner):
         return super().accepts(case) is None
 
     def plan(self, case) -> PlanOutput:
-        import toppra.algorithm as algo
-        import toppra.constraint as constraint
+        from ..adapters import toppra as adapter
 
-        quiet_toppra()
+        adapter.quiet()
         lim = case.numeric_limits()
         try:
             path, ss, (sd0, sd1) = spline_path(case)
         except ValueError as exc:
             return PlanOutput(Status.INVALID, None, limits=lim, message=str(exc))
-        vlim = np.stack([-lim.velocity, lim.velocity], axis=1)
-        alim = np.stack([-lim.acceleration, lim.acceleration], axis=1)
         # Why: ~100 grid points per segment keeps the between-grid violations small (they are
         # measured, not assumed away) at a modest cost.
-        grid = np.unique(np.concatenate([np.linspace(a, b, 101) for a, b in zip(ss[:-1], ss[1:])]))
+        grid = adapter.segment_grid(ss, GRID_PER_SEGMENT)
         t0 = time.perf_counter()
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(vlim),
-                            constraint.JointAccelerationConstraint(alim)], path,
-                           gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        inst = adapter.instance(adapter.constraints(lim.velocity, lim.acceleration), path,
+                                grid, parametrizer="ParametrizeConstAccel")
         out = inst.compute_trajectory(sd0, sd1)
         stats = {"compute_s": time.perf_counter() - t0}
         if out is None:

@@ -12,7 +12,7 @@ from pathlib import Path
 import jinja2
 from markdown_it import MarkdownIt
 
-from ..report.bench import median_finite
+from ..report.bench_figures import median_finite
 
 FIELDS = ("family", "problem", "size", "method", "status", "duration_s", "duration_ratio",
           "certified", "certificate", "worst_ratio", "position_ratio", "velocity_ratio",

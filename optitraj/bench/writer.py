@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from ..report.bench import bench_plots
+from ..report.bench_figures import bench_plots
 from ..report.outdir import Staging
 from .report import report_html, report_markdown, write_csv, write_parquet
 from .run import suite_problems

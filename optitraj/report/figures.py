@@ -4,17 +4,21 @@ A planner returns ``PlanOutput.artifacts["figures"] = {file name: Figure(kind, d
 :func:`draw` looks the kind up here. Each drawer module registers its kinds with
 :func:`drawer` and imports matplotlib only inside the drawing functions (``import optitraj``
 stays free of matplotlib).
+
+Registration by discovery: on the first :func:`draw`, every module of ``optitraj.report`` is
+imported once (as :func:`optitraj.planners.load_planners` does for the methods), so a new
+family's drawers are a new module here and no list is edited.
 """
 
 from __future__ import annotations
 
 import importlib
+import pkgutil
 from collections.abc import Callable
 from pathlib import Path
 
 DRAWERS: dict[str, Callable[..., None]] = {}
-#: report modules holding drawers (imported on first use)
-DRAWER_MODULES = ("bezier", "bspline", "compliance", "control", "min_time", "mixing")
+_LOADED: list[bool] = []
 
 
 def drawer(kind: str):
@@ -27,11 +31,21 @@ def drawer(kind: str):
     return deco
 
 
+def load_drawers() -> dict[str, Callable[..., None]]:
+    """Import every module of the report package once (registering its drawers); return
+    :data:`DRAWERS`."""
+    if not _LOADED:
+        pkg = importlib.import_module(__package__)
+        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+            if not info.name.startswith("_"):
+                importlib.import_module(f"{__package__}.{info.name}")
+        _LOADED.append(True)
+    return DRAWERS
+
+
 def draw(figure, path: str | Path) -> None:
     """Draw ``figure`` (an :class:`optitraj.planners.Figure`) into ``path``."""
-    if not DRAWERS:
-        for m in DRAWER_MODULES:
-            importlib.import_module(f"{__package__}.{m}")
+    load_drawers()
     try:
         fn = DRAWERS[figure.kind]
     except KeyError:

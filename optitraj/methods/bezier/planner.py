@@ -22,10 +22,7 @@ in the metrics with its resolution.
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, model_validator
 
 from ...curves import quaternion as qt
 from ...curves.bezier import (
@@ -39,116 +36,12 @@ from ...curves.bezier import (
     position_bezier,
 )
 from ...planners import Figure, Planner, PlanOutput, planner
-from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
-from ...spec.loader import register_case
 from ...status import Status
-from ...trajectory import Trajectory
+from ...trajectory import concatenate
 from ...verify import Limits, exact_peaks
 from . import timing
+from .cases import AngularSpec, BezierReplanCase, BezierWaypoint, CartesianLimits  # noqa: F401
 from .timing import AXES, SegmentInfeasible, SegmentPlan
-
-Vec3 = tuple[float, float, float]
-
-
-class BezierWaypoint(StrictModel):
-    """A pose with its linear and angular velocity (paper Tables 2 and 3)."""
-
-    name: str = ""
-    xyz: Vec3 = Field(description="Position in m.")
-    rpy: Vec3 | None = Field(None, description="Roll, pitch, yaw in rad, R = Rz(y) Ry(p) Rx(r).")
-    quaternion: tuple[float, float, float, float] | None = Field(
-        None, description="Orientation [w, x, y, z] instead of rpy (normalized if not unit).")
-    velocity: Vec3 = Field((0.0, 0.0, 0.0), description="Linear velocity in m/s.")
-    omega: Vec3 = Field((0.0, 0.0, 0.0), description="Angular velocity (world frame) in rad/s.")
-
-    @model_validator(mode="after")
-    def _one_orientation(self):
-        if (self.rpy is None) == (self.quaternion is None):
-            raise_problems([(("rpy",), "give exactly one of rpy or quaternion")])
-        if self.quaternion is not None and np.linalg.norm(self.quaternion) < 1e-9:
-            raise_problems([(("quaternion",), "must be non-zero")])
-        return self
-
-    def quat(self) -> np.ndarray:
-        return (qt.from_rpy(self.rpy) if self.rpy is not None
-                else np.asarray(self.quaternion, float))
-
-
-class AngularSpec(StrictModel):
-    max_speed: PositiveFloat = Field(1.0, description="Angular speed limit in rad/s.")
-    max_deceleration: PositiveFloat = Field(2.0, description="For the deceleration angles of eq. (8), rad/s^2.")
-    max_acceleration: PositiveFloat = Field(2.0, description="Tangential angular acceleration limit of the orientation time law, rad/s^2.")
-    max_jerk: PositiveFloat = Field(10.0, description="For the deceleration angles of eq. (8), rad/s^3.")
-    alpha: PositiveFloat = Field(1.0, description="alpha of eq. (8).")
-
-
-class CartesianLimits(StrictModel):
-    velocity: PositiveFloat | Vec3 = Field(description="Per-axis |v| bound in m/s.")
-    acceleration: PositiveFloat | Vec3 = Field(description="Per-axis |a| bound in m/s^2.")
-    jerk: PositiveFloat | Vec3 | None = Field(None, description="Per-axis |j| bound in m/s^3 (time_law: jerk).")
-
-
-@register_case
-class BezierReplanCase(CaseBase):
-    """Cartesian replanning through poses with velocities (paper 004 §3, §5.1); the geometry minimizes bending (closed form or QP); the time law follows the limits, it is not time-optimal."""
-
-    kind: Literal["bezier_replan"] = "bezier_replan"
-    method: str | None = Field(None, description="Planner (default bezier_closed_form).")
-    waypoints: list[BezierWaypoint] = Field(min_length=2)
-    k_min: PositiveFloat = Field(0.1, description="Lower bound on k in s (eq. 5).")
-    handles: Literal["single", "two"] = Field("single", description="One k (paper) or kA, kB.")
-    k_max: PositiveFloat | None = Field(None, description="Optional upper bound on k (QP only).")
-    k_floor: Literal["fixed", "limits"] = Field(
-        "fixed", description="'fixed': k >= k_min (eq. 5, the paper); 'limits': also raise the "
-        "floor per segment to the smallest k whose end curvature the acceleration limit allows "
-        "at the boundary speeds (extension).")
-    inner_orientation: Literal["deceleration", "k"] = Field(
-        "deceleration", description="eq. (8) (deceleration angles) or eq. (6) (same k).")
-    angular: AngularSpec = AngularSpec()
-    limits: CartesianLimits
-    time_law: Literal["auto", "closed_form", "toppra", "jerk"] = Field(
-        "auto", description="'jerk': closed-form jerk-limited law (min_bending_bezier_jerk); "
-        "angular.max_acceleration/max_jerk then bound |dw/dt| and |d2w/dt2|.")
-
-    @model_validator(mode="after")
-    def _check(self):
-        problems = []
-        vmax = np.broadcast_to(np.asarray(self.limits.velocity, float), (3,))
-        for i, w in enumerate(self.waypoints):
-            if np.any(np.abs(w.velocity) > vmax * (1 + 1e-12)):
-                problems.append((("waypoints", i, "velocity"), f"exceeds the velocity limit {vmax.tolist()}"))
-            if np.linalg.norm(w.omega) > self.angular.max_speed * (1 + 1e-12):
-                problems.append((("waypoints", i, "omega"), "exceeds angular.max_speed"))
-        for i in range(1, len(self.waypoints)):
-            a, b = self.waypoints[i - 1], self.waypoints[i]
-            same_q = qt.angle_between(qt.normalize(a.quat()), qt.normalize(b.quat())) < 1e-12
-            still = not any(np.any(np.asarray(x)) for x in (a.velocity, b.velocity, a.omega, b.omega))
-            if np.allclose(a.xyz, b.xyz, atol=1e-12) and same_q and still:
-                problems.append((("waypoints", i), f"zero-length segment: same pose as waypoints[{i - 1}] "
-                                 "with zero velocities (nothing to plan; remove one)"))
-        if self.k_max is not None and self.k_max < self.k_min:
-            problems.append((("k_max",), "must be >= k_min"))
-        if self.time_law == "jerk":
-            if self.limits.jerk is None:
-                problems.append((("limits", "jerk"), "required with time_law: jerk"))
-            for key, bad, why in (("k_floor", self.k_floor != "fixed", "the jerk law raises k itself"),
-                                  ("inner_orientation", self.inner_orientation != "deceleration",
-                                   "the jerk law uses eq. (8)"),
-                                  ("handles", self.handles != "single", "the jerk law uses one k")):
-                if bad:
-                    problems.append(((key,), f"not available with time_law: jerk ({why})"))
-        raise_problems(problems)
-        return self
-
-    def vmax(self) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.limits.velocity, float), (3,)).copy()
-
-    def amax(self) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.limits.acceleration, float), (3,)).copy()
-
-    def jmax(self) -> np.ndarray | None:
-        j = self.limits.jerk
-        return None if j is None else np.broadcast_to(np.asarray(j, float), (3,)).copy()
 
 
 def _guarded(fn):
@@ -169,11 +62,12 @@ def k_floor_for(a: dict, b: dict, case: BezierReplanCase) -> tuple[float, str]:
         p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
         kf = boundary_feasible_k(p0, p1, v0, v1, case.amax(), case.k_min) or case.k_min
         # Why the scan: the interior may be too curved for the boundary speeds too; the first
-        # k (x1.25 steps) for which TOPP-RA finds a time law is the floor
+        # k (x1.25 steps) for which TOPP-RA finds a time law that passes its check is the floor
         for _ in range(16):
             k = optimal_k(p0, p1, v0, v1, kf).k
             curve = position_bezier(p0, p1, v0, v1, k)
-            if timing.toppra_law(curve, _rate(v0, k), _rate(v1, k), case.vmax(), case.amax()):
+            res = timing.toppra_law(curve, _rate(v0, k), _rate(v1, k), case.vmax(), case.amax())
+            if res is not None and res.passed:
                 break
             kf = k * 1.25
         if kf > case.k_min * (1 + 1e-12):
@@ -182,17 +76,12 @@ def k_floor_for(a: dict, b: dict, case: BezierReplanCase) -> tuple[float, str]:
     return case.k_min, ""
 
 
-def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name: str = "") -> SegmentPlan:
-    """Plan one segment from state ``a`` to state ``b`` (dicts with p, v, q, w)."""
-    if case.time_law == "jerk":
-        from .jerk_plan import plan_segment_jerk
-
-        return plan_segment_jerk(a, b, case, name)
+def _handles(a: dict, b: dict, case: BezierReplanCase, k_override, name: str):
+    """The handle parameters ``ks`` of one segment, the closed-form choice and the notes."""
     notes: list[str] = []
-    p0, p1, v0, v1 = a["p"], b["p"], a["v"], b["v"]
     k_lo, note = k_floor_for(a, b, case)
     notes += [f"{name}: {note}"] if note else []
-    kc = optimal_k(p0, p1, v0, v1, k_lo)
+    kc = optimal_k(a["p"], b["p"], a["v"], b["v"], k_lo)
     if k_override is None:
         ks = (kc.k,)
         if kc.note:
@@ -201,36 +90,41 @@ def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name
         ks = tuple(float(x) for x in k_override)
         if any(abs(k - k_lo) <= 1e-7 * max(1.0, k_lo) for k in ks):
             notes.append(f"{name}: QP handle parameter on its lower bound {k_lo:.4g}")
-    ka, kb = ks[0], ks[-1]
-    curve = position_bezier(p0, p1, v0, v1, ka, kb)
-    J = curve.bending_energy()
+    return ks, kc, notes
+
+
+def _position_law(curve, s0: float, s1: float, case: BezierReplanCase, name: str):
+    """The position time law ``(law, used, notes)``: the natural (closed-form) timing where
+    it is within the limits (or asked for), else TOPP-RA's."""
     vmax, amax = case.vmax(), case.amax()
-    s0, s1 = _rate(v0, ka), _rate(v1, kb)
-    # ---- position time law
-    law, used = None, case.time_law
     if case.time_law in ("auto", "closed_form"):
         Tn = timing.natural_duration(s0, s1)
         if Tn is None:
-            law, used = timing.rate_profile(0.0, 0.0, timing.rest_to_rest_duration(curve, vmax, amax)), "closed_form"
-        else:
-            cand = timing.rate_profile(s0, s1, Tn)
-            if timing.within_limits(compose(curve, cand), vmax, amax):
-                law, used = cand, "closed_form"
-            elif case.time_law == "closed_form":
-                law, used = cand, "closed_form"
-                notes.append("natural timing violates a Cartesian limit (use time_law: auto/toppra)")
-    if law is None:
-        law, used = timing.toppra_law(curve, s0, s1, vmax, amax), "toppra"
-        if law is None:
-            raise SegmentInfeasible(f"segment {name}: TOPP-RA found no time law within the Cartesian "
-                                    f"limits from path rate {s0:.4g} to {s1:.4g} 1/s (the end "
-                                    "curvature needs more acceleration; raise k_min or the "
-                                    "acceleration limit)")
-    # ---- orientation
+            T = timing.rest_to_rest_duration(curve, vmax, amax)
+            return timing.rate_profile(0.0, 0.0, T), "closed_form", []
+        cand = timing.rate_profile(s0, s1, Tn)
+        if timing.within_limits(compose(curve, cand), vmax, amax):
+            return cand, "closed_form", []
+        if case.time_law == "closed_form":
+            return cand, "closed_form", ["natural timing violates a Cartesian limit "
+                                         "(use time_law: auto/toppra)"]
+    res = timing.toppra_law(curve, s0, s1, vmax, amax)
+    if res is None:
+        raise SegmentInfeasible(f"segment {name}: TOPP-RA found no time law within the Cartesian "
+                                f"limits from path rate {s0:.4g} to {s1:.4g} 1/s (the end "
+                                "curvature needs more acceleration; raise k_min or the "
+                                "acceleration limit)")
+    notes = [] if res.passed else [
+        f"{name}: TOPP-RA's law exceeds a Cartesian limit even at margin {res.margin:g} "
+        "(the certificate shows by how much)"]
+    return res.law, "toppra", notes
+
+
+def _orientation(a: dict, b: dict, case: BezierReplanCase, ka: float, kb: float, name: str):
+    """The spherical Bezier, its time law, the deceleration angles and the notes."""
     o0 = qt.checked(a["q"])
     o1 = qt.checked(b["q"], reference=o0.q)
-    notes += o0.notes(f"{name} start") if a.get("first") else []
-    notes += o1.notes(f"{name} end")
+    notes = (o0.notes(f"{name} start") if a.get("first") else []) + o1.notes(f"{name} end")
     w0, w1 = np.asarray(a["w"], float), np.asarray(b["w"], float)
     ang = case.angular
     if case.inner_orientation == "k":
@@ -248,26 +142,43 @@ def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name
             f"segment {name}: no orientation time law within angular.max_speed/max_acceleration "
             f"from path rate {r0:.4g} to {r1:.4g} 1/s (inner orientations too close to the ends "
             "for the path's turn; raise angular.alpha)")
+    return sb, ori, (float(phi0), float(phi1)), notes
+
+
+def _synchronize(curve, law, ori, s0: float, s1: float, case: BezierReplanCase, name: str):
+    """Re-time the shorter of the two laws to the longer one (paper §5.1): ``(law, sync)``."""
     Tp, To = law.tf, ori.tf
-    sync = "none"
     if To > Tp * (1 + 1e-9):
-        law, how, ok = timing.retime_position(curve, law, s0, s1, To, vmax, amax)
-        sync = f"position re-timed to orientation ({how})"
+        law, how, ok = timing.retime_position(curve, law, s0, s1, To, case.vmax(), case.amax())
         if not ok:
             raise SegmentInfeasible(
                 f"segment {name}: no re-timing of the position path ({Tp:.4g} s) to the "
                 f"orientation's {To:.4g} s within the Cartesian limits was found (tried warps, "
                 "rate profiles, TOPP-RA with a lowered velocity limit); raise angular.max_speed "
                 "or the acceleration limit")
-    elif Tp > To:
-        sync = "orientation re-timed to position"
-    ori_law = timing.WarpedLaw(ori, law.tf)
-    pos = compose(curve, law, AXES)
-    return SegmentPlan(name, ks, kc.k_raw, kc.clamped if k_override is None else
-                       bool(np.any(np.isclose(ks, case.k_min))), J, curve, sb, law, ori_law, pos,
-                       used, tuple(notes),
-                       {"T_position": Tp, "T_orientation": To, "sync": sync,
-                        "phi": (float(phi0), float(phi1))})
+        return law, f"position re-timed to orientation ({how})"
+    return law, "orientation re-timed to position" if Tp > To else "none"
+
+
+def plan_segment(a: dict, b: dict, case: BezierReplanCase, k_override=None, name: str = "") -> SegmentPlan:
+    """Plan one segment from state ``a`` to state ``b`` (dicts with p, v, q, w)."""
+    if case.time_law == "jerk":
+        from .jerk_plan import plan_segment_jerk
+
+        return plan_segment_jerk(a, b, case, name)
+    ks, kc, notes = _handles(a, b, case, k_override, name)
+    ka, kb = ks[0], ks[-1]
+    curve = position_bezier(a["p"], b["p"], a["v"], b["v"], ka, kb)
+    s0, s1 = _rate(a["v"], ka), _rate(b["v"], kb)
+    law, used, more = _position_law(curve, s0, s1, case, name)
+    sb, ori, phi, ori_notes = _orientation(a, b, case, ka, kb, name)
+    Tp, To = law.tf, ori.tf
+    law, sync = _synchronize(curve, law, ori, s0, s1, case, name)
+    clamped = (kc.clamped if k_override is None else bool(np.any(np.isclose(ks, case.k_min))))
+    return SegmentPlan(name, ks, kc.k_raw, clamped, curve.bending_energy(), curve, sb, law,
+                       timing.WarpedLaw(ori, law.tf), compose(curve, law, AXES), used,
+                       tuple(notes + more + ori_notes),
+                       {"T_position": Tp, "T_orientation": To, "sync": sync, "phi": phi})
 
 
 def waypoint_states(case: BezierReplanCase) -> list[dict]:
@@ -277,18 +188,6 @@ def waypoint_states(case: BezierReplanCase) -> list[dict]:
                     "q": w.quat(), "w": np.asarray(w.omega, float), "first": i == 0,
                     "name": w.name or f"P{i}"})
     return out
-
-
-def concatenate(parts: list[Trajectory]) -> Trajectory:
-    K = max(p.coeffs.shape[2] for p in parts)
-    breaks, coeffs, t0 = [0.0], [], 0.0
-    for p in parts:
-        c = np.zeros((p.n_segments, p.n_joints, K))
-        c[:, :, : p.coeffs.shape[2]] = p.coeffs
-        coeffs.append(c)
-        breaks += list(t0 + p.breaks[1:] - p.breaks[0])
-        t0 = breaks[-1]
-    return Trajectory(np.array(breaks), np.concatenate(coeffs), parts[0].joint_names)
 
 
 def plan_all(case: BezierReplanCase, k_for=None) -> tuple[list[SegmentPlan], PlanOutput]:

@@ -132,30 +132,54 @@ def _const_accel_law(inst, grid: np.ndarray, s0: float, s1: float) -> Trajectory
                       np.stack([grid[:-1], sd[:-1], acc / 2], axis=1)[:, None, :], ("mu",))
 
 
+@dataclass(frozen=True)
+class ToppraLaw:
+    """A TOPP-RA time law and whether it passed its own check.
+
+    Attributes
+    ----------
+    law : Trajectory
+        ``mu(t)``, piecewise quadratic (one joint ``mu``).
+    passed : bool
+        The exact composed trajectory is within the limits. False: even the last margin
+        left an excess (the law is the last one tried; the certificate will show the excess).
+    margin : float
+        The limit scale of that law.
+    """
+
+    law: Trajectory
+    passed: bool
+    margin: float
+
+
+TOPPRA_MARGINS = (0.995, 0.98, 0.95, 0.9)  # limit scales tried in order (position law)
+ORIENTATION_MARGINS = (0.995, 0.98, 0.95)  # the same for the orientation law
+
+
 def toppra_law(curve: CubicBezier, s0: float, s1: float, vmax: np.ndarray, amax: np.ndarray,
-               n_grid: int = 200) -> Trajectory | None:
+               n_grid: int = 200) -> ToppraLaw | None:
     """Time-optimal ``mu(t)`` from TOPP-RA; None when TOPP-RA finds no parameterization.
 
-    The limits are applied with margins 0.995, 0.98, 0.95, 0.9 until the exact composed
-    trajectory satisfies them (TOPP-RA constrains the gridpoints only).
+    The limits are applied with the margins :data:`TOPPRA_MARGINS` until the exact composed
+    trajectory satisfies them (TOPP-RA constrains the gridpoints only); ``passed`` says
+    whether one did.
     """
     import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+
+    from ...adapters import toppra as adapter
 
     path = toppra.PolynomialPath(curve.power_coeffs.T.copy())
-    grid = np.linspace(0.0, 1.0, n_grid + 1)
-    for margin in (0.995, 0.98, 0.95, 0.9):
-        vl = np.stack([-vmax * margin, vmax * margin], axis=1)
-        al = np.stack([-amax * margin, amax * margin], axis=1)
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(vl),
-                            constraint.JointAccelerationConstraint(al)], path, gridpoints=grid)
-        law = _const_accel_law(inst, grid, s0, s1)
-        if law is None:
-            return None
-        if within_limits(compose(curve, law), vmax, amax):
-            return law
-    return law
+    grid = adapter.uniform_grid(n_grid)
+
+    def run(margin):
+        inst = adapter.instance(adapter.constraints(vmax, amax, scale=margin), path, grid)
+        return _const_accel_law(inst, grid, s0, s1)
+
+    def check(law):
+        return 0.0 if within_limits(compose(curve, law), vmax, amax) else np.inf
+
+    out = adapter.back_off(run, check, margins=TOPPRA_MARGINS)
+    return None if out.result is None else ToppraLaw(out.result, out.passed, out.scale)
 
 
 class WarpedLaw:
@@ -193,27 +217,26 @@ def orientation_toppra(sb: SphericalBezier, s0: float, s1: float, w_max: float, 
     accumulated along the path, ``d theta/d mu = |rate(mu)|``), or None if infeasible.
     """
     import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+
+    from ...adapters import toppra as adapter
 
     mus = np.linspace(0.0, 1.0, 2 * n_grid + 1)
     g = np.linalg.norm(sb.rate(mus), axis=1)
     theta = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(mus))])
     path = toppra.SplineInterpolator(mus, theta[:, None])
-    grid = np.linspace(0.0, 1.0, n_grid + 1)
-    law = None
-    for margin in (0.995, 0.98, 0.95):
-        inst = algo.TOPPRA([constraint.JointVelocityConstraint(np.array([[-w_max, w_max]]) * margin),
-                            constraint.JointAccelerationConstraint(np.array([[-dw_max, dw_max]]) * margin)],
-                           path, gridpoints=grid)
-        law = _const_accel_law(inst, grid, s0, s1)
-        if law is None:
-            return None
+    grid = adapter.uniform_grid(n_grid)
+
+    def run(margin):
+        cons = adapter.constraints(np.array([w_max]), np.array([dw_max]), scale=margin)
+        return _const_accel_law(adapter.instance(cons, path, grid), grid, s0, s1)
+
+    def check(law):  # sampled angular speed (the orientation is not polynomial)
         t = np.linspace(0.0, law.tf, 2001)
         mu = np.clip(law.sample(t)[:, 0], 0, 1)
-        if np.max(np.linalg.norm(sb.rate(mu), axis=1) * law.sample(t, 1)[:, 0]) <= w_max:
-            break
-    return law
+        ok = np.max(np.linalg.norm(sb.rate(mu), axis=1) * law.sample(t, 1)[:, 0]) <= w_max
+        return 0.0 if ok else np.inf
+
+    return adapter.back_off(run, check, margins=ORIENTATION_MARGINS).result
 
 
 WARP_SHAPES = (None, (None, None))  # sigma ramps: short (default), then half the duration each
@@ -289,7 +312,8 @@ def retime_position(curve: CubicBezier, law: Trajectory, s0: float, s1: float, T
     lo, hi, best = 0.0, 1.0, None
     for _ in range(12):
         lam = 0.5 * (lo + hi)
-        c = toppra_law(curve, s0, s1, np.maximum(lam * vmax, vb), amax)
+        res = toppra_law(curve, s0, s1, np.maximum(lam * vmax, vb), amax)
+        c = None if res is None else res.law  # (checked after the warp below)
         if c is None or c.tf > T:
             lo = lam
         else:

@@ -1,6 +1,6 @@
 """Numerics of paper 001's door-type pick-and-place with B-spline motion laws.
 
-Pieces used by :mod:`optitraj.methods.bspline.planner` (planner and case model):
+Pieces used by :mod:`optitraj.methods.bspline.planner` and :mod:`.cases` (planner, case model):
 
 - :func:`door_key_poses`: the five key poses ``p0, p1, p3, p5, p6`` (fig. 3, Tables 3-4).
 - :class:`~optitraj.robots.rss_parallel.JointJet` (re-exported): joint jets and torques.

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...backends import quiet_toppra
 from ...certification import as_trajectory
 from ...curves.bspline import interpolate
 from ...planners import Planner, PlanOutput, planner
 from ...status import Status
 from ...verify import Limits
 from .door import DEG, door_key_poses
+
+GRID = 1000  # TOPP-RA grid steps along the path parameter s in [0, 1]
+JOINTS = tuple(f"theta{i + 1}" for i in range(6))
 
 
 @planner("bspline_toppra")
@@ -31,12 +33,12 @@ class BSplineToppra(Planner):
 
     def plan(self, case) -> PlanOutput:
         import toppra as ta
-        import toppra.algorithm as algo
-        import toppra.constraint as constraint
 
+        from ...adapters import toppra as adapter
         from ...robots.rss_parallel import RSSParallel
+        from ...verify import verify
 
-        quiet_toppra()
+        adapter.quiet()
         robot = RSSParallel()
         P = door_key_poses(case.path.b_a, case.path.h_a, case.path.blend, case.path.z0,
                            np.asarray(case.path.rotations_deg))
@@ -49,26 +51,22 @@ class BSplineToppra(Planner):
         L = case.limits
         v, a = np.full(6, L.velocity), np.full(6, L.acceleration)
         limits = Limits(np.tile(np.deg2rad(L.position_deg), (6, 1)), v, a)
-        # Why the back-off loop: TOPP-RA enforces the limits at its grid points only and its
+        grid = adapter.uniform_grid(GRID)
+
+        def run(factor):
+            jt = adapter.instance(adapter.constraints(v, a, scale=factor), path, grid
+                                  ).compute_trajectory(0.0, 0.0)
+            return None if jt is None else (jt, as_trajectory(jt, JOINTS))
+
+        # Why the back-off: TOPP-RA enforces the limits at its grid points only and its
         # spline overshoots between them; we shrink the limits it sees by the exact worst
         # ratio until the exact certificate passes, and report the factor and the first excess.
-        factor, first_ratio = 1.0, None
-        for _ in range(6):
-            cons = [constraint.JointVelocityConstraint(np.column_stack([-v, v]) * factor),
-                    constraint.JointAccelerationConstraint(np.column_stack([-a, a]) * factor)]
-            inst = algo.TOPPRA(cons, path, gridpoints=np.linspace(0, 1, 1001))
-            jt = inst.compute_trajectory(0.0, 0.0)
-            if jt is None:
-                return PlanOutput(Status.INFEASIBLE, None, solver="toppra",
-                                  message="TOPP-RA found no parameterization")
-            traj = as_trajectory(jt, tuple(f"theta{i + 1}" for i in range(6)))
-            from ...verify import verify
-
-            ratio = verify(traj, limits).worst_ratio
-            first_ratio = ratio if first_ratio is None else first_ratio
-            if ratio <= 1.0:
-                break
-            factor *= 0.995 / ratio
+        out = adapter.back_off(run, lambda r: verify(r[1], limits).worst_ratio, tries=6)
+        if out.result is None:
+            return PlanOutput(Status.INFEASIBLE, None, solver="toppra",
+                              message="TOPP-RA found no parameterization")
+        jt, traj = out.result
+        factor, first_ratio = out.scale, out.first_ratio
         return PlanOutput(Status.FEASIBLE, traj, limits=limits, solver="toppra",
                           conditions=[(0.0, 0, q[0]), (traj.tf, 0, q[-1])],
                           metrics={"toppra_duration_s": float(jt.duration),

@@ -33,6 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .jerk_nlp import Round
+
 TR_H = 0.1  # trust region on every duration, relative
 TR_STATE = 0.2  # trust region on s', s'', s''', relative to their largest magnitude in the law
 ACTIVE = 0.7  # rows whose value is at least this fraction of their bound enter the LP
@@ -69,7 +71,7 @@ def _piece_jacobian(n: int, D: int, P: int):
 
 
 def _dyn_jacobian(xk: np.ndarray, P: int):
-    """Residuals and sparse Jacobian of the exact-integration node equations (jerk.py layout)."""
+    """Residuals and sparse Jacobian of the exact-integration node equations (:mod:`.jerk_nlp` layout)."""
     import scipy.sparse as sp
 
     h = xk[:P]
@@ -94,7 +96,7 @@ def _dyn_jacobian(xk: np.ndarray, P: int):
 
 def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndarray,
             hi: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, tr: float = 1.0):
-    """One LP step from ``xk`` (jerk.py layout) toward the rows ``lo <= g <= hi`` (P x rows,
+    """One LP step from ``xk`` (:mod:`.jerk_nlp` layout) toward the rows ``lo <= g <= hi`` (P x rows,
     piece-major, the backed-off limits); ``tr`` scales the trust region. Returns the new
     ``x`` (node equations to first order only: the caller repairs them exactly) or None."""
     import scipy.sparse as sp
@@ -161,14 +163,15 @@ def certified_duration(traj, ratios) -> float:
     return traj.duration * stretch_factor(ratios)
 
 
-def lp_round(ctx, xk: np.ndarray, traj, ratios, factors: list, info: dict):
-    """The re-solve as LP steps (module docstring): ``(x, trajectory, ratios)`` of the last kept
-    step, or None (no step made the certified duration shorter: the caller re-solves the NLP).
+def lp_round(prob, xk: np.ndarray, traj, ratios, factors: list) -> Round:
+    """The re-solve as LP steps (module docstring): the :class:`.jerk_nlp.Round` of the last
+    kept step, or one with ``x`` None (no step made the certified duration shorter: the
+    caller re-solves the NLP); either way with the LP solves' time and count.
 
-    ``ctx``: :class:`.jerk._Ctx`; ``xk``, ``traj``, ``ratios``: the current law, its motion
-    and exact peak ratios; ``factors``: the backed-off limits (per piece and joint) to aim at.
-    After a kept step the limits are backed off again by the new law's own excess and the next
-    step starts from it, at most ``STEPS`` kept steps.
+    ``prob``: :class:`.jerk_nlp.Problem`; ``xk``, ``traj``, ``ratios``: the current law, its
+    motion and exact peak ratios; ``factors``: the backed-off limits (per piece and joint) to
+    aim at. After a kept step the limits are backed off again by the new law's own excess and
+    the next step starts from it, at most ``STEPS`` kept steps.
     """
     import time
 
@@ -177,25 +180,24 @@ def lp_round(ctx, xk: np.ndarray, traj, ratios, factors: list, info: dict):
     from .topp import backoff
 
     t0 = time.perf_counter()
-    n, P, D = ctx.n, ctx.P, ctx.D
+    n, P, D = prob.n, prob.P, prob.D
     counts = row_counts(D, False, "collocation", LP_TAU)
     best = certified_duration(traj, ratios)
     tr, out, kept, tries = 1.0, None, 0, 0
     while kept < STEPS and tries < TRIES + STEPS - 1:
-        lo, hi = (x.ravel() for x in row_bounds([ctx.lims[q][None, :] * factors[q] for q in range(3)],
+        lo, hi = (x.ravel() for x in row_bounds([prob.lims[q][None, :] * factors[q] for q in range(3)],
                                                counts))
         tries += 1
-        x = lp_step(n, D, P, ctx.par, xk, lo, hi, ctx.lbx, ctx.ubx, tr)
-        info["lp_steps"] = info.get("lp_steps", 0) + 1
+        x = lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx, tr)
         if x is not None:
             try:
-                x, _dz = exact_law(x, P, ctx.lbx, ctx.ubx)
+                x, _dz = exact_law(x, P, prob.lbx, prob.ubx)
             except ValueError:
                 x = None
         if x is not None and np.all(x[:P] > 0):
-            tj, law = law_to_trajectory(x, P, ctx.path, ctx.seg, ctx.names)
+            tj, law = law_to_trajectory(x, P, prob.path, prob.seg, prob.names)
             pk = piece_peaks(tj, 3)
-            rt = [pk[q] / ctx.lims[q][None, :] for q in range(3)]
+            rt = [pk[q] / prob.lims[q][None, :] for q in range(3)]
             cd = certified_duration(tj, rt)
             if cd < best * (1 - MIN_GAIN):
                 best, out, kept, xk = cd, (x, tj, rt, law), kept + 1, x
@@ -209,11 +211,8 @@ def lp_round(ctx, xk: np.ndarray, traj, ratios, factors: list, info: dict):
         if out is not None:  # the step after a kept one did not help: stop there
             break
         tr /= 2
-    info.setdefault("solve_s", []).append(time.perf_counter() - t0)
+    cost = dict(solve_s=time.perf_counter() - t0, lp_steps=tries)
     if out is None:
-        return None
+        return Round(**cost)
     x, tj, rt, law = out
-    info["s_law"] = law
-    info["worst_ratio"] = float(max(r.max() for r in rt))
-    info.setdefault("round_ratios", []).append([float(r.max()) for r in rt])
-    return x, tj, rt
+    return Round(x, tj, rt, law, **cost)

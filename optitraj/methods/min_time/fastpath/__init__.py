@@ -47,7 +47,7 @@ from .margins import NAMES, OVERSHOOT_TOL, end_multiplicity, end_signs_ok, group
 from .poly import (
                       JointLimits,
                       MinTimeBatch,
-                      _pad,
+                      _pad,  # (also as fp._pad: min_time/base.py, cases.py use the old names)
                       _rep,
                       _sub,
                       char_scales,
@@ -64,8 +64,12 @@ from .scalar import min_time_one
 from .search import min_time_batch
 from .window import constraint_polys, feasible_window, scale_radii, window_candidates
 
+pad_states = _pad  #: states ``(..., k)`` zero-padded (or cut) to ``m + 1`` derivative orders
+take_limits = _sub  #: the :class:`JointLimits` of the problems ``idx``
+repeat_limits = _rep  #: every problem's :class:`JointLimits` repeated ``P`` times (axis 0)
+
 __all__ = ["NAMES", "OVERSHOOT_TOL", "JointLimits", "MinTimeBatch", "char_scales", "char_time",
            "coeffs_at", "constraint_polys", "deriv", "end_multiplicity", "end_signs_ok",
            "feasible_window", "group_margin", "horner", "jit", "lower_bound", "margins",
            "min_time_batch", "min_time_one", "proven", "reverse_tensor", "scale_radii", "state_tensor", "unit_extrema",
-           "window_candidates", "_pad", "_rep", "_sub"]
+           "window_candidates", "pad_states", "repeat_limits", "take_limits"]
