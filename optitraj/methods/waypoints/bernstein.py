@@ -91,8 +91,17 @@ class _Program:
 _CACHE: dict[tuple, _Program] = {}
 # Why mumps_pivot_order 0 (AMD) instead of MUMPS's automatic choice: the same iterates, 2.2x less
 # CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
+# Why no MUMPS scaling, a smaller workspace, no residual check (issue 29, docs/waypoints.md;
+# on the bench family the same iterates and durations on 34 of 36 problems, +0.1 / +0.3 % on
+# two): IPOPT spends 85-90 % of its time in the KKT solves (derivatives 3 %); MUMPS's
+# permuting scaling (a weighted matching per factorization) and its default 1000 % workspace
+# (page faults: 0.4 s of system time at W = 100) cost more than the factorization itself, and
+# the residual check plus one iterative refinement per solve a further 10 %: CPU per solve
+# 1.7-1.9x (W = 5-30) to 2.0-2.3x (W = 50, 100) less.
 IPOPT_OPTIONS = {"ipopt.nlp_scaling_method": "none", "ipopt.mu_strategy": "adaptive", "ipopt.tol": 1e-8,
-                 "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5, "ipopt.mumps_pivot_order": 0}
+                 "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5, "ipopt.mumps_pivot_order": 0,
+                 "ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0, "ipopt.mumps_mem_percent": 50,
+                 "ipopt.fast_step_computation": "yes", "ipopt.min_refinement_steps": 0}
 # ``accuracy: fast``: IPOPT only has to find near-optimal durations (the states then come from
 # the LP of :mod:`.polish`), so it stops at a loose tolerance, or when the objective changed by
 # less than 3e-4 (relative) over 2 iterations with the rest loosely met. Measured (W = 20, 50):
@@ -180,8 +189,8 @@ def _build(n: int, M: int, pieces: int, degree: int, S: int, weighted: bool, has
     opts = {**IPOPT_DEFAULTS, **IPOPT_OPTIONS, **(FAST_OPTIONS if fast else {}), "ipopt.max_iter": int(max_iter),
             **dict(extra)}
     solver = ca.nlpsol("waypoints_bernstein", "ipopt", nlp, opts)
-    return _Program(solver, np.concatenate(kinds), np.concatenate(joints), np.concatenate(signs), K + nq * n + nd * m * n,
-                    time.perf_counter() - t0)
+    return _Program(solver, np.concatenate(kinds), np.concatenate(joints), np.concatenate(signs),
+                    K + nq * n + nd * m * n, time.perf_counter() - t0)
 
 
 def chain_start(q: np.ndarray, lim: Limits, b0: np.ndarray, b1: np.ndarray, deg: int):
@@ -217,41 +226,28 @@ def warm_start(case, lim: Limits, q: np.ndarray, b0: np.ndarray, b1: np.ndarray,
     return T_seg, chain
 
 
-def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) -> dict:
-    """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
-
-    ``fast``: the loose program of :func:`_build`, then the knot states for its durations by
-    the LP of :func:`.polish.polish_states` (every Bernstein row, position rows included).
-
-    Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
-    build_s, cached)."""
-    M, n = q.shape[0] - 1, q.shape[1]
-    deg, pieces = case.degree, case.pieces_per_segment
-    m = (deg - 1) // 2
-    K = M * pieces
-    has_pos, has_jerk = lim.position is not None, lim.jerk is not None
-    key = (n, M, pieces, deg, S, case.objective == "time_jerk", has_pos, has_jerk, case.ipopt_max_iter,
-           tuple(sorted(case_ipopt_options(case).items())), fast)
-    cached = key in _CACHE
-    if not cached:
-        _CACHE[key] = _build(*key)
-    P = _CACHE[key]
-    back = 1.0 - BACKOFF
-    # numeric bounds per row, from the (kind, joint) tables
-    half = np.zeros((4, n))
-    centre = np.zeros((4, n))
-    if has_pos:
+def _row_bounds(P: _Program, lim: Limits, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Numeric row bounds (lbg, ubg) of program ``P`` and the half-widths (4, n) per order."""
+    half, centre = np.zeros((4, n)), np.zeros((4, n))
+    if lim.position is not None:
         centre[0] = lim.position.mean(axis=1)
         half[0] = np.diff(lim.position, axis=1)[:, 0] / 2
     half[1], half[2] = lim.velocity, lim.acceleration
-    if has_jerk:
+    if lim.jerk is not None:
         half[3] = lim.jerk
     c_row = centre[P.g_kind, P.g_joint]
-    h_row = half[P.g_kind, P.g_joint] * back
+    h_row = half[P.g_kind, P.g_joint] * (1.0 - BACKOFF)
     lbg, ubg = c_row - h_row, c_row + h_row
     lbg[P.g_sign > 0], ubg[P.g_sign > 0] = -np.inf, 0.0
     lbg[P.g_sign < 0], ubg[P.g_sign < 0] = 0.0, np.inf
-    # warm start and variable bounds
+    return lbg, ubg, half
+
+
+def _start_point(case, lim: Limits, q, b0, b1, S: int, nx: int):
+    """Warm start x0 (nx,), variable bounds (lbx, ubx) and the warm start's piece durations (K,)."""
+    n, pieces, m = q.shape[1], case.pieces_per_segment, (case.degree - 1) // 2
+    K = (q.shape[0] - 1) * pieces
+    back, inf = 1.0 - BACKOFF, np.inf
     T_seg, chain = warm_start(case, lim, q, b0, b1, S)
     Tp = np.repeat(T_seg / pieces, pieces)
     t_knots = np.concatenate([[0.0], np.cumsum(Tp)])
@@ -259,17 +255,36 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) ->
     x0_q = chain.sample(t_knots[free_q]).reshape(-1) if free_q else np.zeros(0)
     x0_d = np.stack([chain.sample(t_knots[1:-1], o) for o in range(1, m + 1)], axis=1).reshape(-1)
     x0 = np.concatenate([Tp, x0_q, x0_d])
-    inf = np.inf
-    lbx, ubx = np.full(P.nx, -inf), np.full(P.nx, inf)
+    lbx, ubx = np.full(nx, -inf), np.full(nx, inf)
     # Why a floor of 5 % of the warm start's piece: a collapsing piece adds nothing to the motion
     # but makes its rows ill-scaled; a cap far above any sensible duration
     lbx[:K], ubx[:K] = 0.05 * Tp, 20.0 * Tp
-    if has_pos and free_q:
-        lbx[K:K + len(free_q) * n] = np.tile(lim.position[:, 0] * back, len(free_q))
-        ubx[K:K + len(free_q) * n] = np.tile(lim.position[:, 1] * back, len(free_q))
-    dcap = [lim.velocity, lim.acceleration, lim.jerk if has_jerk else np.full(n, inf)][:m]
+    nq = len(free_q) * n
+    if lim.position is not None and free_q:
+        lbx[K:K + nq] = np.tile(lim.position[:, 0] * back, len(free_q))
+        ubx[K:K + nq] = np.tile(lim.position[:, 1] * back, len(free_q))
+    dcap = [lim.velocity, lim.acceleration, lim.jerk if lim.jerk is not None else np.full(n, inf)][:m]
     cap = np.tile(np.concatenate(dcap), K - 1) * back
-    lbx[K + len(free_q) * n:], ubx[K + len(free_q) * n:] = -cap, cap
+    lbx[K + nq:], ubx[K + nq:] = -cap, cap
+    return x0, lbx, ubx, Tp
+
+
+def run_program(case, lim: Limits, q, b0, b1, S: int, fast: bool) -> dict:
+    """One IPOPT solve of the Bernstein program (built once per structure, cached).
+
+    Returns a dict: T (K,), qf (free knot positions (F, n)), dv (knot derivatives
+    (K - 1, m, n)), status (from IPOPT's return status), stats."""
+    M, n = q.shape[0] - 1, q.shape[1]
+    pieces, m = case.pieces_per_segment, (case.degree - 1) // 2
+    K = M * pieces
+    key = (n, M, pieces, case.degree, S, case.objective == "time_jerk", lim.position is not None,
+           lim.jerk is not None, case.ipopt_max_iter, tuple(sorted(case_ipopt_options(case).items())), fast)
+    cached = key in _CACHE
+    if not cached:
+        _CACHE[key] = _build(*key)
+    P = _CACHE[key]
+    lbg, ubg, half = _row_bounds(P, lim, n)
+    x0, lbx, ubx, Tp = _start_point(case, lim, q, b0, b1, S, P.nx)
     p = np.concatenate([q.reshape(-1), b0.reshape(-1), b1.reshape(-1), [float(case.jerk_weight)],
                         (half[1:] * (1.0 - BACKOFF_MUL)).reshape(-1, order="F"), 1.0 / Tp])
     t0 = time.perf_counter()
@@ -281,11 +296,20 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) ->
              "iterations": int(st.get("iter_count", -1)), "build_s": 0.0 if cached else P.build_s,
              "cached_structure": cached, "constraints": int(P.g_kind.size), "variables": P.nx}
     x = np.asarray(sol["x"], float).reshape(-1)
-    T = x[:K]
-    qf = x[K:K + len(free_q) * n].reshape(-1, n)
-    dv = x[K + len(free_q) * n:].reshape(K - 1, m, n)
-    status = ipopt_status(rs)
-    if fast and np.all(T > 0) and np.all(np.isfinite(x)):
+    nq = (K - M) * n
+    return {"T": x[:K], "qf": x[K:K + nq].reshape(-1, n), "dv": x[K + nq:].reshape(-1, m, n),
+            "status": ipopt_status(rs), "stats": stats, "ok": bool(np.all(x[:K] > 0) and np.all(np.isfinite(x)))}
+
+
+def finish(case, lim: Limits, q, b0, b1, S: int, sol: dict, polish: bool) -> dict:
+    """The LP polish (``polish``: states for the durations ``sol["T"]``, tried at the
+    ``POLISH_SCALES``), the trajectory and its exact check.
+
+    Returns a dict: status, traj (or None), ver, stats (``sol["stats"]`` plus the polish)."""
+    T, qf, dv, status, stats = sol["T"], sol["qf"], sol["dv"], sol["status"], dict(sol["stats"])
+    deg, pieces = case.degree, case.pieces_per_segment
+    K = T.size
+    if polish and sol["ok"]:
         t1 = time.perf_counter()
         fixed = None
         for scale in POLISH_SCALES:
@@ -294,18 +318,29 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) ->
                 T, (qf, dv) = T * scale, fixed
                 break
         stats["polish"] = {"lp_s": time.perf_counter() - t1, "duration_scale": scale if fixed else None}
-        stats["time_s"] = time.perf_counter() - t0
+        stats["time_s"] += stats["polish"]["lp_s"]
         if fixed is None:
             status = Status.SOLVER_FAILED
-            stats["return_status"] = rs + "; LP: no states within the limits for these durations"
+            stats["return_status"] += "; LP: no states within the limits for these durations"
     knots_q, it = [], iter(qf)
     for k in range(K + 1):
         knots_q.append(q[k // pieces] if k % pieces == 0 else next(it))
     states = [b0] + list(dv) + [b1]
     traj = Trajectory(np.concatenate([[0.0], np.cumsum(T)]), piece_coeffs(T, states, np.array(knots_q), deg),
-                      case.joint_names) if np.all(T > 0) and np.all(np.isfinite(x)) else None
+                      case.joint_names) if sol["ok"] else None
     ver = verify(traj, lim) if traj is not None else None
     return {"status": status, "traj": traj, "ver": ver, "stats": stats}
+
+
+def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) -> dict:
+    """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
+
+    ``fast``: the loose program of :func:`_build`, then the knot states for its durations by
+    the LP of :func:`.polish.polish_states` (every Bernstein row, position rows included).
+
+    Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
+    build_s, cached)."""
+    return finish(case, lim, q, b0, b1, S, run_program(case, lim, q, b0, b1, S, fast), polish=fast)
 
 
 def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) -> np.ndarray:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
-from scipy.sparse import bmat, coo_matrix
+from scipy.sparse import coo_matrix, hstack
 
 from ...curves.bernstein import bernstein_matrix
 from ...curves.polynomial import _normalized_inverse
@@ -119,8 +119,7 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
     lo_j = lo.reshape(K * R, n)
     hi_j = hi.reshape(K * R, n)
     caps = [lim.velocity, lim.acceleration, lim.jerk if lim.jerk is not None else np.full(n, np.inf)]
-    eye = coo_matrix((np.ones(nv), (np.arange(nv), np.arange(nv))), shape=(nv, nv))
-    A_l1 = bmat([[A, None], [eye, -eye], [eye, eye]], format="csr")
+    A2 = hstack([A, -A], format="csr")  # x = x0 + p - n
     q_out = np.array(target_q, float).reshape(F, n).copy()
     d_out = np.array(target_d, float).reshape(K - 1, m, n).copy()
     for j in range(n):
@@ -133,16 +132,29 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
         d_caps = np.array([caps[r][j] * (1.0 - backoff) for r in range(m)])
         xl[F:], xu[F:] = np.tile(-d_caps, K - 1), np.tile(d_caps, K - 1)
         w[F:] = np.tile(1.0 / np.where(np.isfinite(d_caps), d_caps, 1.0), K - 1)
-        g = A @ x0
-        if np.all(g >= lo_j[:, j]) and np.all(g <= hi_j[:, j]) and np.all(x0 >= xl) and np.all(x0 <= xu):
-            continue  # the NLP's states of this joint already satisfy every row
-        # L1 distance to the NLP's states: x - e <= x0 <= x + e, e >= 0
-        res = milp(np.concatenate([np.zeros(nv), w]),
-                   constraints=LinearConstraint(A_l1, np.concatenate([lo_j[:, j], np.full(nv, -np.inf), x0]),
-                                                np.concatenate([hi_j[:, j], x0, np.full(nv, np.inf)])),
-                   bounds=Bounds(np.concatenate([xl, np.zeros(nv)]), np.concatenate([xu, np.full(nv, np.inf)])))
-        if res.status != 0 or res.x is None:
+        x = _closest_states(A, A2, lo_j[:, j], hi_j[:, j], x0, xl, xu, w)
+        if x is None:
             return None
-        q_out[:, j] = res.x[:F]
-        d_out[:, :, j] = res.x[F:nv].reshape(K - 1, m)
+        q_out[:, j] = x[:F]
+        d_out[:, :, j] = x[F:].reshape(K - 1, m)
     return q_out, d_out
+
+
+def _closest_states(A, A2, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray,
+                    w: np.ndarray) -> np.ndarray | None:
+    """One joint's states x with ``lo <= A x <= hi`` and ``xl <= x <= xu``, closest to ``x0`` in
+    the weighted L1 norm ``w`` (``A`` sparse (rows, nv), the rest (rows,) / (nv,)); ``x0``
+    clipped to its box when that satisfies every row (no LP); None if the LP is infeasible.
+
+    The distance is split as ``x = x0 + p - n`` (``p, n >= 0``; ``A2 = [A, -A]``), so the LP has
+    only the control-point rows. Why not the epigraph form (``x - e <= x0 <= x + e``: two more
+    rows per state): the same states, HiGHS 1.2-2.7x slower on the bench problems (issue 29)."""
+    x0 = np.clip(x0, xl, xu)
+    g = A @ x0
+    if np.all(g >= lo) and np.all(g <= hi):
+        return x0
+    res = milp(np.concatenate([w, w]), constraints=LinearConstraint(A2, lo - g, hi - g),
+               bounds=Bounds(np.zeros(2 * x0.size), np.concatenate([xu - x0, x0 - xl])))
+    if res.status != 0 or res.x is None:
+        return None
+    return x0 + res.x[:x0.size] - res.x[x0.size:]
