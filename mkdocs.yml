@@ -22,6 +22,7 @@ nav:
       - Path timing: path_timing.md
       - Robots from a URDF: robots.md
       - Benchmarks: benchmarks.md
+      - End to end: end_to_end.md
   - Reproduction of the papers:
       - Overview: reproduction.md
       - "000 power-cable robot": reproduction/000.md
