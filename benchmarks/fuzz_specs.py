@@ -15,6 +15,13 @@ Outcomes: ``valid`` (a Spec), ``rejected`` (the project's own UserError/SpecErro
 no traceback (a failure there counts as a crash). The process runs under a 3 GB address-space
 limit (``--max-memory-gb``), so a memory blow-up surfaces as a MemoryError (a crash), not as a stalled machine.
 The target is 0 crashes and 0 hangs. Crashing mutants are saved under ``--keep DIR``.
+
+``--solve`` also solves every mutant that validates (its changed cases, the cheap kinds first,
+``--solve-budget`` seconds per mutant, in a worker process; see ``fuzz_solve.py``) and counts
+certified / user-level status / internal message / leaked warning / crash / hang; a fraction
+``--numbers`` of the mutants then are near-degenerate numbers (close times, near-repeated
+waypoints, values scaled by 10^+-k) that the numeric contract must catch or the planners solve.
+Target: 0 of each failure. E.g. ``nice -n 19 .venv/bin/python benchmarks/fuzz_specs.py 3000 --solve``.
 """
 
 from __future__ import annotations
@@ -32,6 +39,10 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fuzz_solve  # noqa: E402, F401 - the tests reach the solving mode through this module
+from fuzz_solve import FAILURES, SolveRunner, mutate_numbers, report  # noqa: E402
+
 SPECS = sorted((ROOT / "problems").glob("*.yaml"))
 
 HOSTILE_NUMBERS = ["1e400", "-1e400", ".nan", ".inf", "-.inf", "9" * 310, "-" + "9" * 310,
@@ -294,11 +305,32 @@ def run_cli(payload: bytes, tmp: Path) -> str:
     return ""
 
 
-def make_mutant(rng: random.Random, texts: dict[Path, str], trees: dict[Path, Any]) -> tuple[str, Any]:
+def make_mutant(rng: random.Random, texts: dict[Path, str], trees: dict[Path, Any],
+                numbers: float = 0.0) -> tuple[str, Any, Path]:
+    """(kind, payload, source spec): a text or tree mutant, or with probability ``numbers`` a
+    near-degenerate number mutant (``fuzz_solve.mutate_numbers``, a tree)."""
     src = rng.choice(SPECS)
+    if numbers and rng.random() < numbers:
+        return "tree", mutate_numbers(trees[src], rng), src
     if rng.random() < 0.6:
-        return "text", mutate_text(texts[src], rng)
-    return "tree", mutate_tree(trees[src], rng)
+        return "text", mutate_text(texts[src], rng), src
+    return "tree", mutate_tree(trees[src], rng), src
+
+
+def _solve_valid(runner, kind: str, payload: Any, src: Path, counts: Counter,
+                 failures: list[str], index: int) -> None:
+    """Solve a valid mutant's changed cases (``--solve``) and count their outcomes."""
+    results = runner.run(kind, payload, str(src))
+    solved = [r for r in results if r[1] != "skipped"]
+    counts["solve_mutants"] += bool(solved)
+    for name, outcome, detail, captured in results:
+        counts["solve_cases"] += 1
+        counts["solve_" + outcome] += 1
+        counts["solve_captured"] += captured
+        if outcome in FAILURES:
+            failures.append(f"--- mutant {index} ({kind}, {src.name}), case {name}: {outcome}: {detail}")
+
+
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -310,6 +342,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--keep", type=Path, default=None, help="save crashing mutants here")
     ap.add_argument("--max-memory-gb", type=float, default=3.0,
                     help="address-space limit of this process (0: none)")
+    ap.add_argument("--solve", action="store_true",
+                    help="also solve the changed cases of every mutant that validates")
+    ap.add_argument("--solve-budget", type=float, default=20.0,
+                    help="seconds of solving per mutant (--solve)")
+    ap.add_argument("--numbers", type=float, default=0.5,
+                    help="with --solve: fraction of near-degenerate number mutants")
     args = ap.parse_args(argv)
 
     import resource
@@ -322,6 +360,9 @@ def main(argv: list[str] | None = None) -> int:
         lim = int(args.max_memory_gb * 1024 ** 3)
         resource.setrlimit(resource.RLIMIT_AS, (lim, resource.getrlimit(resource.RLIMIT_AS)[1]))
     _ensure_registered()
+    runner = None
+    if args.solve:
+        runner = SolveRunner([str(p) for p in SPECS], args.solve_budget)
     texts = {p: p.read_text() for p in SPECS}
     trees = {p: yaml.safe_load(t) for p, t in texts.items()}
     rng = random.Random(args.seed)
@@ -333,7 +374,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
         for i in range(args.n):
-            kind, payload = make_mutant(rng, texts, trees)
+            kind, payload, src = make_mutant(rng, texts, trees, args.numbers if args.solve else 0.0)
             t1 = time.perf_counter()
             signal.setitimer(signal.ITIMER_REAL, args.timeout)
             try:
@@ -346,6 +387,8 @@ def main(argv: list[str] | None = None) -> int:
                 outcome, detail = "hang", f"more than {args.timeout} s"
             finally:
                 signal.setitimer(signal.ITIMER_REAL, 0)
+            if runner is not None and outcome == "valid":
+                _solve_valid(runner, kind, payload, src, counts, crashes, i)
             dt = time.perf_counter() - t1
             slowest = max(slowest, (dt, i))
             counts[outcome] += 1
@@ -357,10 +400,12 @@ def main(argv: list[str] | None = None) -> int:
                     ext = "yaml" if kind == "text" else "txt"
                     data = payload if kind == "text" else repr(payload)[:100_000].encode("utf-8", "replace")
                     (args.keep / f"mutant_{i}.{ext}").write_bytes(data)
-            if (i + 1) % 1000 == 0:
+            if (i + 1) % (100 if args.solve else 1000) == 0:
                 print(f"  {i + 1} mutants, {time.perf_counter() - t0:.0f} s: {dict(counts)}",
                       file=sys.stderr, flush=True)
     signal.signal(signal.SIGALRM, old_handler)
+    if runner is not None:
+        runner.stop()
     total = time.perf_counter() - t0
     for c in crashes[:20]:
         print(c)
@@ -368,6 +413,9 @@ def main(argv: list[str] | None = None) -> int:
           f"valid {counts['valid']}, clean rejections {counts['rejected']}, crashes {counts['crash']}, "
           f"hangs {counts['hang']} (timeout {args.timeout} s); {total:.0f} s total, "
           f"{1000 * total / max(args.n, 1):.1f} ms per mutant, slowest {slowest[0]:.2f} s (mutant {slowest[1]})")
+    if runner is not None:
+        print(report(counts, counts["valid"], counts["solve_mutants"], total))
+        return 1 if counts["crash"] or counts["hang"] or any(counts["solve_" + f] for f in FAILURES) else 0
     return 1 if counts["crash"] or counts["hang"] else 0
 
 

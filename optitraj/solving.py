@@ -9,12 +9,15 @@ from __future__ import annotations
 import logging
 import time
 import traceback
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from .comparison import reference_trajectory, run_baselines
+from .errors import user_message, warning_note
 from .metrics import overshoot, square_integrals
 from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
 from .spec.loader import Spec, _ensure_registered
@@ -187,6 +190,16 @@ def _common_metrics(traj, v: Verification, conditions=None, units=()) -> dict[st
     return out
 
 
+def _joint_units(case, traj, units: tuple[str, ...], joint: str) -> tuple[str | None, str | None]:
+    """(SI unit, the unit the spec was written in) of one joint, for a message."""
+    if joint not in traj.joint_names:
+        return None, None
+    j = traj.joint_names.index(joint)
+    declared = getattr(case, "units", None)
+    user = declared[j] if isinstance(declared, (list, tuple)) and j < len(declared) else declared
+    return (units[j] if j < len(units) else None), (user if isinstance(user, str) else None)
+
+
 def result_units(case, out: PlanOutput) -> tuple[str, ...]:
     """SI unit of each joint of the result: the planner's ``artifacts["unit"]`` (one for all,
     or one per joint), else the case's ``units``, else unknown (``SI``)."""
@@ -210,7 +223,7 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         metrics = {**_common_metrics(traj, ver, out.conditions, units), **metrics}
         if status.ok and ver.violations:
             worst = ver.violations[0]
-            reason = worst.describe()
+            reason = worst.describe(*_joint_units(case, traj, units, worst.joint))
             if out.fixed_timing:
                 status = Status.INFEASIBLE
                 message = f"timing is fixed by the spec and {reason}"
@@ -232,6 +245,56 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         solver=out.solver, solve_time_s=elapsed, message=message, suggestion=suggestion,
         solver_stats=out.solver_stats, artifacts=out.artifacts, units=units,
     )
+
+
+@contextmanager
+def _tool_logs(caught: list):
+    """Record TOPP-RA's log records into ``caught`` as warnings instead of printing them.
+
+    Why on every toppra logger: a record is filtered by the logger that makes it (a child
+    such as ``toppra.algorithm...``), then printed by the handlers toppra puts on its own.
+    """
+    def keep(record: logging.LogRecord) -> bool:
+        caught.append(warnings.WarningMessage(record.getMessage().splitlines()[0], UserWarning,
+                                              record.pathname, record.lineno))
+        return False
+
+    names = [n for n in list(logging.Logger.manager.loggerDict) if n.split(".")[0] == "toppra"]
+    tools = [logging.getLogger(n) for n in names]
+    for t in tools:
+        t.addFilter(keep)
+    try:
+        yield
+    finally:
+        for t in tools:
+            t.removeFilter(keep)
+
+
+def _with_note(res, caught: list):
+    """``res`` (a PlanOutput or SolveResult) with the recorded warnings added to its message."""
+    note = warning_note([w for w in caught if not issubclass(w.category, DeprecationWarning)])
+    return replace(res, message=f"{res.message}; {note}" if res.message else note) if note else res
+
+
+def _plan_recorded(case, p: Planner, kwargs: dict) -> PlanOutput | SolveResult:
+    """The planner's output, numerical warnings recorded into its message; or, when the
+    planner raises, a SolveResult with the status and a user-level reason.
+
+    Why record warnings: a numpy/scipy warning on the console is not an answer; what the
+    numeric contract (optitraj.spec.numeric) did not prevent is said in the result's message.
+    """
+    try:
+        with planner_threads(p.limits_blas), warnings.catch_warnings(record=True) as caught, \
+                _tool_logs(caught):
+            warnings.simplefilter("always")  # one BLAS thread (see optitraj.threads)
+            return _with_note(p.plan(case, **kwargs), caught)
+    except ValueError as exc:
+        return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
+                           message=user_message(str(exc)))
+    except Exception as exc:  # an internal failure must not take the whole batch down
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return SolveResult(case.name, case.kind, p.name, Status.SOLVER_FAILED, None, None,
+                           Limits(), message=f"internal error: {tb}")
 
 
 def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
@@ -261,19 +324,11 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
             prep_s = time.perf_counter() - tr
     except ValueError as exc:
         return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
-                           message=f"reference for {p.name}: {exc}")
+                           message=f"reference for {p.name}: {user_message(str(exc))}")
     t0 = time.perf_counter()
-    try:
-        with planner_threads(p.limits_blas):  # one BLAS thread (see optitraj.threads)
-            out = p.plan(case, **kwargs)
-    except ValueError as exc:
-        return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, Limits(),
-                           solve_time_s=time.perf_counter() - t0, message=str(exc))
-    except Exception as exc:  # an internal failure must not take the whole batch down
-        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        return SolveResult(case.name, case.kind, p.name, Status.SOLVER_FAILED, None, None,
-                           Limits(), solve_time_s=time.perf_counter() - t0,
-                           message=f"internal error: {tb}")
+    out = _plan_recorded(case, p, kwargs)
+    if isinstance(out, SolveResult):  # (the planner raised: a status with the reason)
+        return replace(out, solve_time_s=time.perf_counter() - t0)
     elapsed = time.perf_counter() - t0
     stats = {"compute_s": elapsed, **out.solver_stats}
     if prep_s:
@@ -294,7 +349,13 @@ def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
         note = (f"solver_options / time_limit_s not used: planner {p.name!r} has no iterative "
                 "solver that takes them")
         out = replace(out, message=f"{out.message}; {note}" if out.message else note)
-    result = _finish(case, p, out, elapsed)
+    try:  # (the check and metrics of a motion the contract did not foresee: a status, too)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            result = _with_note(_finish(case, p, out, elapsed), caught)
+    except ValueError as exc:
+        return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, out.limits,
+                           solve_time_s=elapsed, message=user_message(str(exc)))
     st = result.solver_stats
     total = time.perf_counter() - t_start - st.get("baselines_s", 0.0) - st.get("reference_s", 0.0)
     result = replace(result, solver_stats={**st, "total_s": total})

@@ -118,12 +118,24 @@ class Violation:
     limit: float
     ratio: float  # |value| / limit; position: |value - centre| / half-range
 
-    def describe(self) -> str:
+    def describe(self, si_base: str | None = None, user_base: str | None = None) -> str:
+        """One sentence; with ``si_base`` (the joint's SI unit, ``rad`` or ``m``) the value
+        and limit carry their units, and ``user_base`` (``deg``, ``mm``) adds the value in
+        the unit the spec was written in."""
+        order = QUANTITIES.index(self.quantity) if self.quantity in QUANTITIES else None
+        if si_base is None or order is None or si_base not in ("rad", "m"):
+            value, limit = f"{abs(self.value) if order else self.value:.6g}", f"{self.limit:.6g}"
+        else:
+            from .units import in_user_unit
+
+            value = in_user_unit(abs(self.value) if order else self.value, si_base, user_base,
+                                 order)
+            limit = in_user_unit(self.limit, si_base, user_base, order)
         if self.quantity == "position":
-            return (f"position of {self.joint} reaches {self.value:.6g} at t={self.time:.6g} s, "
-                    f"outside its limit {self.limit:.6g}")
-        return (f"{self.quantity} of {self.joint} reaches {abs(self.value):.6g} at "
-                f"t={self.time:.6g} s, limit {self.limit:.6g} (ratio {self.ratio:.6g})")
+            return (f"position of {self.joint} reaches {value} at t={self.time:.6g} s, "
+                    f"outside its limit {limit}")
+        return (f"{self.quantity} of {self.joint} reaches {value} at "
+                f"t={self.time:.6g} s, limit {limit} (ratio {self.ratio:.6g})")
 
 
 @dataclass(frozen=True)

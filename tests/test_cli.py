@@ -75,7 +75,7 @@ cases:
     doc = json.loads((tmp_path / "o" / "result.json").read_text())
     c = doc["cases"][0]
     assert c["status"] == "infeasible" and not c["certified"]
-    assert "velocity of q1 reaches 0.815625 at t=5 s" in c["message"]
+    assert "velocity of q1 reaches 0.815625 rad/s at t=5 s, limit 0.5 rad/s" in c["message"]
     assert "x1.63125" in c["suggestion"]  # 0.815625 / 0.5
 
 

@@ -121,3 +121,39 @@ def test_the_long_runner_counts_outcomes(seed, capsys):
     out = capsys.readouterr().out
     assert "mutants 40" in out and "crashes 0, hangs 0" in out, out
     assert rc == 0
+
+
+# -- issue 32: the mutants that validate are solved ------------------------------------------
+SOLVE = fuzz.fuzz_solve
+CHEAP = [p for p in SPECS if p.stem in ("puma560_polynomial_joint", "power_cable_min_time",
+                                        "scara_lab", "waypoints_min_time", "path_min_time")]
+ORIGINALS = {str(p): load_spec(p) for p in CHEAP}
+
+
+@settings(max_examples=25, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.randoms(use_true_random=False), st.sampled_from(CHEAP))
+def test_near_degenerate_mutants_that_validate_solve_or_say_why(tmp_path_factory, rng, src):
+    """Close times, near-repeated waypoints, numbers scaled by 10^+-k: refused by the numeric
+    contract, or solved to a certified result or a status with a user-level message (no
+    crash, no internal message, no warning printed); the cheap kinds only, within 20 s each."""
+    data = SOLVE.mutate_numbers(TREES[src], rng)
+    try:
+        parse_spec(data, source="<mutant>")
+    except SpecError:
+        return
+    with hang_guard():
+        got = SOLVE.solve_mutant("tree", data, str(src), 15.0, ORIGINALS,
+                                 tmp_path_factory.mktemp("s"))
+    for name, outcome, detail, _captured in got:
+        assert outcome in ("certified", "status", "skipped"), (name, outcome, detail)
+
+
+def test_the_long_runner_solves_in_a_worker(capsys):
+    """benchmarks/fuzz_specs.py --solve: a short run counts every outcome, no failure."""
+    rc = fuzz.main(["12", "--seed", "5", "--solve", "--solve-budget", "10", "--numbers", "0.5",
+                    "--max-memory-gb", "0", "--cli-every", "0"])
+    out = capsys.readouterr().out
+    assert "solved mutants" in out and "internal_message 0, leaked_warning 0, crash 0, hang 0" \
+        in out, out
+    assert rc == 0

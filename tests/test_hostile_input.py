@@ -199,7 +199,7 @@ def test_certify_reads_a_csv_with_utf8_bom(tmp_path):
     ("velocity: " + "[" * 300 + "]" * 300 + "\n", "levels deep"),
     ("velocity: &v [*v]\n", "recursive alias"),
     ("velocity: !!float abc\n", "is not a valid float"),
-    ("velcity: 1\n", "velcity: unknown field (allowed: position, velocity, acceleration, jerk, units)"),
+    ("velcity: 1\n", "velcity: unknown field (allowed: position, velocity, acceleration, jerk, units"),
     ("velocity: .nan\n", "velocity: must be a finite number (no NaN/inf)"),
     ("acceleration: [1.0, .inf]\n", "acceleration[1]: must be a finite number (no NaN/inf)"),
 ])
@@ -260,3 +260,17 @@ def test_limits_file_with_a_lone_surrogate_is_named_once(tmp_path):
         load_limits(f, 1)
     assert [str(i) for i in info.value.issues] == [
         "units: contains U+D800, a lone surrogate that is not a character (line 2)"]
+
+
+@pytest.mark.parametrize("name, message", [
+    ("50_close_times", "cases[0].times[2]: 1.000000000000001 s is 1.11022e-15 s after times[1]"),
+    ("51_duration_out_of_range", "cases[0].tm: 1e-300 s is outside the numeric contract's range"),
+    ("52_near_repeated_path_waypoint", "cases[0].positions[2]: [1.000000000000001, 1.0] is"),
+    ("53_limit_and_distance_out_of_range", "cases[1].end[0][0]: 1e+300 rad is beyond"),
+])
+def test_solve_refuses_near_degenerate_numbers_before_planning(tmp_path, name, message):
+    # issue 32: these validated, then crashed (close times), printed numpy/CasADi warnings or
+    # ended in `coeffs must be finite`; now `optitraj solve` says which field, value and rule
+    out = tmp_path / "out"
+    r = _invalid("solve", BAD / f"{name}.yaml", "-o", out, message=message)
+    assert "Warning" not in r.output and "CasADi" not in r.output and not out.exists()

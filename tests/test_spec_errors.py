@@ -109,3 +109,32 @@ def test_a_lone_surrogate_is_named_also_at_the_end_of_the_range_and_a_spec_is_im
     spec = parse_spec({"name": "a", "cases": [case]})
     with pytest.raises(ValueError, match="frozen"):
         spec.name = "b"
+
+
+@pytest.mark.parametrize("spec, case, change, loc, words", [
+    ("path_min_time", "bezier_BC_jerk", {"end_path_velocity": 1e300}, "end_path_velocity",
+     "fastest path rate"),
+    ("parallel_robot_door", "k5_comprehensive", {"xi_def": 1e305}, "xi_def",
+     "largest objective weight"),
+    ("scara_lab", "pid_zoh", {"zoh_rate_hz": 1e300}, "zoh_rate_hz", "fastest controller rate"),
+    ("scara_lab", "pid", {"bandwidth": 1e6}, "bandwidth", "largest bandwidth"),
+    ("power_cable_min_time", "mixing_control", {"sample_dt_s": 1e-300}, "sample_dt_s",
+     "finest sample spacing"),
+    ("power_cable_min_time", "overshoot_sweep", {"tm_range": [1e-9, 2.0]}, "tm_range[0]",
+     "range of durations"),
+])
+def test_the_numeric_contract_names_field_value_and_rule(spec, case, change, loc, words):
+    # rules 6 and 7 of optitraj.spec.numeric, each found on a bundled case with one change
+    # (these used to overflow, print CasADi warnings or simulate for ever)
+    import yaml
+
+    from optitraj.spec import parse_spec
+
+    data = yaml.safe_load((Path(__file__).parent.parent / "problems" / f"{spec}.yaml").read_text())
+    i = next(k for k, c in enumerate(data["cases"]) if c["name"] == case)
+    data["cases"][i].update(change)
+    with pytest.raises(SpecError) as info:
+        parse_spec(data)
+    (issue,) = info.value.issues
+    assert issue.loc == f"cases[{i}].{loc}" and words in issue.message, str(issue)
+    assert "numeric contract" in issue.message

@@ -178,3 +178,83 @@ def test_solve_prints_the_baselines_table():
     res = CliRunner().invoke(app, ["solve", str(ROOT / "problems" / "path_min_time.yaml"),
                                    "-c", "bezier_BC_jerk"], env={"COLUMNS": "200"})
     assert res.exit_code == 0 and "baselines on the same case" not in res.output
+
+
+# -- issue 32: a spec that validates solves or says why ------------------------------------
+def _one(case):
+    return {"name": "n", "cases": [{"name": "c", **case}]}
+
+
+@pytest.mark.parametrize("case, where, words", [
+    ({"kind": "waypoints", "times": [0, 1, 1 + 1e-15, 2], "positions": [0, 1, 1, 0]},
+     "cases[0].times[2]", "consecutive times at least"),
+    ({"kind": "fixed_time_p2p", "tm": 1e-300, "start": [[0.0]], "end": [[1.0]]},
+     "cases[0].tm", "range of durations"),
+    ({"kind": "fixed_time_p2p", "tm": 1e300, "start": [[0.0]], "end": [[1.0]]},
+     "cases[0].tm", "range of durations"),
+    ({"kind": "path_min_time", "positions": [[0, 0], [1, 1], [1 + 1e-15, 1], [2, 0]],
+      "limits": {"velocity": 1, "acceleration": 1}}, "cases[0].positions[2]", "waypoints at least"),
+    ({"kind": "min_time_p2p", "start": [[0]], "end": [[1]], "limits": {"velocity": 1e-300}},
+     "cases[0].limits.velocity", "longest motion"),
+    ({"kind": "min_time_p2p", "start": [[0]], "end": [[1e300]], "limits": {"velocity": 1}},
+     "cases[0].end[0][0]", "range of positions"),
+])
+def test_the_issue_examples_are_found_at_validation(case, where, words):
+    # each of these used to validate and then crash, print numpy/CasADi warnings, or end in
+    # an internal message (coeffs, breaks) or a wrong "infeasible"; the golden messages are
+    # tests/golden/bad/50-53
+    with pytest.raises(ot.errors.SpecError) as info:
+        ot.parse_spec(_one(case))
+    (issue,) = info.value.issues
+    assert issue.loc == where and words in issue.message and "numeric contract" in issue.message
+
+
+@pytest.mark.parametrize("case", [
+    {"kind": "waypoints", "times": [0, 1, 1 + 3e-6, 2], "positions": [0, 1, 1, 0]},
+    {"kind": "path_min_time", "positions": [[0, 0], [1, 1], [1 + 1e-5, 1], [2, 0]],
+     "limits": {"velocity": 1, "acceleration": 1}},
+    {"kind": "min_time_p2p", "start": [[0]], "end": [[1]], "limits": {"velocity": 1e-5},
+     "method": "min_time_fast"},
+    {"kind": "fixed_time_p2p", "tm": 1e5, "start": [[0.0]], "end": [[1.0]]},
+])
+def test_just_inside_the_contract_solves_certified_without_a_warning(case):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = ot.solve(ot.parse_spec(_one(case)).cases[0])
+    assert r.certified, r.message
+
+
+def test_internal_consistency_messages_reach_the_user_in_their_words():
+    import numpy as np
+
+    from optitraj.errors import user_message
+
+    for breaks, coeffs in (([0.0], np.zeros((1, 1, 2))), ([0.0, 0.0], np.zeros((1, 1, 2))),
+                           ([0.0, 1.0], np.full((1, 1, 2), np.inf))):
+        with pytest.raises(ValueError) as info:
+            ot.Trajectory(np.array(breaks), coeffs)
+        said = user_message(str(info.value))
+        assert "breaks" not in said and "coeffs" not in said
+        assert "numeric contract" in said and ("time pieces" in said or "not finite" in said)
+    assert user_message("joints ['q1'] finish before the others") == \
+        "joints ['q1'] finish before the others"  # user-level messages pass unchanged
+
+
+def test_numerical_warnings_become_one_sentence_of_the_message():
+    import warnings
+
+    import numpy as np
+
+    from optitraj.errors import warning_note
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        np.array([1e308]) * 10
+        np.array([1e308]) * 10
+        np.array([0.0]) / 0.0
+    note = warning_note(caught)
+    assert note.startswith("numerical warnings while planning (the result is checked independently)")
+    assert "overflow encountered in multiply (x2)" in note and "invalid value" in note
+    assert warning_note([]) == ""

@@ -9,7 +9,14 @@ from scipy.integrate import quad
 from optitraj.curves import boundary_polynomial, waypoint_polynomial
 from optitraj.metrics import kappa_jerk, overshoot
 from optitraj.trajectory import SampledTrajectory, Trajectory
-from optitraj.verify import Limits, exact_peaks, real_roots_in_unit, time_scale_to_fit, verify
+from optitraj.verify import (
+    Limits,
+    Violation,
+    exact_peaks,
+    real_roots_in_unit,
+    time_scale_to_fit,
+    verify,
+)
 
 
 @pytest.mark.parametrize("degs", [3, 5, 7, [5, 7, 5], [5, 3, 5]])
@@ -329,3 +336,21 @@ def test_sampled_checks_join_the_certificate_without_claiming_exactness():
     assert with_sampled(ver, [bad]).violations[0].joint == "q2"  # no names given: q1, q2, ...
     kept = with_sampled(fast, [ok], ("a", "b"))  # a passing sampled check keeps the exact part's verdict
     assert not kept.certified and [(x.quantity, x.joint) for x in kept.violations] == [("velocity", "a")]
+
+
+def test_violation_message_names_units_and_the_spec_unit():
+    """A solve's reason names the unit of value and limit, and the value in the spec's unit."""
+    import optitraj as ot
+
+    case = ot.parse_spec({"name": "u", "cases": [{
+        "name": "c", "kind": "waypoints", "units": "deg", "times": [0, 1], "positions": [0, 90],
+        "degrees": 5, "limits": {"velocity": 60}}]}).cases[0]
+    r = ot.solve(case)
+    assert r.status.value == "infeasible"
+    # 90 deg in 1 s by a rest-to-rest quintic: peak 1.875 * 90 = 168.75 deg/s
+    assert "velocity of q1 reaches 2.94524 rad/s (168.75 deg/s)" in r.message
+    assert "limit 1.0472 rad/s (60 deg/s)" in r.message
+    v = Violation("jerk", "a", 0.5, -3.0, 2.0, 1.5)
+    assert v.describe() == "jerk of a reaches 3 at t=0.5 s, limit 2 (ratio 1.5)"
+    assert v.describe("m", "mm") == ("jerk of a reaches 3 m/s^3 (3000 mm/s^3) at t=0.5 s, "
+                                     "limit 2 m/s^3 (2000 mm/s^3) (ratio 1.5)")

@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from ..errors import SpecError, SpecIssue
 from .checks import warn_implausible
 from .common import RELAXED, FieldProblems
+from .numeric import contract_issues
 from .reading import check_tree, line_of, load_yaml, read_text, short, too_large
 
 MAX_ISSUES = 100
@@ -373,7 +374,8 @@ def _parse(data: Any, source: str, root, dupes: list[tuple[tuple, int]]) -> Spec
             seen.setdefault(cname, i)
         case, problems = _validate_case(model, item, prefix, skip)
         raw += problems
-        if case is not None:
+        if case is not None:  # the numeric contract (optitraj.spec.numeric), per case
+            raw += [(prefix + p, m) for p, m in contract_issues(case)]
             cases.append(case)
             warn_implausible(item, f"cases[{i}] ({case.name})", source)
     _finish(source, raw, root, stopped)

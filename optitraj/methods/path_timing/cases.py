@@ -271,7 +271,8 @@ class PathMinTimeCase(CaseBase):
                          for i, w in enumerate(widths) if w != n]
             if not problems:
                 q = self.q()
-                steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
+                with np.errstate(all="ignore"):  # (positions near 1e308: the contract says so)
+                    steps = np.linalg.norm(np.diff(q, axis=0), axis=1)
                 problems += [(("positions", int(i) + 1), "repeats the previous waypoint (the path "
                               "parameter must increase)") for i in np.flatnonzero(steps <= 0)]
         if self.joints is not None and len(self.joints) != n:
