@@ -43,6 +43,8 @@ nav:
   - API reference: api.md
   - Architecture: architecture.md
   - Testing and mutation testing: testing.md
+  - Development notes:
+      - "Waypoints: development history": dev/waypoints_history.md
 hooks:
   - scripts/field_reference.py   # generates reference/<kind>.md from the case models
 plugins:

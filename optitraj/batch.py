@@ -27,6 +27,7 @@ import yaml
 from .errors import SpecError, SpecIssue, UserError
 from .execute.tasks import Task, chunked, run_chunk, task_key
 from .report.outdir import recover, write_text_atomic
+from .units import KAPPA_DEFINITION, kappa_text
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 
@@ -219,11 +220,12 @@ def write_summary(records: list[dict], out_dir: str | Path, spec_path: str) -> N
         m = r.get("metrics") or {}
         vals = [f"{r['params'].get(p):.6g}" if isinstance(r["params"].get(p), float)
                 else str(r["params"].get(p)) for p in params]
-        dur, kj = r.get("duration_s"), m.get("kappa_jerk")
+        dur = r.get("duration_s")
         vals += [str(r.get("case")), str(r.get("status")),
-                 "–" if dur is None else f"{dur:.6g}", "–" if kj is None else f"{kj:.6g}",
+                 "–" if dur is None else f"{dur:.6g}", kappa_text(m, r.get("units"), nd=6),
                  "yes" if r.get("certified") else "NO"]
         lines.append("| " + " | ".join(vals) + " |")
+    lines += ["", KAPPA_DEFINITION]
     if len(params) == 1:
         from .report.batch import plot_sweep
 

@@ -209,8 +209,9 @@ def _table_md(rows: list[dict], cols: list[str], labels: dict[str, str] | None =
 def caption(image: str) -> str:
     """What a figure of the report shows, in one sentence."""
     if image == "duration_ratio_vs_size.png":
-        return ("Median duration relative to the shortest motion on each problem, by problem size "
-                "(joints or waypoints), one line per method.")
+        return ("Median duration relative to the shortest motion on each problem (the grey 1.0 "
+                "line, certified or not), by problem size (joints or waypoints), one line per "
+                "method with its certified % (lines that coincide are offset sideways).")
     if image == "solve_time_s_vs_size.png":
         return ("Median planner wall time (`solve_time_s`, the `plan` call) [s] by problem size, "
                 "one line per method (log scale).")
@@ -243,6 +244,33 @@ NOTES = ("Notes: the worst peak/limit is the largest ratio the certificate found
          "reference is on no one's clock (recorded apart, as `reference_s`).")
 
 
+#: the report's two words for "less", and its unit placeholder, one line each
+READING = (
+    "- *Shortest* is about the motion: the smallest duration any method returned on the problem, "
+    "which is the 1.0 of the duration ratios; *faster* is about computation only (`compute_s`, "
+    "`total_s`).",
+    "- `[u]` is the problem's joint unit: rad for a revolute joint, m for a prismatic one "
+    "(κ_jerk in u/s^2.5).",
+)
+
+
+def shortest_line(rows: list[dict]) -> str:
+    """Which method sets the 1.0 (the shortest motion) on most of a family's problems, and how
+    many of that method's results were certified (an uncertified 1.0 breaks a limit)."""
+    best: dict[str, int] = defaultdict(int)
+    for p in sorted({r["problem"] for r in rows}):
+        rs = [r for r in rows if r["problem"] == p and r.get("duration_ratio") == 1.0]
+        if rs:
+            best[rs[0]["method"]] += 1
+    if not best:
+        return "No method returned a duration on this family."
+    m = max(best, key=lambda k: best[k])
+    mr = [r for r in rows if r["method"] == m]
+    pct = 100.0 * sum(bool(r["certified"]) for r in mr) / len(mr)
+    return (f"The 1.0 (shortest on the problem) is `{m}` ({pct:.0f} % certified) on {best[m]} of "
+            f"{len({r['problem'] for r in rows})} problems.")
+
+
 def tables_markdown(records: list[dict], level: str = "##") -> list[str]:
     """The headline (with what each clock includes) and one table per family, as Markdown lines."""
     lines: list[str] = []
@@ -263,8 +291,8 @@ def tables_markdown(records: list[dict], level: str = "##") -> list[str]:
     for fam, rows in family_summary(records).items():
         lines += [f"{level} {fam}", ""]
         lines += _table_md(rows, FAMILY_COLS, FAMILY_LABELS)
-        lines.append("")
-    return lines + [NOTES, ""]
+        lines += ["", shortest_line([r for r in records if r["family"] == fam]), ""]
+    return lines + [*READING, "", NOTES, ""]
 
 
 def report_markdown(suite_name: str, records, notes, images: dict[str, bytes], quick: bool) -> str:

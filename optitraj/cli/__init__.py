@@ -340,13 +340,13 @@ def list_(problems: Annotated[Optional[Path], typer.Option(metavar="DIR", help="
     """List case kinds, planners and the bundled problem specs."""
     from ..report.console import kinds_table, specs_table
 
-    console.print(kinds_table())
+    console.print(kinds_table(width=console.width))
     if problems is None:
         from ..spec.bundled import bundled_dir
 
         problems = Path("problems") if Path("problems").is_dir() else bundled_dir()
     if problems.is_dir():
-        console.print(specs_table(problems))
+        console.print(specs_table(problems, width=console.width))
 
 
 @command(short_help="Check a trajectory from any tool against limits (CSV or JSON).")

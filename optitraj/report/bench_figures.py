@@ -37,35 +37,59 @@ def bench_plots(records: list[dict], examples: dict[str, dict[str, Any]]) -> dic
             **{f"example_{fam}.png": _example(plt, fam, trajs) for fam, trajs in examples.items()}}
 
 
+#: one marker and line style per method, so that a line lying on another stays visible
+MARKERS, LINESTYLES = "osD^vP*X", ("-", "--", ":", "-.")
+
+
+def certified_pct(records: list[dict], method: str) -> float:
+    """Share of ``method``'s records that passed the independent check, in %."""
+    rs = [r for r in records if r["method"] == method]
+    return 100.0 * sum(bool(r.get("certified")) for r in rs) / len(rs) if rs else 0.0
+
+
+def size_panel(ax, fam: str, rs: list[dict], key: str) -> None:
+    """One family's median ``key`` by problem size on ``ax``: a distinct marker, line style and
+    small horizontal offset per method (``min_time_fast`` no longer hides under
+    ``min_time_ipopt``), each legend entry with the method's certified %."""
+    from matplotlib.ticker import MaxNLocator
+
+    methods = sorted({r["method"] for r in rs})
+    sizes = sorted({r["size"] for r in rs})
+    step = 0.04 * (max(sizes) - min(sizes) or 1)
+    for i, m in enumerate(methods):
+        ys = [median_finite([r.get(key) for r in rs if r["method"] == m and r["size"] == s])
+              for s in sizes]
+        dx = (i - (len(methods) - 1) / 2) * step
+        ax.plot([s + dx for s in sizes], ys, marker=MARKERS[i % len(MARKERS)],
+                linestyle=LINESTYLES[i % len(LINESTYLES)], markerfacecolor="none",
+                label=f"{m} ({certified_pct(rs, m):.0f} % certified)")
+    if key == "duration_ratio":
+        ax.axhline(1.0, color="0.5", lw=0.8, zorder=0, label="1.0 = shortest on the problem")
+    ax.set_title(fam)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sizes are integers
+    ax.set_xlabel("problem size (joints or waypoints)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+
+
 def _versus_size(plt, records: list[dict]) -> dict[str, bytes]:
     """Duration ratio and solve time against the problem size, one panel per family that has
     several sizes."""
-    from matplotlib.ticker import MaxNLocator
-
     out = {}
     fams = [f for f in sorted({r["family"] for r in records})
             if len({r["size"] for r in records if r["family"] == f}) > 1]
     if not fams:
         return out
-    for key, label, log in (("duration_ratio", "duration / fastest on the problem", False),
+    for key, label, log in (("duration_ratio", "duration / shortest on the problem", False),
                             ("solve_time_s", "solve time [s]", True)):
         fig, axes = plt.subplots(1, len(fams), figsize=(5 * len(fams), 3.8), squeeze=False)
         for ax, fam in zip(axes[0], fams):
-            rs = [r for r in records if r["family"] == fam]
-            for m in sorted({r["method"] for r in rs}):
-                sizes = sorted({r["size"] for r in rs})
-                ys = [median_finite([r.get(key) for r in rs if r["method"] == m and r["size"] == s]) for s in sizes]
-                ax.plot(sizes, ys, "o-", label=m)
-            ax.set_title(fam)
-            ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sizes are integers
-            if not log:  # no offsets like 1e-13+1 on ratio axes
-                ax.ticklabel_format(axis="y", useOffset=False, style="plain")
-            ax.set_xlabel("problem size (joints or waypoints)")
+            size_panel(ax, fam, [r for r in records if r["family"] == fam], key)
             ax.set_ylabel(label)
             if log:
                 ax.set_yscale("log")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+            else:  # no offsets like 1e-13+1 on ratio axes
+                ax.ticklabel_format(axis="y", useOffset=False, style="plain")
         fig.tight_layout()
         out[f"{key}_vs_size.png"] = _png(fig)
         plt.close(fig)
@@ -85,9 +109,10 @@ def _jerk_vs_time(plt, records: list[dict]) -> dict[str, bytes]:
         for i, m in enumerate(sorted({r["method"] for r in rs_f})):
             rs = [r for r in rs_f if r["method"] == m and r.get("kappa_jerk") and r.get("duration_ratio")]
             ax.scatter([r["duration_ratio"] for r in rs], [r["kappa_jerk"] for r in rs], s=22,
-                       marker=markers[i % len(markers)], label=m, alpha=0.8)
-        ax.set_xlabel("duration / fastest on the problem")
-        ax.set_ylabel("κ_jerk (lower is smoother)")
+                       marker=markers[i % len(markers)], alpha=0.8,
+                       label=f"{m} ({certified_pct(rs_f, m):.0f} % certified)")
+        ax.set_xlabel("duration / shortest on the problem")
+        ax.set_ylabel("κ_jerk [u/s^2.5] (lower is smoother)")
         ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)

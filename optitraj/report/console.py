@@ -3,6 +3,7 @@ literal: ``Text`` objects, never console markup). The CLI only prints them."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,11 +46,11 @@ class Col:
     @property
     def width(self) -> int:
         """Cells are never cut: the column is as wide as its widest line (header included)."""
-        lines = [self.header] + [ln for c in self.cells for ln in str(c).split("\n")]
+        lines = self.header.split("\n") + [ln for c in self.cells for ln in str(c).split("\n")]
         return max(Text(ln).cell_len for ln in lines) + 3  # padding 2 + one border
 
 
-def fit_table(title: str, cols: list[Col], width: int | None) -> Table:
+def fit_table(title: str, cols: list[Col], width: int | None, see: str = "summary.md") -> Table:
     """A table of the columns that fit in ``width`` terminal cells, chosen by rank.
 
     Why: rich squeezes a table that is too wide by cutting cells (``ur5_…``, ``2.32…``); a
@@ -64,8 +65,8 @@ def fit_table(title: str, cols: list[Col], width: int | None) -> Table:
                 chosen.add(i)
                 total += cols[i].width
         keep = [c for i, c in enumerate(cols) if i in chosen]
-    dropped = [c.header for c in cols if c not in keep]
-    caption = (Text(f"not shown at {width} columns: {', '.join(dropped)} (see summary.md, or a "
+    dropped = [c.header.replace("\n", " ") for c in cols if c not in keep]
+    caption = (Text(f"not shown at {width} columns: {', '.join(dropped)} (see {see}, or a "
                     "wider terminal / COLUMNS=N)", style="dim") if dropped else None)
     t = Table(title=Text(title), title_justify="left", caption=caption, caption_justify="left")
     for c in keep:
@@ -128,55 +129,86 @@ def notes(results) -> list[Text]:
     return out
 
 
-def headline_table(rows: list[dict], n_runs: int) -> Table:
+def wrapped(col: Col, others: list[Col], width: int | None, least: int = 24) -> Col:
+    """``col`` with its text cells wrapped at word boundaries (never inside a word or a name) to
+    the room the ``others`` leave in ``width``; unchanged when it fits or the room is < ``least``."""
+    import textwrap
+
+    room = (width or 0) - 1 - sum(c.width for c in others) - 3
+    if width is None or col.width - 3 <= room or room < least:
+        return col
+    cells = ["\n".join(textwrap.wrap(str(c), room, break_long_words=False,
+                                     break_on_hyphens=False)) or str(c) for c in col.cells]
+    return Col(col.header, cells, col.justify, col.rank)
+
+
+@dataclass(frozen=True)
+class Fitted:
+    """A table fitted to the console it is printed on (rich passes the width at print time)."""
+
+    build: Callable[[int | None], Table]
+
+    def __rich_console__(self, console, options):
+        yield self.build(options.max_width)
+
+
+def headline_table(rows: list[dict], n_runs: int) -> Fitted:
     """The benchmark headline (:func:`optitraj.bench.report.headline` rows, medians per family
-    and method) for ``n_runs`` runs."""
-    t = Table(title=f"benchmark headline ({n_runs} runs): optitraj / baseline on the same "
-                    "problems, medians; < 1: optitraj shorter or faster", title_justify="left")
-    for col in ("family", "optitraj method", "baseline (the 1.0)", "problems", "duration ratio",
-                "planner: compute_s ratio", "end to end: total_s / their compute_s",
-                "certified: ours / baseline"):
-        t.add_column(col)
-    for h in rows:
-        t.add_row(Text(h["family"]), Text(h["method"]), Text(h["baseline"]), str(h["problems"]),
-                  _fmt(h["median_duration_ratio"], 4), _fmt(h["median_planner_ratio"], 4),
-                  _fmt(h["median_end_to_end_ratio"], 4),
-                  f"{h['certified_pct']:.0f} % / {h['baseline_certified_pct']:.0f} %")
-    return t
+    and method) for ``n_runs`` runs, with the columns that fit the console (family, methods,
+    duration ratio and certified first); ``.build(width)`` gives the table at ``width``."""
+    cells = [[Text(h["family"]), Text(h["method"]), Text(h["baseline"]), str(h["problems"]),
+              _fmt(h["median_duration_ratio"], 4), _fmt(h["median_planner_ratio"], 4),
+              _fmt(h["median_end_to_end_ratio"], 4),
+              f"{h['certified_pct']:.0f} / {h['baseline_certified_pct']:.0f} %"] for h in rows]
+    spec = (("family", "left", 0), ("optitraj method", "left", 1), ("baseline\n(the 1.0)", "left", 2),
+            ("problems", "right", 6), ("duration\nratio", "right", 3),
+            ("planner:\ncompute_s ratio", "right", 5),
+            ("end to end: total_s\n/ their compute_s", "right", 7),
+            ("certified %:\nours / base", "right", 4))
+    cols = [Col(h, [row[i] for row in cells], j, k) for i, (h, j, k) in enumerate(spec)]
+    title = (f"benchmark headline ({n_runs} runs): optitraj / baseline on the same problems, "
+             "medians; < 1: optitraj shorter or faster")
+    return Fitted(lambda width: fit_table(title, cols, width, see="report.md"))
 
 
-def kinds_table() -> Table:
-    """Every case kind with its default planner, all planners that take it and its description."""
+def kinds_table(width: int | None = None) -> Table:
+    """Every case kind with its default planner, all planners that take it and its description
+    (planners one per line; at ``width`` the description wraps, then columns are dropped)."""
     from ..planners import DEFAULT_PLANNER, load_planners
     from ..spec.loader import CASE_MODELS
 
     planners = load_planners()
-    t = Table(title="case kinds", title_justify="left")
-    for col in ("kind", "default planner", "planners", "description"):
-        t.add_column(col)
-    for kind, model in sorted(CASE_MODELS.items()):
-        names = [n for n, p in planners.items() if kind in p.kinds]
-        doc = (model.__doc__ or "").strip().splitlines()[0]
-        t.add_row(kind, DEFAULT_PLANNER.get(kind, "–"), ", ".join(names), doc)
-    return t
+    rows = [[kind, DEFAULT_PLANNER.get(kind, "–"),
+             "\n".join(n for n, p in planners.items() if kind in p.kinds),
+             (model.__doc__ or "").strip().splitlines()[0]]
+            for kind, model in sorted(CASE_MODELS.items())]
+    cols = [Col(h, [r[i] for r in rows], "left", k)
+            for i, (h, k) in enumerate((("kind", 0), ("default planner", 1), ("planners", 3),
+                                        ("description", 2)))]
+    desc = wrapped(cols[3], cols[:3], width)  # beside every column, else beside kind + default
+    cols[3] = desc if desc is not cols[3] else wrapped(cols[3], cols[:2], width)
+    return fit_table("case kinds", cols, width, see="docs/reference/<kind>.md")
 
 
-def specs_table(folder: Path) -> Table:
-    """The specs of a folder with their cases (or how many problems an invalid one has)."""
+def specs_table(folder: Path, width: int | None = None) -> Table:
+    """The specs of a folder with their cases (or how many problems an invalid one has); at
+    ``width`` the list of cases wraps between names."""
     from ..errors import UserError
     from ..spec.loader import load_spec
 
-    t = Table(title=Text(f"problems in {folder}/"), title_justify="left")
-    t.add_column("spec")
-    t.add_column("cases")
+    names, cases = [], []
     for f in sorted(folder.glob("*.yaml")):
+        names.append(Text(f.name))
         try:
-            s = load_spec(f)
-            t.add_row(Text(f.name), Text(", ".join(s.case_names)))
+            cases.append(", ".join(load_spec(f).case_names))
         except UserError as exc:
-            t.add_row(Text(f.name), Text(f"invalid: {len(getattr(exc, 'issues', []))} problem(s)",
-                                         style="red"))
-    return t
+            cases.append(Text(f"invalid: {len(getattr(exc, 'issues', []))} problem(s)", style="red"))
+    spec_col = Col("spec", names)
+    plain = Col("cases", [c for c in cases if isinstance(c, str)])
+    wrap = wrapped(plain, [spec_col], width)
+    it = iter(wrap.cells)
+    cells = [c if isinstance(c, Text) else Text(next(it)) for c in cases]
+    return fit_table(f"problems in {folder}/", [spec_col, Col("cases", cells)], width)
 
 
 ORDER = {"position": 0, "velocity": 1, "acceleration": 2, "jerk": 3}

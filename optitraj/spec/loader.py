@@ -8,6 +8,7 @@ velocity``) and, where it can be located, its YAML line.
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import re
@@ -184,9 +185,10 @@ def _issues_from_pydantic(err: dict, prefix: tuple, model: type[BaseModel] | Non
             return [(prefix + loc + p, m) for p, m in exc.problems]
         msg = str(exc) if exc is not None else err["msg"]
     elif typ == "extra_forbidden" and model is not None:
-        owner = _model_at(model, loc[:-1])
-        allowed = ", ".join(owner.model_fields) if owner is not None else ""
-        msg = "unknown field" + (f" (allowed: {allowed})" if allowed else "")
+        names = list(getattr(_model_at(model, loc[:-1]), "model_fields", ()))
+        near = difflib.get_close_matches(str(loc[-1]) if loc else "", names, n=1)
+        msg = "unknown field" + (f", did you mean `{near[0]}`?" if near else "") + \
+            (f" (allowed: {', '.join(names)})" if names else "")
     else:
         msg = _MESSAGES.get(typ, err["msg"])
     return [(prefix + loc, msg)]
