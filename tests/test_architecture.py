@@ -107,10 +107,9 @@ def declared_uses(pkg: Path, family: str) -> set[str]:
     return set()
 
 
-#: cross-family imports not declared yet, each with its reason. Why here and not in the
-#: family: methods/waypoints/ is being rewritten by its owner, who moves this into
-#: waypoints/__init__.py's USES (or imports a PoseSpec moved to the core) and deletes the line.
-PENDING = {("waypoints", "interpolation"): "waypoints/planner.py: PoseSpec of interpolation.cartesian"}
+#: cross-family imports not declared yet, each with its reason (none left: waypoints now takes
+#: PoseSpec from the core, optitraj/spec/pose.py). A new entry needs a reason and an owner.
+PENDING: dict[tuple[str, str], str] = {}
 
 
 def undeclared_cross_family(graph: dict[str, set[str]], pkg: Path = PKG) -> list[str]:
@@ -232,3 +231,27 @@ def test_the_family_checker_sees_an_undeclared_import():
              "optitraj.methods.bezier.planner": {"optitraj.methods.scara.sync"}}
     assert undeclared_cross_family(graph) == ["optitraj.methods.bezier.planner -> "
                                               "optitraj.methods.scara.sync"]
+
+
+def test_case_models_live_in_their_family_cases_module():
+    # a family is one folder: its case models in methods/<family>/cases.py (the planner
+    # modules re-export the moved ones, so the old import paths keep working)
+    from optitraj.methods.interpolation.cartesian import CartesianCase, PoseSpec
+    from optitraj.methods.interpolation.joint import WaypointsCase
+    from optitraj.methods.scara.nostop import MultipointNoStopCase
+    from optitraj.methods.scara.sync import MultipointStopCase, SyncMinTimeCase
+    from optitraj.methods.scara.tracking import TrackingCase
+    from optitraj.methods.waypoints.planner import WaypointsMinTimeCase
+    from optitraj.planners import load_planners
+    from optitraj.spec.loader import CASE_MODELS
+
+    load_planners()
+    moved = (CartesianCase, WaypointsCase, MultipointNoStopCase, MultipointStopCase,
+             SyncMinTimeCase, TrackingCase, WaypointsMinTimeCase)
+    assert all(CASE_MODELS[m.model_fields["kind"].default] is m for m in moved)
+    assert PoseSpec.__module__ == "optitraj.spec.pose"
+    # (bezier.compliance and min_time.fixed still hold three models of their own: not yet moved)
+    bad = {k: m.__module__ for k, m in CASE_MODELS.items()
+           if family_of(m.__module__) in ("interpolation", "scara", "waypoints")
+           and m.__module__.rpartition(".")[2] != "cases"}
+    assert bad == {}

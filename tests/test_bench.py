@@ -104,3 +104,19 @@ specs:
                                  "--doc", str(tmp_path / "nope" / "b.md")])
     assert r.exit_code == 2 and "does not exist" in r.output and "Traceback" not in r.output
     assert not (tmp_path / "c").exists()
+
+
+def test_chord_deviation_is_the_bench_metric_and_path_deviation_is_not():
+    # the bench's shape measure (distance from the straight chords between waypoints) has its
+    # own name; ``path_deviation`` stays the planners' distance from the path they follow
+    from optitraj.bench.run import BenchProblem, chord_deviation, run_problem
+
+    wp = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    on = np.array([[0.5, 0.0], [1.0, 0.25], [1.0, 1.0]])
+    assert chord_deviation(on, wp) == 0.0
+    assert chord_deviation(np.array([[0.5, 0.2]]), wp) == pytest.approx(0.2, rel=1e-15)
+    case = {"name": "w", "kind": "waypoints_min_time",
+            "positions": [[0.0, 0.0], [0.5, 0.3], [1.0, -0.2]],
+            "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0}}
+    rec, = run_problem(BenchProblem("wp", 3, case, ("min_time_rest_chain",), 1))
+    assert rec["chord_deviation"] >= 0.0 and "path_deviation" not in rec

@@ -104,13 +104,13 @@ def test_time_vs_smoothness_trade_off():
 
 def test_faster_than_chained_ruckig_and_structure_is_reused(monkeypatch):
     from optitraj.methods.waypoints import bernstein as wb
-    from optitraj.methods.waypoints import ipopt as wmi
+    from optitraj.methods.waypoints import grid_program as wg
 
     # Why empty caches: the first solve here must build the structure whatever ran before
     # (the test passes alone and in any order), the next ones of the same shape reuse it;
     # the default (Bernstein) solve and the grid fallback each keep one
     monkeypatch.setattr(wb, "_CACHE", {})
-    monkeypatch.setattr(wmi, "_CACHE", {})
+    monkeypatch.setattr(wg, "_CACHE", {})
     rng = np.random.default_rng(5)
     for i in range(2):
         q = rng.uniform(-1, 1, (4, 3)).round(3).tolist()

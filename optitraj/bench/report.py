@@ -17,7 +17,7 @@ from ..report.bench_figures import median_finite
 FIELDS = ("family", "problem", "size", "method", "status", "duration_s", "duration_ratio",
           "certified", "certificate", "worst_ratio", "position_ratio", "velocity_ratio",
           "acceleration_ratio", "jerk_ratio", "kappa_jerk", "overshoot_percent",
-          "path_deviation", "compute_s", "total_s", "solve_time_s", "message")
+          "chord_deviation", "compute_s", "total_s", "solve_time_s", "message")
 
 #: what each clock includes, in one line (the report and docs/benchmarks.md print it)
 CLOCKS_NOTE = ("`compute_s`: the tool's own computation (TOPP-RA: `TOPPRA(...)` + "
@@ -91,7 +91,7 @@ def family_summary(records: list[dict]) -> dict[str, list[dict]]:
                 "median_total_ms": _ms([r.get("total_s") for r in mr]),
                 "worst_ratio": max((r.get("worst_ratio") or 0.0) for r in mr),
                 "median_kappa_jerk": median_finite([r.get("kappa_jerk") for r in mr]),
-                "median_path_deviation": median_finite([r.get("path_deviation") for r in mr]),
+                "median_chord_deviation": median_finite([r.get("chord_deviation") for r in mr]),
             })
         out[fam] = rows
     return out
@@ -194,7 +194,7 @@ FAMILY_LABELS = {
     "median_duration_ratio": "duration / shortest on the problem (1 = shortest)",
     "median_compute_ms": "compute_s [ms]", "median_total_ms": "total_s [ms]", "worst_ratio": "worst peak/limit (> 1: a limit exceeded)",
     "median_kappa_jerk": "κ_jerk [u/s^2.5] (lower: smoother)",
-    "median_path_deviation": "max distance from the straight chords between waypoints [u]",
+    "median_chord_deviation": "max distance from the straight chords between waypoints [u]",
 }
 
 
@@ -229,7 +229,7 @@ HEADLINE_COLS = ["family", "method", "baseline", "problems", "median_duration_ra
                  "median_planner_ratio", "median_end_to_end_ratio", "certified_pct",
                  "baseline_certified_pct"]
 FAMILY_COLS = ["method", "problems", "certified_pct", "median_duration_ratio", "median_compute_ms",
-               "median_total_ms", "worst_ratio", "median_kappa_jerk", "median_path_deviation"]
+               "median_total_ms", "worst_ratio", "median_kappa_jerk", "median_chord_deviation"]
 
 NOTES = ("Notes: the worst peak/limit is the largest ratio the certificate found (1 = a limit "
          "is touched; > 1 = exceeded). In the family tables the duration is relative to the "

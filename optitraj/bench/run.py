@@ -28,11 +28,26 @@ class BenchProblem:
     extras: dict = field(default_factory=dict)
 
 
-def _polyline_deviation(samples: np.ndarray, waypoints: np.ndarray) -> float:
+def chord_deviation(samples: np.ndarray, waypoints: np.ndarray) -> float:
     """Largest joint-space distance of the samples from the polyline through the waypoints.
 
-    How far a motion bulges away from the straight chords (a shape measure, not a tracking
-    error: path-following planners follow their spline exactly and still score > 0 here)."""
+    How far a motion bulges away from the straight chords between waypoints (a shape measure,
+    not a tracking error: path-following planners follow their spline exactly and still score
+    > 0 here). Recorded as ``chord_deviation``; ``path_deviation`` is the planners' own metric,
+    the distance from the path they follow (zero by construction for ``path_topp``).
+
+    Parameters
+    ----------
+    samples : array (N, n)
+        Joint positions along the motion.
+    waypoints : array (M+1, n)
+        The waypoints the chords join.
+
+    Returns
+    -------
+    float
+        The largest distance, in the joints' unit.
+    """
     best = np.full(samples.shape[0], np.inf)
     for a, b in zip(waypoints[:-1], waypoints[1:]):
         d = b - a
@@ -106,7 +121,7 @@ def run_problem(p: BenchProblem) -> list[dict[str, Any]]:
             rec["overshoot_percent"] = float(np.max(r.metrics.get("overshoot_percent", [0.0])))
             if wp is not None and r.trajectory is not None:
                 t = r.trajectory.time_grid(n=2000)
-                rec["path_deviation"] = _polyline_deviation(r.trajectory.sample(t), wp)
+                rec["chord_deviation"] = chord_deviation(r.trajectory.sample(t), wp)
         recs.append(rec)
     durations = [x["duration_s"] for x in recs if x["duration_s"] and x["status"] in ("optimal", "feasible")]
     best = min(durations) if durations else None

@@ -17,77 +17,15 @@ resolution, and the IK residual along the path is reported.
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, field_validator, model_validator
 
 from ...curves.polynomial import boundary_polynomial
 from ...planners import Planner, PlanOutput, planner
-from ...spec.common import CaseBase, LimitsSpec, StrictModel, raise_problems
-from ...spec.loader import register_case
+from ...spec.pose import PoseSpec, Vec3  # noqa: F401 (old import path)
 from ...status import Status
 from ...trajectory import SampledTrajectory
 from ...verify import Limits
-
-Vec3 = tuple[float, float, float]
-
-
-class PoseSpec(StrictModel):
-    """End-effector pose: position in m, orientation as roll-pitch-yaw (R = Rz(y) Ry(p) Rx(r))."""
-
-    xyz: Vec3 = Field(description="Position [x, y, z] in m (robot base frame).")
-    rpy: Vec3 = Field(description="Roll, pitch, yaw.")
-    rpy_unit: Literal["rad", "deg"] = "rad"
-
-    def matrix(self) -> np.ndarray:
-        from ...robots.puma560 import pose_from_xyz_rpy
-
-        rpy = np.deg2rad(self.rpy) if self.rpy_unit == "deg" else np.asarray(self.rpy)
-        return pose_from_xyz_rpy(np.asarray(self.xyz, float), rpy)
-
-
-ROBOTS = {"puma560"}
-
-
-@register_case
-class CartesianCase(CaseBase):
-    """Straight-line Cartesian motion with a polynomial time law, mapped through numeric IK."""
-
-    kind: Literal["cartesian"] = "cartesian"
-    robot: Literal["puma560"] = "puma560"
-    joint_limits: Literal["corke", "paper"] = Field(
-        "corke", description="PUMA560 joint ranges: 'corke' (the real robot's) or 'paper' "
-        "(Table 1 as printed; joints 2 and 3 swapped there, see docs/reproduction.md).")
-    start: PoseSpec
-    end: PoseSpec
-    duration: float = Field(gt=0, description="Motion time in s.")
-    degree: int = Field(5, description="Odd degree of the time law s(t) (5 quintic, 7 septic).")
-    samples: int = Field(1001, ge=11, le=200001, description="IK grid points (resolution = duration/(samples-1)).")
-    q_seed: list[float] | None = Field(None, description="Joint configuration (rad) that selects the IK branch at the start.")
-    limits: LimitsSpec | None = Field(None, description="Joint limits in rad; position defaults to the robot's ranges.")
-
-    @field_validator("degree")
-    @classmethod
-    def _odd(cls, d):
-        if d < 1 or d % 2 == 0 or d > 15:
-            raise ValueError(f"{d} is not an odd degree between 1 and 15")
-        return d
-
-    @field_validator("q_seed")
-    @classmethod
-    def _six(cls, q):
-        if q is not None and len(q) != 6:
-            raise ValueError(f"{len(q)} values for 6 joints")
-        return q
-
-    @model_validator(mode="after")
-    def _check(self):
-        problems = []
-        if self.limits is not None:
-            problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(6)]
-        raise_problems(problems)
-        return self
+from .cases import ROBOTS, CartesianCase  # noqa: F401 (old import path)
 
 
 def time_law(duration: float, degree: int):

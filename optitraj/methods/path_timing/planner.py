@@ -60,95 +60,152 @@ class PathTopp(Planner):
         if issue:
             return PlanOutput(Status.INFEASIBLE, None, lim, message=issue)
         path = case.path()
-        names = case.joint_names
         sd0, sd1 = case.start_path_velocity, case.end_path_velocity
-        va = Limits(None, lim.velocity, lim.acceleration)
         tl = case.torque_limits()
         torque = None if tl is None else (case.dynamics(), tl, case.torque_check_resolution_s)
-        traj, info = time_optimal(path, va, sd0, sd1, case.grid_per_segment, case.max_backoff, names,
+        traj, info = time_optimal(path, Limits(None, lim.velocity, lim.acceleration), sd0, sd1,
+                                  case.grid_per_segment, case.max_backoff, case.joint_names,
                                   torque, warm_start=lim.jerk is not None)
         if traj is None:
             return PlanOutput(Status.INFEASIBLE, None, lim, solver="toppra-reachability",
                               message="no time law reaches the end: the boundary path speeds are "
                               "not reachable under the limits")
         stats = {"topp_compute_s": info["compute_s"], "rounds": info["rounds"]}
-        metrics = {"path_deviation": 0.0, "grid_points": info["grid_points"],
-                   "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
-                   "no_jerk_time_stretch": info.get("time_stretch", 1.0),
-                   "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
-        metrics.update(case.limit_sources() or {})  # a URDF robot: which limit came from where
-        if torque is not None:
-            metrics.update(torque_ratio_sampled=info.get("torque_ratio"),
-                           limits_checked={"velocity": "exact", "acceleration": "exact",
-                                           "position": "exact", "torque": "sampled, every "
-                                           f"{case.torque_check_resolution_s:g} s at most"})
-        solver = "toppra-reachability (collocated limits)"
-        law = info["s_law"]
+        metrics = _no_jerk_metrics(case, traj, info, torque)
+        solver, law, jinfo = "toppra-reachability (collocated limits)", info["s_law"], None
         if lim.jerk is not None:
-            resolves = case.jerk_resolves
-            if resolves is None:
-                resolves = 1 if sd0 == 0 and sd1 == 0 else 2
-            jt, jinfo = solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment,
-                                   (info["grid"], info["sd"]), resolves, names, torque,
-                                   backend=case.jerk_nlp_solver, rows=case.jerk_constraints,
-                                   options=case.solver_options, time_limit_s=case.time_limit_s)
-            stats.update(jerk_compute_s=jinfo["compute_s"], jerk_rounds=jinfo["rounds"],
-                         ipopt_iterations=jinfo["ipopt_iterations"],
-                         ipopt_status=jinfo.get("ipopt_status", ""),
-                         nlp_solver=jinfo.get("nlp_solver", ""), exact_repair=jinfo.get("repair"))
-            stats["jerk_constraints"] = jinfo["rows"]
-            stats["jerk_round_solvers"] = jinfo.get("round_solvers", [])  # "nlp" / "lp" per round
-            if jinfo.get("lp_steps"):
-                stats["jerk_lp_steps"] = jinfo["lp_steps"]
-            if "fallback" in jinfo:
-                stats["nlp_fallback"] = jinfo["fallback"]
-            if "bernstein_rescue" in jinfo:
-                stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
-            if jt is None and jinfo.get("option_error"):
-                return PlanOutput(Status.INVALID, None, lim, solver=jinfo.get("nlp_solver", ""),
-                                  message=f"solver_options: {jinfo.get('nlp_solver', '')} rejected an "
-                                  f"option: {jinfo.get('ipopt_status', '')}", solver_stats=stats)
-            if jt is None and "WallTime" in str(jinfo.get("ipopt_status", "")):
-                return PlanOutput(Status.TIME_LIMIT, None, lim, solver="ipopt", solver_stats=stats,
-                                  message=f"time_limit_s: IPOPT stopped at {case.time_limit_s:g} s")
+            jt, jinfo = _jerk_law(case, path, lim, info, torque)
+            stats.update(_jerk_stats(jinfo))
             if jt is None:
-                return PlanOutput(Status.SOLVER_FAILED, None, lim, solver=jinfo.get("nlp_solver", "ipopt"),
-                                  message=f"jerk-limited law: {jinfo.get('nlp_solver', 'ipopt')} "
-                                  f"{jinfo.get('ipopt_status', '')}",
-                                  metrics=metrics, solver_stats=stats)
+                return _jerk_failure(case, lim, jinfo, metrics, stats)
             traj, law = jt, jinfo["s_law"]
             lp = " + LP steps (HiGHS)" if "lp" in jinfo.get("round_solvers", []) else ""
             solver = f"{jinfo['nlp_solver']}{lp} (after toppra-reachability warm start)"
-            metrics.update(jerk_backoff=jinfo["backoff"], time_pieces=jinfo["pieces"],
-                           time_stretch=jinfo.get("time_stretch", 1.0),
-                           jerk_cost_vs_no_jerk=traj.duration / metrics["no_jerk_duration_s"])
-            if "stretch_refused" in jinfo:
-                metrics["time_stretch_refused"] = jinfo["stretch_refused"]
+            metrics.update(_jerk_metrics(jinfo, traj, metrics["no_jerk_duration_s"]))
             if torque is not None:
-                metrics["limits_checked"]["jerk"] = "exact"
-        dev = law_stays_on_path(path, *law)
-        metrics["s_outside_piece"] = dev
-        if dev > 1e-12:
-            metrics["path_deviation"] = None
-            metrics["path_deviation_note"] = (f"s(t) leaves its path piece by {dev:.3g}: the "
-                                              "extrapolated cubic is followed there")
-        status = Status.OPTIMAL
-        msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
-               "(exact check)" if lim.jerk is None else
-               "locally optimal (interior-point NLP) jerk-limited law; limits hold in continuous time "
-               "(exact check)")
-        if torque is not None:
-            msg += "; torque checked by sampled inverse dynamics"
-        if lim.jerk is None and (case.solver_options or case.time_limit_s is not None):
-            msg += ("; solver_options / time_limit_s not used: without a jerk limit the law is "
-                    "TOPP-RA's reachability solve, which takes neither")
-        elif lim.jerk is not None:
-            if "time_limit" in jinfo:
-                msg += f"; {jinfo['time_limit']}"
-            if jinfo.get("bernstein_rescue") == "certified":
-                msg += ("; the collocated law was not certified (moving end, no slow-down "
-                        "possible): re-solved with the limits on Bernstein coefficients")
-        return PlanOutput(status, traj, lim, objective=traj.duration, solver=solver, message=msg,
+                metrics["limits_checked"] = {**metrics["limits_checked"], "jerk": "exact"}
+        metrics.update(_on_path(path, law))
+        return PlanOutput(Status.OPTIMAL, traj, lim, objective=traj.duration, solver=solver,
+                          message=_message(case, lim, torque is not None, jinfo),
                           conditions=case.end_conditions(traj), continuity_order=1 if lim.jerk is None else 2,
                           metrics=metrics, solver_stats=stats,
                           artifacts={"time_law": Trajectory(law[0], law[1][:, None, :], ("s",))})
+
+
+def _no_jerk_metrics(case, traj: Trajectory, info: dict, torque) -> dict:
+    """The metrics of the no-jerk law (kept when a jerk-limited law follows).
+
+    Parameters
+    ----------
+    case : PathCase
+    traj : Trajectory
+        The no-jerk trajectory.
+    info : dict
+        What :func:`.topp.time_optimal` reports.
+    torque : tuple or None
+        (dynamics, torque limits, check resolution) when torque is limited.
+
+    Returns
+    -------
+    dict
+    """
+    metrics = {"path_deviation": 0.0, "grid_points": info["grid_points"],
+               "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
+               "no_jerk_time_stretch": info.get("time_stretch", 1.0),
+               "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
+    metrics.update(case.limit_sources() or {})  # a URDF robot: which limit came from where
+    if torque is not None:
+        metrics.update(torque_ratio_sampled=info.get("torque_ratio"),
+                       limits_checked={"velocity": "exact", "acceleration": "exact",
+                                       "position": "exact", "torque": "sampled, every "
+                                       f"{case.torque_check_resolution_s:g} s at most"})
+    return metrics
+
+
+def _jerk_law(case, path: GeometricPath, lim: Limits, info: dict, torque) -> tuple[Trajectory | None, dict]:
+    """The jerk-limited law by :func:`.jerk.solve_jerk`, warm-started from the no-jerk one.
+
+    Returns
+    -------
+    (trajectory or None, what solve_jerk reports)
+    """
+    sd0, sd1 = case.start_path_velocity, case.end_path_velocity
+    resolves = case.jerk_resolves
+    if resolves is None:
+        resolves = 1 if sd0 == 0 and sd1 == 0 else 2
+    return solve_jerk(path, lim, sd0, sd1, case.pieces_per_segment, (info["grid"], info["sd"]),
+                      resolves, case.joint_names, torque, backend=case.jerk_nlp_solver,
+                      rows=case.jerk_constraints, options=case.solver_options,
+                      time_limit_s=case.time_limit_s)
+
+
+def _jerk_stats(jinfo: dict) -> dict:
+    """The solver statistics of the jerk-limited stage (optional ones only when reported)."""
+    stats = {"jerk_compute_s": jinfo["compute_s"], "jerk_rounds": jinfo["rounds"],
+             "ipopt_iterations": jinfo["ipopt_iterations"],
+             "ipopt_status": jinfo.get("ipopt_status", ""),
+             "nlp_solver": jinfo.get("nlp_solver", ""), "exact_repair": jinfo.get("repair"),
+             "jerk_constraints": jinfo["rows"],
+             "jerk_round_solvers": jinfo.get("round_solvers", [])}  # "nlp" / "lp" per round
+    if jinfo.get("lp_steps"):
+        stats["jerk_lp_steps"] = jinfo["lp_steps"]
+    if "fallback" in jinfo:
+        stats["nlp_fallback"] = jinfo["fallback"]
+    if "bernstein_rescue" in jinfo:
+        stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
+    return stats
+
+
+def _jerk_failure(case, lim: Limits, jinfo: dict, metrics: dict, stats: dict) -> PlanOutput:
+    """The answer when the jerk-limited stage found no law: invalid option, time limit, or failure."""
+    nlp, ipopt = jinfo.get("nlp_solver", ""), jinfo.get("ipopt_status", "")
+    if jinfo.get("option_error"):
+        return PlanOutput(Status.INVALID, None, lim, solver=nlp, solver_stats=stats,
+                          message=f"solver_options: {nlp} rejected an option: {ipopt}")
+    if "WallTime" in str(ipopt):
+        return PlanOutput(Status.TIME_LIMIT, None, lim, solver="ipopt", solver_stats=stats,
+                          message=f"time_limit_s: IPOPT stopped at {case.time_limit_s:g} s")
+    nlp = jinfo.get("nlp_solver", "ipopt")
+    return PlanOutput(Status.SOLVER_FAILED, None, lim, solver=nlp, message=f"jerk-limited law: {nlp} {ipopt}",
+                      metrics=metrics, solver_stats=stats)
+
+
+def _jerk_metrics(jinfo: dict, traj: Trajectory, no_jerk_duration_s: float) -> dict:
+    """The metrics the jerk-limited law adds."""
+    out = {"jerk_backoff": jinfo["backoff"], "time_pieces": jinfo["pieces"],
+           "time_stretch": jinfo.get("time_stretch", 1.0),
+           "jerk_cost_vs_no_jerk": traj.duration / no_jerk_duration_s}
+    if "stretch_refused" in jinfo:
+        out["time_stretch_refused"] = jinfo["stretch_refused"]
+    return out
+
+
+def _on_path(path: GeometricPath, law: tuple) -> dict:
+    """``s_outside_piece``, and ``path_deviation`` withdrawn when ``s(t)`` leaves its piece."""
+    dev = law_stays_on_path(path, *law)
+    out = {"s_outside_piece": dev}
+    if dev > 1e-12:
+        out["path_deviation"] = None
+        out["path_deviation_note"] = (f"s(t) leaves its path piece by {dev:.3g}: the "
+                                      "extrapolated cubic is followed there")
+    return out
+
+
+def _message(case, lim: Limits, torque: bool, jinfo: dict | None) -> str:
+    """What the answer says about its optimality, its checks and the options it did not use."""
+    msg = ("time-optimal on the collocated discretization; limits hold in continuous time "
+           "(exact check)" if lim.jerk is None else
+           "locally optimal (interior-point NLP) jerk-limited law; limits hold in continuous time "
+           "(exact check)")
+    if torque:
+        msg += "; torque checked by sampled inverse dynamics"
+    if lim.jerk is None and (case.solver_options or case.time_limit_s is not None):
+        msg += ("; solver_options / time_limit_s not used: without a jerk limit the law is "
+                "TOPP-RA's reachability solve, which takes neither")
+    elif lim.jerk is not None:
+        if "time_limit" in jinfo:
+            msg += f"; {jinfo['time_limit']}"
+        if jinfo.get("bernstein_rescue") == "certified":
+            msg += ("; the collocated law was not certified (moving end, no slow-down "
+                    "possible): re-solved with the limits on Bernstein coefficients")
+    return msg

@@ -21,19 +21,15 @@ so ``T >= max_j 15 |D_j| / (8 k_v,j)`` for ANY ``t1`` -- an analytic lower bound
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, model_validator
 
 from ...backends import case_ipopt_options
 from ...planners import Planner, PlanOutput, planner
-from ...spec.common import raise_problems
-from ...spec.loader import register_case
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits, exact_peaks
-from .sync import _AngleCase, multipoint_stop_trajectory, rest_conditions
+from .cases import MultipointNoStopCase  # noqa: F401 (old import path)
+from .sync import multipoint_stop_trajectory, rest_conditions
 
 R5 = np.array([0.0, 0, 0, 10, -15, 6, 0])      # quintic rest-to-rest law, ascending powers
 B6 = np.array([0.0, 0, 0, 1, -3, 3, -1])        # u^3 (1 - u)^3
@@ -168,34 +164,6 @@ def min_time_degree6(q1, q2, q3, kv, ka, grid_points: int = 41, max_refinements:
             "stretch": stretch, "history": history, "ipopt_ok": bool(ok_all),
             "ipopt_iterations": iters, "stop_time": float(stop.duration)}
     return traj, info
-
-
-@register_case
-class MultipointNoStopCase(_AngleCase):
-    """Three points, no stop at the middle one: degree-6 polynomial, T and t1 minimized (IPOPT, local optimum)."""
-
-    kind: Literal["multipoint_no_stop"] = "multipoint_no_stop"
-    points: list[list[float]] = Field(min_length=3, max_length=3, description="q1, q2, q3: "
-                                      "start, pass-through and end positions per joint.")
-    grid_points: int = Field(41, ge=5, le=2000, description="Initial constraint grid size.")
-    max_refinements: int = Field(10, ge=0, le=50, description="Grid refinements (adding the "
-                                 "exact peak locations) before the final time stretch.")
-
-    @model_validator(mode="after")
-    def _consistent(self):
-        n = len(self.points[0])
-        problems = self._common_problems(n)
-        for i, row in enumerate(self.points):
-            if len(row) != n:
-                problems.append((("points", i), f"{len(row)} values; the first row has {n}"))
-        if not problems and self.points[0] == self.points[2]:
-            problems.append((("points", 2), "equals points[0]: rest-to-rest needs a move"))
-        raise_problems(problems)
-        return self
-
-    @property
-    def n_joints(self) -> int:
-        return len(self.points[0])
 
 
 @planner("degree6_min_time_ipopt", default_for=("multipoint_no_stop",))

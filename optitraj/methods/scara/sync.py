@@ -23,20 +23,16 @@ the tracking cases in ``scara_lab_tracking.py``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
 
 from ...curves import boundary_polynomial, rest_to_rest_peak_factors
 from ...planners import Planner, PlanOutput, planner
-from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, raise_problems
-from ...spec.loader import register_case
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits
+from .cases import AngleUnit, MultipointStopCase, SyncMinTimeCase, _AngleCase  # noqa: F401 (old import path)
 
-AngleUnit = Literal["rad", "deg"]
 QUANTITY = {1: "velocity", 2: "acceleration", 3: "jerk"}
 
 
@@ -108,96 +104,6 @@ def rest_conditions(t: float, q) -> list[tuple[float, int, np.ndarray]]:
     """Position ``q`` with zero velocity and acceleration at time ``t``."""
     q = np.asarray(q, float)
     return [(float(t), 0, q), (float(t), 1, np.zeros_like(q)), (float(t), 2, np.zeros_like(q))]
-
-
-# ---------------------------------------------------------------------------- spec models
-class _AngleCase(CaseBase):
-    """Shared fields: angle units, joint names, v/a(/j) limits."""
-
-    units: AngleUnit = Field("rad", description="Unit of positions and limits (deg/s, deg/s^2 "
-                             "with deg). Results are reported in rad.")
-    joints: list[str] | None = Field(None, description="Joint names (default q1..qn).")
-    limits: LimitsSpec = Field(description="velocity and acceleration bounds per joint "
-                               "(required); jerk optional; position optional.")
-    def _common_problems(self, n: int) -> list[tuple[tuple, str]]:
-        problems: list[tuple[tuple, str]] = []
-        if self.joints is not None and len(self.joints) != n:
-            problems.append((("joints",), f"{len(self.joints)} names for {n} joints"))
-        for key in ("velocity", "acceleration"):
-            if getattr(self.limits, key) is None:
-                problems.append((("limits", key), "required: minimum time needs a bound"))
-        problems += [(("limits",) + p, m) for p, m in self.limits.joint_count_issues(n)]
-        degree = getattr(self, "degree", 5)
-        if degree < 3 or degree % 2 == 0 or degree > 15:
-            problems.append((("degree",), f"{degree} is not an odd degree in 3..15"))
-        return problems
-
-    @property
-    def scale(self) -> float:
-        return UNIT_SCALE[self.units]
-
-    def names(self, n: int) -> tuple[str, ...]:
-        return tuple(self.joints) if self.joints else tuple(f"q{i + 1}" for i in range(n))
-
-    def numeric_limits(self, n: int) -> Limits:
-        return self.limits.to_limits(n, self.scale)
-
-
-@register_case
-class SyncMinTimeCase(_AngleCase):
-    """Minimum-time synchronized rest-to-rest quintic move (paper 003 §1.1-1.2); optimal among synchronized rest-to-rest quintics (closed form), not time-optimal in general."""
-
-    kind: Literal["sync_min_time"] = "sync_min_time"
-    degree: int = Field(5, description="Odd degree of the rest-to-rest law (paper: 5).")
-    q_start: list[float] = Field(min_length=1, description="Start position per joint.")
-    q_end: list[float] = Field(min_length=1, description="End position per joint.")
-
-    @model_validator(mode="after")
-    def _consistent(self):
-        n = len(self.q_start)
-        problems = self._common_problems(n)
-        if len(self.q_end) != n:
-            problems.append((("q_end",), f"{len(self.q_end)} values; q_start has {n}"))
-        elif np.allclose(self.q_start, self.q_end, rtol=0, atol=0):
-            problems.append((("q_end",), "equals q_start: there is nothing to move"))
-        raise_problems(problems)
-        return self
-
-    @property
-    def n_joints(self) -> int:
-        return len(self.q_start)
-
-    def positions(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.asarray(self.q_start) * self.scale, np.asarray(self.q_end) * self.scale
-
-
-@register_case
-class MultipointStopCase(_AngleCase):
-    """Rest-to-rest moves through several points, stopping at each (paper 003 §1.4 case 1)."""
-
-    kind: Literal["multipoint_stop"] = "multipoint_stop"
-    degree: int = Field(5, description="Odd degree of the rest-to-rest law (paper: 5).")
-    points: list[list[float]] = Field(min_length=2, description="Joint positions to visit, "
-                                      "one row per point (q1, q2, ...).")
-
-    @model_validator(mode="after")
-    def _consistent(self):
-        n = len(self.points[0])
-        problems = self._common_problems(n)
-        for i, row in enumerate(self.points):
-            if len(row) != n:
-                problems.append((("points", i), f"{len(row)} values; the first row has {n}"))
-            elif i > 0 and list(row) == list(self.points[i - 1]):
-                problems.append((("points", i), "equals the previous point: nothing to move"))
-        raise_problems(problems)
-        return self
-
-    @property
-    def n_joints(self) -> int:
-        return len(self.points[0])
-
-    def point_array(self) -> np.ndarray:
-        return np.asarray(self.points, float) * self.scale
 
 
 def _sizing_metrics(s: MinTimeSizing, names, prefix: str = "") -> dict:

@@ -20,10 +20,7 @@ joint) when it does not.
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, model_validator
 
 from ...control import (
     PID,
@@ -35,56 +32,11 @@ from ...control import (
     simulate,
 )
 from ...planners import Figure, Planner, PlanOutput, planner
-from ...robots.scara import Scara, ScaraParams
-from ...spec.common import PositiveFloat, raise_problems
-from ...spec.loader import register_case
+from ...robots.scara import Scara
 from ...status import Status
 from ...verify import verify
-from .sync import SyncMinTimeCase, min_time_sizing, rest_conditions, rest_to_rest
-
-_PARAMS = tuple(ScaraParams.__dataclass_fields__)
-
-
-@register_case
-class TrackingCase(SyncMinTimeCase):
-    """Simulated tracking of the minimum-time rest-to-rest move by a joint controller."""
-
-    kind: Literal["tracking"] = "tracking"
-    robot: Literal["scara"] = Field("scara", description="Plant model (optitraj.robots.scara).")
-    controller: Literal["pid", "computed_torque"] = Field(description="Control law.")
-    bandwidth: PositiveFloat = Field(20.0, description="BW in rad/s; omega = BW / 2.")
-    xi: PositiveFloat = Field(1.0, description="Computed-torque damping ratio.")
-    pid_rule: Literal["report", "triple_pole"] = Field(
-        "report", description="PID gain rule: report Kp = 6 a w^2, triple_pole Kp = 3 a w^2.")
-    zoh_rate_hz: PositiveFloat | None = Field(
-        None, description="Sampled controller with zero-order hold at this rate (Hz); "
-        "omit for the continuous controller.")
-    plant_mismatch: dict[str, float] | None = Field(
-        None, description="Factors applied to the TRUE plant's parameters (payload in kg is "
-        f"set, not scaled); the controller keeps the nominal model. Keys: {list(_PARAMS)}.")
-    settle_s: float = Field(0.5, ge=0, le=60, description="Simulated time after the motion.")
-    error_limit_rad: PositiveFloat | None = Field(
-        0.01, description="Required max |q* - q| per joint in rad (always rad).")
-
-    @model_validator(mode="after")
-    def _tracking(self):
-        problems = []
-        if len(self.q_start) != 2:
-            problems.append((("q_start",), f"{len(self.q_start)} joints; the SCARA has 2"))
-        for k, v in (self.plant_mismatch or {}).items():
-            if k not in _PARAMS:
-                problems.append((("plant_mismatch", k), f"unknown SCARA parameter; known: "
-                                 f"{list(_PARAMS)}"))
-            elif not (np.isfinite(v) and v >= 0):
-                problems.append((("plant_mismatch", k), "must be a finite factor >= 0"))
-        if self.controller == "pid":
-            a = Scara().max_diagonal_inertia()
-            kv = 3.0 * a * self.bandwidth / 2.0 - Scara().viscous
-            if np.any(kv <= 0):
-                problems.append((("bandwidth",), f"too low for the PID rule: Kv = 3 a w - Fv "
-                                 f"= {np.round(kv, 6).tolist()} must be > 0"))
-        raise_problems(problems)
-        return self
+from .cases import _PARAMS, TrackingCase  # noqa: F401 (old import path)
+from .sync import min_time_sizing, rest_conditions, rest_to_rest
 
 
 def build_controller(case: TrackingCase, model: Scara):

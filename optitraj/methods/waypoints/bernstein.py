@@ -91,7 +91,7 @@ class _Program:
 _CACHE: dict[tuple, _Program] = {}
 # Why mumps_pivot_order 0 (AMD) instead of MUMPS's automatic choice: the same iterates, 2.2x less
 # CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
-# Why no MUMPS scaling, a smaller workspace, no residual check (issue 29, docs/waypoints.md;
+# Why no MUMPS scaling, a smaller workspace, no residual check (issue 29, docs/dev/waypoints_history.md;
 # on the bench family the same iterates and durations on 34 of 36 problems, +0.1 / +0.3 % on
 # two): IPOPT spends 85-90 % of its time in the KKT solves (derivatives 3 %); MUMPS's
 # permuting scaling (a weighted matching per factorization) and its default 1000 % workspace

@@ -71,15 +71,50 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
     """
     K, n = T.size, q.shape[1]
     m = (degree - 1) // 2
-    has_pos = lim.position is not None
-    orders = ([0] if has_pos else []) + [1, 2] + ([3] if lim.jerk is not None else [])
+    orders = ([0] if lim.position is not None else []) + [1, 2] + ([3] if lim.jerk is not None else [])
     C, row_k = _local_rows(degree, S, orders)
-    R = C.shape[0]
+    col, fix, F = _columns(K, m, pieces, q, b0, b1)
+    nv = F + (K - 1) * m
+    A, lo_j, hi_j = _rows(C, row_k, T, col, fix, lim, backoff, backoff_rate, nv)
+    A2 = hstack([A, -A], format="csr")  # x = x0 + p - n
+    q_out = np.array(target_q, float).reshape(F, n).copy()
+    d_out = np.array(target_d, float).reshape(K - 1, m, n).copy()
+    for j in range(n):
+        x0 = np.concatenate([q_out[:, j], d_out[:, :, j].reshape(-1)])
+        xl, xu, w = _state_box(j, q, lim, F, K, m, backoff)
+        x = _closest_states(A, A2, lo_j[:, j], hi_j[:, j], x0, xl, xu, w)
+        if x is None:
+            return None
+        q_out[:, j] = x[:F]
+        d_out[:, :, j] = x[F:].reshape(K - 1, m)
+    return q_out, d_out
+
+
+def _columns(K: int, m: int, pieces: int, q: np.ndarray, b0: np.ndarray,
+             b1: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Where every piece's normalized boundary data comes from.
+
+    Parameters
+    ----------
+    K, m, pieces : int
+        Pieces in all, derivatives per knot state, pieces per segment.
+    q, b0, b1 : array
+        Waypoints (M+1, n) and the start / end derivatives (m, n).
+
+    Returns
+    -------
+    col : int array (K, 2m+2)
+        Per piece and local column (side (0 start, 1 end) x (position, derivative 1..m)), the LP
+        variable it is (free knot positions first, then interior derivatives knot-major), or -1.
+    fix : array (K, 2m+2, n)
+        The fixed data (waypoints, boundary derivatives) where ``col`` is -1.
+    F : int
+        Number of free knot positions.
+    """
+    n = q.shape[1]
     free_q = [k for k in range(1, K) if k % pieces]
     F = len(free_q)
-    nv = F + (K - 1) * m  # per joint: free knot positions, then interior derivatives (knot-major)
     fq_index = {k: i for i, k in enumerate(free_q)}
-    # local column c of piece i: side (0 start, 1 end) x (position, derivative 1..m)
     col = np.full((K, 2 * m + 2), -1)
     fix = np.zeros((K, 2 * m + 2, n))
     for i in range(K):
@@ -96,13 +131,40 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
                     fix[i, base + 1 + r] = b1[r]
                 else:
                     col[i, base + 1 + r] = F + (kn - 1) * m + r
+    return col, fix, F
+
+
+def _rows(C: np.ndarray, row_k: np.ndarray, T: np.ndarray, col: np.ndarray, fix: np.ndarray, lim: Limits,
+          backoff: float, backoff_rate: float, nv: int) -> tuple[object, np.ndarray, np.ndarray]:
+    """The LP's rows for the durations ``T``: one sparse matrix for every joint and the row
+    bounds per joint, the fixed data's share moved to the bounds.
+
+    Parameters
+    ----------
+    C, row_k : array
+        One piece's stacked control-point maps (R, 2m+2) and the derivative order of each row.
+    T : array (K,)
+        Piece durations.
+    col, fix : array
+        From :func:`_columns`.
+    lim : Limits
+    backoff, backoff_rate : float
+        Relative back-off of the position rows and of the rate rows.
+    nv : int
+        Variables per joint.
+
+    Returns
+    -------
+    (A sparse (K R, nv), lower bounds (K R, n), upper bounds (K R, n)); rows ordered (piece, row).
+    """
+    K, R, n = T.size, C.shape[0], fix.shape[2]
+    m = (C.shape[1] - 2) // 2
     powers = np.tile(np.arange(m + 1), 2)
     vals = C[None, :, :] * (T[:, None] ** powers[None, :])[:, None, :]  # (K, R, 2m+2)
     const = np.einsum("irc,icn->irn", vals, fix)  # fixed data's share of every row
-    # row bounds (K, R, n)
     half = np.zeros((4, n))
     centre = np.zeros((4, n))
-    if has_pos:
+    if lim.position is not None:
         centre[0] = lim.position.mean(axis=1)
         half[0] = np.diff(lim.position, axis=1)[:, 0] / 2 * (1.0 - backoff)
     half[1] = lim.velocity * (1.0 - backoff_rate)
@@ -113,31 +175,31 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
     hw = half[row_k][None, :, :] * scale_t[:, :, None]
     lo = centre[row_k][None, :, :] - hw - const
     hi = centre[row_k][None, :, :] + hw - const
-    # the same matrix for every joint (it depends on T only); rows ordered (piece, row)
     ii, rr, cc = np.nonzero(col[:, None, :].repeat(R, 1) >= 0)
     A = coo_matrix((vals[ii, rr, cc], (ii * R + rr, col[ii, cc])), shape=(K * R, nv)).tocsr()
-    lo_j = lo.reshape(K * R, n)
-    hi_j = hi.reshape(K * R, n)
-    caps = [lim.velocity, lim.acceleration, lim.jerk if lim.jerk is not None else np.full(n, np.inf)]
-    A2 = hstack([A, -A], format="csr")  # x = x0 + p - n
-    q_out = np.array(target_q, float).reshape(F, n).copy()
-    d_out = np.array(target_d, float).reshape(K - 1, m, n).copy()
-    for j in range(n):
-        xl, xu = np.zeros(nv), np.zeros(nv)
-        x0 = np.concatenate([q_out[:, j], d_out[:, :, j].reshape(-1)])
-        w = np.zeros(nv)
-        if F:
-            xl[:F], xu[:F] = (lim.position[j] * (1.0 - backoff)) if has_pos else (-np.inf, np.inf)
-            w[:F] = 1.0 / max(float(np.ptp(q[:, j])), 1e-6)
-        d_caps = np.array([caps[r][j] * (1.0 - backoff) for r in range(m)])
-        xl[F:], xu[F:] = np.tile(-d_caps, K - 1), np.tile(d_caps, K - 1)
-        w[F:] = np.tile(1.0 / np.where(np.isfinite(d_caps), d_caps, 1.0), K - 1)
-        x = _closest_states(A, A2, lo_j[:, j], hi_j[:, j], x0, xl, xu, w)
-        if x is None:
-            return None
-        q_out[:, j] = x[:F]
-        d_out[:, :, j] = x[F:].reshape(K - 1, m)
-    return q_out, d_out
+    return A, lo.reshape(K * R, n), hi.reshape(K * R, n)
+
+
+def _state_box(j: int, q: np.ndarray, lim: Limits, F: int, K: int, m: int,
+               backoff: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint ``j``'s bounds on its LP variables (backed-off limits) and the weights of the L1
+    distance (per unit of the joint's waypoint range, of each derivative's limit).
+
+    Returns
+    -------
+    (lower (nv,), upper (nv,), weights (nv,)), nv = F + (K-1) m.
+    """
+    nv = F + (K - 1) * m
+    xl, xu = np.zeros(nv), np.zeros(nv)
+    w = np.zeros(nv)
+    if F:
+        xl[:F], xu[:F] = (lim.position[j] * (1.0 - backoff)) if lim.position is not None else (-np.inf, np.inf)
+        w[:F] = 1.0 / max(float(np.ptp(q[:, j])), 1e-6)
+    caps = [lim.velocity, lim.acceleration, lim.jerk if lim.jerk is not None else np.full(q.shape[1], np.inf)]
+    d_caps = np.array([caps[r][j] * (1.0 - backoff) for r in range(m)])
+    xl[F:], xu[F:] = np.tile(-d_caps, K - 1), np.tile(d_caps, K - 1)
+    w[F:] = np.tile(1.0 / np.where(np.isfinite(d_caps), d_caps, 1.0), K - 1)
+    return xl, xu, w
 
 
 def _closest_states(A, A2, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray,
