@@ -250,8 +250,13 @@ def test_case_models_live_in_their_family_cases_module():
              SyncMinTimeCase, TrackingCase, WaypointsMinTimeCase)
     assert all(CASE_MODELS[m.model_fields["kind"].default] is m for m in moved)
     assert PoseSpec.__module__ == "optitraj.spec.pose"
-    # (bezier.compliance and min_time.fixed still hold three models of their own: not yet moved)
+    from optitraj.methods.bezier.compliance import ComplianceCase
+    from optitraj.methods.min_time.fixed import FixedTimeCase, OvershootSweepCase
+
+    assert all(m.__module__.endswith(".cases")
+               for m in (ComplianceCase, FixedTimeCase, OvershootSweepCase))
+    # every family, every registered case kind (the core's own models aside)
     bad = {k: m.__module__ for k, m in CASE_MODELS.items()
-           if family_of(m.__module__) in ("interpolation", "scara", "waypoints")
+           if m.__module__.startswith("optitraj.methods.")
            and m.__module__.rpartition(".")[2] != "cases"}
     assert bad == {}

@@ -9,85 +9,21 @@ certificate is ``sampled`` at that resolution.
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, model_validator
 
 from ...planners import Figure, Planner, PlanOutput, planner
-from ...spec.common import CaseBase, PositiveFloat, StrictModel, raise_problems
-from ...spec.loader import register_case
 from ...status import Status
 from ...trajectory import SampledTrajectory
 from ...verify import Limits
+from .cases import (  # noqa: F401  (re-exported: the case models live in cases.py)
+    AdmittanceSpec,
+    ComplianceCase,
+    PlantSpec,
+    PushSpec,
+    WallSpec,
+)
 
-Vec3 = tuple[float, float, float]
 AXIS = {"x": 0, "y": 1, "z": 2}
-
-
-class WallSpec(StrictModel):
-    axis: Literal["x", "y", "z"]
-    position: float = Field(description="Wall surface coordinate along axis, m.")
-    side: Literal["above", "below"] = Field("above", description="Inside is coordinate > position (above).")
-    stiffness: PositiveFloat = Field(1000.0, description="N/m (foam).")
-    damping: float = Field(5.0, ge=0, description="N s/m.")
-
-
-class PushSpec(StrictModel):
-    axis: Literal["x", "y", "z"]
-    force: float = Field(description="Operator force along axis, N (signed).")
-    t_on: float = Field(ge=0)
-    t_off: float = Field(gt=0)
-    ramp: PositiveFloat = 0.1
-
-
-class AdmittanceSpec(StrictModel):
-    f_min: PositiveFloat | Vec3 = Field(2.5, description="Threshold F_min,i in N.")
-    k_hi: PositiveFloat = Field(150.0, description="K_p at the threshold, N/m.")
-    k_lo: PositiveFloat = Field(50.0, description="K_p at f_sat and above, N/m.")
-    f_sat: PositiveFloat = Field(20.0, description="Force where K_p reaches k_lo, N.")
-    tau_b: PositiveFloat = Field(0.1, description="K_b / K_p in s.")
-    v_max: PositiveFloat = Field(0.3, description="Reference catch-up speed limit, m/s.")
-    a_max: PositiveFloat = Field(1.5, description="Reference acceleration limit, m/s^2.")
-
-
-class PlantSpec(StrictModel):
-    mass: PositiveFloat = 2.0
-    k_c: PositiveFloat = Field(3000.0, description="Position-controller stiffness, N/m.")
-    d_c: PositiveFloat = Field(150.0, description="Position-controller damping, N s/m.")
-    dt: PositiveFloat = Field(1e-3, description="Control period, s.")
-    substeps: int = Field(10, ge=1, le=100)
-    noise: float = Field(0.3, ge=0, description="Std of the force-estimate noise, N.")
-    seed: int = 0
-
-
-@register_case
-class ComplianceCase(CaseBase):
-    """Line following with active compliance against an obstacle or an operator's push."""
-
-    kind: Literal["compliance_sim"] = "compliance_sim"
-    line_from: Vec3
-    line_to: Vec3
-    t_start: float = Field(0.5, ge=0)
-    move_time: PositiveFloat = Field(3.0, description="Duration of the planned line, s.")
-    duration: PositiveFloat = Field(6.0, description="Simulated time, s.")
-    wall: WallSpec | None = None
-    push: PushSpec | None = None
-    admittance: AdmittanceSpec = AdmittanceSpec()
-    plant: PlantSpec = PlantSpec()
-    velocity_limit: PositiveFloat = Field(1.0, description="Per-axis |v| the arm must respect, m/s.")
-
-    @model_validator(mode="after")
-    def _check(self):
-        problems = []
-        if self.wall is None and self.push is None:
-            problems.append((("wall",), "give a wall (obstacle) or a push (operator)"))
-        if self.push is not None and self.push.t_off <= self.push.t_on:
-            problems.append((("push", "t_off"), "must be after t_on"))
-        if self.plant.dt * 10 > self.duration:
-            problems.append((("plant", "dt"), "must be much smaller than duration"))
-        raise_problems(problems)
-        return self
 
 
 def run(case: ComplianceCase):

@@ -33,7 +33,7 @@ from functools import cached_property
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, FiniteFloat, model_validator
+from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 
 from ...curves.polynomial import normalized_coefficients, taylor_shift
 from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
@@ -297,3 +297,35 @@ def _lim1(jl):
     return fp.JointLimits(*(getattr(jl, k)[None] for k in ("lo", "hi", "vmax", "amax", "jmax")))
 
 
+# --------------------------------------------------------------- fixed time and sweeps
+@register_case
+class FixedTimeCase(P2PFields):
+    """A plain boundary polynomial with a chosen motion time (no optimization)."""
+
+    kind: Literal["fixed_time_p2p"] = "fixed_time_p2p"
+    tm: PositiveFloat = Field(description="Motion time in s (chosen, not optimized).")
+    t0: FiniteFloat = Field(0.0, description="Start time in s.")
+    shift_t0: FiniteFloat | None = Field(None, description="Also plan on [shift_t0, shift_t0 + tm] and compare in normalized time.")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        raise_problems(self._p2p_problems())
+        return self
+
+
+@register_case
+class OvershootSweepCase(P2PFields):
+    """Overshoot and monotonicity of the boundary polynomial as a function of tm."""
+
+    kind: Literal["overshoot_sweep"] = "overshoot_sweep"
+    tm_range: tuple[PositiveFloat, PositiveFloat] = Field(description="[lowest, highest] motion time in s.")
+    points: int = Field(200, ge=2, le=5000, description="Number of tm values (geometric spacing).")
+    show_tm: PositiveFloat | None = Field(None, description="tm of the returned trajectory (default: the top of the range).")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        p = self._p2p_problems()
+        if not self.tm_range[0] < self.tm_range[1]:
+            p.append((("tm_range",), "lowest must be < highest"))
+        raise_problems(p)
+        return self

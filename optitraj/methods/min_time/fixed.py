@@ -11,19 +11,14 @@
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
-from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 
 from ...curves.polynomial import boundary_polynomial
 from ...metrics import overshoot
 from ...planners import Figure, Planner, PlanOutput, planner
-from ...spec.common import raise_problems
-from ...spec.loader import register_case
 from ...status import Status
 from . import fastpath as fp
-from .cases import P2PFields, _fmt_window
+from .cases import FixedTimeCase, OvershootSweepCase, _fmt_window  # noqa: F401  (re-exported)
 
 
 def _no_overshoot_window(s0, s1, degree):
@@ -38,21 +33,6 @@ def _no_overshoot_window(s0, s1, degree):
 def _conditions(s0, s1, t0, tm):
     c = [(t0, k, s0[:, k]) for k in range(s0.shape[1])]
     return c + [(t0 + tm, k, s1[:, k]) for k in range(s1.shape[1])]
-
-
-@register_case
-class FixedTimeCase(P2PFields):
-    """A plain boundary polynomial with a chosen motion time (no optimization)."""
-
-    kind: Literal["fixed_time_p2p"] = "fixed_time_p2p"
-    tm: PositiveFloat = Field(description="Motion time in s (chosen, not optimized).")
-    t0: FiniteFloat = Field(0.0, description="Start time in s.")
-    shift_t0: FiniteFloat | None = Field(None, description="Also plan on [shift_t0, shift_t0 + tm] and compare in normalized time.")
-
-    @model_validator(mode="after")
-    def _consistent(self):
-        raise_problems(self._p2p_problems())
-        return self
 
 
 @planner("fixed_time_polynomial", default_for=("fixed_time_p2p",))
@@ -82,24 +62,6 @@ class FixedTimePolynomial(Planner):
         return PlanOutput(Status.FEASIBLE, tr, case.numeric_limits(), solver="closed-form",
                           conditions=_conditions(s0, s1, case.t0, case.tm), fixed_timing=True,
                           metrics=metrics, artifacts=artifacts)
-
-
-@register_case
-class OvershootSweepCase(P2PFields):
-    """Overshoot and monotonicity of the boundary polynomial as a function of tm."""
-
-    kind: Literal["overshoot_sweep"] = "overshoot_sweep"
-    tm_range: tuple[PositiveFloat, PositiveFloat] = Field(description="[lowest, highest] motion time in s.")
-    points: int = Field(200, ge=2, le=5000, description="Number of tm values (geometric spacing).")
-    show_tm: PositiveFloat | None = Field(None, description="tm of the returned trajectory (default: the top of the range).")
-
-    @model_validator(mode="after")
-    def _consistent(self):
-        p = self._p2p_problems()
-        if not self.tm_range[0] < self.tm_range[1]:
-            p.append((("tm_range",), "lowest must be < highest"))
-        raise_problems(p)
-        return self
 
 
 @planner("overshoot_sweep", default_for=("overshoot_sweep",))
