@@ -116,15 +116,16 @@ def solve_reach(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: n
 
 def solve_toppra(path: GeometricPath, grid: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
                  sd0: float, sd1: float, torque=None) -> np.ndarray | None:
-    """The same problem by toppra's own solver (Python per stage, Seidel 2-D LPs)."""
-    import toppra as ta
-    import toppra.algorithm as algo
+    """The same problem by toppra's own solver (Python per stage, Seidel 2-D LPs), through
+    the project's one TOPP-RA adapter (:mod:`optitraj.adapters.toppra`)."""
+    from ...adapters import toppra as adapter
+    from ...backends import quiet_toppra
 
-    ta.setup_logging("WARNING")
+    quiet_toppra()  # (not toppra.setup_logging: it adds a handler on every call)
     cons = [collocated_constraint(vmax, amax)]
     if torque is not None:
         cons.append(collocated_torque_constraint(torque[0], torque[1], THETAS))
-    inst = algo.TOPPRA(cons, path, gridpoints=grid)
+    inst = adapter.instance(cons, path, grid)
     _, sd, _ = inst.compute_parameterization(sd0, sd1)
     if sd is None or not np.all(np.isfinite(sd)):
         return None
