@@ -12,14 +12,17 @@ from optitraj.cli import app
 ROOT = Path(__file__).parent.parent
 
 
-def test_quick_bench_writes_report(tmp_path, monkeypatch):
+def _tiny_suite(tmp_path, repeats: int, families: str = ""):
+    """A suite file with the PUMA560 quintic (and ``families``, YAML text) in ``tmp_path``."""
     suite = tmp_path / "suite.yaml"
-    suite.write_text(f"""name: tiny
-repeats: 2
-specs:
-  - spec: {ROOT / 'problems' / 'puma560_polynomial_joint.yaml'}
-    cases: [quintic]
-families:
+    suite.write_text(f"name: tiny\nrepeats: {repeats}\nspecs:\n"
+                     f"  - spec: {ROOT / 'problems' / 'puma560_polynomial_joint.yaml'}\n"
+                     f"    cases: [quintic]\n{families}")
+    return suite
+
+
+def test_quick_bench_writes_report(tmp_path, monkeypatch):
+    suite = _tiny_suite(tmp_path, 2, """families:
   - name: wp
     generator: waypoints
     joints: 3
@@ -83,13 +86,7 @@ def test_bad_suite_is_a_user_error(tmp_path):
 
 
 def test_bench_doc_page_is_one_current_page(tmp_path):
-    suite = tmp_path / "suite.yaml"
-    suite.write_text(f"""name: tiny
-repeats: 1
-specs:
-  - spec: {ROOT / 'problems' / 'puma560_polynomial_joint.yaml'}
-    cases: [quintic]
-""")
+    suite = _tiny_suite(tmp_path, 1)
     page = tmp_path / "benchmarks.md"
     r = CliRunner().invoke(app, ["bench", str(suite), "-o", str(tmp_path / "b"), "--doc", str(page)])
     assert r.exit_code == 0, r.output

@@ -136,28 +136,29 @@ def _mvc_end(x, bound, upper, pl, ql, nl, pu, qu, nu):
 
 
 @_njit
-def _couple(pl, ql, nl, pu, qu, nu, d2, klo, khi, xlo, xhi):
-    """``[xlo, xhi]`` cut by ``x + d2 l(x) <= khi`` (lower lines) and ``x + d2 m(x) >= klo``
-    (upper lines), ``d2 = 2 ds``. Returns ``(xlo, xhi, ok)``."""
-    for k in range(nl):
-        c = 1.0 + d2 * ql[k]
-        r = khi - d2 * pl[k]
+def _cut(p, q, n, d2, k, side, xlo, xhi):
+    """``[xlo, xhi]`` cut by ``side * (x + d2 (p + q x) - k) <= 0`` for each of ``n`` lines
+    (``side`` +1: an upper bound on the next state, -1: a lower one). ``(xlo, xhi, ok)``."""
+    for i in range(n):
+        c = side * (1.0 + d2 * q[i])
+        r = side * (k - d2 * p[i])
         if c > 0.0:
             xhi = min(xhi, r / c)
         elif c < 0.0:
             xlo = max(xlo, r / c)
         elif r < 0.0:
             return xlo, xhi, False
-    for k in range(nu):
-        c = 1.0 + d2 * qu[k]
-        r = klo - d2 * pu[k]
-        if c > 0.0:
-            xlo = max(xlo, r / c)
-        elif c < 0.0:
-            xhi = min(xhi, r / c)
-        elif r > 0.0:
-            return xlo, xhi, False
     return xlo, xhi, True
+
+
+@_njit
+def _couple(pl, ql, nl, pu, qu, nu, d2, klo, khi, xlo, xhi):
+    """``[xlo, xhi]`` cut by ``x + d2 l(x) <= khi`` (lower lines) and ``x + d2 m(x) >= klo``
+    (upper lines), ``d2 = 2 ds``. Returns ``(xlo, xhi, ok)``."""
+    xlo, xhi, ok = _cut(pl, ql, nl, d2, khi, 1.0, xlo, xhi)
+    if not ok:
+        return xlo, xhi, False
+    return _cut(pu, qu, nu, d2, klo, -1.0, xlo, xhi)
 
 
 @_njit
