@@ -37,15 +37,17 @@ def check_page_path(path: Path) -> None:
         raise FileNotFoundError(f"--doc {path}: folder {Path(path).parent} does not exist")
 
 
-def _commit(root: Path) -> str:
-    """Short commit of ``root``'s checkout, marked when the work tree has changes."""
+def _commit(root: Path, page: str = "docs/benchmarks.md") -> str:
+    """Short commit of ``root``'s checkout, marked when the work tree has changes other than
+    the page being regenerated (Why: re-running the command must not mark its own output)."""
     def git(*args: str) -> str:
         return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True,
                               timeout=30, check=True).stdout.strip()
 
     try:
         head = git("rev-parse", "--short", "HEAD")
-        dirty = git("status", "--porcelain", "--untracked-files=no")
+        dirty = [ln for ln in git("status", "--porcelain", "--untracked-files=no").splitlines()
+                 if ln[3:].strip() != page]
     except (OSError, subprocess.SubprocessError):
         return "unknown (not a git checkout)"
     return f"{head} (with uncommitted changes)" if dirty else head
