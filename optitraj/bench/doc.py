@@ -47,7 +47,7 @@ def _commit(root: Path, page: str = "docs/benchmarks.md") -> str:
     try:
         head = git("rev-parse", "--short", "HEAD")
         dirty = [ln for ln in git("status", "--porcelain", "--untracked-files=no").splitlines()
-                 if ln[3:].strip() != page]
+                 if ln.split(maxsplit=1)[-1] != page]  # (the output's lines are stripped)
     except (OSError, subprocess.SubprocessError):
         return "unknown (not a git checkout)"
     return f"{head} (with uncommitted changes)" if dirty else head
