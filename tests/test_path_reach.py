@@ -24,8 +24,15 @@ from optitraj.methods.path_timing.cases import path_parameter, spline_path
 from optitraj.methods.path_timing.collocation import collocated_rows
 from optitraj.methods.path_timing.dynamics import collocated_torque_constraint
 from optitraj.methods.path_timing.reach import INFEASIBLE, OK, TROUBLE, reachability
-from optitraj.methods.path_timing.topp import (THETAS, collocated_constraint, const_accel_law,
-                                               path_grid, solve_reach, solve_topp, solve_toppra)
+from optitraj.methods.path_timing.topp import (
+    THETAS,
+    collocated_constraint,
+    const_accel_law,
+    path_grid,
+    solve_reach,
+    solve_topp,
+    solve_toppra,
+)
 from optitraj.spec.loader import load_spec, parse_spec
 
 SPEC = Path(__file__).resolve().parents[1] / "problems" / "path_min_time.yaml"
