@@ -56,6 +56,20 @@ def piece_extrema(traj: Trajectory):
     return cached
 
 
+def keep_extrema(traj: Trajectory, arrays) -> None:
+    """Keep extrema found for ``traj`` elsewhere by the same kernel (a batched call over many
+    trajectories, :func:`optitraj.many.solve_many`), so :func:`piece_extrema` does not find
+    them again. ``arrays``: ``(vmin, tmin, vmax, tmax)``, each (4, S, n) for this trajectory.
+    """
+    shape = (MAX_ORDER + 1,) + traj.coeffs.shape[:2]
+    kept = tuple(np.array(a, dtype=float) for a in arrays)
+    if len(kept) != 4 or any(a.shape != shape for a in kept):
+        raise ValueError(f"keep_extrema: four arrays of shape {shape} expected")
+    for a in kept:
+        a.setflags(write=False)
+    object.__setattr__(traj, "_piece_extrema", kept)
+
+
 @lru_cache(maxsize=64)
 def _falling(K: int, max_order: int = MAX_ORDER) -> np.ndarray:
     """``(i + m)! / i!`` for m = 0..max_order, i = 0..K-1 (exact integers up to 2^53);

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .extrema import keep_extrema
 from .status import Status
 
 QUANTITIES = ("position", "velocity", "acceleration", "jerk")
@@ -79,30 +80,14 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray):
     """Exact extrema of orders 0..3 of every piece: ``(vmin, tmin, vmax, tmax)``, (4, S, n).
 
     ``coeffs`` (S, n, K): ascending powers of each piece's local time; ``durations`` (S,).
-    The one place that chooses the kernel: the compiled :mod:`optitraj.extrema_kernel`, else
-    :func:`optitraj.verify.extrema` piece by piece (slow, the same values).
+    The certificate's own kernel (:mod:`optitraj.extrema_kernel`), spread over numba's threads
+    for large batches. Why numba's threads and not a thread pool: the pool's start (~7 ms)
+    cost more than the kernel on 1,000 problems; the result does not depend on the split.
     """
-    try:
-        from .extrema_kernel import COMPILED
-        from .extrema_kernel import piece_extrema as kernel
-    except ImportError:  # pragma: no cover - before the compiled kernel existed
-        return _extrema_per_piece(coeffs, durations)
-    # Why numba's threads and not a thread pool: the pool's start (~7 ms) cost more than the
-    # kernel on 1,000 problems; the result does not depend on the split (pieces are independent)
+    from .extrema_kernel import COMPILED
+    from .extrema_kernel import piece_extrema as kernel
+
     return kernel(coeffs, durations, 3, parallel=COMPILED and coeffs.shape[0] >= 512)
-
-
-def _extrema_per_piece(coeffs, durations):
-    from .trajectory import Trajectory
-    from .verify import extrema
-
-    S, n, _ = coeffs.shape
-    out = np.zeros((4, 4, S, n))
-    for s in range(S):
-        ex = extrema(Trajectory(np.array([0.0, durations[s]]), coeffs[s:s + 1]))
-        for k, q in enumerate(QUANTITIES):
-            out[:, k, s] = ex.minimum[q], ex.minimum_time[q], ex.maximum[q], ex.maximum_time[q]
-    return tuple(out)
 
 
 # ----------------------------------------------------------------------------- certificate
@@ -274,20 +259,9 @@ def _batch_results(cases, planner, idx, parallel):
         ext = piece_extrema(np.concatenate([o.trajectory.coeffs for o in outs]),
                             np.concatenate([o.trajectory.durations for o in outs]))
         for q, o in enumerate(outs):
-            _keep_extrema(o.trajectory, tuple(a[:, q:q + 1] for a in ext))
+            keep_extrema(o.trajectory, tuple(a[:, q:q + 1] for a in ext))
     done = {idx[p]: _finish(sub[p], planner, o, search_s / len(sub)) for p, o in zip(good, outs)}
     return done, _left(idx, good)
-
-
-def _keep_extrema(traj, ext) -> None:
-    """Hand the batched extrema to :func:`optitraj.verify.verify` (it keeps them on the
-    trajectory, see :func:`optitraj.verify.piece_extrema`) so they are found once."""
-    from . import verify as v
-
-    if hasattr(v, "piece_extrema"):
-        for a in ext:
-            a.setflags(write=False)
-        object.__setattr__(traj, "_piece_extrema", ext)
 
 
 def _batch_arrays(cases, idx, parallel):
