@@ -59,7 +59,8 @@ def _invalid(*args, message: str):
     ("29_markup_in_value", "unknown kind '[bold]x[/x]'"),
     ("30_lone_surrogate", "name: contains U+D800"),
     ("31_control_character", "character U+0007 is not allowed"),
-    ("20_limits_typo", "limits.velocty: unknown field (allowed: position, velocity, acceleration, jerk)"),
+    ("20_limits_typo", "limits.velocty: unknown field, did you mean `velocity`? (allowed: position, "
+                       "velocity, acceleration, jerk)"),
     ("23_bracket_key", 'cases[0].limits."velocity[0]": unknown field'),
 ])
 def test_validate_hostile_spec(name, message):
@@ -193,13 +194,15 @@ def test_certify_reads_a_csv_with_utf8_bom(tmp_path):
     ("# nothing here\n", "the file is empty"),
     ("units: deg\n", "no limit given: nothing to check"),
     ("{}\n", "no limit given: nothing to check"),
-    ('"velocity[0]": 1\nvelocity: 1\n', '"velocity[0]": unknown field (allowed: position, velocity'),
+    ('"velocity[0]": 1\nvelocity: 1\n', '"velocity[0]": unknown field, did you mean `velocity`? '
+     '(allowed: position, velocity'),
     ("velocity: " + "9" * 310 + "\n", "velocity: number too large"),
     ("acceleration: [" + "1" * 400 + "]\n", "acceleration[0]: number too large"),
     ("velocity: " + "[" * 300 + "]" * 300 + "\n", "levels deep"),
     ("velocity: &v [*v]\n", "recursive alias"),
     ("velocity: !!float abc\n", "is not a valid float"),
-    ("velcity: 1\n", "velcity: unknown field (allowed: position, velocity, acceleration, jerk, units"),
+    ("velcity: 1\n", "velcity: unknown field, did you mean `velocity`? (allowed: position, velocity, "
+     "acceleration, jerk, units"),
     ("velocity: .nan\n", "velocity: must be a finite number (no NaN/inf)"),
     ("acceleration: [1.0, .inf]\n", "acceleration[1]: must be a finite number (no NaN/inf)"),
 ])
