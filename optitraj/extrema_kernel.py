@@ -75,16 +75,20 @@ def _eval(d, k, n, u):
 
 
 @_njit
-def _root(d, k, n, a, b, fa, fb):
+def _root(d, k, n, a, b, fa, fb, tol):
     """The root of row ``k`` (monotone on [a, b], ``fa * fb < 0``) by safeguarded Newton:
     a Newton step when it stays inside the bracket and halves the step at least as fast as
-    bisection would, else bisection; stops when the bracket is one floating-point step."""
+    bisection would, else bisection; stops when the bracket is one floating-point step or the
+    value is within ``tol``, the rounding error of evaluating the row (Why: near a multiple
+    root Newton converges linearly and ~50 more steps only move x inside the noise; a value
+    of the order above at such an x differs from its value at the true root by less than
+    ``tol`` times the distance, i.e. by less than its own rounding error)."""
     lo, hi = (a, b) if fa < 0.0 else (b, a)  # f(lo) < 0 < f(hi)
     dx_old = abs(b - a)
     x = 0.5 * (a + b)
     for _ in range(MAX_ITER):
         f = _eval(d, k, n, x)
-        if f == 0.0:
+        if abs(f) <= tol:
             return x
         if f < 0.0:
             lo = x
@@ -109,6 +113,10 @@ def _level_roots(d, k, n, brk, nb, out):
     """Roots in (0, 1) of row ``k`` (``n`` coefficients) between the sorted breakpoints
     ``brk[:nb]`` (0, the roots of row ``k + 1``, 1); written to ``out``, count returned."""
     cnt = 0
+    tol = 0.0  # the rounding error bound of Horner on [0, 1]: ~2 n eps sum |coefficients|
+    for i in range(n):
+        tol += abs(d[k, i])
+    tol *= 4.0 * n * 2.220446049250313e-16
     fa = _eval(d, k, n, brk[0])
     for i in range(nb - 1):
         a, b = brk[i], brk[i + 1]
@@ -118,7 +126,7 @@ def _level_roots(d, k, n, brk, nb, out):
                 out[cnt] = a
                 cnt += 1
         elif fb != 0.0 and (fa < 0.0) != (fb < 0.0):
-            out[cnt] = _root(d, k, n, a, b, fa, fb)
+            out[cnt] = _root(d, k, n, a, b, fa, fb, tol)
             cnt += 1
         fa = fb
     return cnt
