@@ -257,14 +257,19 @@ def dask_cli_cluster(tmp_path):
     exe = shutil.which("dask", path=str(Path(sys.executable).parent))
     if exe is None:
         pytest.skip("the dask command-line tool is not installed")
-    with socket.socket() as s:
+    # Why two ports reserved together: with 8787 taken (another cluster of the suite), the
+    # scheduler puts its HTTP server on an OS-chosen port, which can be the very port just
+    # freed here for the scheduler itself (seen: "Address already in use"); naming both avoids it
+    with socket.socket() as s, socket.socket() as h:
         s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+        h.bind(("127.0.0.1", 0))
+        port, http = s.getsockname()[1], h.getsockname()[1]
     addr = f"tcp://127.0.0.1:{port}"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     logs = [open(tmp_path / f"{n}.log", "w") for n in ("scheduler", "worker")]
     procs = [subprocess.Popen([exe, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
+                               "--no-dashboard", "--dashboard-address", f"127.0.0.1:{http}"],
+                              stdout=logs[0], stderr=subprocess.STDOUT,
                               env=env, start_new_session=True)]
     try:
         procs.append(subprocess.Popen([exe, "worker", addr, "--nworkers", "1", "--nthreads", "1",
