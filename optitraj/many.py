@@ -171,7 +171,7 @@ def _batchable(case, planner) -> bool:
 
     one_group = case.groups is None and (case.sync == "synchronized" or len(case.start) == 1)
     return (one_group and planner.accepts(case) is None and window_skip_reason(case) is not None
-            and not case.baselines
+            and not case.baselines and not case.has_urdf  # (a robot: torque is sampled)
             and not getattr(case, "paper", None) and not getattr(case, "solver_options", None)
             and getattr(case, "time_limit_s", None) is None)
 
@@ -191,7 +191,7 @@ def _bulk_arrays(cases):
     from .methods.min_time.fastpath import JointLimits
 
     n, m1 = cases[0].n_joints, (cases[0].degree - 1) // 2 + 1
-    if any(c.units != "rad" or c.limits.position is not None for c in cases):
+    if any(c.units != "rad" or c.limits.position is not None or c.has_urdf for c in cases):
         return None
     try:
         s0, s1 = (np.array([getattr(c, k) for c in cases], float) for k in ("start", "end"))

@@ -221,6 +221,9 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         if sampled is not None:
             ver = with_sampled(ver, sampled(traj), traj.joint_names)
         metrics = {**_common_metrics(traj, ver, out.conditions, units), **metrics}
+        # a URDF robot: where each limit came from, and what the case measures on the result
+        metrics.update(getattr(case, "limit_sources", lambda: None)() or {})
+        metrics.update(getattr(case, "result_metrics", lambda tr: {})(traj))
         if status.ok and ver.violations:
             worst = ver.violations[0]
             reason = worst.describe(*_joint_units(case, traj, units, worst.joint))
@@ -371,7 +374,7 @@ def solve(problem, planner: str | Planner | None = None, cases: list[str] | None
 
     Parameters
     ----------
-    problem : Spec, a case model, or a path to a YAML spec
+    problem : Spec, a case model, a list of case models, or a path to a YAML spec
     planner : str or Planner, optional
         Planner name (see ``optitraj.PLANNERS``); the kind's default when omitted.
     cases : list of str, optional
@@ -379,7 +382,7 @@ def solve(problem, planner: str | Planner | None = None, cases: list[str] | None
 
     Returns
     -------
-    SolveResult for a case; list of SolveResult for a spec.
+    SolveResult for a case; list of SolveResult for a spec or a list of cases.
     """
     from pathlib import Path
 
@@ -390,4 +393,6 @@ def solve(problem, planner: str | Planner | None = None, cases: list[str] | None
     if isinstance(problem, Spec):
         selected = [c for c in problem.cases if cases is None or c.name in cases]
         return [solve_case(c, planner) for c in selected]
+    if isinstance(problem, (list, tuple)):  # case models, e.g. a selection of spec.cases
+        return [solve_case(c, planner) for c in problem]
     return solve_case(problem, planner)

@@ -137,13 +137,14 @@ class CoppRun:
         return float(self.t_s[-1] - self.t_s[0])
 
 
-def _robot(evaluator: PathEvaluator, grid: np.ndarray, lim: Limits, jerk: bool):
-    """COPP's station buffer with the velocity, acceleration (and jerk) rows on ``grid``."""
+def _robot(evaluator: PathEvaluator, grid: np.ndarray, lim: Limits, jerk: bool,
+           torque=None, inverse_dynamics=None):
+    """COPP's station buffer with the velocity, acceleration (jerk, torque) rows on ``grid``."""
     import copp_py as copp
 
     n = grid.size
     cpath = copp.Path.from_evaluator_3rd(evaluator, float(grid[0]), float(grid[-1]))
-    robot = copp.Robot(evaluator.dim, capacity=n)
+    robot = copp.Robot(evaluator.dim, capacity=n, inverse_dynamics=inverse_dynamics)
     robot.append_s(grid)
     (robot.set_q_from_path_3rd if jerk else robot.set_q_from_path_2nd)(cpath, 0, n)
     v, a = np.asarray(lim.velocity, float), np.asarray(lim.acceleration, float)
@@ -152,6 +153,9 @@ def _robot(evaluator: PathEvaluator, grid: np.ndarray, lim: Limits, jerk: bool):
     if jerk:
         j = np.asarray(lim.jerk, float)
         robot.add_jerk_limits(j, -j, start_idx_s=0, length=n)
+    if torque is not None:
+        tau = np.asarray(torque, float)
+        robot.add_torque_limits(tau, -tau, start_idx_s=0, length=n)
     return robot
 
 
@@ -182,7 +186,8 @@ def _topp3(constraints, grid: np.ndarray, a_ra: np.ndarray, a_boundary, solver: 
 
 
 def run_copp(path, grid: np.ndarray, lim: Limits, a_boundary: tuple[float, float] = (0.0, 0.0),
-             *, jerk: bool = False, solver: str = "socp") -> CoppRun:
+             *, jerk: bool = False, solver: str = "socp", torque=None,
+             inverse_dynamics=None) -> CoppRun:
     """COPP's TOPP2-RA (``jerk=False``) or TOPP3 (``jerk=True``) on ``grid``, timed.
 
     Parameters
@@ -192,6 +197,8 @@ def run_copp(path, grid: np.ndarray, lim: Limits, a_boundary: tuple[float, float
     lim : limits with velocity and acceleration (and jerk when ``jerk``), shape (n,) each.
     a_boundary : ``s'^2`` at the start and the end.
     solver : ``"socp"`` or ``"lp"`` (TOPP3 only).
+    torque, inverse_dynamics : ``|tau| <= torque`` (n,) with ``tau = inverse_dynamics(q, dq, ddq)``
+        (COPP's ``add_torque_limits``: the callback runs on COPP's clock, as TOPP-RA's does).
 
     Raises
     ------
@@ -203,7 +210,7 @@ def run_copp(path, grid: np.ndarray, lim: Limits, a_boundary: tuple[float, float
     grid = np.ascontiguousarray(grid, float)
     evaluator = PathEvaluator(path)
     t0 = time.perf_counter()
-    robot = _robot(evaluator, grid, lim, jerk)
+    robot = _robot(evaluator, grid, lim, jerk, torque, inverse_dynamics)
     t1 = time.perf_counter()
     cons = robot.constraints
     a = _topp2(cons, grid.size, a_boundary)

@@ -18,7 +18,8 @@ baseline of its case kind, through :mod:`.copp_adapter`:
 TOPP3's ``s(t)`` is not polynomial: its motion is a :class:`~optitraj.trajectory.SampledTrajectory`
 (:func:`.copp_adapter.topp3_sampled`; the certificate states its resolution).
 ``solver_stats["compute_s"]`` holds COPP's own calls only (:func:`.copp_adapter.run_copp`).
-Torque limits are not passed to COPP here: such cases are refused with the reason.
+Torque limits (a case with a robot) are COPP's own ``add_torque_limits`` with the case's inverse
+dynamics as COPP's callback (the same model and call as TOPP-RA's ``JointTorqueConstraint``).
 """
 
 from __future__ import annotations
@@ -81,8 +82,6 @@ class _CoppPathCase(Planner):
         r = super().accepts(case) or _copp_missing()
         if r:
             return r
-        if case.limits.torque is not None:
-            return "torque limits are not passed to COPP by this baseline"
         if self.jerk_law and case.limits.jerk is None:
             return "COPP TOPP3 needs a jerk limit (without one use copp_path_min_time)"
         if not self.jerk_law and case.limits.jerk is not None:
@@ -104,8 +103,12 @@ class _CoppPathCase(Planner):
         # Why recorded: TOPPRA(...) proposes this grid inside its own clock; COPP is given it
         grid_s = time.perf_counter() - t0
         ends = (case.start_path_velocity ** 2, case.end_path_velocity ** 2)
+        tl = case.torque_limits()
+        model = None if tl is None else case.dynamics()
         try:
-            run = run_copp(path, grid, lim, ends, jerk=self.jerk_law)
+            run = run_copp(path, grid, lim, ends, jerk=self.jerk_law, torque=tl,
+                           inverse_dynamics=None if model is None else
+                           (lambda q, qd, qdd: model.rne(q, qd, qdd)))
         except Exception as exc:  # copp_py.CoppError or no accepted Clarabel status
             return _solve_failed(exc, lim)
         traj = _motion(path, run, self.jerk_law, case.joint_names)
@@ -130,8 +133,7 @@ class CoppPathMinTime(_CoppPathCase):
 
     def relaxable(self, case) -> bool:
         """Runs without the jerk limit (the certificate then measures the jerk), as TOPP-RA."""
-        return Planner.accepts(self, case) is None and _copp_missing() is None \
-            and case.limits.torque is None
+        return Planner.accepts(self, case) is None and _copp_missing() is None
 
 
 @planner("copp_path_jerk")

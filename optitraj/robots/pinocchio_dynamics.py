@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
-EXTRA = "pin and example-robot-data (pip install pin example-robot-data)"
+EXTRA = "the robots extra: pip install 'optitraj[robots]' (Pinocchio's pin and example-robot-data)"
 
 
 class RobotModelError(ValueError):
@@ -38,6 +38,15 @@ class RobotModelError(ValueError):
     def __init__(self, message: str, field: str = "robot") -> None:
         super().__init__(message)
         self.field = field
+
+
+def pinocchio_missing() -> str | None:
+    """Why a URDF robot cannot be used here (Pinocchio is not installed), or None."""
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        return f"a URDF robot needs {EXTRA}"
+    return None
 
 
 def _import_pinocchio():

@@ -38,6 +38,7 @@ from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 from ...curves.polynomial import normalized_coefficients, taylor_shift
 from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
 from ...spec.loader import register_case
+from ...spec.robot import RobotSpec, UrdfRobotCase
 from ...trajectory import Trajectory
 from ...verify import Limits
 from . import fastpath as fp
@@ -45,7 +46,7 @@ from . import fastpath as fp
 State = list[FiniteFloat]
 
 
-class P2PFields(CaseBase):
+class P2PFields(UrdfRobotCase, CaseBase):
     """Boundary states of a point-to-point motion, shared by the min-time and fixed-time kinds."""
 
     units: Unit | list[Unit] = Field("rad", description="Unit of each joint (one for all, or one per joint); limits use the same units.")
@@ -54,6 +55,11 @@ class P2PFields(CaseBase):
     end: list[State] = Field(min_length=1, description="One row per joint: [xf, vf, af, ...].")
     degree: int = Field(5, description="Odd polynomial degree (quintic default).")
     limits: LimitsSpec | None = None
+    robot: RobotSpec | None = Field(
+        None, description="A URDF robot, {urdf: PATH} or {model: NAME}: joint names, position and velocity "
+        "limits (where limits leaves them out), and joint torque checked on samples against its efforts.")
+    torque_check_resolution_s: float = Field(
+        1e-3, ge=1e-4, le=0.1, description="With a robot: time step of the sampled torque check [s].")
 
     def _p2p_problems(self) -> list[tuple[tuple, str]]:
         p: list[tuple[tuple, str]] = []
@@ -77,6 +83,8 @@ class P2PFields(CaseBase):
             p.append((("units",), f"{len(self.units)} units for {n} joints"))
         if self.limits is not None:
             p += [(("limits",) + q, msg) for q, msg in self.limits.joint_count_issues(n)]
+        if self.has_urdf and not p:
+            p += self.urdf_issues(n)
         return p
 
     # -- numeric views (SI) ----------------------------------------------------------------
@@ -86,7 +94,11 @@ class P2PFields(CaseBase):
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(self.joints) if self.joints else tuple(f"q{i + 1}" for i in range(self.n_joints))
+        if self.joints:
+            return tuple(self.joints)
+        if self.has_urdf:
+            return self._urdf.joint_names
+        return tuple(f"q{i + 1}" for i in range(self.n_joints))
 
     @property
     def scales(self) -> np.ndarray:
@@ -116,13 +128,20 @@ class P2PFields(CaseBase):
 
     @cached_property
     def _numeric_limits(self) -> Limits:  # (an immutable Limits of a frozen case)
+        return self.robot_limits()
+
+    def _spec_limits(self) -> tuple[Limits, None]:
         if self.limits is None:
-            return Limits()
+            return Limits(), None
         lim = self.limits.to_limits(self.n_joints, 1.0)
         s = self.scales
         kw = {k: (None if getattr(lim, k) is None else getattr(lim, k) * s) for k in ("velocity", "acceleration", "jerk")}
         pos = None if lim.position is None else lim.position * s[:, None]
-        return Limits(pos, **kw)
+        return Limits(pos, **kw), None
+
+    def sampled_checks(self, traj) -> list:
+        """With a URDF robot: joint torque on samples against its efforts (else nothing)."""
+        return self.robot_torque_check(traj, self.torque_check_resolution_s) if self.has_urdf else []
 
 
 @register_case
@@ -144,7 +163,8 @@ class MinTimeCase(P2PFields):
     def _consistent(self):
         p = self._p2p_problems()
         lim = self.limits
-        if lim.velocity is None and lim.acceleration is None and lim.jerk is None:
+        if lim.velocity is None and lim.acceleration is None and lim.jerk is None \
+                and not self.has_urdf:  # (a URDF robot gives velocity limits)
             p.append((("limits",), "a minimum-time problem needs a velocity, acceleration or jerk "
                       "limit (without one the minimum time is 0)"))
         names = self.joint_names if not p else ()

@@ -38,8 +38,8 @@ import numpy as np
 from pydantic import Field, model_validator
 from scipy.interpolate import CubicSpline, PPoly
 
+from ...certification import torque_check_samples
 from ...robots.puma560 import puma560_dynamics
-from ...robots.urdf import RobotModelError, load_named, load_urdf, merged_limits
 from ...spec.common import (
     UNIT_SCALE,
     CaseBase,
@@ -50,6 +50,7 @@ from ...spec.common import (
     raise_problems,
 )
 from ...spec.loader import register_case
+from ...spec.robot import RobotSpec, UrdfRobotCase, motion_samples
 from ...verify import Limits, SampledCheck
 from .dynamics import PathTorqueFit, torque_check
 
@@ -165,23 +166,6 @@ class PathLimitsSpec(LimitsSpec):
         return out
 
 
-class RobotSpec(StrictModel):
-    """A URDF robot: a file (``urdf``) or an example-robot-data model (``model``), not both."""
-
-    urdf: str | None = Field(None, description="Path of a URDF file (relative to the working directory).")
-    model: str | None = Field(None, description="A robot of example-robot-data: panda, ur3, ur5, ur10, xarm7, ...")
-
-    @model_validator(mode="after")
-    def _one(self):
-        if (self.urdf is None) == (self.model is None):
-            raise_problems([((), "give exactly one of urdf, model")])
-        return self
-
-    def load(self, joints):
-        """The robot with the chosen joints (:class:`optitraj.robots.urdf.UrdfRobot`)."""
-        return load_named(self.model, joints) if self.model else load_urdf(self.urdf, joints)
-
-
 class BSplinePathSpec(StrictModel):
     """A clamped B-spline path: ``len(knots) = len(control_points) + degree + 1``."""
 
@@ -208,7 +192,7 @@ class BSplinePathSpec(StrictModel):
 
 
 @register_case
-class PathMinTimeCase(CaseBase):
+class PathMinTimeCase(UrdfRobotCase, CaseBase):
     """Follow a fixed geometric path (TOPP-RA's problem), optionally under a jerk limit."""
 
     kind: Literal["path_min_time"] = "path_min_time"
@@ -244,7 +228,7 @@ class PathMinTimeCase(CaseBase):
         "conservative on short paths).")
     method: Literal["path_topp", "toppra_path_min_time"] | None = Field(
         None, description="Planner for this case (default path_topp).")
-    baselines: list[Literal["toppra_path_min_time"]] = Field(
+    baselines: list[Literal["toppra_path_min_time", "copp_path_min_time", "copp_path_jerk"]] = Field(
         [], description="Also run these baselines on the same path and report them in metrics.baselines.")
 
     @model_validator(mode="after")
@@ -277,7 +261,7 @@ class PathMinTimeCase(CaseBase):
                               "parameter must increase)") for i in np.flatnonzero(steps <= 0)]
         if self.joints is not None and len(self.joints) != n:
             problems.append((("joints",), f"{len(self.joints)} names for {n} joints"))
-        urdf_issues = self._urdf_issues(n) if isinstance(self.robot, RobotSpec) else None
+        urdf_issues = self.urdf_issues(n, 'the path') if isinstance(self.robot, RobotSpec) else None
         for key in ("velocity", "acceleration"):
             if getattr(self.limits, key) is None and not (key == "velocity" and urdf_issues is not None):
                 problems.append((("limits", key), "required for a minimum-time problem"))
@@ -297,49 +281,10 @@ class PathMinTimeCase(CaseBase):
         raise_problems(problems)
         return self
 
-    def _urdf_issues(self, n: int) -> list[tuple[tuple, str]]:
-        """Problems of a URDF robot against the path (empty: it loads and fits)."""
-        try:
-            robot = self._urdf
-        except RobotModelError as e:
-            return [(tuple(e.field.split(".")), str(e))]
-        if robot.n != n:
-            return [(("robot",), f"{robot.n} chosen joints ({', '.join(robot.joint_names)}), "
-                     f"the path {n}")]
-        kinds = set(robot.units)
-        if UNIT_SCALE[self.units] != 1.0 and kinds != {"m" if self.units == "mm" else "rad"}:
-            return [(("units",), f"the robot's joints are in {', '.join(sorted(kinds))}: units "
-                     f"{self.units} does not fit them all (use rad / m)")]
-        if self.limits.joint_count_issues(n):
-            return []  # reported by the limits' own check
-        try:
-            self._merged  # noqa: B018 (loads and caches the merged limits)
-        except RobotModelError as e:
-            return [(tuple(e.field.split(".")), str(e))]
-        return []
-
-    @cached_property
-    def _urdf(self):
-        """The URDF robot (or None): loaded once per case (the case is frozen)."""
-        return None if not isinstance(self.robot, RobotSpec) else self.robot.load(self.joints)
-
-    @cached_property
-    def _merged(self) -> tuple[dict, dict]:
+    def _spec_limits(self) -> tuple[Limits, np.ndarray | None]:
         lim = self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
-        spec = {"position": lim.position, "velocity": lim.velocity, "torque": self.limits.torque}
-        if spec["torque"] is not None:
-            spec["torque"] = np.broadcast_to(np.asarray(spec["torque"], float), (self.n_joints,))
-        return merged_limits(self._urdf, spec)
-
-    def limit_sources(self) -> dict | None:
-        """Where each limit came from (``spec``, ``urdf``, ``none``) for a URDF robot, else None."""
-        if self._urdf is None:
-            return None
-        src = dict(self._merged[1])
-        for key in ("acceleration", "jerk"):
-            src[key] = "spec" if getattr(self.limits, key) is not None else "none"
-        return {"robot": self._urdf.source, "joints": list(self._urdf.joint_names),
-                "locked_joints": list(self._urdf.locked), "limit_sources": src}
+        t = self.limits.torque
+        return lim, None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
 
     @property
     def n_joints(self) -> int:
@@ -392,11 +337,7 @@ class PathMinTimeCase(CaseBase):
 
     @cached_property
     def _numeric_limits(self) -> Limits:  # (an immutable Limits of a frozen case)
-        lim = self.limits.to_limits(self.n_joints, UNIT_SCALE[self.units])
-        if self._urdf is None:
-            return lim
-        vals = self._merged[0]
-        return Limits(vals["position"], vals["velocity"], lim.acceleration, lim.jerk)
+        return self.robot_limits()
 
     def dynamics(self):
         """The robot's dynamic model, or None: :class:`optitraj.robots.rne.DHDynamics` for a
@@ -407,21 +348,20 @@ class PathMinTimeCase(CaseBase):
 
     @cached_property
     def _urdf_dynamics(self) -> PathTorqueFit:
-        return PathTorqueFit(self._urdf.dynamics(), self.path())
+        return PathTorqueFit(self.robot_dynamics, self.path())
 
     def torque_limits(self) -> np.ndarray | None:
         """|tau| bound per joint [N m], shape (n,), or None (a URDF robot: its efforts unless
         the spec gives ``limits.torque``)."""
-        if self._urdf is not None:
-            return self._merged[0]["torque"]
-        t = self.limits.torque
-        return None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
+        return self.robot_torque_limits() if self._urdf is not None else self._spec_limits()[1]
 
     def sampled_checks(self, traj) -> list[SampledCheck]:
         """The limits the exact check cannot see, checked on samples: joint torque (if limited)."""
         tl = self.torque_limits()
-        if tl is None or not hasattr(traj, "coeffs"):
+        if tl is None:
             return []
+        if not hasattr(traj, "coeffs"):  # a sampled motion (COPP's TOPP3): at its own samples
+            return [torque_check_samples(self.dynamics(), *motion_samples(traj, 0.0), tl)]
         return [torque_check(self.dynamics(), traj, tl, self.torque_check_resolution_s)]
 
     def end_conditions(self, traj) -> list:

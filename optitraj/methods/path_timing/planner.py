@@ -113,7 +113,6 @@ def _no_jerk_metrics(case, traj: Trajectory, info: dict, torque) -> dict:
                "no_jerk_duration_s": traj.duration, "backoff": info["backoff"],
                "no_jerk_time_stretch": info.get("time_stretch", 1.0),
                "path_deviation_note": "zero by construction: q(t) = p(s(t)) exactly"}
-    metrics.update(case.limit_sources() or {})  # a URDF robot: which limit came from where
     if torque is not None:
         metrics.update(torque_ratio_sampled=info.get("torque_ratio"),
                        limits_checked={"velocity": "exact", "acceleration": "exact",
