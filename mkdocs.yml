@@ -34,12 +34,13 @@ nav:
       - "002 PUMA560": reproduction/002.md
       - "003 SCARA lab": reproduction/003.md
       - "004 lightweight arm": reproduction/004.md
-  - Notebooks (one per paper):
+  - Notebooks (one per paper, and a robot study):
       - "000 power-cable robot": notebooks/000_power_cable_min_time.ipynb
       - "001 6-RSS parallel robot": notebooks/001_parallel_robot_bspline.ipynb
       - "002 PUMA560": notebooks/002_puma560_polynomial.ipynb
       - "003 SCARA lab": notebooks/003_scara_lab.ipynb
       - "004 lightweight arm": notebooks/004_lightweight_arm_bezier.ipynb
+      - "Franka Panda and UR5 study": notebooks/005_franka_panda_study.ipynb
   - API reference: api.md
   - Architecture: architecture.md
   - Testing and mutation testing: testing.md

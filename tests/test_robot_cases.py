@@ -199,3 +199,13 @@ def test_without_the_robots_extra_a_robot_spec_says_which_extra(tmp_path, monkey
     assert [str(i) for i in e.value.issues] == [
         "cases[0].robot: a URDF robot needs the robots extra: pip install 'optitraj[robots]' "
         "(Pinocchio's pin and example-robot-data) (line 5)"]
+
+
+def test_validate_says_where_each_limit_comes_from():
+    res = CliRunner().invoke(app, ["validate", str(UR5)], env={"COLUMNS": "400"})
+    assert res.exit_code == 0, res.output
+    line = next(ln for ln in res.output.splitlines() if ln.strip().startswith("point_to_point:"))
+    assert line.strip() == (
+        "point_to_point: robot model:ur5, 6 joints (shoulder_pan_joint, shoulder_lift_joint, "
+        "elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint); limits from: position urdf, "
+        "velocity spec, torque urdf, acceleration spec, jerk spec")

@@ -317,6 +317,12 @@ def validate(spec: Annotated[Path, typer.Argument(metavar="SPEC", show_default=F
     s = _load_warning(spec)
     console.print(Text(f"{spec}: valid — {len(s.cases)} case(s): {', '.join(s.case_names)}"),
                   highlight=False)
+    for c in s.cases:  # a URDF robot: which limit comes from where (the result says it too)
+        src = getattr(c, "limit_sources", lambda: None)()
+        if src:
+            where = ", ".join(f"{k} {v}" for k, v in src["limit_sources"].items())
+            console.print(Text(f"  {c.name}: robot {src['robot']}, {len(src['joints'])} joints "
+                               f"({', '.join(src['joints'])}); limits from: {where}"), highlight=False)
 
 
 @command(short_help="Print the JSON Schema of spec files (editor completion).")
