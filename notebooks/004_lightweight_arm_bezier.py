@@ -15,7 +15,7 @@
 # %% [markdown]
 # # Paper 004 — lightweight manipulator: minimum-bending Bezier replanning and active compliance
 #
-# Replanning A → B → C → D (poses of Table 2, velocities of Table 3) with cubic Bezier curves whose handle length k minimizes the bending energy J (eq. 2–5), spherical Bezier orientation (eq. 6–8), the fig. 9–12 plots, and the two active-compliance experiments of §5.2, from `problems/lightweight_arm_bezier.yaml`. k_min, the Cartesian/angular limits and α are our documented choices (docs/reproduction/004.md).
+# Replanning A → B → C → D (poses of Table 2, velocities of Table 3) with cubic Bezier curves whose handle length k minimizes the bending energy J (eq. 2–5), spherical Bezier orientation (eq. 6–8), the fig. 9–12 plots, and the two active-compliance experiments of §5.2, from `problems/lightweight_arm_bezier.yaml`. k_min, the Cartesian/angular limits and α are our documented choices (docs/reproduction/004.md). The two `_jerk` cases (a jerk-limited time law, beyond the paper) hold v, a and j inside every segment but are not certified: the paper's curves are only C¹ at a target the motion passes through, so the acceleration jumps there.
 
 # %%
 import os, pathlib
@@ -36,7 +36,11 @@ print(f"{len(R)} cases in {time.perf_counter() - t_start:.1f} s")
 for n, r in R.items():
     print(f"  {n:20s} {r.method:20s} {r.status.value:9s} certified={r.certified} ({r.verification.method}) "
           f"duration={r.duration_s:.4f} s")
-    assert r.certified, n
+    if n.endswith("_jerk"):  # v, a, j hold inside segments; the C1 joins make a jerk impulse
+        assert r.status.ok and not r.certified and not r.verification.violations, n
+        print("      " + next(x for x in r.verification.notes if "jerk limit" in x))
+    else:
+        assert r.certified, n
 
 # %% [markdown]
 # ## k per segment (eq. 3) and the clamp (eq. 5)

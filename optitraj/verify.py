@@ -284,6 +284,12 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
     cond_err = max(_condition_error(traj, conditions or []),
                    _continuity_error(traj, continuity_order))
     notes: list[str] = []
+    if cond_err > atol:
+        notes.append(f"conditions/continuity not met: max relative error {cond_err:.3g}")
+    jump, jump_note = _acceleration_jump(traj, limits)
+    if jump_note:
+        cond_err = max(cond_err, jump)
+        notes.append(jump_note)
     if isinstance(traj, SampledTrajectory):
         method, resolution = "sampled", traj.resolution
         # only what a limit actually checks: an estimated jerk nobody limits is not a caveat
@@ -294,8 +300,6 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
         method, resolution = "exact", None
     worst = max([float(r.max()) for r in ratios.values()], default=0.0)
     certified = not violations and cond_err <= atol
-    if cond_err > atol:
-        notes.append(f"conditions/continuity not met: max relative error {cond_err:.3g}")
     violations.sort(key=lambda v: -v.ratio)
     return Verification(method, resolution, ex, limits, ratios, tuple(violations),
                         max(0.0, excess), worst, cond_err, certified, tuple(notes))
@@ -388,6 +392,42 @@ def _continuity_error(traj, continuity_order) -> float:
         right = c[1:][at][..., k] * fall[0]
         err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
     return err
+
+
+def _acceleration_jump(traj, limits: Limits, rtol: float = 1e-9) -> tuple[float, str | None]:
+    """The largest jump of q, q' or q'' at an interior breakpoint when a jerk limit is set.
+
+    Why: a jump of the acceleration is an impulse of jerk, which the pieces' own extrema never
+    show; a jerk-limited motion must be C2. Each jump is relative to ``max(1, |value|, the
+    acceleration limit)`` (round-off of an exact C2 join: ~1e-12). Returns (relative jump, a
+    sentence naming the joint and the time) or (0, None).
+    """
+    if limits.jerk is None or not isinstance(traj, Trajectory) or traj.n_segments < 2:
+        return 0.0, None
+    c, h = traj.coeffs, traj.durations[:-1]
+    K = c.shape[-1]
+    powers = h[:, None] ** np.arange(K)[None, :]
+    table = _falling(K, min(2, K - 1))
+    alim = limits.acceleration if limits.acceleration is not None else np.zeros(traj.n_joints)
+    worst = (0.0, 0, 0, 0, 0.0)
+    for k in range(min(2, K - 1) + 1):
+        fall = table[k, : K - k]
+        left = np.einsum("snk,sk->sn", c[:-1][..., k:] * fall, powers[:, : K - k])
+        right = c[1:][..., k] * fall[0]
+        scale = np.maximum(1.0, np.abs(right))
+        if k == 2:
+            scale = np.maximum(scale, alim[None, :])
+        rel = np.abs(left - right) / scale
+        i = np.unravel_index(int(np.argmax(rel)), rel.shape)
+        if rel[i] > worst[0]:
+            worst = (float(rel[i]), k, int(i[0]), int(i[1]), float(abs(left - right)[i]))
+    rel, k, s_i, j, size = worst
+    if rel <= rtol:
+        return 0.0, None
+    what = ORDER_NAMES[k]
+    return rel, (f"a jerk limit needs a continuous motion up to acceleration: the {what} of "
+                 f"{traj.joint_names[j]} jumps by {size:.6g} at t={traj.breaks[s_i + 1]:.6g} s "
+                 "(an impulse of jerk)")
 
 
 def time_scale_to_fit(verification: Verification) -> float:

@@ -52,7 +52,9 @@ cases:
     waypoints: *wps
   # Jerk-limited closed-form time law (beyond the paper: it states no jerk limit), same
   # curves as replan_ABCD plus 10 m/s^3 per axis; angular max_acceleration/max_jerk bound
-  # |dw/dt| and |d2w/dt2| (norms). Certified exactly for v, a and j (position).
+  # |dw/dt| and |d2w/dt2| (norms). v, a and j hold exactly inside every segment; NOT certified
+  # as a whole: the paper's curves are only C1 at a target the motion passes through, so the
+  # acceleration jumps there (an impulse of jerk; docs/reproduction/004.md section 5b).
   - name: replan_ABCD_jerk
     kind: bezier_replan
     description: "closed-form k, jerk-limited double-S law on the path (v, a, j per axis)"

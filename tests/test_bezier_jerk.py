@@ -186,15 +186,23 @@ def spec():
 
 
 @pytest.mark.parametrize("name", ["replan_ABCD_jerk", "random_targets_jerk"])
-def test_spec_cases_certify_v_a_j_exactly(spec, name):
+def test_spec_cases_hold_v_a_j_inside_segments_and_are_not_c2_at_moving_targets(spec, name):
+    # the paper's curves are only C1 at a target: moving through it, the acceleration jumps
+    # by (C2''(0) - C1''(1)) s'^2, an impulse of jerk; the certificate says so (not certified)
     case = spec.case(name)
     r = solve(case)
-    assert r.ok and r.certified and r.verification.method == "exact"
+    assert r.status.ok and not r.certified and r.verification.method == "exact"
+    assert not r.verification.violations  # v, a and j hold inside every piece
+    assert "a jerk limit needs a continuous motion up to acceleration: the acceleration of " in r.message
     assert r.verification.limits.jerk is not None
     pk = r.verification.extrema.peak
     assert np.all(pk["jerk"] <= case.jmax() * (1 + 1e-9))
     assert {s["time_law"] for s in r.metrics["segments"]} == {"jerk"}
     t_wp = np.concatenate([[0], np.cumsum(r.metrics["segment_durations_s"])])
+    tr = r.trajectory  # independent: the acceleration just before and after each inner target
+    jumps = [np.abs(tr.sample(np.array([t + 1e-9]), 2) - tr.sample(np.array([t - 1e-9]), 2)).max()
+             for t in t_wp[1:-1]]
+    assert max(jumps) > 1e-2
     q, w = r.artifacts["orientation"](t_wp)
     for i, wp in enumerate(case.waypoints):
         assert abs(q[i] @ qt.from_rpy(wp.rpy)) > 1 - 1e-12

@@ -153,7 +153,9 @@ def test_verdict_flips_at_the_peak_within_1e_7():
     traj = Trajectory(np.array([0.0, 0.7, 1.9, 2.4]), rng.normal(size=(3, 4, 6)))
     pk = extrema(traj).peak
     for q in ("velocity", "acceleration", "jerk"):
-        assert verify(traj, Limits(**{q: pk[q] * (1 + 1e-7)})).certified
+        ok = verify(traj, Limits(**{q: pk[q] * (1 + 1e-7)}))
+        # (random pieces do not join: under a jerk limit that alone is not certified)
+        assert not ok.violations and ok.certified == (q != "jerk")
         v = verify(traj, Limits(**{q: pk[q] * (1 - 1e-7)}))
         assert not v.certified and {x.quantity for x in v.violations} == {q}
         assert len(v.violations) == traj.n_joints

@@ -354,3 +354,28 @@ def test_violation_message_names_units_and_the_spec_unit():
     assert v.describe() == "jerk of a reaches 3 at t=0.5 s, limit 2 (ratio 1.5)"
     assert v.describe("m", "mm") == ("jerk of a reaches 3 m/s^3 (3000 mm/s^3) at t=0.5 s, "
                                      "limit 2 m/s^3 (2000 mm/s^3) (ratio 1.5)")
+
+
+def test_a_jerk_limit_needs_a_continuous_acceleration():
+    """An acceleration jump at a breakpoint is an impulse of jerk the pieces' extrema never show:
+    under a jerk limit it is not certified (named, with its size and time); without one it is."""
+    from optitraj.trajectory import Trajectory
+    from optitraj.verify import Limits, verify
+
+    # two quadratics meeting in position and velocity: q'' jumps from 2 to -2 at t = 1
+    c = np.zeros((2, 1, 4))
+    c[0, 0, :3] = [0.0, 0.0, 1.0]        # t^2
+    c[1, 0, :3] = [1.0, 2.0, -1.0]       # 1 + 2 tau - tau^2: q(1) = 1, q'(1) = 2 match
+    tr = Trajectory(np.array([0.0, 1.0, 2.0]), c)
+    ok = verify(tr, Limits(velocity=5.0, acceleration=3.0))
+    assert ok.certified
+    v = verify(tr, Limits(velocity=5.0, acceleration=3.0, jerk=100.0))
+    assert not v.certified and not v.violations
+    assert any("the acceleration of q1 jumps by 4 at t=1 s (an impulse of jerk)" in n for n in v.notes)
+    # a C2 join (a cubic split in two by a Taylor shift) stays certified, round-off included
+    from optitraj.curves.polynomial import taylor_shift
+
+    p = np.array([[0.1, 0.3, -0.7, 0.4]])
+    c2 = np.stack([p, taylor_shift(p, 0.37)])
+    tr2 = Trajectory(np.array([0.0, 0.37, 1.0]), c2)
+    assert verify(tr2, Limits(jerk=10.0)).certified
