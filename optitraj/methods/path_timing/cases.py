@@ -215,7 +215,9 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
     end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
     grid_per_segment: int = Field(40, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law).")
-    pieces_per_segment: int = Field(3, ge=1, le=32, description="Time pieces per spline piece (jerk-limited law).")
+    pieces_per_segment: int | None = Field(
+        None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 on a path of "
+        "fewer than 8 pieces, else 3 (a short path with 3 gave laws 2-12 % longer, the door path 48 %).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
@@ -314,6 +316,20 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     def ss(self) -> np.ndarray:
         """Path position of each waypoint (the spline knots)."""
         return path_parameter(self.q(), self.path_parameter)
+
+    @property
+    def time_pieces_per_segment(self) -> int:
+        """``pieces_per_segment``, or its default for this path (see the field).
+
+        Why more on a short path: the jerk-limited law has ``pieces_per_segment`` cubic pieces in
+        ``s(t)`` per path piece; on a path of few pieces 3 are too few to follow the speed
+        profile. Measured on 24 random 7-joint paths of 3-10 waypoints: 1.00-1.12x COPP's
+        TOPP3 law with 3, 0.98-1.02x with 6 (all certified), at 1.5-3x the solve time; on 40
+        waypoints 6 cost 2.7-8x the time for ~1 %, so long paths keep 3.
+        """
+        if self.pieces_per_segment is not None:
+            return self.pieces_per_segment
+        return 6 if self.path().knots.size - 1 < 8 else 3
 
     def path(self) -> GeometricPath:
         """The geometric path p(s) on [0, 1] (SI units), built once per case.
