@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..extrema_kernel import COMPILED, _njit
 from ..trajectory import Trajectory
 
 
@@ -42,15 +43,46 @@ def compose(path_coeffs: np.ndarray, knots: np.ndarray, seg: np.ndarray, law: np
     """
     sig = np.array(law, float)
     sig[:, 0] -= knots[seg]
-    c = path_coeffs[seg]  # (P, n, d_p + 1)
+    c = np.ascontiguousarray(path_coeffs[seg], float)  # (P, n, d_p + 1)
     deg = (c.shape[2] - 1) * (sig.shape[1] - 1)
     P, n = sig.shape[0], c.shape[1]
     out = np.zeros((P, n, deg + 1))
+    if COMPILED:
+        _expand(c, sig, out)
+        return Trajectory(np.asarray(breaks, float), out, names)
     pw = np.ones((P, 1))
     for m in range(c.shape[2]):
         out[:, :, : pw.shape[1]] += c[:, :, m, None] * pw[:, None, :]
         pw = polymul_rows(pw, sig)
     return Trajectory(np.asarray(breaks, float), out, names)
+
+
+@_njit
+def _expand(c, sig, out):
+    """The loop of :func:`compose` compiled: the same products, added in the same order (the
+    same coefficients bit for bit), without the (P, ...) temporaries."""
+    P, n, K = c.shape
+    ks = sig.shape[1]
+    pw = np.zeros(out.shape[2] + ks)
+    nxt = np.zeros(out.shape[2] + ks)
+    for p in range(P):
+        pw[0] = 1.0
+        length = 1
+        for m in range(K):
+            for j in range(n):
+                cm = c[p, j, m]
+                for k in range(length):
+                    out[p, j, k] += cm * pw[k]
+            if m == K - 1:
+                break
+            for k in range(length + ks - 1):
+                nxt[k] = 0.0
+            for i in range(length):
+                for k in range(ks):
+                    nxt[i + k] += pw[i] * sig[p, k]
+            length += ks - 1
+            for k in range(length):
+                pw[k] = nxt[k]
 
 
 def knot_crossings(s0: np.ndarray, v0: np.ndarray, u: np.ndarray, T: np.ndarray,

@@ -36,7 +36,6 @@ from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
-from scipy.interpolate import CubicSpline, PPoly
 
 from ...certification import torque_check_samples
 from ...robots.puma560 import puma560_dynamics
@@ -53,104 +52,17 @@ from ...spec.loader import register_case
 from ...spec.robot import RobotSpec, UrdfRobotCase, motion_samples
 from ...verify import Limits, SampledCheck
 from .dynamics import PathTorqueFit, torque_check
+from .geometry import (  # noqa: F401  (re-exported: the names this module always had)
+    GeometricPath,
+    bezier_path,
+    bspline_path,
+    path_parameter,
+    path_range,
+    spline_path,
+)
 
 #: robots with a dynamic model a ``path_min_time`` case can name (``robot:``), and their joints
 ROBOTS = {"puma560": (puma560_dynamics, 6)}
-
-
-class GeometricPath:
-    """A piecewise-cubic path ``p(s)`` on ``[0, 1]`` with the interface TOPP-RA's paths have.
-
-    Parameters
-    ----------
-    pp : scipy PPoly
-        Cubic pieces (``pp.c`` shape (4, K, n), descending powers of ``s - x_k``).
-
-    Notes
-    -----
-    ``__call__(s, order)``, ``dof``, ``path_interval`` and ``cspl`` are what toppra's
-    algorithms and :func:`optitraj.certification.toppra_to_trajectory` read; no toppra class is
-    subclassed here, so the core of the case stays importable without toppra.
-    """
-
-    def __init__(self, pp: PPoly) -> None:
-        """``pp``: pieces of any degree on [0, 1] (cubic for splines and Bezier curves)."""
-        c = np.asarray(pp.c, float)
-        if c.ndim == 2:
-            pp = PPoly(c[:, :, None], pp.x)
-        self.cspl = pp
-        self._d = [pp, pp.derivative(1), pp.derivative(2), pp.derivative(3)]
-
-    def __call__(self, s, order: int = 0) -> np.ndarray:
-        return self._d[order](s)
-
-    def eval(self, s) -> np.ndarray:  # the older toppra path interface (JointTorqueConstraint)
-        return self._d[0](s)
-
-    def evald(self, s) -> np.ndarray:
-        return self._d[1](s)
-
-    def evaldd(self, s) -> np.ndarray:
-        return self._d[2](s)
-
-    @property
-    def dof(self) -> int:
-        return int(self.cspl.c.shape[2])
-
-    @property
-    def path_interval(self) -> np.ndarray:
-        return np.array([self.cspl.x[0], self.cspl.x[-1]], float)
-
-    @property
-    def knots(self) -> np.ndarray:
-        return np.asarray(self.cspl.x, float)
-
-    def ascending(self) -> np.ndarray:
-        """Coefficients (K, n, 4) in ascending powers of ``s - knot_k`` per piece."""
-        return np.transpose(np.asarray(self.cspl.c, float)[::-1], (1, 2, 0))
-
-
-def spline_path(ss: np.ndarray, q: np.ndarray) -> GeometricPath:
-    """The path TOPP-RA's ``SplineInterpolator(ss, q)`` builds (``CubicSpline``, not-a-knot)."""
-    return GeometricPath(CubicSpline(ss, q))
-
-
-def bezier_path(points: np.ndarray) -> GeometricPath:
-    """One cubic Bezier with control points (4, n) as a single-piece path on [0, 1]."""
-    P = np.asarray(points, float)
-    # power basis: B(s) = P0 + 3(P1-P0) s + 3(P2-2P1+P0) s^2 + (P3-3P2+3P1-P0) s^3
-    asc = np.stack([P[0], 3 * (P[1] - P[0]), 3 * (P[2] - 2 * P[1] + P[0]),
-                    P[3] - 3 * P[2] + 3 * P[1] - P[0]])
-    return GeometricPath(PPoly(asc[::-1][:, None, :], np.array([0.0, 1.0])))
-
-
-def bspline_path(knots: np.ndarray, control: np.ndarray, degree: int) -> GeometricPath:
-    """A clamped B-spline (knots (M,), control points (M-degree-1, n)) as a path on [0, 1].
-
-    Exact: scipy's ``PPoly.from_spline`` gives the polynomial of every non-empty knot span; the
-    spline parameter ``u`` in ``[knots[0], knots[-1]]`` maps to ``s = (u - u0) / (u1 - u0)``,
-    so the coefficient of power ``m`` is multiplied by ``(u1 - u0)^m``.
-    """
-    from scipy.interpolate import BSpline
-
-    t, c = np.asarray(knots, float), np.asarray(control, float)
-    cols = [PPoly.from_spline(BSpline(t, c[:, j], degree)) for j in range(c.shape[1])]
-    x = cols[0].x
-    keep = np.flatnonzero((np.diff(x) > 0) & (x[:-1] >= t[0]) & (x[1:] <= t[-1]))
-    L = t[-1] - t[0]
-    coef = np.stack([pp.c[:, keep] for pp in cols], axis=2)  # (degree+1, K, n), descending
-    coef = coef * (L ** np.arange(degree, -1, -1.0))[:, None, None]
-    brk = (np.append(x[keep], x[keep[-1] + 1]) - t[0]) / L
-    brk[0], brk[-1] = 0.0, 1.0
-    return GeometricPath(PPoly(coef, brk))
-
-
-def path_parameter(q: np.ndarray, how: str) -> np.ndarray:
-    """Path positions of the waypoints in [0, 1]: normalized chord length, or equal steps."""
-    if how == "uniform":
-        return np.linspace(0.0, 1.0, q.shape[0])
-    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-    return chord / chord[-1]
 
 
 class PathLimitsSpec(LimitsSpec):
@@ -369,7 +281,10 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     def torque_limits(self) -> np.ndarray | None:
         """|tau| bound per joint [N m], shape (n,), or None (a URDF robot: its efforts unless
         the spec gives ``limits.torque``)."""
-        return self.robot_torque_limits() if self._urdf is not None else self._spec_limits()[1]
+        if self._urdf is not None:
+            return self.robot_torque_limits()
+        t = self.limits.torque
+        return None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
 
     def sampled_checks(self, traj) -> list[SampledCheck]:
         """The limits the exact check cannot see, checked on samples: joint torque (if limited)."""
@@ -389,18 +304,16 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
         return out
 
     def path_issue(self) -> str | None:
-        """Reason no time law can satisfy the position limits (the path leaves them), if any."""
+        """Reason no time law can satisfy the position limits (the path leaves them), if any
+        (the path's exact range per joint: :func:`.geometry.path_range`)."""
         lim = self.numeric_limits().position
         if lim is None:
             return None
         p = self.path()
-        pp = p.cspl
+        lo, hi = path_range(p)
         for j in range(p.dof):
-            one = PPoly(pp.c[:, :, j], pp.x)
-            cand = np.concatenate([pp.x, one.derivative().roots(extrapolate=False)])
-            vals = one(cand[np.isfinite(cand)])
-            if vals.min() < lim[j, 0] or vals.max() > lim[j, 1]:
-                return (f"the path puts {self.joint_names[j]} in [{vals.min():.6g}, {vals.max():.6g}], "
+            if lo[j] < lim[j, 0] or hi[j] > lim[j, 1]:
+                return (f"the path puts {self.joint_names[j]} in [{lo[j]:.6g}, {hi[j]:.6g}], "
                         f"outside its position limits [{lim[j, 0]:.6g}, {lim[j, 1]:.6g}]; "
                         "re-timing cannot fix that")
         return None

@@ -33,6 +33,7 @@ import time
 
 import numpy as np
 
+from ...extrema_kernel import COMPILED, _njit
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
@@ -53,7 +54,10 @@ WARM_START_SOLVER = "toppra"
 def path_grid(path: GeometricPath, per_segment: int) -> np.ndarray:
     """Grid in s: ``per_segment`` equal intervals inside every spline piece (knots included)."""
     k = path.knots
-    return np.unique(np.concatenate([np.linspace(a, b, per_segment + 1) for a, b in zip(k[:-1], k[1:])]))
+    # (np.linspace's own arithmetic, all pieces at once: the same grid bit for bit)
+    g = (np.arange(per_segment)[None, :] * ((k[1:] - k[:-1]) / per_segment)[:, None]
+         + k[:-1, None]).ravel()
+    return np.append(g, k[-1])
 
 
 def collocated_constraint(vmax: np.ndarray, amax: np.ndarray, thetas=THETAS):
@@ -245,9 +249,12 @@ def grid_law_peaks(path: GeometricPath, grid: np.ndarray, sd: np.ndarray):
         return None
     s0, ds = grid[:-1], np.diff(grid)[:, None]
     x = sd**2
+    P1, P2, P3 = path(s0, 1), path(s0, 2), path(s0, 3)
+    if COMPILED:
+        pv, pa = _grid_peaks(P1, P2, P3, np.ascontiguousarray(x, float), np.ascontiguousarray(ds[:, 0]))
+        return np.sqrt(pv), pa
     xi = x[:-1, None]
     u = (x[1:, None] - xi) / (2 * ds)
-    P1, P2, P3 = path(s0, 1), path(s0, 2), path(s0, 3)
     A0, A1, A2 = P1 * u + P2 * xi, 3 * u * P2 + P3 * xi, 2.5 * u * P3
     with np.errstate(divide="ignore", invalid="ignore"):
         vert = -A1 / (2 * A2)
@@ -261,6 +268,52 @@ def grid_law_peaks(path: GeometricPath, grid: np.ndarray, sd: np.ndarray):
         sg = np.clip(np.nan_to_num(r, nan=0.0), 0.0, ds)
         vel.append((P1 + sg * (P2 + sg * P3 / 2)) ** 2 * (xi + 2 * u * sg))
     return np.sqrt(np.max(np.maximum.reduce(vel), axis=0)), np.max(np.maximum.reduce(acc), axis=0)
+
+
+@_njit
+def _grid_peaks(P1, P2, P3, x, ds):
+    """:func:`grid_law_peaks`' candidates in one compiled pass: (max q'^2, max |q''|) per joint.
+
+    The same expressions as the array version; a candidate root whose denominator is zero (or
+    that is not finite) is skipped, where the array version clips it onto an interval end that
+    is a candidate anyway."""
+    N, n = P1.shape
+    pv = np.zeros(n)
+    pa = np.zeros(n)
+    for i in range(N):
+        h = ds[i]
+        xi = x[i]
+        u = (x[i + 1] - xi) / (2 * h)
+        for j in range(n):
+            p1, p2, p3 = P1[i, j], P2[i, j], P3[i, j]
+            A0 = p1 * u + p2 * xi
+            A1 = 3 * u * p2 + p3 * xi
+            A2 = 2.5 * u * p3
+            acc = max(abs(A0), abs(A0 + h * (A1 + h * A2)))
+            e = p1 + h * (p2 + h * p3 / 2)
+            vel = max(p1 * p1 * xi, e * e * x[i + 1])
+            if A2 != 0.0:
+                r = min(max(-A1 / (2 * A2), 0.0), h)
+                acc = max(acc, abs(A0 + r * (A1 + r * A2)))
+            q = -0.5 * (A1 + np.copysign(np.sqrt(max(A1 * A1 - 4 * A2 * A0, 0.0)), A1))
+            for k in range(3):
+                if k == 0:
+                    den, num = A2, q
+                elif k == 1:
+                    den, num = q, A0
+                else:
+                    den, num = A1, -A0
+                if den == 0.0:
+                    continue
+                r = num / den
+                if not np.isfinite(r):
+                    continue
+                r = min(max(r, 0.0), h)
+                e = p1 + r * (p2 + r * p3 / 2)
+                vel = max(vel, e * e * (xi + 2 * u * r))
+            pv[j] = max(pv[j], vel)
+            pa[j] = max(pa[j], acc)
+    return pv, pa
 
 
 def _stretched(torque, traj: Trajectory, breaks: np.ndarray, law: np.ndarray, lam: float,
