@@ -89,9 +89,11 @@ def test_bernstein_law_is_certified_in_one_solve_without_a_slow_down():
 
 
 def test_moving_ends_uncertified_collocation_is_rescued_by_bernstein_rows():
+    # 3 time pieces (the default before short paths got 6): the collocated law is then not
+    # certified and the Bernstein rows rescue it (with 6 it certifies at once, ~10 % shorter)
     raw = {"name": "bez", "kind": "path_min_time", "units": "m", "bezier": BEZ,
            "start_path_velocity": BEZ_SPEED, "end_path_velocity": BEZ_SPEED,
-           "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0}}
+           "pieces_per_segment": 3, "limits": {"velocity": 1.0, "acceleration": 2.0, "jerk": 10.0}}
     c = parse_spec({"name": "t", "cases": [raw]}).cases[0]
     r = optitraj.solve(c)
     assert r.solver_stats.get("bernstein_rescue") == "certified"

@@ -126,7 +126,7 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
         1e-3, ge=1e-4, le=0.1, description="Time step of the certificate's sampled torque check [s].")
     start_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 0 (1/s; s runs over [0, 1]).")
     end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
-    grid_per_segment: int = Field(40, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law).")
+    grid_per_segment: int = Field(50, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law; 50: durations within 1e-3 of TOPP-RA's, 40 gave up to 1.6e-3 longer).")
     pieces_per_segment: int | None = Field(
         None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 on a path of "
         "fewer than 8 pieces, else 3 (a short path with 3 gave laws 2-12 % longer, the door path 48 %).")

@@ -32,8 +32,15 @@ def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) 
     """
     k = path.knots
     seg = np.clip(np.searchsorted(k, law[:, 0], side="right") - 1, 0, k.size - 2)
-    vmin, _, vmax, _ = piece_extrema(law[:, None, :], np.diff(breaks), 0)
-    worst = max(float(np.max(k[seg] - vmin[0, :, 0])), float(np.max(vmax[0, :, 0] - k[seg + 1])))
+    h = np.diff(breaks)
+    if law.shape[1] <= 3 and np.all(law[:, 1] >= 0) and np.all(law[:, 1] + 2 * law[:, 2] * h >= 0):
+        # a quadratic s(t) whose speed s' (linear) is >= 0 at both ends is monotone on the
+        # piece: its extrema are its end values
+        lo, hi = law[:, 0], law[:, 0] + h * (law[:, 1] + h * law[:, 2])
+    else:
+        vmin, _, vmax, _ = piece_extrema(law[:, None, :], h, 0)
+        lo, hi = vmin[0, :, 0], vmax[0, :, 0]
+    worst = max(float(np.max(k[seg] - lo)), float(np.max(hi - k[seg + 1])))
     return max(worst, 0.0)
 
 
