@@ -48,6 +48,13 @@ def reference_trajectory(case, planner=None) -> Trajectory:
     return out.trajectory
 
 
+def _takes_reference(p) -> bool:
+    """Whether a baseline's ``plan`` takes the method's trajectory (``reference=``)."""
+    import inspect
+
+    return "reference" in inspect.signature(p.plan).parameters
+
+
 def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
     """Run the case's baselines against the optimized polynomial ``ref``; certify each.
 
@@ -65,7 +72,7 @@ def run_baselines(case, ref: Trajectory, lim: Limits) -> dict:
             continue
         t = time.perf_counter()
         try:
-            po = p.plan(case, reference=ref)
+            po = p.plan(case, reference=ref) if _takes_reference(p) else p.plan(case)
         except Exception as exc:  # a baseline failure must not sink the case
             out[name] = {"status": Status.SOLVER_FAILED.value, "reason": f"{type(exc).__name__}: {exc}"}
             continue

@@ -13,8 +13,8 @@
 #   the waypoint and point-to-point planners do not model torque, so for them the sampled torque
 #   check says whether the motion is within the robot's efforts.
 # - Baselines: TOPP-RA and COPP (TOPP2-RA without jerk, TOPP3-SOCP with a station before each
-#   knot) on the same spline path and grid; Ruckig (community) state to state; the waypoint
-#   baselines are cases of their own (method: ...), on the same waypoints and limits.
+#   knot) on the same spline path and grid; Ruckig (community) state to state; each reported
+#   in the case's metrics.baselines and certified by the same check.
 # - The waypoints are our choice (inside the URDF's position limits); so are the poses of the
 #   Cartesian case (the frame panda_hand, reached by Pinocchio IK from q_seed).
 name: franka_panda
@@ -58,9 +58,9 @@ cases:
     baselines: [copp_path_jerk]
   - name: waypoints
     kind: waypoints_min_time
-    description: "Through 5 waypoints at rest at both ends, jerk-limited (ours: free knots, Bernstein bounds)."
+    description: "Through 5 waypoints at rest at both ends, jerk-limited (ours: free knots, Bernstein bounds); Ruckig chained (rest at each), TOPP-RA and COPP TOPP3 along a cubic spline through them."
     robot: {model: panda}
-    positions: &wp5
+    positions:
       - [0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.8]
       - [0.4, -0.3, 0.3, -1.9, 0.3, 1.9, 0.4]
       - [0.9, 0.2, 0.2, -1.6, 0.2, 2.2, 0.2]
@@ -70,27 +70,7 @@ cases:
       velocity: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
       acceleration: [15, 7.5, 10, 12.5, 15, 20, 20]
       jerk: [7500, 3750, 5000, 6250, 7500, 10000, 10000]
-  - name: waypoints_ruckig
-    kind: waypoints_min_time
-    description: "Ruckig chained state to state through the same waypoints (rest at each)."
-    method: ruckig_chain
-    robot: {model: panda}
-    positions: *wp5
-    limits: *fer_kin
-  - name: waypoints_toppra
-    kind: waypoints_min_time
-    description: "TOPP-RA along a cubic spline through the same waypoints (no jerk limit in TOPP-RA)."
-    method: toppra_path
-    robot: {model: panda}
-    positions: *wp5
-    limits: *fer_kin
-  - name: waypoints_copp
-    kind: waypoints_min_time
-    description: "COPP TOPP3-SOCP along the same spline as TOPP-RA, a station before each knot."
-    method: copp_waypoints
-    robot: {model: panda}
-    positions: *wp5
-    limits: *fer_kin
+    baselines: [ruckig_chain, toppra_path, copp_waypoints]
   - name: point_to_point
     kind: min_time_p2p
     description: "Rest to rest, jerk-limited: paper 000's single quintic per joint (no overshoot) vs Ruckig's time-optimal profile."

@@ -42,9 +42,9 @@ cases:
     baselines: [copp_path_jerk]
   - name: waypoints
     kind: waypoints_min_time
-    description: "Through 4 waypoints at rest at both ends, jerk-limited."
+    description: "Through 4 waypoints at rest at both ends, jerk-limited; Ruckig chained, TOPP-RA and COPP TOPP3 on a spline through them."
     robot: {model: ur5}
-    positions: &wp4
+    positions:
       - [0.0, -1.6, 1.4, -1.4, -1.57, 0.0]
       - [0.8, -1.2, 1.0, -1.2, -1.2, 0.8]
       - [1.5, -1.0, 0.6, -1.8, -1.0, 1.6]
@@ -53,24 +53,7 @@ cases:
       velocity: 3.14159265
       acceleration: 8
       jerk: 400
-  - name: waypoints_ruckig
-    kind: waypoints_min_time
-    method: ruckig_chain
-    robot: {model: ur5}
-    positions: *wp4
-    limits: *ur5_kin
-  - name: waypoints_toppra
-    kind: waypoints_min_time
-    method: toppra_path
-    robot: {model: ur5}
-    positions: *wp4
-    limits: *ur5_kin
-  - name: waypoints_copp
-    kind: waypoints_min_time
-    method: copp_waypoints
-    robot: {model: ur5}
-    positions: *wp4
-    limits: *ur5_kin
+    baselines: [ruckig_chain, toppra_path, copp_waypoints]
   - name: point_to_point
     kind: min_time_p2p
     description: "Rest to rest, jerk-limited: paper 000's single quintic per joint vs Ruckig."

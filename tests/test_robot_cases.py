@@ -63,8 +63,9 @@ def test_the_panda_study_certifies_every_case_of_ours_and_runs_every_peer(panda)
     # the peers of a case kind are all there
     assert {"toppra_path_min_time", "copp_path_min_time"} <= set(panda["path_torque"].metrics["baselines"])
     assert set(panda["point_to_point_no_jerk"].metrics["baselines"]) == {"ruckig", "toppra"}
-    assert {panda[f"waypoints_{k}"].method for k in ("ruckig", "toppra", "copp")} == \
-        {"ruckig_chain", "toppra_path", "copp_waypoints"}
+    assert set(panda["waypoints"].metrics["baselines"]) == {"ruckig_chain", "toppra_path", "copp_waypoints"}
+    # every case of the study is ours, and certified
+    assert all(r.certified and r.method in OURS for r in panda.values())
 
 
 def test_copp_and_toppra_give_the_same_law_with_the_same_torque_rows(panda):
@@ -122,7 +123,8 @@ def test_cartesian_poses_are_reached_and_the_deviation_is_measured(panda):
 
 def test_the_ur5_study_solves_and_certifies():
     spec = ot.load_spec(UR5)
-    cheap = [c for c in spec.cases if c.name in ("path_torque", "point_to_point", "waypoints_ruckig")]
+    cheap = [c.model_copy(update={"baselines": []}) for c in spec.cases
+             if c.name in ("path_torque", "point_to_point", "waypoints")]
     for r in ot.solve(cheap):
         assert r.certified, (r.name, r.message)
         assert r.metrics["limit_sources"]["velocity"] == "spec"  # datasheet pi, not the URDF's

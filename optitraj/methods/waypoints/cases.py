@@ -94,6 +94,9 @@ class WaypointsMinTimeCase(UrdfRobotCase, CaseBase):
         1e-3, ge=1e-4, le=0.1, description="With a robot: time step of the sampled torque check [s].")
     method: Literal["waypoints_ipopt", "min_time_rest_chain", "ruckig_chain", "toppra_path", "copp_waypoints"] | None = Field(
         None, description="Planner for this case (default waypoints_ipopt).")
+    baselines: list[Literal["ruckig_chain", "toppra_path", "copp_waypoints", "min_time_rest_chain"]] = Field(
+        [], description="Also run these planners on the same waypoints and limits and report them in "
+        "metrics.baselines (each certified by the same check).")
     objective: Literal["min_time", "time_jerk"] = Field(
         "min_time", description="waypoints_ipopt: minimum total time, or time + jerk_weight * kappa_jerk^2.")
     jerk_weight: float = Field(0.0, ge=0, description="w in T + w * kappa_jerk^2 (s per rad^2/s^5).")
