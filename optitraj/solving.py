@@ -224,6 +224,10 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         # a URDF robot: where each limit came from, and what the case measures on the result
         metrics.update(getattr(case, "limit_sources", lambda: None)() or {})
         metrics.update(getattr(case, "result_metrics", lambda tr: {})(traj))
+        if any(c.quantity == "torque" for c in ver.sampled):  # (the figure's torque panel)
+            tau = getattr(case, "torque_of", lambda tr: None)(traj)
+            if tau is not None:
+                out = replace(out, artifacts={**out.artifacts, "torque": tau})
         if status.ok and ver.violations:
             worst = ver.violations[0]
             reason = worst.describe(*_joint_units(case, traj, units, worst.joint))

@@ -211,3 +211,18 @@ def test_validate_says_where_each_limit_comes_from():
         "point_to_point: robot model:ur5, 6 joints (shoulder_pan_joint, shoulder_lift_joint, "
         "elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint); limits from: position urdf, "
         "velocity spec, torque urdf, acceleration spec, jerk spec")
+
+
+def test_the_figure_of_a_robot_case_has_a_torque_panel_at_the_checked_values(panda, tmp_path):
+    from optitraj.report.plots import _torque_panel, plot_result
+
+    r = panda["path_torque"]
+    chk, tau = _torque_panel(r)
+    # joint j at its own peak time (a piece end: either side, the acceleration may jump there)
+    at = np.max([np.abs(tau(chk.peak_time + d))[np.arange(7), np.arange(7)]
+                 for d in (-1e-10, 0.0, 1e-10)], axis=0)
+    assert np.allclose(at, chk.peak, rtol=1e-6, atol=1e-9)
+    assert plot_result(r, tmp_path / "p.png").stat().st_size > 10_000
+    assert _torque_panel(ot.solve(ot.parse_spec({"name": "x", "cases": [{
+        "name": "c", "kind": "min_time_p2p", "start": [[0]], "end": [[1]],
+        "limits": {"velocity": 1, "acceleration": 2}}]}).cases[0])) is None

@@ -30,7 +30,7 @@ from ..robots.urdf import RobotModelError, load_named, load_urdf, merged_limits
 from ..verify import Limits, SampledCheck
 from .common import StrictModel, raise_problems
 
-__all__ = ["RobotSpec", "UrdfRobotCase"]
+__all__ = ["RobotSpec", "UrdfRobotCase", "motion_samples", "torque_function"]
 
 #: user units that fit a joint whose SI unit is the key
 UNITS_OF = {"rad": ("rad", "deg"), "m": ("m", "mm")}
@@ -140,6 +140,12 @@ class UrdfRobotCase:
         """Pinocchio's inverse dynamics of the chosen joints (None without a URDF robot)."""
         return None if self._urdf is None else self._urdf.dynamics()
 
+    def torque_of(self, traj):
+        """Joint torque along ``traj`` as a function of time (None: no URDF robot)."""
+        if not self.has_urdf or not hasattr(traj, "coeffs"):
+            return None
+        return torque_function(self.robot_dynamics, traj)
+
     def robot_torque_check(self, traj, resolution: float) -> list[SampledCheck]:
         """Joint torque of ``traj`` on samples <= ``resolution`` apart against the torque limits
         (empty without a URDF robot or torque limits)."""
@@ -149,6 +155,15 @@ class UrdfRobotCase:
         if tl is None:
             return []
         return [torque_check_samples(self.robot_dynamics, *motion_samples(traj, resolution), tl)]
+
+
+def torque_function(model, traj):
+    """``t (M,) -> tau (M, n)``: joint torque of the exact motion ``traj`` by ``model.rne``
+    (for plots; the certificate's check is :func:`optitraj.certification.torque_check_samples`)."""
+    def tau(t):
+        t = np.asarray(t, float)
+        return model.rne(traj.sample(t, 0), traj.sample(t, 1), traj.sample(t, 2))
+    return tau
 
 
 def motion_samples(traj, resolution: float):

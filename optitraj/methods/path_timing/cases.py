@@ -49,7 +49,7 @@ from ...spec.common import (
     raise_problems,
 )
 from ...spec.loader import register_case
-from ...spec.robot import RobotSpec, UrdfRobotCase, motion_samples
+from ...spec.robot import RobotSpec, UrdfRobotCase, motion_samples, torque_function
 from ...verify import Limits, SampledCheck
 from .dynamics import PathTorqueFit, torque_check
 from .geometry import (  # noqa: F401  (re-exported: the names this module always had)
@@ -285,6 +285,12 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
             return self.robot_torque_limits()
         t = self.limits.torque
         return None if t is None else np.broadcast_to(np.asarray(t, float), (self.n_joints,)).copy()
+
+    def torque_of(self, traj):
+        """Joint torque along ``traj`` as a function of time (None without torque limits)."""
+        if self.torque_limits() is None or not hasattr(traj, "coeffs"):
+            return None
+        return torque_function(self.dynamics(), traj)
 
     def sampled_checks(self, traj) -> list[SampledCheck]:
         """The limits the exact check cannot see, checked on samples: joint torque (if limited)."""
