@@ -30,7 +30,7 @@ from ..robots.urdf import RobotModelError, load_named, load_urdf, merged_limits
 from ..verify import Limits, SampledCheck
 from .common import StrictModel, raise_problems
 
-__all__ = ["RobotSpec", "UrdfRobotCase", "motion_samples", "torque_function"]
+__all__ = ["RobotSpec", "UrdfRobotCase", "motion_samples", "sampled_torque_check", "torque_function"]
 
 #: user units that fit a joint whose SI unit is the key
 UNITS_OF = {"rad": ("rad", "deg"), "m": ("m", "mm")}
@@ -154,6 +154,8 @@ class UrdfRobotCase:
         tl = self.robot_torque_limits()
         if tl is None:
             return []
+        if hasattr(traj, "coeffs"):
+            return [sampled_torque_check(self.robot_dynamics, traj, tl, resolution)]
         return [torque_check_samples(self.robot_dynamics, *motion_samples(traj, resolution), tl)]
 
 
@@ -164,6 +166,35 @@ def torque_function(model, traj):
         t = np.asarray(t, float)
         return model.rne(traj.sample(t, 0), traj.sample(t, 1), traj.sample(t, 2))
     return tau
+
+
+def sampled_torque_check(model, traj, limit, resolution: float) -> SampledCheck:
+    """Peak ``|tau|`` of the exact motion ``traj`` on samples <= ``resolution`` apart, against
+    ``limit`` (n,): :func:`optitraj.certification.torque_check_samples` on
+    :func:`optitraj.certification.sample_motion`'s samples.
+
+    Why kept on the trajectory (per model and resolution): a planner that checks torque on its
+    final motion (path_topp's back-off) and the certificate ask for the same samples of the
+    same immutable trajectory; the inverse dynamics (~1 us a sample and joint set, a Python
+    loop over Pinocchio calls) then runs once. The peaks do not depend on the limit.
+    """
+    from ..certification import sample_motion, torque_check_samples
+
+    cache = traj.__dict__.get("_torque_peaks")
+    if cache is None:
+        cache = {}
+        object.__setattr__(traj, "_torque_peaks", cache)
+    key = (id(model), float(resolution))
+    hit = cache.get(key)
+    if hit is None or hit[0] is not model:  # (the model is kept: its id cannot be reused)
+        t, q, qd, qdd, step = sample_motion(traj, resolution)
+        chk = torque_check_samples(model, t, q, qd, qdd, step, np.ones(traj.n_joints))
+        hit = (model, chk)
+        cache[key] = hit
+    chk = hit[1]
+    lim = np.asarray(limit, float)
+    return SampledCheck(chk.quantity, chk.unit, chk.resolution, chk.samples, chk.peak.copy(),
+                        chk.peak_time.copy(), lim, chk.peak / lim)
 
 
 def motion_samples(traj, resolution: float):

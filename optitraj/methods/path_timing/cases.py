@@ -270,8 +270,12 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     def dynamics(self):
         """The robot's dynamic model, or None: :class:`optitraj.robots.rne.DHDynamics` for a
         bundled robot, a :class:`.dynamics.PathTorqueFit` of Pinocchio's for a URDF robot."""
-        if isinstance(self.robot, str):
-            return ROBOTS[self.robot][0]()
+        if isinstance(self.robot, str):  # (one model per case: its torque samples are kept)
+            got = self.__dict__.get("_bundled_dynamics")
+            if got is None:
+                got = ROBOTS[self.robot][0]()
+                self.__dict__["_bundled_dynamics"] = got
+            return got
         return None if self._urdf is None else self._urdf_dynamics
 
     @cached_property

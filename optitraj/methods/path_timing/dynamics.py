@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...certification import sample_motion, torque_check_samples
+from ...certification import sample_motion
+from ...spec.robot import sampled_torque_check
 from ...verify import SampledCheck
 from .collocation import collocation_points, toppra_collocated
 
@@ -55,9 +56,9 @@ def piece_torque_peaks(model, traj, resolution: float) -> np.ndarray:
 
 
 def torque_check(model, traj, limit: np.ndarray, resolution: float) -> SampledCheck:
-    """Joint torque of ``traj`` by our inverse dynamics at samples (see module notes)."""
-    t, q, qd, qdd, step = sample_motion(traj, resolution)
-    return torque_check_samples(model, t, q, qd, qdd, step, limit)
+    """Joint torque of ``traj`` by our inverse dynamics at samples (see module notes); the
+    samples' peaks are kept on the trajectory (:func:`optitraj.spec.robot.sampled_torque_check`)."""
+    return sampled_torque_check(model, traj, limit, resolution)
 
 
 class PathTorqueFit:
