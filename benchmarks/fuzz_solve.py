@@ -15,6 +15,10 @@ Each solved case ends in one outcome:
   stderr (CasADi's C++ warnings included: file descriptors 1 and 2 are captured);
 - ``crash``: an exception escaping ``solve``; ``hang``: the worker did not answer in time.
 
+``retired`` counts the mutants after which the worker was replaced (:func:`retire_reason`:
+a solve abandoned by its guard, or half its address space used). Not a failure: the case got
+its answer in time; what outlives it goes with the old worker.
+
 ``captured_warning`` counts the results whose message records numerical warnings (not a
 failure: they were caught and reported in the message, as the issue asks).
 """
@@ -208,11 +212,47 @@ def worker(conn, spec_paths: list[str]) -> None:
             if msg is None:
                 return
             try:
-                conn.send(solve_mutant(*msg, originals, Path(td),
-                                       lambda name, diff: conn.send(("started", name, diff))))
+                out = solve_mutant(*msg, originals, Path(td),
+                                   lambda name, diff: conn.send(("started", name, diff)))
             except BaseException as exc:  # noqa: BLE001 - a failure outside solve: a crash
-                conn.send([("<mutant>", "crash", "".join(traceback.format_exception(exc))[-1500:],
-                            False)])
+                out = [("<mutant>", "crash", "".join(traceback.format_exception(exc))[-1500:],
+                        False)]
+            why = retire_reason()
+            if why:
+                out.append(("<worker>", "retired", why, False))
+            conn.send(out)
+            if why:
+                return
+
+
+def retire_reason() -> str:
+    """Why the worker should be replaced after this mutant ('' if it should not).
+
+    Why: state that outlives a mutant and belongs to no single one. A fatrop solve that
+    missed its deadline keeps computing in a thread that cannot be stopped
+    (optitraj.methods.path_timing.guard): left running, such threads slow every later mutant
+    down into a false hang. And the caches of built programs, each bounded, add up across
+    kinds (a UR5 torque-jerk path alone keeps ~1 GB): past :data:`RETIRE_VM` of the
+    address-space limit, the next big program would fail to allocate in CasADi.
+    """
+    guard = sys.modules.get("optitraj.methods.path_timing.guard")
+    if guard is not None and guard.ABANDONED:
+        return f"{len(guard.ABANDONED)} solver thread(s) abandoned"
+    import resource
+
+    limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+    try:
+        vm = next(int(ln.split()[1]) * 1024 for ln in open("/proc/self/status")
+                  if ln.startswith("VmSize"))
+    except (OSError, StopIteration, ValueError):
+        return ""
+    if 0 < limit != resource.RLIM_INFINITY and vm > RETIRE_VM * limit:
+        return f"address space {vm / 2 ** 30:.2g} GB of its {limit / 2 ** 30:.2g} GB limit"
+    return ""
+
+
+#: fraction of the address-space limit past which the worker is replaced (``retire_reason``)
+RETIRE_VM = 0.5
 
 
 class SolveRunner:
@@ -258,7 +298,7 @@ class SolveRunner:
                 return [(name[0], "hang", f"[{name[1]}] no answer in {wait:.0f} s", False)]
             try:
                 msg = self.conn.recv()
-            except EOFError:
+            except (EOFError, OSError):  # (a worker killed mid-message: reset connection)
                 code = self.proc.exitcode if self.proc is not None else None
                 self.stop()
                 return [(name[0], "crash", f"[{name[1]}] the worker died (exit code {code})",
@@ -266,13 +306,15 @@ class SolveRunner:
             if isinstance(msg, tuple) and msg and msg[0] == "started":
                 name = msg[1:]
                 continue
+            if msg and msg[-1][1] == "retired":  # (the worker retires itself)
+                self.stop()
             return msg
 
 
 def report(counts: dict, mutants: int, solved: int, seconds: float) -> str:
     """The one-line summary of a solving run."""
     keys = ("certified", "status", "internal_message", "leaked_warning", "crash", "hang",
-            "skipped")
+            "skipped", "retired")
     parts = ", ".join(f"{k} {counts.get('solve_' + k, 0)}" for k in keys)
     return (f"solved mutants {solved} of {mutants} ({counts.get('solve_cases', 0)} cases: "
             f"{parts}; captured warnings {counts.get('solve_captured', 0)}); {seconds:.0f} s")

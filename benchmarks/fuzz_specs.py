@@ -321,14 +321,19 @@ def _solve_valid(runner, kind: str, payload: Any, src: Path, counts: Counter,
                  failures: list[str], index: int) -> None:
     """Solve a valid mutant's changed cases (``--solve``) and count their outcomes."""
     results = runner.run(kind, payload, str(src))
-    solved = [r for r in results if r[1] != "skipped"]
+    solved = [r for r in results if r[1] not in ("skipped", "retired")]
     counts["solve_mutants"] += bool(solved)
     for name, outcome, detail, captured in results:
+        if outcome == "retired":  # (the worker was replaced: not a case)
+            counts["solve_retired"] += 1
+            continue
         counts["solve_cases"] += 1
         counts["solve_" + outcome] += 1
         counts["solve_captured"] += captured
         if outcome in FAILURES:
-            failures.append(f"--- mutant {index} ({kind}, {src.name}), case {name}: {outcome}: {detail}")
+            line = f"--- mutant {index} ({kind}, {src.name}), case {name}: {outcome}: {detail}"
+            failures.append(line)
+            print(line, file=sys.stderr, flush=True)  # (as found: a long run may be cut short)
 
 
 

@@ -198,14 +198,22 @@ def robot_torque_check(tr, robot: str | None, urdf: str | Path | None, torque=No
     return torque_check_samples(model, t, q, qd, qdd, step, tl)
 
 
+#: samples of one sampled check (torque): a finer resolution is coarsened to fit, and the
+#: check states the step it used. Why: a valid spec may hold a motion of 1e6 s, whose 1 ms
+#: samples would need terabytes (seen: 192 GiB asked for a 5e5 s Panda path)
+MAX_MOTION_SAMPLES = 100_000
+
+
 def sample_motion(traj: Trajectory, resolution: float, with_pieces: bool = False):
-    """Times and ``q, q', q''`` (each (M, n)) at both ends of every piece and <= resolution apart.
+    """Times and ``q, q', q''`` (each (M, n)) at both ends of every piece and <= resolution apart
+    (the resolution coarsened so that at most ~:data:`MAX_MOTION_SAMPLES` samples are taken).
 
     Returns
     -------
     t (M,), q, qd, qdd (M, n), actual largest step [s] (and the piece of each sample (M,))
     """
     h = np.asarray(traj.durations, float)
+    resolution = max(float(resolution), float(np.sum(h)) / MAX_MOTION_SAMPLES)
     m = np.maximum(np.ceil(h / resolution - 1e-9).astype(int), 1)
     seg = np.repeat(np.arange(h.size), m + 1)
     frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in m])

@@ -280,7 +280,9 @@ class SampledTrajectory:
         for k in range(1, 4):
             a = arrays[k]
             if a is None:
-                a = np.gradient(out[-1], t, axis=0, edge_order=2 if t.size > 2 else 1)
+                # (an overflow is found below, as a non-finite estimate, not printed)
+                with np.errstate(all="ignore"):
+                    a = np.gradient(out[-1], t, axis=0, edge_order=2 if t.size > 2 else 1)
                 estimated.append(ORDER_NAMES[k])
             a = np.asarray(a, dtype=float)
             if a.ndim == 1:
@@ -290,7 +292,8 @@ class SampledTrajectory:
             out.append(a)
         for name, a in zip(ORDER_NAMES, out):
             if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name} contains NaN or inf")
+                how = " (estimated by finite differences)" if name in estimated else ""
+                raise ValueError(f"{name}{how} contains NaN or inf")
         names = tuple(self.joint_names) or _default_names(pos.shape[1])
         if len(names) != pos.shape[1]:
             raise ValueError(f"{len(names)} joint names for {pos.shape[1]} joints")

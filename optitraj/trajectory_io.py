@@ -172,8 +172,29 @@ def read_csv_units(path: str | Path) -> tuple[SampledTrajectory, tuple[str | Non
             per_joint[j].append((c, k))
         arrays[order_name] = data[:, groups[prefix]]
     units = _convert(path, raw, split, per_joint, arrays)
-    return SampledTrajectory(data[:, 0], arrays["position"], arrays["velocity"],
-                             arrays["acceleration"], arrays["jerk"], jn), units
+    return _sampled(path, data[:, 0], arrays["position"], arrays["velocity"],
+                    arrays["acceleration"], arrays["jerk"], jn), units
+
+
+def _sampled(path, t, pos, vel=None, acc=None, jerk=None, names=()) -> SampledTrajectory:
+    """The samples as a trajectory; a derivative that overflows is the file's problem.
+
+    Why: a finite-difference estimate of samples near the float range (1e308) or of time
+    steps near zero overflows; that is said about the file, without numpy's warnings.
+    """
+    try:
+        return SampledTrajectory(t, pos, vel, acc, jerk, names)
+    except ValueError as exc:
+        text = str(exc)
+        if "estimated by finite differences" in text:
+            what = text.split(" ")[0]
+            steps = np.diff(t)
+            raise TrajectoryInputError(
+                f"{path}: the {what} estimated from the samples by finite differences is not "
+                f"finite: values up to {np.max(np.abs(pos)):.3g} over time steps down to "
+                f"{np.min(steps):.3g} s are beyond double precision; check the values' units "
+                "and the time column") from None
+        raise TrajectoryInputError(f"{path}: {text}") from None
 
 
 def _convert(path, raw, split, per_joint, arrays) -> tuple[str | None, ...]:
@@ -204,7 +225,7 @@ def _plain_columns(path, header, raw, split, data, groups):
     for j, u in enumerate(units):
         if u is not None:
             pos[:, j] *= u.scale
-    return (SampledTrajectory(data[:, 0], pos, joint_names=tuple(cols)),
+    return (_sampled(path, data[:, 0], pos, names=tuple(cols)),
             tuple(None if u is None or u.base == "si" else u.base for u in units))
 
 

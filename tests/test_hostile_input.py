@@ -228,7 +228,7 @@ def test_certify_limits_file_not_utf8(tmp_path):
     ("t,q_a\n0,0\n1," + "9" * 400 + "\n", "NaN/inf in row 3"),
     ("t\n0\n1\n", "no joint columns"),
     ("t,q_a,q_a\n0,0,0\n1,1,1\n", "column 'q_a' appears more than once"),
-    ("t,q_a\n0,1e308\n1e-300,-1e308\n1,0\n", "velocity contains NaN or inf"),
+    ("t,q_a\n0,1e308\n1e-300,-1e308\n1,0\n", "the velocity estimated from the samples by finite differences is not finite"),
     ("x,q_a\n0,0\n1,1\n", "first column must be time ('t'), got 'x'"),
     ("t,q_a,q_b,qd_b,qd_a\n0,0,0,0,0\n1,1,1,1,1\n",
      "columns qd_* name joints ['b', 'a'], expected ['a', 'b']"),

@@ -7,7 +7,7 @@ Public API::
     Controller, RefState, PID, TorqueFunction      torque-level laws (controllers.py)
     ComputedTorque, OuterLoop, PDLaw               model-based law + acceleration-level hook
     pid_gains, computed_torque_gains, pid_closed_loop_poles
-    simulate, SimulationResult                     closed loop on solve_ivp (sim.py)
+    simulate, SimulationResult, SimulationError    closed loop on solve_ivp (sim.py)
 """
 
 from .controllers import (
@@ -31,9 +31,10 @@ from .models import (
     inverse_dynamics_along,
     nonlinear_torque,
 )
-from .sim import SimulationResult, simulate
+from .sim import SimulationError, SimulationResult, simulate
 
 __all__ = ["PID", "ComputedTorque", "Controller", "OuterLoop", "PDLaw", "RefState",
            "TorqueFunction", "computed_torque_gains", "pid_closed_loop_poles", "pid_gains",
            "RigidBody", "RigidBodyModel", "RTBModel", "forward_dynamics", "inverse_dynamics",
-           "inverse_dynamics_along", "nonlinear_torque", "SimulationResult", "simulate"]
+           "inverse_dynamics_along", "nonlinear_torque", "SimulationError", "SimulationResult",
+           "simulate"]

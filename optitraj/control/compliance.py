@@ -30,6 +30,8 @@ from typing import Callable
 
 import numpy as np
 
+from .sim import SimulationError
+
 
 @dataclass(frozen=True)
 class AdmittanceParams:
@@ -135,6 +137,10 @@ class ComplianceLog:
         return bool(np.all(dref[over] * np.sign(f[over]) >= -1e-15))
 
 
+#: plant steps (samples x substeps) of one simulation; the bundled cases need 8e4 (~1 s)
+MAX_STEPS = 500_000
+
+
 def simulate(plan: Callable[[float], tuple[np.ndarray, np.ndarray]], duration: float,
              env: list, adm: AdmittanceParams = AdmittanceParams(),
              plant: PlantParams = PlantParams()) -> ComplianceLog:
@@ -149,6 +155,11 @@ def simulate(plan: Callable[[float], tuple[np.ndarray, np.ndarray]], duration: f
     rng = np.random.default_rng(plant.seed)
     dt, h = plant.dt, plant.dt / plant.substeps
     n = int(round(duration / dt)) + 1
+    if n * plant.substeps > MAX_STEPS:
+        raise SimulationError(
+            f"the compliance simulation of {duration:.6g} s at a control period of {dt:.6g} s "
+            f"with {plant.substeps} substeps needs {n * plant.substeps} plant steps, more than "
+            f"its bound of {MAX_STEPS}: shorten duration or raise plant.dt", bound=True)
     fmin = np.broadcast_to(np.asarray(adm.f_min, float), (3,))
     fd = np.broadcast_to(np.asarray(adm.f_d, float), (3,))
     p0, v0 = plan(0.0)

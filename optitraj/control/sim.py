@@ -27,6 +27,28 @@ from ..trajectory import SampledTrajectory, Trajectory
 from .controllers import Controller, RefState
 from .models import RigidBodyModel, forward_dynamics
 
+#: bounds of one simulation: zero-order-hold samples, right-hand-side evaluations
+#: (continuous mode). Why: a valid spec may ask for a motion of up to 1e6 s (the numeric
+#: contract), whose simulation at 1 kHz would run for days; the bundled tracking cases need
+#: 3.5e3 samples and 8e3 evaluations (~1 s), the bounds ~10 s.
+MAX_SAMPLES = 20_000
+MAX_RHS_EVALUATIONS = 100_000
+
+
+class SimulationError(RuntimeError):
+    """The closed-loop simulation could not be completed; the message is for the user.
+
+    Attributes
+    ----------
+    bound : bool
+        True when the simulation would exceed its step bound (:data:`MAX_SAMPLES`,
+        :data:`MAX_RHS_EVALUATIONS`), False when the integrator failed.
+    """
+
+    def __init__(self, message: str, bound: bool = False):
+        super().__init__(message)
+        self.bound = bound
+
 
 class _Reference:
     """Fast evaluation of q*, qd*, qdd* (held constant outside the reference's time range)."""
@@ -128,7 +150,8 @@ class SimulationResult:
 def simulate(plant: RigidBodyModel, controller: Controller, reference, t_span=None, q0=None,
              qd0=None, *, zoh_rate: float | None = None, settle: float = 0.0,
              dt_out: float | None = None, oversample: int = 2, rtol: float = 1e-10,
-             atol: float = 1e-12, method: str = "DOP853") -> SimulationResult:
+             atol: float = 1e-12, method: str = "DOP853",
+             max_evaluations: int | None = None) -> SimulationResult:
     """Simulate ``controller`` driving ``plant`` along ``reference``.
 
     Parameters
@@ -154,10 +177,20 @@ def simulate(plant: RigidBodyModel, controller: Controller, reference, t_span=No
         ``solve_ivp`` tolerances.
     method : str
         ``solve_ivp`` method.
+    max_evaluations : int, optional
+        Bound on the right-hand-side evaluations of the continuous mode (default
+        :data:`MAX_RHS_EVALUATIONS`; a caller running several simulations of one case passes
+        what is left of it).
 
     Returns
     -------
     SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        The simulation needs more than :data:`MAX_SAMPLES` samples or
+        :data:`MAX_RHS_EVALUATIONS` evaluations, or the integrator failed (a plant too stiff).
     """
     ref = _Reference(reference)
     n = int(plant.n)
@@ -172,8 +205,9 @@ def simulate(plant: RigidBodyModel, controller: Controller, reference, t_span=No
     nz = int(controller.n_internal)
     y0 = np.concatenate([q0, qd0, controller.initial_internal()])
     if zoh_rate is None:
+        bound = MAX_RHS_EVALUATIONS if max_evaluations is None else int(max_evaluations)
         t, y, nfev = _continuous(plant, controller, ref, reference, t0, t1, y0, n, nz,
-                                 dt_out, rtol, atol, method)
+                                 dt_out, rtol, atol, method, bound)
         tau = np.array([controller.torque(ti, yi[:n], yi[n:2 * n], ref(ti), yi[2 * n:])
                         for ti, yi in zip(t, y)])
     else:
@@ -189,8 +223,17 @@ def simulate(plant: RigidBodyModel, controller: Controller, reference, t_span=No
                             tuple(getattr(reference, "joint_names", ())))
 
 
-def _rhs(plant, controller, ref, n):
+def _rhs(plant, controller, ref, n, t1=None, bound=None):
+    calls = [0]
+
     def f(t, y):
+        calls[0] += 1
+        if bound is not None and calls[0] > bound:
+            raise SimulationError(
+                f"the closed-loop simulation reached its bound of {bound} "
+                f"integrator steps at t = {t:.6g} s of {t1:.6g} s: the motion is too long or "
+                "the controller too stiff to simulate; shorten the motion (higher limits) or "
+                "lower the bandwidth", bound=True)
         q, qd, z = y[:n], y[n:2 * n], y[2 * n:]
         r = ref(t)
         tau = controller.torque(t, q, qd, r, z)
@@ -200,7 +243,7 @@ def _rhs(plant, controller, ref, n):
 
 
 def _continuous(plant, controller, ref, reference, t0, t1, y0, n, nz, dt_out, rtol, atol,
-                method):
+                method, bound):
     # Why piecewise: the reference's higher derivatives jump at its breakpoints; restarting
     # the integrator there keeps the adaptive error control honest.
     cuts = [t0, t1]
@@ -208,14 +251,14 @@ def _continuous(plant, controller, ref, reference, t0, t1, y0, n, nz, dt_out, rt
         cuts += [b for b in reference.breaks if t0 < b < t1]
     cuts = np.unique(cuts)
     dt_out = dt_out or (t1 - t0) / 4000.0
-    f = _rhs(plant, controller, ref, n)
+    f = _rhs(plant, controller, ref, n, t1, bound)
     ts, ys, nfev, y = [], [], 0, y0
     for a, b in zip(cuts[:-1], cuts[1:]):
         k = max(2, int(np.ceil((b - a) / dt_out)) + 1)
         grid = np.linspace(a, b, k)
         sol = solve_ivp(f, (a, b), y, method=method, t_eval=grid, rtol=rtol, atol=atol)
         if not sol.success:
-            raise RuntimeError(f"solve_ivp failed on [{a}, {b}]: {sol.message}")
+            raise _failed(a, b, sol.message)
         nfev += sol.nfev
         keep = slice(0 if not ts else 1, None)
         ts.append(sol.t[keep])
@@ -224,11 +267,26 @@ def _continuous(plant, controller, ref, reference, t0, t1, y0, n, nz, dt_out, rt
     return np.concatenate(ts), np.vstack(ys), nfev
 
 
+def _failed(a: float, b: float, why: str) -> SimulationError:
+    return SimulationError(f"the closed-loop simulation failed between t = {a:.6g} s and "
+                           f"{b:.6g} s ({why.rstrip('.')}): the plant or the controller is too "
+                           "stiff to integrate; check plant_mismatch and the bandwidth")
+
+
 def _sampled(plant, controller, ref, t0, t1, y0, n, nz, h, oversample, rtol, atol, method):
     steps = int(np.ceil((t1 - t0) / h - 1e-9))
+    if steps > MAX_SAMPLES:
+        raise SimulationError(
+            f"the closed-loop simulation of {t1 - t0:.6g} s at {1 / h:.6g} Hz needs {steps} "
+            f"controller samples, more than its bound of {MAX_SAMPLES}: shorten the motion "
+            "(higher limits) or lower zoh_rate_hz", bound=True)
     ts, ys, taus, nfev = [], [], [], 0
     y = y0[:2 * n].copy()
     z = y0[2 * n:].copy()
+    # Why a bound on evaluations too: a hold too long for the controller (1 Hz at a bandwidth
+    # of 20 rad/s) makes an unstable loop whose integration crawls (seen in the fuzz: a hang);
+    # the bundled 1 kHz cases need ~20 evaluations per sample
+    bound, calls = MAX_RHS_EVALUATIONS + 20 * steps, [0]
 
     for k in range(steps):
         a = t0 + k * h
@@ -239,12 +297,19 @@ def _sampled(plant, controller, ref, t0, t1, y0, n, nz, h, oversample, rtol, ato
         zrate = controller.internal_rate(a, q, qd, r, z)
 
         def f(t, x, tau=tau):
+            calls[0] += 1
+            if calls[0] > bound:
+                raise SimulationError(
+                    f"the closed-loop simulation reached its bound of {bound} integrator steps "
+                    f"at t = {t:.6g} s of {t1:.6g} s: the loop sampled at {1 / h:.6g} Hz is "
+                    "unstable or too stiff to simulate; raise zoh_rate_hz or lower the "
+                    "bandwidth", bound=True)
             return np.concatenate([x[n:], forward_dynamics(plant, x[:n], x[n:], tau)])
 
         grid = np.linspace(a, b, oversample + 1)
         sol = solve_ivp(f, (a, b), y, method=method, t_eval=grid, rtol=rtol, atol=atol)
         if not sol.success:
-            raise RuntimeError(f"solve_ivp failed on [{a}, {b}]: {sol.message}")
+            raise _failed(a, b, sol.message)
         nfev += sol.nfev
         keep = slice(0, -1) if k < steps - 1 else slice(None)
         ts.append(sol.t[keep])

@@ -226,7 +226,7 @@ def deceleration_angle(omega: float, dec_max: float, jerk_max: float) -> float:
     w = abs(float(omega))
     if w == 0.0:
         return 0.0
-    if w >= dec_max**2 / jerk_max:
+    if w / dec_max >= dec_max / jerk_max:  # (w >= dec^2 / jerk, without squaring dec)
         return 0.5 * w * (w / dec_max + dec_max / jerk_max)
     return w * math.sqrt(w / jerk_max)
 

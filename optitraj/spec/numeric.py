@@ -19,10 +19,18 @@ own scale; every problem names the field, the value and the rule (README, "A spe
 5. **Limits against the motion**: a velocity, acceleration or jerk limit ``L`` and a joint's
    range of motion ``D`` give the time ``(D / L)^(1/k)`` any motion needs; it may not exceed
    ``T_MAX``. Where the case chooses the motion time (minimum-time kinds), the largest such
-   time over the limits, the case's time scale, may not be below ``T_MIN``.
+   time over the limits, the case's time scale, may not be below ``T_MIN``; and no limit may
+   be so far above the others that its time, for the largest range of motion, is below
+   ``RESOLUTION x`` the case's time scale (it could not bind, and its rows defeat a solver's
+   scaling).
 6. **Weights and path rates**: objective weights (``energy_weight``, ``jerk_weight``,
    ``xi_def``) at most :data:`W_MAX`; path velocities ``ds/dt`` (``start_path_velocity``,
    ``end_path_velocity``) at most ``1 / T_MIN``.
+7. **Simulations**: controller rate at most :data:`ZOH_MAX`, bandwidth at most
+   :data:`BANDWIDTH_MAX`, output spacing at least :data:`DT_MIN`, plant factors
+   (``plant_mismatch``) at most :data:`MISMATCH_MAX`; an angular limit (``angular``) lets a
+   half turn take at most :data:`T_MAX`. A simulation longer than its step bound
+   (``optitraj.control.sim.MAX_SAMPLES``, ...) ends in status ``time_limit``.
 
 Why these numbers: float64 carries ~16 digits (eps = 2.2e-16). A relative step of 1e-6 keeps
 10 significant digits in the differences of neighbouring times or waypoints, which a
@@ -49,6 +57,8 @@ W_MAX = 1e9
 #: simulation kinds (tracking, mixing_control): fastest controller rate [Hz], finest output
 #: spacing [s], largest closed-loop bandwidth [rad/s] (rule 7)
 ZOH_MAX, DT_MIN, BANDWIDTH_MAX = 1e4, 1e-4, 1e3
+#: largest factor (or payload in kg) of a simulated plant's parameters (rule 7)
+MISMATCH_MAX = 1e3
 
 #: objective weights (rule 6)
 WEIGHTS = ("energy_weight", "jerk_weight", "xi_def")
@@ -280,6 +290,36 @@ def limit_issues(case: Any) -> Problems:
         p.append((("limits",), f"the limits let the whole motion take about {_g(longest)} s "
                   f"(set by the {source} limit), below the numeric contract's shortest motion "
                   f"{T_MIN:g} s: check the limits' values and units"))
+    if not p and _chooses_time(case) and longest > 0.0:
+        p += _unbinding_limits(case, lim, n, float(np.max(D)), longest)
+    return p
+
+
+def _unbinding_limits(case: Any, lim: Any, n: int, reach: float, longest: float) -> Problems:
+    """Rule 5, last part: a limit so far above the others that it cannot bind.
+
+    Why: a planner that chooses the motion time puts every limit into its program; one of
+    1e303 beside limits of order 1 makes rows that no solver scales (seen: IPOPT stuck inside
+    one iteration past its time limit). Measured against the largest range of motion
+    ``reach`` and the motion's time scale ``longest`` (rule 5), not a joint's own range: a
+    joint that hardly moves keeps any sensible limit.
+    """
+    p: Problems = []
+    for key, k in _RATE:
+        v = getattr(lim, key)
+        if v is None or (isinstance(v, list) and len(v) != n):
+            continue
+        L = np.broadcast_to(np.asarray(v, float), (n,)) * _scales(case, n)
+        user = np.broadcast_to(np.asarray(v, float), (n,))
+        for j in range(n if isinstance(v, list) else 1):
+            T = (reach / L[j]) ** (1.0 / k)
+            if T < RESOLUTION * longest:
+                path = ("limits", key, j) if isinstance(v, list) else ("limits", key)
+                p.append((path, f"{_g(user[j])} {_unit(case)}/{_SI[k]} is so far above the other "
+                          f"limits that it cannot bind: moving {_g(reach)} (rad or m) at it takes "
+                          f"{_g(T)} s, under {RESOLUTION:g} x the motion's time scale "
+                          f"{_g(longest)} s (the numeric contract); omit it or give a value in "
+                          "that range"))
     return p
 
 
@@ -297,6 +337,20 @@ def scalar_issues(case: Any) -> Problems:
         if isinstance(x, (int, float)) and x > bound:
             p.append(((key,), f"{x!r} is beyond the numeric contract's {word} {bound:g} (a "
                       "simulation this fine or this stiff takes minutes or never ends)"))
+    ang = getattr(case, "angular", None)
+    for key, k in (("max_speed", 1), ("max_acceleration", 2), ("max_deceleration", 2),
+                   ("max_jerk", 3)):
+        x = getattr(ang, key, None)
+        if isinstance(x, (int, float)) and x > 0 and (np.pi / x) ** (1.0 / k) > T_MAX:
+            p.append((("angular", key), f"{x!r} rad/{_SI[k]}: a half turn at this limit takes "
+                      f"{_g((np.pi / x) ** (1.0 / k))} s, beyond the numeric contract's longest "
+                      f"motion {T_MAX:g} s"))
+    mismatch = getattr(case, "plant_mismatch", None)
+    for key, x in (mismatch.items() if isinstance(mismatch, dict) else ()):
+        if isinstance(x, (int, float)) and abs(x) > MISMATCH_MAX:
+            p.append((("plant_mismatch", key), f"{x!r} is beyond the numeric contract's largest "
+                      f"plant factor {MISMATCH_MAX:g} (a plant this far from the model is too "
+                      "stiff to simulate)"))
     x = getattr(case, "sample_dt_s", None)
     if isinstance(x, (int, float)) and x < DT_MIN:
         p.append((("sample_dt_s",), f"{x!r} s is below the numeric contract's finest sample "
@@ -319,3 +373,36 @@ def contract_issues(case: Any) -> Problems:
         if not mag:  # (a position beyond the range is the cause; paths and limits follow)
             p += path_issues(case) + limit_issues(case)
     return p + mag
+
+
+def bindable_limits(velocity, acceleration, jerk, q: np.ndarray,
+                    ratio: float = RESOLUTION) -> tuple:
+    """The rate limits (SI, each (n,) or None) with every limit that cannot bind (rule 5's last
+    part, with ``ratio`` for RESOLUTION) lowered to the largest value that still counts, for a
+    planner's own program.
+
+    For motions whose waypoints only the planner knows (poses solved by IK): the loader cannot
+    apply rule 5 to them. Lowering such a limit changes no optimum (the motion never comes
+    near it) and the result is still certified against the case's own limits.
+
+    Parameters
+    ----------
+    velocity, acceleration, jerk : array (n,) or None
+    q : array (R, n)
+        The waypoints (SI).
+    """
+    out = [velocity, acceleration, jerk]
+    q = np.asarray(q, float)
+    reach = float(np.max(np.ptp(q, axis=0))) if q.size else 0.0
+    if not reach > 0.0:
+        return tuple(out)
+    with np.errstate(all="ignore"):
+        times = [(reach / np.asarray(L, float)) ** (1.0 / k)
+                 for L, (_, k) in zip(out, _RATE) if L is not None]
+        longest = max((float(np.max(t)) for t in times), default=0.0)
+        if not longest > 0.0:
+            return tuple(out)
+        for i, (L, (_, k)) in enumerate(zip(out, _RATE)):
+            if L is not None:
+                out[i] = np.minimum(np.asarray(L, float), reach / (ratio * longest) ** k)
+    return tuple(out)

@@ -81,7 +81,13 @@ class ActiveCompliance(Planner):
     description = "Trajectory following with threshold admittance (paper 004 §4), point-mass sim."
 
     def plan(self, case: ComplianceCase) -> PlanOutput:
-        log, adm = run(case)
+        from ...control import SimulationError
+
+        try:
+            log, adm = run(case)
+        except SimulationError as exc:
+            return PlanOutput(Status.TIME_LIMIT if exc.bound else Status.SOLVER_FAILED, None,
+                              solver="fixed-step simulation", message=str(exc))
         traj = SampledTrajectory(log.t, log.x, log.v, log.a, joint_names=("x", "y", "z"))
         return PlanOutput(Status.FEASIBLE, traj, limits=Limits(velocity=np.full(3, case.velocity_limit)),
                           solver="fixed-step simulation", metrics=_metrics(case, log, adm),

@@ -182,6 +182,10 @@ def toppra_law(curve: CubicBezier, s0: float, s1: float, vmax: np.ndarray, amax:
     return None if out.result is None else ToppraLaw(out.result, out.passed, out.scale)
 
 
+#: largest stretch of a time law by :class:`WarpedLaw` (1e12: its 3 pieces keep 4 digits)
+WARP_MAX = 1e12
+
+
 class WarpedLaw:
     """``mu(t) = law(sigma(t))``: a time law re-timed to a longer duration, ends kept.
 
@@ -195,6 +199,12 @@ class WarpedLaw:
         self.law = law
         self.tf = float(law.tf if T is None else max(T, law.tf))
         Ts = law.tf
+        if self.tf > WARP_MAX * Ts:  # (its ramps of ~Ts would vanish beside tf in float64)
+            raise ValueError(
+                f"a segment's orientation would be stretched over {self.tf:.6g} s, more than "
+                f"{WARP_MAX:g} x its own time law's {Ts:.6g} s: the segment's position and "
+                "orientation timings are too far apart for double precision; check the "
+                "waypoints' positions and velocities")
         self.sigma = (None if self.tf <= Ts * (1 + 1e-12)
                       else rate_profile(1.0 / Ts, 1.0 / Ts, self.tf, ramps))
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...backends import BoundedCache, from_cache
 from ...curves.bspline import basis_derivatives, clamped_knots, collocation_rows, n_end_conditions
 from ...robots.rss_parallel import JointJet, joint_jet  # noqa: F401  (re-exported)
 
@@ -119,7 +120,7 @@ def symbolic_pose_derivatives(h, P: np.ndarray, k: int, xi: np.ndarray):
 
 
 ANGLE_NODES = 16  # pose-angle bounds at this many points per span (cheap: no IK)
-_PROGRAMS: dict = {}
+_PROGRAMS: dict = BoundedCache(8)  # (per path and limits: bounded, see BoundedCache)
 
 
 def _build_program(P: np.ndarray, k: int, jet: JointJet, allocation: str, T_total: float,
@@ -207,10 +208,9 @@ def allocation_program(P: np.ndarray, k: int, jet: JointJet, *, objective: str,
     key = (id(jet), P.tobytes(), k, allocation, float(T_total),
            tuple(sorted((a, b if np.isscalar(b) else tuple(b)) for a, b in limits.items())),
            n_gauss, h_min, tuple(sorted(opts.items())))
-    if key not in _PROGRAMS:
-        _PROGRAMS[key] = _build_program(P, k, jet, allocation, T_total, limits, n_gauss,
-                                        h_min, opts)
-    solver, hfun, lbz, ubz, lbg, ubg = _PROGRAMS[key]
+    (solver, hfun, lbz, ubz, lbg, ubg), _ = from_cache(
+        _PROGRAMS, key, lambda: _build_program(P, k, jet, allocation, T_total, limits, n_gauss,
+                                               h_min, opts))
     wb = (1.0, 0.0) if kappa_branch == 1 else (0.0, 1.0)
     if objective == "min_jerk":
         p = [1.0, 0.0, 0.0, 0.0, kappa_jerk_ref]

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from ...backends import case_ipopt_options
+from ...backends import WALL_LIMITS, case_ipopt_options
 from ...curves.bspline import interpolate
 from ...planners import Figure, Planner, PlanOutput, planner
 from ...status import Status
@@ -126,8 +126,6 @@ def _leaves_workspace(mot: dict) -> str | None:
     return None
 
 
-#: IPOPT stops that mean "out of time" (the case's time_limit_s), not a solver failure
-WALL_LIMITS = ("Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded")
 
 
 def _optimize(case: DoorCase, P, jet, h0, ref):

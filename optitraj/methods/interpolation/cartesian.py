@@ -43,6 +43,45 @@ def _expm_so3(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
 
 
+#: poses solved per call of ``ik_path`` (a failing pose costs ~20 ms of IK iterations)
+IK_CHUNK = 50
+MAX_JOINT_STEP = 0.2  # rad between neighbouring samples (a larger one: a branch change)
+
+
+def ik_along(robot, Ts: np.ndarray, t: np.ndarray, q0: np.ndarray):
+    """IK of the poses ``Ts`` (N, 4, 4) at times ``t`` (N,), warm-started from ``q0``:
+    (the path's IKPathResult-like record, '' or the user-level reason it failed).
+
+    Why in chunks: an out-of-reach stretch of the line fails at every one of its samples
+    (measured: 31 s for 1400 samples); the solve stops in the chunk where it first fails.
+    """
+    from types import SimpleNamespace
+
+    parts, q = [], q0
+    for a in range(0, len(Ts), IK_CHUNK):
+        r = robot.ik_path(Ts[a:a + IK_CHUNK], q, max_joint_step=np.inf)
+        bad = np.flatnonzero(np.hypot(r.pos_error, r.rot_error) > 1e-12)  # (ik's own tol)
+        if bad.size:
+            k = a + int(bad[0])
+            return None, (f"the end effector cannot follow the line from start to end: inverse "
+                          f"kinematics fails at t = {t[k]:.6g} s (sample {k + 1} of {len(Ts)}), "
+                          "where the pose is out of reach or at a joint limit; move start or "
+                          "end, or choose another q_seed")
+        parts.append(r)
+        q = r.q[-1]
+    Q = np.vstack([r.q for r in parts])
+    steps = np.abs(np.diff(Q, axis=0)).max(axis=1) if len(Q) > 1 else np.zeros(1)
+    k = int(np.argmax(steps))
+    if steps[k] > MAX_JOINT_STEP:
+        return None, (f"the joints jump by {steps[k]:.3g} rad between t = {t[k]:.6g} s and "
+                      f"{t[k + 1]:.6g} s (more than {MAX_JOINT_STEP:g} rad between samples): the "
+                      "line passes a singularity or changes the arm's branch; raise samples, "
+                      "move start or end, or choose another q_seed")
+    pos, rot = np.concatenate([r.pos_error for r in parts]), np.concatenate([r.rot_error for r in parts])
+    return SimpleNamespace(q=Q, max_pos_error=float(pos.max()), max_rot_error=float(rot.max()),
+                           max_joint_step=float(steps.max())), ""
+
+
 @planner("cartesian_polynomial", default_for=("cartesian",))
 class CartesianPolynomial(Planner):
     kinds = ("cartesian",)
@@ -73,10 +112,9 @@ class CartesianPolynomial(Planner):
             return PlanOutput(Status.INFEASIBLE, None, message="start pose: inverse kinematics "
                               f"failed from q_seed ({start.message}); the pose may be out of "
                               "reach or need another q_seed")
-        path = robot.ik_path(Ts, start.q)
-        if not path.success:
-            return PlanOutput(Status.INFEASIBLE, None,
-                              message=f"inverse kinematics along the path failed: {path.message}")
+        path, why = ik_along(robot, Ts, t, start.q)
+        if why:
+            return PlanOutput(Status.INFEASIBLE, None, message=why)
         try:
             qd = robot.joint_rates(path.q, xd)
             qdd = robot.joint_accelerations(path.q, qd, xd, xdd)

@@ -15,7 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...backends import IPOPT_DEFAULTS, case_ipopt_options, ipopt_status, options_key
+from ...backends import (
+    IPOPT_DEFAULTS,
+    BoundedCache,
+    case_ipopt_options,
+    from_cache,
+    ipopt_status,
+    options_key,
+)
 from ...curves.polynomial import boundary_polynomial
 from ...planners import planner
 from ...status import Status
@@ -23,7 +30,7 @@ from ...verify import Limits
 from . import fastpath as fp
 from .base import MinTimeBase, _group_inputs
 
-_NLP_CACHE: dict[tuple, "_MinTimeNlp"] = {}
+_NLP_CACHE: dict[tuple, "_MinTimeNlp"] = BoundedCache(16)  # (per option set: bounded)
 SLOTS = 16  # refinement instants a structure can hold before a larger one is built
 BACKOFF = 5e-10  # relative back-off of every rate limit inside IPOPT (documented)
 
@@ -119,10 +126,7 @@ class _MinTimeNlp:
 
 def _nlp(n, degree, N, extra: dict | None = None):
     key = (n, degree, N, options_key(extra or {}))
-    hit = key in _NLP_CACHE
-    if not hit:
-        _NLP_CACHE[key] = _MinTimeNlp(n, degree, N, extra)
-    return _NLP_CACHE[key], hit
+    return from_cache(_NLP_CACHE, key, lambda: _MinTimeNlp(n, degree, N, extra))
 
 
 def certify_group(T, s0, s1, lim: Limits, sgn, degree):

@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...control import simulate
+from ...control import SimulationError, simulate
+from ...control import sim as sim_module
 from ...control.mixing import MixingControl, mixing_law
 from ...planners import Figure, Planner, PlanOutput, planner
 from ...robots.power_cable import PowerCableArm
@@ -97,7 +98,7 @@ class PolyReference:
 
 
 def run_scenario(ref: Trajectory, model: PowerCableArm, plant: PowerCableArm, variant: str,
-                 case: MixingControlCase, q0, qd0):
+                 case: MixingControlCase, q0, qd0, max_evaluations: int | None = None):
     """Simulate one variant; returns the SimulationResult."""
     edot0 = ref.sample(ref.t0, 1) - qd0
     law = mixing_law(variant, case.bandwidth, case.pva_x, 3, edot0=edot0)
@@ -106,7 +107,8 @@ def run_scenario(ref: Trajectory, model: PowerCableArm, plant: PowerCableArm, va
     # far below every effect studied, at ~1 s per simulation.
     fast = PolyReference(ref) if ref.n_segments == 1 else ref
     return simulate(plant, ctrl, fast, q0=q0, qd0=qd0, settle=case.settle_s,
-                    dt_out=case.sample_dt_s, rtol=1e-9, atol=1e-11)
+                    dt_out=case.sample_dt_s, rtol=1e-9, atol=1e-11,
+                    max_evaluations=max_evaluations)
 
 
 def tracked_check(sim, lim: Limits, scales: np.ndarray, t_transient: float) -> dict:
@@ -170,12 +172,26 @@ class MixingControlSim(Planner):
                   "initial_error": (q_start - e0, qd_start - ev0)}
         t_tr = 10.0 / case.bandwidth if case.transient_s is None else case.transient_s
         results, sims = {}, {}
+        # Why one budget for the case: its simulations (variants x scenarios) share the bound
+        # of one simulation, so that a long motion is refused once, not 9 times in a row
+        left = sim_module.MAX_RHS_EVALUATIONS
         for var in case.variants:
             law = mixing_law(var, case.bandwidth, case.pva_x, 3)
             results[var] = {"gains": law.describe(),
                             "poles_joint1": sorted(np.round(np.real(law.poles()[0]), 4).tolist())}
             for scen in SCENARIOS:
-                sim = run_scenario(ref, model, plants[scen], var, case, *starts[scen])
+                try:
+                    sim = run_scenario(ref, model, plants[scen], var, case, *starts[scen],
+                                       max_evaluations=max(left, 1))
+                    left -= sim.nfev
+                except SimulationError as exc:  # (the reference stands, untracked)
+                    shared = (f" (what was left of the {sim_module.MAX_RHS_EVALUATIONS} steps "
+                              "the case's simulations share)" if exc.bound else "")
+                    return PlanOutput(Status.TIME_LIMIT if exc.bound else Status.SOLVER_FAILED,
+                                      ref, lim, objective=tm, conditions=conds,
+                                      solver=f"{case.reference_planner} + solve_ivp",
+                                      message=f"{var.upper()} {scen}: {exc}{shared}",
+                                      metrics={"min_time_s": tm})
                 sims[(var, scen)] = sim
                 results[var][scen] = tracked_check(sim, lim, sc, t_tr)
         bad = [(v, s) for v in case.variants for s in SCENARIOS

@@ -31,6 +31,7 @@ FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.
 BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _bounds)
 
 _SOLVERS: dict = {}
+PATH_SOLVERS = 4  # at most this many solvers bound to one path's torque fit (see _solver)
 
 
 def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: str = "ipopt",
@@ -52,6 +53,13 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     _SOLVERS.pop(key, None)  # absent, or abandoned inside a solve that never returned
     if len(_SOLVERS) >= 16:
         _SOLVERS.pop(next(iter(_SOLVERS)))
+    # Why fewer of one path's: a torque fit is bound to its path (PathTorqueFit, ':path:' in
+    # its name) and its solvers hold ~100 MB each (measured, UR5, 30 pieces); 16 of them
+    # took a long-lived worker past 3 GB (CasADi's "Gradient generation failed")
+    if dyn is not None and ":path:" in dyn.name:
+        own = [k for k in _SOLVERS if k[9] is not None and ":path:" in k[9][0]]
+        for k in own[:max(len(own) - PATH_SOLVERS + 1, 0)]:
+            _SOLVERS.pop(k)
     if backend == "fatrop":
         from .jerk_fatrop import StageSolver
 

@@ -98,7 +98,7 @@ def _solve_grid(q1, q2, q3, kv, ka, grid: np.ndarray, T0: float, t10: float,
     # the case's solver_options / time_limit_s (``extra``, CasADi form) go last: IPOPT's own
     # options without their prefix in the second dict, CasADi's in the first
     extra = extra or {}
-    opti.solver("ipopt", {"print_time": False, **{k: v for k, v in extra.items() if not k.startswith("ipopt.")}},
+    opti.solver("ipopt", {"print_time": False, "show_eval_warnings": False, **{k: v for k, v in extra.items() if not k.startswith("ipopt.")}},
                 {"print_level": 0, "sb": "yes", "tol": 1e-12, "max_iter": max_iter,
                  "bound_relax_factor": 0.0, "constr_viol_tol": 1e-12,
                  **{k[6:]: v for k, v in extra.items() if k.startswith("ipopt.")}})
@@ -139,6 +139,14 @@ def min_time_degree6(q1, q2, q3, kv, ka, grid_points: int = 41, max_refinements:
     kv, ka = np.asarray(kv, float), np.asarray(ka, float)
     # start from the stop-at-q2 motion, as the report did
     stop, _ = multipoint_stop_trajectory(np.vstack([q1, q2, q3]), Limits(None, kv, ka))
+    # Why clipped: a limit far above anything the motion can reach (5e101 deg/s beside an
+    # acceleration limit of 100 deg/s^2) makes rows of 1e100 that throw IPOPT off (NaN
+    # iterates, seen in the fuzz); 1e3 x the stop motion's peak can never bind (a motion
+    # 1e3 x faster at the same acceleration needs 1e6 x the distance), so the optimum is the
+    # same and is certified against the case's own limits
+    pk = exact_peaks(stop, 2)
+    kv = np.minimum(kv, 1e3 * np.maximum(pk["velocity"], 1e-300))
+    ka = np.minimum(ka, 1e6 * np.maximum(pk["acceleration"], 1e-300))
     T, t1 = float(stop.duration), float(stop.breaks[1])
     grid = np.linspace(0.0, 1.0, grid_points)
     history, ok_all, iters = [], True, 0

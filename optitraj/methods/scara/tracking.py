@@ -26,6 +26,7 @@ from ...control import (
     PID,
     ComputedTorque,
     PDLaw,
+    SimulationError,
     computed_torque_gains,
     pid_closed_loop_poles,
     pid_gains,
@@ -69,7 +70,14 @@ class ScaraTrackingSim(Planner):
         plant = Scara(nominal.params.scaled(case.plant_mismatch)) if case.plant_mismatch \
             else nominal
         ctrl, info = build_controller(case, nominal)
-        sim = simulate(plant, ctrl, ref, settle=case.settle_s, zoh_rate=case.zoh_rate_hz)
+        try:
+            sim = simulate(plant, ctrl, ref, settle=case.settle_s, zoh_rate=case.zoh_rate_hz)
+        except SimulationError as exc:  # (the reference stands; its tracking is not known)
+            return PlanOutput(status=Status.TIME_LIMIT if exc.bound else Status.SOLVER_FAILED,
+                              trajectory=ref, limits=lim, objective=s.T,
+                              solver="closed-form + solve_ivp", message=str(exc),
+                              conditions=rest_conditions(0.0, qs) + rest_conditions(s.T, qe),
+                              metrics={"min_time_s": s.T, "controller": case.controller})
         tracked = verify(sim.actual(), lim)
         err = sim.max_abs_error
         metrics = {"min_time_s": s.T, "controller": case.controller,

@@ -29,7 +29,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...backends import IPOPT_DEFAULTS, case_ipopt_options, ipopt_status
+from ...backends import (
+    IPOPT_DEFAULTS,
+    BoundedCache,
+    Deadline,
+    case_ipopt_options,
+    from_cache,
+    ipopt_status,
+)
 from ...curves.bernstein import bernstein_matrix
 from ...curves.piecewise import waypoint_polynomial
 from ...curves.polynomial import _normalized_inverse, min_time_rest_to_rest
@@ -88,7 +95,7 @@ class _Program:
     build_s: float
 
 
-_CACHE: dict[tuple, _Program] = {}
+_CACHE: dict[tuple, _Program] = BoundedCache(16)  # (bounded: see BoundedCache)
 # Why mumps_pivot_order 0 (AMD) instead of MUMPS's automatic choice: the same iterates, 2.2x less
 # CPU per iteration at W = 20 and 1.8x at W = 50 (measured; the linear system is ~85 % of it).
 # Why no MUMPS scaling, a smaller workspace, no residual check (issue 29, docs/dev/waypoints_history.md;
@@ -269,8 +276,10 @@ def _start_point(case, lim: Limits, q, b0, b1, S: int, nx: int):
     return x0, lbx, ubx, Tp
 
 
-def run_program(case, lim: Limits, q, b0, b1, S: int, fast: bool) -> dict:
-    """One IPOPT solve of the Bernstein program (built once per structure, cached).
+def run_program(case, lim: Limits, q, b0, b1, S: int, fast: bool,
+                deadline: Deadline | None = None) -> dict:
+    """One IPOPT solve of the Bernstein program (built once per structure, cached); IPOPT's
+    wall-time limit is the time left of ``deadline`` (the case's ``time_limit_s``).
 
     Returns a dict: T (K,), qf (free knot positions (F, n)), dv (knot derivatives
     (K - 1, m, n)), status (from IPOPT's return status), stats."""
@@ -278,11 +287,9 @@ def run_program(case, lim: Limits, q, b0, b1, S: int, fast: bool) -> dict:
     pieces, m = case.pieces_per_segment, (case.degree - 1) // 2
     K = M * pieces
     key = (n, M, pieces, case.degree, S, case.objective == "time_jerk", lim.position is not None,
-           lim.jerk is not None, case.ipopt_max_iter, tuple(sorted(case_ipopt_options(case).items())), fast)
-    cached = key in _CACHE
-    if not cached:
-        _CACHE[key] = _build(*key)
-    P = _CACHE[key]
+           lim.jerk is not None, case.ipopt_max_iter,
+           tuple(sorted(case_ipopt_options(case, deadline).items())), fast)
+    P, cached = from_cache(_CACHE, key, lambda: _build(*key))
     lbg, ubg, half = _row_bounds(P, lim, n)
     x0, lbx, ubx, Tp = _start_point(case, lim, q, b0, b1, S, P.nx)
     p = np.concatenate([q.reshape(-1), b0.reshape(-1), b1.reshape(-1), [float(case.jerk_weight)],
@@ -332,7 +339,8 @@ def finish(case, lim: Limits, q, b0, b1, S: int, sol: dict, polish: bool) -> dic
     return {"status": status, "traj": traj, "ver": ver, "stats": stats}
 
 
-def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) -> dict:
+def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False,
+                    deadline: Deadline | None = None) -> dict:
     """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
 
     ``fast``: the loose program of :func:`_build`, then the knot states for its durations by
@@ -340,7 +348,8 @@ def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False) ->
 
     Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
     build_s, cached)."""
-    return finish(case, lim, q, b0, b1, S, run_program(case, lim, q, b0, b1, S, fast), polish=fast)
+    return finish(case, lim, q, b0, b1, S, run_program(case, lim, q, b0, b1, S, fast, deadline),
+                  polish=fast)
 
 
 def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) -> np.ndarray:
@@ -370,16 +379,21 @@ def fallback_chain(case) -> list[tuple[int, bool] | str]:
     return steps + [(S, False) for S in range(case.subdivisions, 0, -1)] + ["grid"]
 
 
-def plan_bernstein(case, lim: Limits, q, b0, b1) -> tuple[dict | None, list[dict], list[str]]:
+def plan_bernstein(case, lim: Limits, q, b0, b1, deadline: Deadline | None = None
+                   ) -> tuple[dict | None, list[dict], list[str]]:
     """Run the Bernstein part of the fallback chain.
 
     Returns (accepted attempt or None, stats of every attempt, one line per rejected attempt).
     An attempt is accepted when IPOPT converged (optimal or acceptable) and the exact check
-    certifies it; a certified answer of a capped solve is kept as ``best`` for the caller."""
+    certifies it; a certified answer of a capped solve is kept as ``best`` for the caller.
+    No attempt starts once ``deadline`` has passed (the last note is then its reason)."""
     attempts, notes = [], []
     best = None
     for S, fast in fallback_chain(case)[:-1]:
-        r = solve_bernstein(case, lim, q, b0, b1, S, fast)
+        if deadline is not None and deadline.passed:
+            notes.append(deadline.reached())
+            break
+        r = solve_bernstein(case, lim, q, b0, b1, S, fast, deadline)
         attempts.append(r["stats"])
         cert = r["ver"] is not None and r["ver"].certified
         if r["status"].ok and cert:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...backends import ipopt_status
+from ...backends import WALL_LIMITS, Deadline, ipopt_status
 from ...curves.piecewise import waypoint_polynomial
 from ...curves.polynomial import _normalized_inverse
 from ...planners import PlanOutput
@@ -26,7 +26,7 @@ from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits, Verification, verify
 from .bernstein import chain_start
-from .grid_program import _Built, program, set_limits
+from .grid_program import _Built, program, set_limits, set_wall_time
 
 QUANTITIES = ("velocity", "acceleration", "jerk", "position")
 
@@ -73,6 +73,7 @@ class _Outcome:
     ver: Verification | None
     solves: list
     refinements: int
+    timed_out: bool = False  # the case's time_limit_s stopped the loop
 
 
 def _warm_start(q: np.ndarray, lim: Limits, b0: np.ndarray, b1: np.ndarray, deg: int, pieces: int) -> _Start:
@@ -167,11 +168,13 @@ def _refine(U: np.ndarray, filled: np.ndarray, sigma: dict, ver: Verification, t
 
 
 def _refinement_loop(B: _Built, case, lim: Limits, q: np.ndarray, b0: np.ndarray, b1: np.ndarray,
-                     start: _Start) -> _Outcome:
-    """Solve, certify, refine, re-solve until certified (or the rounds run out).
+                     start: _Start, deadline: Deadline) -> _Outcome:
+    """Solve, certify, refine, re-solve until certified (or the rounds or the time run out).
 
     A certified answer found with shrunk limits is polished once: the refinement points now
     cover the critical instants, so IPOPT retries with the true limits and the better is kept.
+    Every solve gets the time left of ``deadline`` as IPOPT's wall-time limit, and no solve
+    starts once it has passed.
     """
     n, m, pieces = q.shape[1], (case.degree - 1) // 2, case.pieces_per_segment
     # sigma: per quantity and joint, the fraction of the limit IPOPT is given; shrunk by the
@@ -184,6 +187,13 @@ def _refinement_loop(B: _Built, case, lim: Limits, q: np.ndarray, b0: np.ndarray
     B.opti.set_value(B.slots, U)
     _initial_guess(B, start, pieces, m)
     for it in range(case.max_refinements + 1):
+        if deadline.passed:
+            if best is not None:  # (certified, the polish cut short)
+                (traj, ver), status = best, Status.FEASIBLE
+            else:
+                status = Status.TIME_LIMIT
+            return _Outcome(status, traj, ver, solves, refinements, timed_out=True)
+        set_wall_time(B, deadline.wall_time(B.wall_time))
         rs, getv, record = _solve_once(B.opti)
         solves.append(record)
         status = ipopt_status(rs)
@@ -216,7 +226,7 @@ def _refinement_loop(B: _Built, case, lim: Limits, q: np.ndarray, b0: np.ndarray
     return _Outcome(status, traj, ver, solves, refinements)
 
 
-def plan_grid(case, lim: Limits) -> PlanOutput:
+def plan_grid(case, lim: Limits, deadline: Deadline | None = None) -> PlanOutput:
     """Grid points inside IPOPT + exact refinement (``bounds: grid``; the last fallback).
 
     Parameters
@@ -224,6 +234,8 @@ def plan_grid(case, lim: Limits) -> PlanOutput:
     case : WaypointsCase
     lim : Limits
         The case's numeric limits.
+    deadline : Deadline, optional
+        The clock of the case's ``time_limit_s`` (default: started now).
 
     Returns
     -------
@@ -242,16 +254,23 @@ def plan_grid(case, lim: Limits) -> PlanOutput:
     start = _warm_start(q, lim, b0, b1, deg, pieces)
     # a cap far above any sensible duration: 20x the stretched rest chain per piece
     B.opti.set_value(B.params["Tcap"], 20.0 * np.repeat(start.T_seg / pieces, pieces))
-    out = _refinement_loop(B, case, lim, q, b0, b1, start)
+    deadline = Deadline(case.time_limit_s) if deadline is None else deadline
+    out = _refinement_loop(B, case, lim, q, b0, b1, start, deadline)
     stats = {"build_s": B.build_s if not cached else 0.0, "cached_structure": cached,
              "solves": out.solves, "refinements": out.refinements, "ipopt_options": {"mu_strategy": "adaptive"}}
+    timed = out.timed_out or bool(out.solves) and out.solves[-1]["return_status"] in WALL_LIMITS
     if out.traj is None:
-        return PlanOutput(out.status, None, limits=lim, solver="ipopt",
-                          message=f"IPOPT: {out.solves[-1]['return_status']}", solver_stats=stats)
+        why = deadline.reached() if timed else f"IPOPT: {out.solves[-1]['return_status']}"
+        return PlanOutput(out.status, None, limits=lim, solver="ipopt", message=why,
+                          solver_stats=stats)
     t_way = out.traj.breaks[::pieces]
+    msg = "" if out.ver.certified else "not certified after refinement"
+    if timed:
+        msg = (f"certified; the refinement was cut short: {deadline.reached()}"
+               if out.status.ok else deadline.reached())
     return PlanOutput(
         out.status, out.traj, limits=lim, objective=float(out.traj.tf), solver="ipopt",
-        message="" if out.ver.certified else "not certified after refinement",
+        message=msg,
         conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
         metrics={"segment_durations_s": np.diff(t_way), "degree": deg, "pieces_per_segment": pieces,
                  "bounds": "grid", "ipopt_iterations": sum(s["iterations"] for s in out.solves),

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...backends import IPOPT_DEFAULTS
+from ...backends import IPOPT_DEFAULTS, BoundedCache, from_cache
 from ...curves.polynomial import _normalized_inverse
 from ...verify import Limits
 from .bernstein import _gram
@@ -28,6 +28,10 @@ def _basis(u: np.ndarray, degree: int, order: int) -> np.ndarray:
     return coef[None, :] * np.asarray(u, float)[:, None] ** powr[None, :]
 
 
+GRID_OPTIONS = {**IPOPT_DEFAULTS, "ipopt.mu_strategy": "adaptive", "expand": True,
+                "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5}
+
+
 @dataclass
 class _Built:
     opti: object
@@ -37,9 +41,10 @@ class _Built:
     params: dict
     slots: object
     build_s: float
+    wall_time: float | None = None  # IPOPT's wall-time limit its solver was set with
 
 
-_CACHE: dict[tuple, _Built] = {}
+_CACHE: dict[tuple, _Built] = BoundedCache(4)  # (bounded: see BoundedCache)
 
 
 def _row(u, degree: int, order: int):
@@ -102,8 +107,7 @@ def _build(n: int, M: int, pieces: int, degree: int, grid: int, slots: int, weig
     # Why expand: evaluating the expression graph as SX is several times faster than MX here.
     # tol 1e-8 / acceptable_iter 5: the optimum is reached to ~1e-9 and IPOPT can then wander
     # with tiny steps trying for the last digit (seen on septic and time+jerk cases).
-    opti.solver("ipopt", {**IPOPT_DEFAULTS, "ipopt.mu_strategy": "adaptive", "expand": True,
-                          "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "ipopt.acceptable_iter": 5})
+    opti.solver("ipopt", GRID_OPTIONS)
     return _Built(opti, T, qfree, dfree, P, U, time.perf_counter() - t0)
 
 
@@ -199,10 +203,20 @@ def _knot_bounds(opti, P: dict, qfree: list, dfree: list, m: int, has_pos: bool,
 def program(key: tuple) -> tuple[_Built, bool]:
     """The program of one structure ``key`` (the arguments of :func:`_build`), from the cache
     when it was built before: (program, whether it was cached)."""
-    cached = key in _CACHE
-    if not cached:
-        _CACHE[key] = _build(*key)
-    return _CACHE[key], cached
+    return from_cache(_CACHE, key, lambda: _build(*key))
+
+
+def set_wall_time(B: _Built, seconds: float | None) -> None:
+    """IPOPT's wall-time limit of the next solves of ``B`` (None: no limit).
+
+    Why re-set the solver: Opti's options are fixed when its solver is set; CasADi builds the
+    solver at the next solve either way, so a new limit costs no extra build of the program.
+    """
+    if seconds == B.wall_time:
+        return
+    extra = {} if seconds is None else {"ipopt.max_wall_time": seconds}
+    B.opti.solver("ipopt", {**GRID_OPTIONS, **extra})
+    B.wall_time = seconds
 
 
 def set_limits(opti, P: dict, lim: Limits, sigma: dict[str, np.ndarray]) -> None:

@@ -27,12 +27,15 @@ Warm start: the chained synchronized rest-to-rest minimum-time polynomials (alwa
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
+from ...backends import Deadline
 from ...planners import Planner, PlanOutput, planner
+from ...spec.numeric import bindable_limits
 from ...status import Status
-from ...verify import verify
+from ...verify import Limits, verify
 from .bernstein import plan_bernstein
 from .grid import boundary_states, plan_grid
 
@@ -70,15 +73,32 @@ def precheck(case) -> tuple[str, str] | None:
     return None
 
 
+def _program_limits(lim: Limits, q: np.ndarray) -> Limits:
+    """The limits the programs are given: those that cannot bind lowered into range.
+
+    Why: waypoints solved from poses (``from_poses``) are unknown to the loader's numeric
+    contract; a jerk limit of 7.5e303 beside limits of order 1 kept IPOPT inside one iteration
+    past its time limit (seen in the fuzz). See :func:`optitraj.spec.numeric.bindable_limits`.
+    """
+    # ratio 1e-3: a limit 1e3 x (velocity), 1e6 x, 1e9 x (jerk) what the motion's scale
+    # needs; a motion through waypoints 1e-6 x its scale apart needs at most ~1e5 x in jerk
+    v, a, j = bindable_limits(lim.velocity, lim.acceleration, lim.jerk, q, ratio=1e-3)
+    return Limits(lim.position, v, a, j)
+
+
 @planner("waypoints_ipopt", default_for=("waypoints_min_time",))
 class WaypointsIpopt(Planner):
     kinds = ("waypoints_min_time",)
-    uses_solver_options = True  # (the Bernstein solves; the grid fallback keeps its defaults)
+    uses_solver_options = True  # (the Bernstein solves; the grid fallback takes time_limit_s only)
     description = ("Piecewise quintic/septic, free durations and interior states, IPOPT with Bernstein "
                    "control-point limits (fallback: grid + exact refinement).")
 
     def plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
+        out = self._plan(case, _program_limits(lim, case.q()))
+        return replace(out, limits=lim)  # (certified against the case's own limits)
+
+    def _plan(self, case, lim: Limits) -> PlanOutput:
         pre = precheck(case)
         if pre:
             return PlanOutput(Status.INFEASIBLE, None, limits=lim, message=pre[0],
@@ -86,17 +106,27 @@ class WaypointsIpopt(Planner):
         issue = case.position_issue()
         if issue:
             return PlanOutput(Status.INFEASIBLE, None, limits=lim, message=issue)
+        # the case's time_limit_s holds for the whole chain: IPOPT gets the time left of it,
+        # and no solve (attempt, refinement, fallback) starts once it has passed
+        deadline = Deadline(case.time_limit_s)
         if case.bounds == "grid":
-            return plan_grid(case, lim)
+            return plan_grid(case, lim, deadline)
         # Fallback chain (docs/waypoints.md): Bernstein bounds on S, S-1, ..., 1 sub-intervals,
         # then the grid + refinement method; every answer is certified exactly or says it is not.
         q = case.q()
         m = (case.degree - 1) // 2
         b0, b1 = boundary_states(case, m, q.shape[1])
         t0 = time.perf_counter()
-        r, attempts, notes = plan_bernstein(case, lim, q, b0, b1)
-        if r is None or r.get("fallback_only"):
-            out = plan_grid(case, lim)
+        r, attempts, notes = plan_bernstein(case, lim, q, b0, b1, deadline)
+        if deadline.passed and (r is None or r.get("fallback_only")):  # (no grid fallback)
+            if not (notes and notes[-1].startswith("the time limit")):
+                notes = notes + [deadline.reached()]
+            if r is None:
+                return PlanOutput(Status.TIME_LIMIT, None, limits=lim, solver="ipopt",
+                                  message="; ".join(notes),
+                                  solver_stats={"solves": attempts, "fallback": notes})
+        elif r is None or r.get("fallback_only"):
+            out = plan_grid(case, lim, deadline)
             out.solver_stats["fallback"] = notes + ["grid"]
             out.solver_stats["bernstein_attempts"] = attempts
             out.metrics["bounds"] = "grid (fallback)"
