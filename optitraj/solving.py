@@ -67,6 +67,14 @@ class SolveResult:
     solver_stats: dict[str, Any] = field(default_factory=dict)
     artifacts: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     units: tuple[str, ...] = ()
+    known_limitation: str = ""  # the case's known_limitation: expected NOT to be certified
+
+    @property
+    def as_expected(self) -> bool:
+        """``ok``; for a case with a known limitation: solved and, as expected, not certified."""
+        if self.known_limitation:
+            return self.status.ok and not self.certified
+        return self.ok
 
     @property
     def certified(self) -> bool:
@@ -98,6 +106,7 @@ class SolveResult:
             "peaks": peaks,
             "limits": self.limits.for_joints(n).to_dict() if n else self.limits.to_dict(),
             "certified": self.certified,
+            "known_limitation": self.known_limitation or None,
             "certificate": (None if v is None else
                             {"method": v.method, "resolution_s": v.resolution,
                              "worst_ratio": v.worst_ratio,
@@ -305,6 +314,14 @@ def _plan_recorded(case, p: Planner, kwargs: dict) -> PlanOutput | SolveResult:
 
 
 def solve_case(case, planner: str | Planner | None = None) -> SolveResult:
+    """Solve one validated case and verify the result independently (:func:`_solve_case`);
+    the result carries the case's ``known_limitation``."""
+    r = _solve_case(case, planner)
+    note = getattr(case, "known_limitation", None)
+    return replace(r, known_limitation=note) if note else r
+
+
+def _solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     """Solve one validated case and verify the result independently.
 
     Two clocks land in ``solver_stats``: ``compute_s``, the planner's (or the baseline

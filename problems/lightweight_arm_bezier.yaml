@@ -59,6 +59,7 @@ cases:
     kind: bezier_replan
     description: "closed-form k, jerk-limited double-S law on the path (v, a, j per axis)"
     time_law: jerk
+    known_limitation: "the paper's curves are only C1 at a target the motion passes through: the acceleration jumps there (an impulse of jerk), so the jerk limit holds inside every segment but not across B and C"
     k_min: 0.35
     limits: &limj {velocity: 1.0, acceleration: 2.0, jerk: 10.0}
     angular: *ang
@@ -67,6 +68,7 @@ cases:
     kind: bezier_replan
     description: "six random targets (seeded, moving through the inner four), jerk-limited law"
     time_law: jerk
+    known_limitation: "the paper's curves are only C1 at a target the motion passes through: the acceleration jumps at the four inner targets (an impulse of jerk), so the jerk limit holds inside every segment only"
     k_min: 0.35
     limits: *limj
     angular: *ang

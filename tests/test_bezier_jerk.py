@@ -235,3 +235,28 @@ def test_boundary_velocity_on_the_limit_is_infeasible_with_the_reason():
                        {"xyz": [0.2, 0.1, 0], "rpy": [0.2, 0, 0.3]}]}
     r = solve(parse_spec({"name": "s", "cases": [d]}).cases[0])
     assert r.status.value == "infeasible" and "on or above a limit" in r.message
+
+
+def test_a_known_limitation_is_reported_not_certified_and_exits_0(tmp_path):
+    """The spec's known_limitation: the result still says NOT certified (with the certificate's
+    reason), optitraj solve exits 0 for it, and exits 1 if the case is ever certified."""
+    from typer.testing import CliRunner
+
+    from optitraj.cli import app
+
+    res = CliRunner().invoke(app, ["solve", str(SPEC), "-c", "replan_ABCD_jerk", "-o", str(tmp_path / "o")],
+                             env={"COLUMNS": "240"})
+    assert res.exit_code == 0, res.output
+    assert "NO (exact), known limitation" in res.output and "jumps by" in res.output
+    import json
+
+    doc = json.loads((tmp_path / "o" / "result.json").read_text())
+    rec = doc["cases"][0]
+    assert rec["certified"] is False and rec["known_limitation"].startswith("the paper's curves are only C1")
+    # the same note on a case that IS certified: exit 1 (the note cannot go stale)
+    bad = tmp_path / "s.yaml"
+    bad.write_text("name: s\ncases:\n  - name: c\n    kind: min_time_p2p\n    start: [[0]]\n"
+                   "    end: [[1]]\n    limits: {velocity: 1, acceleration: 2}\n"
+                   "    known_limitation: not really\n")
+    res = CliRunner().invoke(app, ["solve", str(bad)], env={"COLUMNS": "240"})
+    assert res.exit_code == 1 and "UNEXPECTED" in res.output, res.output

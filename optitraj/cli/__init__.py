@@ -161,7 +161,7 @@ def solve(
             results, s = _solve_one(f, None if out is None else out / f.stem, case, planner,
                                     no_plots, overwrite, checked=True, time_limit=time_limit,
                                     csv_rate=csv_rate)
-            all_ok &= all(r.ok for r in results)
+            all_ok &= all(r.as_expected for r in results)
             if index is not None:
                 index.done(f.stem, s.name, results)
         console.print(f"wrote {out}/summary.md" if out is not None else
@@ -169,7 +169,7 @@ def solve(
         raise typer.Exit(EXIT_OK if all_ok else EXIT_FAILED)
     results, _ = _solve_one(spec, out, case, planner, no_plots, overwrite, time_limit=time_limit,
                             csv_rate=csv_rate)
-    raise typer.Exit(EXIT_OK if all(r.ok for r in results) else EXIT_FAILED)
+    raise typer.Exit(EXIT_OK if all(r.as_expected for r in results) else EXIT_FAILED)
 
 
 @command(short_help="Many independent solves (a sweep over spec fields), local or Dask.")

@@ -85,6 +85,9 @@ def results_table(results, title: str, width: int | None = None) -> Table:
         style = "green" if r.ok else ("yellow" if r.status.ok else "red")
         how = "" if v is None else v.method + "".join(f" + {c.quantity} sampled" for c in v.sampled)
         cert = "–" if v is None else ("yes" if r.certified else "NO") + f" ({how})"
+        if getattr(r, "known_limitation", "") and v is not None:
+            cert += ", known limitation" if not r.certified else ", UNEXPECTED"
+            style = "green" if r.as_expected else "red"
         rows.append([Text(r.name), Text(r.method), Text(r.status.value, style=style),
                      _fmt(r.duration_s), peak_text(m, "velocity", 1),
                      peak_text(m, "acceleration", 2), peak_text(m, "jerk", 3),

@@ -92,7 +92,8 @@ def summary_markdown(results: Sequence, spec_path: str, title: str | None = None
             f"| {d['name']} | {d.get('method')} | {d.get('status')} | {fmt(d.get('duration_s'))} | "
             f"{peak_text(m, 'velocity', 1, 4)} | {peak_text(m, 'acceleration', 2, 4)} | "
             f"{peak_text(m, 'jerk', 3, 4)} | {kappa_text(m, d.get('units'))} | "
-            f"{'yes' if d.get('certified') else 'NO'} | {check} |")
+            f"{'yes' if d.get('certified') else 'NO'}"
+            f"{' (known limitation)' if d.get('known_limitation') else ''} | {check} |")
     lines += ["", f"Peaks are exact maxima over continuous time (or over the samples, 'sampled'), in SI "
               f"units per joint. {KAPPA_DEFINITION}"]
     refs = [(d, p) for d, p in rows if p]
@@ -367,7 +368,9 @@ class FolderIndex:
         self.entries[stem] = {"state": "written", "run_id": self.run_id, "written_at": utc_now(),
                               "spec_name": spec_name, "cases": len(results),
                               "ok": [r.name for r in results if r.ok],
-                              "bad": [f"{r.name} ({r.status.value})" for r in results if not r.ok]}
+                              "bad": [f"{r.name} ({r.status.value}" + (", known limitation)"
+                                      if getattr(r, "known_limitation", "") and r.as_expected else ")")
+                                      for r in results if not r.ok]}
         self._write()
 
     def _write(self) -> None:

@@ -144,6 +144,11 @@ class CaseBase(StrictModel):
     time_limit_s: PositiveFloat | None = Field(
         None, description="Wall-clock limit of the case's iterative solver (IPOPT max_wall_time "
         "per solve; no new solve starts once it has passed); status time_limit when hit.")
+    known_limitation: str | None = Field(
+        None, description="Why this case is expected NOT to be certified: a documented limit of its "
+        "method (e.g. a jerk limit across the C1 joins of paper 004's curves). The result still says "
+        "NOT certified, with the certificate's reason; optitraj solve counts the case as expected "
+        "(exit 0) while it is not certified, and as a failure (exit 1) if it ever is.")
 
 
 class LimitsSpec(StrictModel):
