@@ -30,7 +30,8 @@ from ..robots.urdf import RobotModelError, load_named, load_urdf, merged_limits
 from ..verify import Limits, SampledCheck
 from .common import StrictModel, raise_problems
 
-__all__ = ["RobotSpec", "UrdfRobotCase", "motion_samples", "sampled_torque_check", "torque_function"]
+__all__ = ["RobotSpec", "UrdfRobotCase", "motion_samples", "sampled_torque_check", "torque_check_of",
+           "torque_function"]
 
 #: user units that fit a joint whose SI unit is the key
 UNITS_OF = {"rad": ("rad", "deg"), "m": ("m", "mm")}
@@ -149,14 +150,27 @@ class UrdfRobotCase:
     def robot_torque_check(self, traj, resolution: float) -> list[SampledCheck]:
         """Joint torque of ``traj`` on samples <= ``resolution`` apart against the torque limits
         (empty without a URDF robot or torque limits)."""
-        from ..certification import torque_check_samples
-
         tl = self.robot_torque_limits()
-        if tl is None:
-            return []
-        if hasattr(traj, "coeffs"):
-            return [sampled_torque_check(self.robot_dynamics, traj, tl, resolution)]
-        return [torque_check_samples(self.robot_dynamics, *motion_samples(traj, resolution), tl)]
+        return [] if tl is None else [torque_check_of(self.robot_dynamics, traj, tl, resolution)]
+
+    def robot_joint_names(self) -> tuple[str, ...]:
+        """``joints:``, else the URDF robot's chosen joints, else ``q1..qn``."""
+        if self.joints:
+            return tuple(self.joints)
+        if self.has_urdf:
+            return self._urdf.joint_names
+        return tuple(f"q{i + 1}" for i in range(self.n_joints))
+
+
+def torque_check_of(model, traj, limit, resolution: float) -> SampledCheck:
+    """The sampled torque check of any motion: an exact one by :func:`sampled_torque_check`
+    (samples <= ``resolution`` apart, kept on it), a sampled one (COPP's TOPP3 law) at its own
+    samples and resolution."""
+    from ..certification import torque_check_samples
+
+    if hasattr(traj, "coeffs"):
+        return sampled_torque_check(model, traj, limit, resolution)
+    return torque_check_samples(model, *motion_samples(traj, resolution), limit)
 
 
 def torque_function(model, traj):

@@ -94,11 +94,7 @@ class P2PFields(UrdfRobotCase, CaseBase):
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        if self.joints:
-            return tuple(self.joints)
-        if self.has_urdf:
-            return self._urdf.joint_names
-        return tuple(f"q{i + 1}" for i in range(self.n_joints))
+        return self.robot_joint_names()
 
     @property
     def scales(self) -> np.ndarray:

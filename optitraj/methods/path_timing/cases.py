@@ -37,7 +37,6 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from ...certification import torque_check_samples
 from ...robots.puma560 import puma560_dynamics
 from ...spec.common import (
     UNIT_SCALE,
@@ -49,9 +48,9 @@ from ...spec.common import (
     raise_problems,
 )
 from ...spec.loader import register_case
-from ...spec.robot import RobotSpec, UrdfRobotCase, motion_samples, torque_function
+from ...spec.robot import RobotSpec, UrdfRobotCase, torque_check_of, torque_function
 from ...verify import Limits, SampledCheck
-from .dynamics import PathTorqueFit, torque_check
+from .dynamics import PathTorqueFit
 from .geometry import (  # noqa: F401  (re-exported: the names this module always had)
     GeometricPath,
     bezier_path,
@@ -301,9 +300,7 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
         tl = self.torque_limits()
         if tl is None:
             return []
-        if not hasattr(traj, "coeffs"):  # a sampled motion (COPP's TOPP3): at its own samples
-            return [torque_check_samples(self.dynamics(), *motion_samples(traj, 0.0), tl)]
-        return [torque_check(self.dynamics(), traj, tl, self.torque_check_resolution_s)]
+        return [torque_check_of(self.dynamics(), traj, tl, self.torque_check_resolution_s)]
 
     def end_conditions(self, traj) -> list:
         """Start/end positions and velocities the motion must take (path speed x tangent)."""

@@ -188,11 +188,7 @@ class WaypointsMinTimeCase(UrdfRobotCase, CaseBase):
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        if self.joints:
-            return tuple(self.joints)
-        if self.has_urdf:
-            return self._urdf.joint_names
-        return tuple(f"q{i + 1}" for i in range(self.n_joints))
+        return self.robot_joint_names()
 
     @cached_property
     def kinematics(self):
