@@ -89,11 +89,24 @@ def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
     times are differentiated (coefficient ``i`` of the m-th derivative is
     ``c_{i+m} (i+m)!/i!``, one rounding of an exact integer factor), then Horner.
     """
+    c = traj.coeffs
+    K = c.shape[-1]
+    fall = _falling(K)
+    if t.size and order.max() <= MAX_ORDER and order.min() >= 0:
+        from .extrema_kernel import evaluate_at
+
+        got = evaluate_at(c, traj.breaks, np.asarray(t, float), order, fall)
+        if got is not None:  # (Why compiled: ~40 us in numpy for the 6 boundary values of a
+            return got       # one-piece motion, a tenth of its certified solve)
+    return _evaluate_numpy(traj, t, order, fall)
+
+
+def _evaluate_numpy(traj: Trajectory, t: np.ndarray, order: np.ndarray, fall) -> np.ndarray:
+    """:func:`evaluate` in numpy: the reference of the compiled one, used without numba."""
     seg = traj.segment_index(t)
     tau = t - traj.breaks[seg]
     c = traj.coeffs
     K = c.shape[-1]
-    fall = _falling(K)
     out = np.zeros((t.size, c.shape[1]))
     for m in np.unique(order):  # a few orders: one pass each
         m = int(m)
@@ -113,6 +126,11 @@ def evaluate(traj: Trajectory, t: np.ndarray, order: np.ndarray) -> np.ndarray:
 def _reduce_pieces(traj: Trajectory, lo: int = 0, hi: int | None = None):
     """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak), each (4, n), over pieces ``lo:hi``."""
     vmin_p, tmin_p, vmax_p, tmax_p = (a[:, lo:hi] for a in piece_extrema(traj))
+    if vmin_p.shape[1] == 1:  # one piece: its own extrema (Why: the gathers below cost ~8 us)
+        t0 = traj.breaks[lo]
+        vmin, vmax, tmin, tmax = vmin_p[:, 0], vmax_p[:, 0], t0 + tmin_p[:, 0], t0 + tmax_p[:, 0]
+        peak = np.maximum(np.abs(vmax), np.abs(vmin))
+        return vmin, tmin, vmax, tmax, peak, np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
     imin, imax = vmin_p.argmin(axis=1), vmax_p.argmax(axis=1)  # (4, n)
     k = np.arange(vmin_p.shape[0])[:, None]
     j = np.arange(vmin_p.shape[2])[None, :]

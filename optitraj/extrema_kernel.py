@@ -75,6 +75,32 @@ def _eval(d, k, n, u):
 
 
 @_njit
+def _low_root(d, k, n, a, b, x):
+    """The root in (a, b) of row ``k`` of degree 1 or 2 in closed form (cancellation-free),
+    or ``x`` when none falls strictly inside (round-off: Newton then starts from ``x``)."""
+    left, right = min(a, b), max(a, b)
+    if n == 2:
+        r = -d[k, 0] / d[k, 1] if d[k, 1] != 0.0 else x
+        return r if left < r < right else x
+    c0, c1, c2 = d[k, 0], d[k, 1], d[k, 2]
+    if c2 == 0.0:
+        r = -c0 / c1 if c1 != 0.0 else x
+        return r if left < r < right else x
+    disc = c1 * c1 - 4.0 * c2 * c0
+    if disc < 0.0:
+        return x
+    q = -0.5 * (c1 + (np.sqrt(disc) if c1 >= 0.0 else -np.sqrt(disc)))
+    r1 = q / c2
+    if left < r1 < right:
+        return r1
+    if q != 0.0:
+        r2 = c0 / q
+        if left < r2 < right:
+            return r2
+    return x
+
+
+@_njit
 def _root(d, k, n, a, b, fa, fb, tol):
     """The root of row ``k`` (monotone on [a, b], ``fa * fb < 0``) by safeguarded Newton:
     a Newton step when it stays inside the bracket and halves the step at least as fast as
@@ -83,18 +109,27 @@ def _root(d, k, n, a, b, fa, fb, tol):
     root Newton converges linearly and ~50 more steps only move x inside the noise; a value
     of the order above at such an x differs from its value at the true root by less than
     ``tol`` times the distance, i.e. by less than its own rounding error)."""
+    if abs(fb) <= tol:  # an end within round-off of a root (a multiple root at a rest end,
+        return b        # whose value's sign is noise): the same stop as below, ~40 steps fewer
+    if abs(fa) <= tol:
+        return a
     lo, hi = (a, b) if fa < 0.0 else (b, a)  # f(lo) < 0 < f(hi)
     dx_old = abs(b - a)
     x = 0.5 * (a + b)
+    if n <= 3:  # a line or a parabola: its closed-form root as Newton's start (Why: ~4 steps
+        x = _low_root(d, k, n, a, b, x)  # fewer on a quadratic row; Newton only checks it)
     for _ in range(MAX_ITER):
-        f = _eval(d, k, n, x)
+        f = d[k, n - 1]  # value and slope in one Horner pass (the value as _eval computes it)
+        df = 0.0
+        for i in range(n - 2, -1, -1):
+            df = df * x + f
+            f = f * x + d[k, i]
         if abs(f) <= tol:
             return x
         if f < 0.0:
             lo = x
         else:
             hi = x
-        df = _eval(d, k + 1, n - 1, x)
         x_new = x - f / df if df != 0.0 else lo
         left, right = min(lo, hi), max(lo, hi)
         if not (left < x_new < right) or abs(2.0 * f) > abs(dx_old * df):
@@ -273,3 +308,34 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray, max_order: int = 3,
         else:
             _all_time(c, h, int(max_order), out[0], out[1], out[2], out[3], 0, c.shape[0])
     return out[0], out[1], out[2], out[3]
+
+
+@_njit
+def _evaluate(c, breaks, t, order, fall, out):
+    """``out[i] = d^order[i] q / dt^order[i]`` at ``t[i]``, as :func:`optitraj.extrema.evaluate`
+    computes it in numpy (the same segment rule, derivative coefficients and Horner steps)."""
+    S, n, K = c.shape
+    for i in range(t.shape[0]):
+        s = np.searchsorted(breaks, t[i], side="right") - 1
+        s = min(max(s, 0), S - 1)
+        x = t[i] - breaks[s]
+        m = order[i]
+        for j in range(n):
+            if m >= K:
+                out[i, j] = 0.0
+                continue
+            v = c[s, j, K - 1] * fall[m, K - 1 - m]
+            for k in range(K - m - 2, -1, -1):
+                v = v * x + c[s, j, k + m] * fall[m, k]
+            out[i, j] = v
+
+
+def evaluate_at(coeffs, breaks, t, order, fall) -> np.ndarray | None:
+    """Compiled values of :func:`optitraj.extrema.evaluate` (C, n), or None without numba."""
+    if not COMPILED:
+        return None
+    out = np.empty((t.shape[0], coeffs.shape[1]))
+    _evaluate(writable(coeffs), writable(breaks), writable(t),
+              np.ascontiguousarray(order, dtype=np.int64), writable(fall), out)
+    return out
+

@@ -258,3 +258,22 @@ def test_evaluate_and_continuity_agree_with_sampling_and_repeated_differentiatio
                 left, right = _horner(c[:-1], h[:-1][:, None]), c[1:][..., 0]
                 ref = max(ref, float(np.max(np.abs(left - right) / np.maximum(1, np.abs(right)))))
             assert _continuity_error(traj, o) == pytest.approx(ref, rel=1e-12, abs=1e-15)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 10), st.integers(1, 6))
+def test_compiled_evaluate_is_the_numpy_one_bit_for_bit(seed, K, S):
+    """The compiled boundary-value evaluation against its numpy reference: the same segment
+    rule (right-continuous, extrapolating at both ends), coefficients and Horner steps."""
+    from optitraj.extrema import _evaluate_numpy, _falling, evaluate
+
+    rng = np.random.default_rng(seed)
+    h = 10.0 ** rng.uniform(-6, 3, S)
+    t0 = rng.uniform(-5, 5)
+    traj = Trajectory(t0 + np.concatenate([[0.0], np.cumsum(h)]),
+                      rng.normal(size=(S, 2, K)) * 10.0 ** rng.uniform(-8, 8, (S, 1, K)))
+    t = np.concatenate([traj.breaks, rng.uniform(traj.t0 - 1, traj.tf + 1, 9), [np.nextafter(traj.tf, 0)]])
+    order = rng.integers(0, 4, t.size)
+    got = evaluate(traj, t, order)
+    ref = _evaluate_numpy(traj, t, order, _falling(K))
+    np.testing.assert_array_equal(got, ref)
