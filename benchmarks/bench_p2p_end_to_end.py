@@ -11,14 +11,15 @@ exact windows, reported on a few problems as a separate line). Per problem, medi
 (b) the planner alone (``SolveResult.solve_time_s``);
 (c) ``ot.solve_many(cases)`` over all problems / P, as a list of SolveResult and as arrays
     (``as_arrays=True``), after a warm-up call;
-(d) the same batched search and exact certificate from arrays of boundary states and limits
-    (``optitraj.many.plan_arrays`` + ``certify_arrays``; reading the cases is off the clock,
-    as Ruckig's InputParameter set-up is off its clock);
+(d) ``ot.solve_arrays``: the same batched search and exact certificate from arrays of
+    boundary states and limits (reading the cases into arrays is off the clock, as Ruckig's
+    InputParameter set-up is off its clock), on numba's 2 threads and on one thread (Ruckig's
+    ``calculate()`` runs on one);
 
 each against Ruckig's ``calculate()`` on the same boundary states and v/a limits with the jerk
 limit set to the polynomial's exact peak jerk (as ``optitraj.baselines.ruckig_planner``), on
 Ruckig's own clock only (its input setup and our conversions are not timed). All in one process.
-Targets (issue 26): (a) <= 100x Ruckig (aim 50x); (c) <= 1x Ruckig (aim 0.5x).
+Targets (issue 26): (a) <= 100x Ruckig (aim 50x); the batch entry point <= 1x Ruckig (aim 0.5x).
 """
 
 from __future__ import annotations
@@ -64,18 +65,18 @@ def ruckig_seconds(case, jerk, repeats: int = 20) -> float:
     return float(np.median(ts))
 
 
-def _array_core(cases):
-    """(d): from arrays of boundary states and limits (what Ruckig's InputParameter holds,
-    read once from the cases outside the clock) to certified coefficients: the batched search
-    and the exact certificate (``optitraj.many.plan_arrays`` + ``certify_arrays``)."""
-    from optitraj.many import case_arrays, certify_arrays, plan_arrays
+def _array_core(cases, parallel=None):
+    """(d): ``ot.solve_arrays`` from arrays of boundary states and limits (what Ruckig's
+    InputParameter holds, read once from the cases outside the clock): the argument checks,
+    the batched search with the coefficients, and the exact compiled certificate."""
+    from optitraj.many import case_arrays
 
     s0, s1, jl = case_arrays(cases)
-    no = [c.no_overshoot for c in cases]
+    assert np.all(np.isinf(jl.jmax)) and not any(c.no_overshoot for c in cases)
+    v, a = jl.vmax.copy(), jl.amax.copy()
     t = time.perf_counter()
-    r, coeffs = plan_arrays(s0, s1, jl, no, cases[0].degree)
-    cert = certify_arrays(coeffs, r.T, s0, s1, jl)
-    return cert, time.perf_counter() - t
+    A = ot.solve_arrays(s0, s1, velocity=v, acceleration=a, degree=cases[0].degree, parallel=parallel)
+    return A, time.perf_counter() - t
 
 
 def timed(f):
@@ -100,15 +101,20 @@ def main(P: int, single: int) -> None:
     A = arr_runs[0][0]
     arr = [dt / P for _, dt in arr_runs]
     core = [_array_core(cases)[1] / P for _ in range(5)]
+    core1 = [_array_core(cases, parallel=False)[1] / P for _ in range(5)]
+    D = _array_core(cases)[0]
     rk = float(np.median(ruck))
     print(f"7-joint p2p, min_time_fast, no_overshoot: false; {single} single problems, batch of {P}")
     print(f"  Ruckig calculate() per problem (median):      {rk * 1e6:9.2f} us")
     for label, v in (("(a) ot.solve end to end", np.median(e2e)), ("(b) planner alone (solve_time_s)", np.median(plan)),
                      ("(c) ot.solve_many -> SolveResult", np.median(many)),
                      ("(c) ot.solve_many as_arrays", np.median(arr)),
-                     ("(d) arrays in: plan_arrays + certify_arrays", np.median(core))):
+                     ("(d) ot.solve_arrays (arrays in), 2 threads", np.median(core)),
+                     ("(d) ot.solve_arrays, one thread", np.median(core1))):
         print(f"  {label:44s} {v * 1e6:9.2f} us  = {v / rk:8.2f} x Ruckig")
     print(f"  certified by solve_many: {int(A.certified.sum())}/{P}; one by one (batched rows): {len(A.results)} cases")
+    print(f"  certified by solve_arrays: {int(D.certified.sum())}/{P}; one by one: {len(D.results)}; "
+          f"durations equal to solve_many's: {bool(np.array_equal(D.duration_s, A.duration_s))}")
     ref = [ot.solve(c, "min_time_fast") for c in cases[:50]]
     dev = max(abs(A.duration_s[i] - r.duration_s) / r.duration_s for i, r in enumerate(ref))
     print(f"  max relative duration difference solve_many vs ot.solve (50 problems): {dev:.3g}")

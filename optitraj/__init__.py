@@ -28,6 +28,7 @@ _LAZY = {
     "json_schema": ("optitraj.spec.loader", "json_schema"),
     "solve": ("optitraj.solving", "solve"),
     "solve_many": ("optitraj.many", "solve_many"),
+    "solve_arrays": ("optitraj.many.arrays", "solve_arrays"),
     "SolveResult": ("optitraj.solving", "SolveResult"),
     "certify": ("optitraj.certification", "certify"),
     "PLANNERS": ("optitraj.planners", "load_planners"),

@@ -46,6 +46,7 @@ from .poly import MinTimeBatch
 
 AVAILABLE = _nb is not None and os.environ.get("OPTITRAJ_NO_JIT", "") in ("", "0")
 SAFE = 1e-13  # as .scalar.SAFE: every returned T must also pass the batched exact check
+NOT_KEPT = (-2.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # _solve's info when the search did not keep it
 
 
 # ----------------------------------------------------------------------- the search
@@ -267,35 +268,38 @@ def _work(n, D1, m1):
 @_njit(error_model="numpy")
 def _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, base, span, n_scan, rtol, W, sampled=True):
     """Group p of the batch arrays (S0, S1: (P, n, r); limits and signs (P, n)) in the
-    workspace W: (status, T, margin, worst, joint, lower bound, rounds); status 1 = use numpy.
-    ``rounds = -1`` marks the exchange method's answer: minimal to rtol above ``base`` (proven,
-    see :func:`_exchange`), so minimal over all T > 0 when the lower bound L is > 0."""
+    workspace W: (status, T, margin, worst, joint, lower bound, rounds, info); status 1 = use
+    numpy. ``rounds = -1`` marks the exchange method's answer: minimal to rtol above ``base``
+    (proven, see :func:`_exchange`), so minimal over all T > 0 when the lower bound L is > 0.
+    ``info``: the exact margin's instant data at T when the search has it (the exchange
+    method's last evaluation), else :data:`NOT_KEPT` (Why: re-evaluating the margin at T for
+    it was a fifth of a batched problem)."""
     Y, Yr, k0, k1, PK, S, SB, Q = W
     proven = False
     bad, b0, L = _prep_into(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, Y, Yr, k0, k1, PK)
     if base <= 0:
         base = b0
     if bad:  # a wrong-way start or arrival: infeasible for every T
-        return 0, np.nan, -1.0, 4, 0, L, 0
+        return 0, np.nan, -1.0, 4, 0, L, 0, NOT_KEPT
     if not 1e-60 < base < 1e60:  # T^k would under/overflow
-        return 1, np.nan, np.nan, 0, 0, L, 0
+        return 1, np.nan, np.nan, 0, 0, L, 0, NOT_KEPT
     if Y.shape[1] == 6 and Y.shape[2] == 3 and sampled:
         st, T, f, Ts = _exchange(Y, Yr, PK, S, SB, Q, base, rtol)
         if st == 0:  # minimal to rtol: T feasible, nothing below Ts feasible
-            return 0, T, f[0], f[1], f[2], L, -1
+            return 0, T, f[0], f[1], f[2], L, -1, f[3]
         if st == 2:  # some necessary condition fails for every T >= base
-            return 0, np.nan, f[0], f[1], f[2], L, 0
+            return 0, np.nan, f[0], f[1], f[2], L, 0, NOT_KEPT
         if not Ts < 1e60:
-            return 1, np.nan, np.nan, 0, 0, L, 0
+            return 1, np.nan, np.nan, 0, 0, L, 0, NOT_KEPT
         base, proven = Ts, True  # st == 1: the scan below, from the proven lower bound
     T, mg, w, j, it = _search(Y, Yr, PK, S, base, span, n_scan, rtol, proven)
-    return 0, T, mg, w, j, L, it
+    return 0, T, mg, w, j, L, it, NOT_KEPT
 
 
 @_njit(error_model="numpy")
 def _one(s0, s1, inv, m, sgn, lo, hi, vm, am, jm, base, span, n_scan, rtol, W):
     """One group (s0, s1: (n, r); the rest (n,)) in the workspace W (:func:`_work`):
-    (status, T, margin, worst, joint, lower bound, rounds); status 1 = use numpy."""
+    (status, T, margin, worst, joint, lower bound, rounds, info); status 1 = use numpy."""
     n, r = s0.shape
     return _solve(s0.reshape((1, n, r)), s1.reshape((1, n, r)), 0, inv, m, sgn.reshape((1, n)),
                   lo.reshape((1, n)), hi.reshape((1, n)), vm.reshape((1, n)), am.reshape((1, n)),
@@ -308,7 +312,7 @@ def _batch_range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, a,
     W = _work(S0.shape[1], inv.shape[0], m + 1)  # Why one workspace per range: no per-group allocation
     it = 0
     for p in range(a, b):
-        s, T[p], M[p], W_[p], J[p], L[p], i = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span,
+        s, T[p], M[p], W_[p], J[p], L[p], i, _ = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span,
                                                     n_scan, rtol, W)
         st[p] = s
         it = max(it, i)
@@ -407,7 +411,7 @@ def min_time_one(start, end, lim, sgn, degree: int = 5, base: float | None = Non
     if W is None:  # Why cached: allocating the workspace was a fifth of a call
         W = _WORK[key] = _work(s0.shape[0], inv.shape[0], m + 1)
     try:
-        st, T, mg, w, j, _, _ = _one(s0, _f(end), inv, m, _f(sgn),
+        st, T, mg, w, j, _, _, _ = _one(s0, _f(end), inv, m, _f(sgn),
                                       _f(lim.lo), _f(lim.hi), _f(lim.vmax), _f(lim.amax), _f(lim.jmax),
                                       -1.0 if base is None else float(base), float(span), int(n_scan),
                                       float(rtol), W)

@@ -51,36 +51,67 @@ class ProvenSearch:
 @_njit(error_model="numpy")
 def _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out):
     """Group p into ``out[p]`` = (status, T, margin, worst, joint, u, proven) (floats)."""
-    st, T, mg, w, j, L, it = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span, n_scan,
-                                    rtol, W)
+    st, T, mg, w, j, L, it, info = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span,
+                                          n_scan, rtol, W)
     u = np.nan
-    if st == 0 and T == T:  # the workspace still holds this group's tensors: margin data at T
-        f = _mg(W[0], W[1], W[4], W[5], T)
-        mg, w, j = f[0], f[1], f[2]
-        if f[3][0] >= 0:
-            u = f[3][2]
+    if st == 0 and T == T:
+        if info[0] == -2.0:  # not kept by the search: the workspace still holds this group's
+            f = _mg(W[0], W[1], W[4], W[5], T)  # tensors, the margin data at T from them
+            mg, w, j, info = f[0], f[1], f[2], f[3]
+        if info[0] >= 0:
+            u = info[2]
     out[p, 0], out[p, 1], out[p, 2], out[p, 3], out[p, 4], out[p, 5] = st, T, mg, w, j, u
     out[p, 6] = 1.0 if (st == 0 and T == T and it < 0 and L > 0) else 0.0
 
 
 @_njit(error_model="numpy")
-def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, a, b, out):
+def _coeffs_at(S0, S1, p, inv, m, T, C):
+    """The polynomial of group p at its time T into ``C[p]`` (n, D+1), ascending powers of the
+    local time (as :func:`optitraj.curves.polynomial.normalized_coefficients` / T^k); NaN
+    where no time was found."""
+    n, r = S0.shape[1], S0.shape[2]
+    D1 = inv.shape[0]
+    if not (T > 0 and T < np.inf):
+        for j in range(n):
+            for i in range(D1):
+                C[p, j, i] = np.nan
+        return
+    for j in range(n):
+        for i in range(D1):
+            acc, f = 0.0, 1.0
+            for k in range(m + 1):
+                a0 = S0[p, j, k] if k < r else 0.0
+                acc += (a0 * f) * inv[i, k]
+                f *= T
+            f = 1.0
+            for k in range(m + 1):
+                a1 = S1[p, j, k] if k < r else 0.0
+                acc += (a1 * f) * inv[i, m + 1 + k]
+                f *= T
+            C[p, j, i] = acc / T ** float(i)
+
+
+@_njit(error_model="numpy")
+def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, a, b, out, C, with_c):
     W = _work(S0.shape[1], inv.shape[0], m + 1)
     for p in range(a, b):
         _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out)
+        if with_c:
+            _coeffs_at(S0, S1, p, inv, m, out[p, 1], C)
 
 
 @_njit(error_model="numpy", parallel=True)
-def _range_par(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, out):
+def _range_par(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, out, C, with_c):
     P = S0.shape[0]
     nc = (P + _CHUNK - 1) // _CHUNK
     for c in _nb.prange(nc):
         _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, c * _CHUNK,
-               min(P, (c + 1) * _CHUNK), out)
+               min(P, (c + 1) * _CHUNK), out, C, with_c)
 
 
 def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float = 1e4,
-                n_scan: int = 64, rtol: float = 1e-13, parallel: bool | None = None) -> ProvenSearch:
+                n_scan: int = 64, rtol: float = 1e-13, parallel: bool | None = None,
+                coefficients: bool = False):
     """Compiled minimum-time search of P groups with the proof data of each answer.
 
     Parameters
@@ -93,9 +124,13 @@ def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float
         than one thread); the result does not depend on it. Same ``fork`` caveat as
         :func:`.jit.min_time_batch`.
 
+    coefficients : bool
+        Also return each group's polynomial at its time, (P, n, D+1) ascending powers of the
+        local time (NaN where none was found), computed in the same compiled pass.
+
     Returns
     -------
-    ProvenSearch
+    ProvenSearch, or (ProvenSearch, coefficients) with ``coefficients=True``
     """
     s0, s1 = _f(start), _f(end)
     P, n = s0.shape[:2]
@@ -107,11 +142,12 @@ def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float
     if parallel is None:
         parallel = P >= 4 * _CHUNK and _nb.get_num_threads() > 1
     args = (s0, s1, inv, m, _f(sgn), *lims, float(span), int(n_scan), float(rtol))
+    C = np.empty((P, n, inv.shape[0]) if coefficients else (0, 0, 0))
     if parallel:
-        _range_par(*args, out)
+        _range_par(*args, out, C, bool(coefficients))
     else:
-        _range(*args, 0, P, out)
-    return _result(out)
+        _range(*args, 0, P, out, C, bool(coefficients))
+    return (_result(out), C) if coefficients else _result(out)
 
 
 def _result(out: np.ndarray) -> ProvenSearch:
