@@ -187,14 +187,19 @@ def _common_metrics(traj, v: Verification, conditions=None, units=()) -> dict[st
         "acceleration_energy": float(np.sum(acc2)),  # sum_i int a_i^2 dt
     }
     units = tuple(units) or (UNKNOWN,) * traj.n_joints
+    one = len(set(units)) == 1
     for q in ("velocity", "acceleration", "jerk"):
         # per unit always; the plain maxima/means only when every joint has the same unit
         # (Why: a maximum over a rad joint and an m joint means nothing)
-        out[f"max_peak_{q}_by_unit"] = by_unit(v.peaks[q], units)
-        if len(set(units)) == 1:
-            out[f"max_peak_{q}"] = float(np.max(v.peaks[q]))
+        pk = v.peaks[q]
+        if one:
+            top = float(pk.max())
+            out[f"max_peak_{q}_by_unit"] = {units[0]: top}  # (by_unit of one unit)
+            out[f"max_peak_{q}"] = top
             if q != "jerk":
-                out[f"mean_peak_{q}"] = float(np.mean(v.peaks[q]))
+                out[f"mean_peak_{q}"] = float(pk.sum() / pk.size)
+        else:
+            out[f"max_peak_{q}_by_unit"] = by_unit(pk, units)
     out.update(ov.to_dict())
     return out
 

@@ -35,7 +35,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 
-from ...curves.polynomial import normalized_coefficients, taylor_shift
+from ...curves.polynomial import _normalized_inverse, normalized_coefficients, taylor_shift
 from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
 from ...spec.loader import register_case
 from ...spec.robot import RobotSpec, UrdfRobotCase
@@ -111,12 +111,16 @@ class P2PFields(UrdfRobotCase, CaseBase):
         # Why kept: the case is frozen and a point-to-point solve is ~0.1 ms, a tenth of which
         # went to reading the rows again (callers get copies: arrays are mutable)
         m = (self.degree - 1) // 2
+        sc = self.scales
         out = []
         for rows in (self.start, self.end):
-            a = np.zeros((self.n_joints, m + 1))
-            for i, r in enumerate(rows):
-                a[i, : len(r)] = r
-            out.append(a * self.scales[:, None])
+            if all(len(r) == m + 1 for r in rows):  # full rows: one conversion (~3x faster)
+                a = np.array(rows, dtype=float)
+            else:
+                a = np.zeros((self.n_joints, m + 1))
+                for i, r in enumerate(rows):
+                    a[i, : len(r)] = r
+            out.append(a if np.all(sc == 1.0) else a * sc[:, None])
         return out[0], out[1]
 
     def numeric_limits(self) -> Limits:
@@ -131,6 +135,8 @@ class P2PFields(UrdfRobotCase, CaseBase):
             return Limits(), None
         lim = self.limits.to_limits(self.n_joints, 1.0)
         s = self.scales
+        if np.all(s == 1.0):  # SI already (Why: a second Limits cost ~8 us of a ~0.3 ms solve)
+            return lim, None
         kw = {k: (None if getattr(lim, k) is None else getattr(lim, k) * s) for k in ("velocity", "acceleration", "jerk")}
         pos = None if lim.position is None else lim.position * s[:, None]
         return Limits(pos, **kw), None
@@ -268,7 +274,10 @@ def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
     """
     if len(groups) == 1 and T[0] > 0:  # one synchronized group, one piece (Why: the common
         Tg = float(T[0])               # case; the general path below costs ~3x more)
-        poly = normalized_coefficients(s0, s1, Tg, degree) / Tg ** np.arange(degree + 1)[None, :]
+        # normalized_coefficients' arithmetic without its argument checks (s0, s1 are (n, m+1))
+        scale = Tg ** np.arange(s0.shape[1])[None, :]
+        b = np.hstack([s0 * scale, s1 * scale]) @ _normalized_inverse(degree).T
+        poly = b / Tg ** np.arange(degree + 1)[None, :]
         conds = ([(t0, k, s0[:, k]) for k in range(s0.shape[1])]
                  + [(t0 + Tg, k, s1[:, k].copy()) for k in range(s1.shape[1])])
         return Trajectory(np.array([t0, t0 + Tg]), poly[None], names), conds
