@@ -98,11 +98,17 @@ def overhead_rows() -> list[dict]:
         spec = ot.load_spec(path)
         for case in spec.cases:
             ot.solve(case)
-            r = ot.solve(case)
-            st = r.solver_stats
-            plan, total = st.get("compute_s", r.solve_time_s), st["total_s"]
+            # Why the median of three solves: one solve's outside time moved 1.7 -> 10 ms
+            # between two back-to-back solves of the same case (a garbage collection, the
+            # shared machine); each solve's pair of clocks is kept together
+            runs = []
+            for _ in range(3):
+                st = (r := ot.solve(case)).solver_stats
+                runs.append((st["total_s"] - st.get("compute_s", r.solve_time_s),
+                             st.get("compute_s", r.solve_time_s), st["total_s"]))
+            outside, plan, total = sorted(runs)[1]
             rows.append({"case": f"{spec.name}/{case.name}", "plan": plan, "total": total,
-                         "outside": total - plan, "budget": max(0.1 * plan, 1e-3)})
+                         "outside": outside, "budget": max(0.1 * plan, 1e-3)})
     return rows
 
 

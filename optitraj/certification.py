@@ -249,25 +249,10 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
     its last phase the DoF holds its final state until the trajectory ends.
     """
     duration = float(traj.duration)
-    per_dof: list[list[tuple[float, float, float, float, float, float]]] = []
-    for section_profiles in zip(*traj.profiles):  # iterate DoFs across sections
-        pieces = []
-        t = 0.0
-        for prof in section_profiles:
-            if len(traj.profiles) > 1:
-                raise ValueError("multi-section Ruckig trajectories (waypoints) are not supported")
-            b = prof.brake
-            for k in range(2):
-                dt = float(b.t[k]) if b.duration > 0 else 0.0
-                if dt > 0:
-                    pieces.append((t, dt, b.p[k], b.v[k], b.a[k], b.j[k]))
-                    t += dt
-            for k in range(7):
-                dt = float(prof.t[k])
-                if dt > 0:
-                    pieces.append((t, dt, prof.p[k], prof.v[k], prof.a[k], prof.j[k]))
-                    t += dt
-        per_dof.append(pieces)
+    profiles = traj.profiles
+    if len(profiles) > 1:
+        raise ValueError("multi-section Ruckig trajectories (waypoints) are not supported")
+    per_dof = [_phases(prof) for section in zip(*profiles) for prof in section]
     if not per_dof:
         raise ValueError("empty Ruckig trajectory (no degrees of freedom)")
     if not duration > 0:
@@ -283,35 +268,67 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
     breaks = breaks[np.concatenate([[True], np.diff(breaks) > 1e-12])]
     breaks[-1] = duration  # the last kept cut is within 1e-12 of it (or is it)
     S, n = breaks.size - 1, len(per_dof)
-    coeffs = np.zeros((S, n, 4))
-    for j, pieces in enumerate(per_dof):
-        for s in range(S):
-            ts = breaks[s]
-            piece = None
-            for pc in pieces:
-                if pc[0] - 1e-12 <= ts < pc[0] + pc[1] - 1e-12:
-                    piece = pc
-                    break
-            if piece is None and not pieces:  # a DoF that never moves
-                coeffs[s, j] = [float(traj.at_time(0.0)[0][j]), 0, 0, 0]
-                continue
-            if piece is None:  # after its last phase
-                last = pieces[-1]
-                p0, v0, a0, jj = _advance(last, last[1])
-                # a DoF that arrived moving goes on from its end state (constant acceleration,
-                # as Ruckig's own evaluation): advance it to this break
-                p0, v0, a0, jj = _advance((0.0, 0.0, p0, v0, a0, 0.0), ts - last[0] - last[1])
-                coeffs[s, j] = [p0, 0.0, 0.0, 0.0] if abs(v0) < 1e-9 and abs(a0) < 1e-9 \
-                    else [p0, v0, a0 / 2, 0.0]
-                continue
-            p0, v0, a0, jj = _advance(piece, ts - piece[0])
-            coeffs[s, j] = [p0, v0, a0 / 2.0, jj / 6.0]
+    ts = breaks[:-1]
+    # every DoF's phases in one array, padded after its last: (n, M, 6) = start, duration,
+    # p, v, a, j (Why one array: per-DoF numpy calls were ~90 % of the conversion)
+    M = max(1, max(len(d) for d in per_dof))
+    P = np.zeros((n, M, 6))
+    P[..., 0] = np.inf  # (a padded phase starts after every break; a DoF without phases
+    cnt = np.array([len(d) for d in per_dof])  # gets one empty phase at 0, overwritten below)
+    P[cnt == 0, 0, 0] = 0.0
+    for j, d in enumerate(per_dof):
+        if d:
+            P[j, : len(d)] = d
+    start, end = P[..., 0], P[..., 0] + P[..., 1]
+    # the phase holding each break: start - 1e-12 <= ts < end - 1e-12 (phases are
+    # consecutive, so the last phase starting before ts is the only candidate)
+    i = np.clip(np.sum(start[:, :, None] - 1e-12 <= ts[None, None, :], axis=1) - 1, 0,
+                np.maximum(cnt - 1, 0)[:, None])  # (n, S)
+    g = lambda k: np.take_along_axis(P[..., k], i, axis=1)  # noqa: E731
+    st = g(0)
+    inside = (st - 1e-12 <= ts) & (ts < st + g(1) - 1e-12)
+    p0, v0, a0, jj = _advance(g(2), g(3), g(4), g(5), ts - st)
+    # after its last phase a DoF goes on from its end state (constant acceleration, as
+    # Ruckig's own evaluation): its end state advanced to the break
+    last = P[np.arange(n), np.maximum(cnt - 1, 0)][:, :, None]  # (n, 6, 1)
+    pe, ve, ae, _ = _advance(last[:, 2], last[:, 3], last[:, 4], last[:, 5], last[:, 1])
+    pa, va, aa, _ = _advance(pe, ve, ae, 0.0, ts - last[:, 0] - last[:, 1])
+    held = (np.abs(va) < 1e-9) & (np.abs(aa) < 1e-9)
+    coeffs = np.stack([np.where(inside, p0, pa), np.where(inside, v0, np.where(held, 0.0, va)),
+                       np.where(inside, a0 / 2.0, np.where(held, 0.0, aa / 2)),
+                       np.where(inside, jj / 6.0, 0.0)], axis=-1).transpose(1, 0, 2)  # (S, n, 4)
+    still = cnt == 0  # a DoF that never moves
+    if still.any():
+        coeffs = np.ascontiguousarray(coeffs)
+        coeffs[:, still] = 0.0
+        coeffs[:, still, 0] = np.asarray(traj.at_time(0.0)[0], float)[still]
     return Trajectory(breaks, coeffs, joint_names)
 
 
-def _advance(piece, dt):
-    _, _, p, v, a, j = (float(x) for x in piece)
-    return (p + v * dt + a * dt**2 / 2 + j * dt**3 / 6, v + a * dt + j * dt**2 / 2, a + j * dt, j)
+def _phases(prof) -> list[tuple[float, float, float, float, float, float]]:
+    """(start, duration, p, v, a, j) of each phase of one DoF's profile with a duration > 0:
+    the brake pre-trajectory's two, then the seven (each list read once from Ruckig)."""
+    out, t = [], 0.0
+    b = prof.brake
+    if b.duration > 0:
+        for row in zip(b.t[:2], b.p, b.v, b.a, b.j):
+            dt = float(row[0])
+            if dt > 0:
+                out.append((t, dt, *row[1:]))
+                t += dt
+    for row in zip(prof.t, prof.p, prof.v, prof.a, prof.j):
+        dt = float(row[0])
+        if dt > 0:
+            out.append((t, dt, *row[1:]))
+            t += dt
+    return out
+
+
+def _advance(p, v, a, j, dt):
+    """State after ``dt`` under constant jerk (scalars or arrays, elementwise)."""
+    d2 = dt * dt  # (Why not dt**2, dt**3: numpy's power on small arrays cost ~5 us a call)
+    d3 = d2 * dt
+    return p + v * dt + a * d2 / 2 + j * d3 / 6, v + a * dt + j * d2 / 2, a + j * dt, j
 
 
 def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory:
