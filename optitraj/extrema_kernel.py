@@ -44,6 +44,11 @@ def _njit(f):
     return _nb.njit(cache=True, error_model="numpy", nogil=True)(f) if COMPILED else f
 
 
+def _njit_inline(f):
+    """As :func:`_njit`, inlined into its callers by numba."""
+    return _nb.njit(cache=True, error_model="numpy", nogil=True, inline="always")(f) if COMPILED else f
+
+
 def _njit_parallel(f):
     """As :func:`_njit`, with numba's ``prange`` spread over its threads."""
     return _nb.njit(cache=True, error_model="numpy", nogil=True, parallel=True)(f) \
@@ -65,7 +70,7 @@ def writable(a) -> np.ndarray:
 CHUNK = 256  # pieces per parallel task (each task has its own workspace)
 
 
-@_njit
+@_njit_inline
 def _eval(d, k, n, u):
     """Value at ``u`` of row ``k`` of ``d`` (ascending, first ``n`` entries)."""
     v = 0.0
@@ -74,7 +79,7 @@ def _eval(d, k, n, u):
     return v
 
 
-@_njit
+@_njit_inline
 def _low_root(d, k, n, a, b, x):
     """The root in (a, b) of row ``k`` of degree 1 or 2 in closed form (cancellation-free),
     or ``x`` when none falls strictly inside (round-off: Newton then starts from ``x``)."""
@@ -100,7 +105,7 @@ def _low_root(d, k, n, a, b, x):
     return x
 
 
-@_njit
+@_njit_inline
 def _root(d, k, n, a, b, fa, fb, tol):
     """The root of row ``k`` (monotone on [a, b], ``fa * fb < 0``) by safeguarded Newton:
     a Newton step when it stays inside the bracket and halves the step at least as fast as
@@ -143,7 +148,7 @@ def _root(d, k, n, a, b, fa, fb, tol):
     return x
 
 
-@_njit
+@_njit_inline
 def _level_roots(d, k, n, brk, nb, out):
     """Roots in (0, 1) of row ``k`` (``n`` coefficients) between the sorted breakpoints
     ``brk[:nb]`` (0, the roots of row ``k + 1``, 1); written to ``out``, count returned."""
