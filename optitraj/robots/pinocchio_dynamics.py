@@ -17,8 +17,11 @@ inertia, zero unless set: a URDF does not carry it), gravity ``model.gravity``; 
 damping (a URDF's ``<dynamics damping friction>`` is ignored, as in our own RNE: viscous
 friction is not of the form above).
 
-Why a Python loop over stations: the pip wheel of Pinocchio has no batched RNEA and no CasADi
-bindings; one call costs ~1 us for the Panda, so 10^4 stations take ~15 ms.
+Why a compiled kernel (:mod:`optitraj.robots.rnea_kernel`) and not a loop over ``pin.rnea``:
+the pip wheel of Pinocchio has no batched RNEA and no CasADi bindings, and a Python loop
+costs ~2-4 us a sample (the call and its conversions); the kernel, the same algorithm in
+Pinocchio's conventions, ~0.4 us on the Panda. Pinocchio's loop stays as the fallback (no
+numba, or a joint the kernel does not take) and as the kernel's test oracle.
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from ..extrema_kernel import COMPILED
+from .rnea_kernel import chain_of, rnea
 
 FloatArray = NDArray[np.float64]
 EXTRA = "the robots extra: pip install 'optitraj[robots]' (Pinocchio's pin and example-robot-data)"
@@ -84,6 +90,7 @@ class PinocchioDynamics:
         self._rnea = pin.rnea
         self._unbounded = [i for i in range(1, model.njoints) if model.joints[i].nq == 2]
         self._idx_q = np.array([model.joints[i].idx_q for i in range(1, model.njoints)])
+        self._chain = None  # the compiled RNEA's arrays (read when first needed)
 
     @classmethod
     def from_urdf(cls, path: str | Path, joints: tuple[str, ...], source: str = "") -> "PinocchioDynamics":
@@ -155,6 +162,11 @@ class PinocchioDynamics:
         if q.shape[1] != self.n or qd.shape != q.shape or qdd.shape != q.shape:
             raise ValueError(f"q, qd, qdd must all have shape (N, {self.n}); got "
                              f"{q.shape}, {qd.shape}, {qdd.shape}")
+        chain = self._compiled_chain()
+        if chain is not None:  # the same algorithm compiled, all samples in one call
+            g = self.gravity if gravity is None else np.asarray(gravity, float)
+            tau = rnea(chain, g, q, qd, qdd)
+            return tau[0] if single else tau
         saved = None
         if gravity is not None:
             saved = self.model.gravity.copy()
@@ -168,6 +180,17 @@ class PinocchioDynamics:
             if saved is not None:
                 self.model.gravity = saved
         return tau[0] if single else tau.reshape(q.shape)
+
+    def _compiled_chain(self):
+        """:func:`optitraj.robots.rnea_kernel.chain_of` of the model, kept; None without numba
+        or for a joint the kernel does not take (Pinocchio's loop then). Read again when the
+        model's armature changed (it is part of the chain)."""
+        if not COMPILED:
+            return None
+        arm = np.array(self.model.armature, float)
+        if self._chain is None or not np.array_equal(self._chain[1], arm):
+            self._chain = (chain_of(self.model), arm)
+        return self._chain[0]
 
     def gravity_torque(self, q: ArrayLike) -> FloatArray:
         """``g(q)``, the torque that holds the robot still, shape (n,) or (N, n)."""
