@@ -344,3 +344,32 @@ def evaluate_at(coeffs, breaks, t, order, fall) -> np.ndarray | None:
               np.ascontiguousarray(order, dtype=np.int64), writable(fall), out)
     return out
 
+
+@_njit
+def _continuity(c, h, orders, fall):
+    """Largest relative jump of derivatives 0..orders[s] at each interior breakpoint s, as
+    :func:`optitraj.verify._continuity_error` computes it (the end value by Horner)."""
+    S, n, K = c.shape
+    err = 0.0
+    for s in range(S - 1):
+        hs = h[s]
+        for k in range(min(orders[s], K - 1) + 1):
+            for j in range(n):
+                v = c[s, j, K - 1] * fall[k, K - 1 - k]
+                for i in range(K - k - 2, -1, -1):
+                    v = v * hs + c[s, j, i + k] * fall[k, i]
+                right = c[s + 1, j, k] * fall[k, 0]
+                e = abs(v - right) / max(1.0, abs(right))
+                if e > err or e != e:
+                    err = e if e == e else np.inf
+    return err
+
+
+def continuity_error(coeffs, durations, orders, fall) -> float | None:
+    """Compiled :func:`optitraj.verify._continuity_error` of a piecewise polynomial, or None
+    without numba."""
+    if not COMPILED:
+        return None
+    return float(_continuity(writable(coeffs), writable(durations),
+                             np.ascontiguousarray(orders, dtype=np.int64), writable(fall)))
+

@@ -45,26 +45,32 @@ def _square_integrals(c, h, out):
     S, n, K = c.shape
     d = np.zeros(K)
     sq = np.zeros(2 * K)
+    fall = np.ones((2, K))  # (i + m)! / i! for m = 2, 3 (exact small integers)
+    for mi in range(2):
+        for i in range(K):
+            for r in range(mi + 2):
+                fall[mi, i] *= i + mi + 2 - r
+    hp = np.zeros(2 * K)  # h^(p+1) / (p+1) of the piece
     for s in range(S):
+        x = h[s]
+        for p in range(2 * K):
+            hp[p] = x / (p + 1)
+            x *= h[s]
         for j in range(n):
             for m in (2, 3):
                 if K <= m:
                     continue
                 L = K - m
                 for i in range(L):
-                    f = 1.0
-                    for r in range(m):
-                        f *= i + m - r
-                    d[i] = c[s, j, i + m] * f
+                    d[i] = c[s, j, i + m] * fall[m - 2, i]
                 for p in range(2 * L - 1):
                     sq[p] = 0.0
                 for i in range(L):
                     for k in range(L):
                         sq[i + k] += d[i] * d[k]
-                acc, hp = 0.0, h[s]
+                acc = 0.0
                 for p in range(2 * L - 1):
-                    acc += sq[p] * hp / (p + 1)
-                    hp *= h[s]
+                    acc += sq[p] * hp[p]
                 out[m - 2, j] += acc
 
 

@@ -376,8 +376,19 @@ def _continuity_error(traj, continuity_order) -> float:
         return 0.0
     m = traj.n_segments - 1
     orders = np.broadcast_to(np.asarray(continuity_order, dtype=int), (m,))
-    err = 0.0
     c, h = traj.coeffs, traj.durations[:-1]
+    K = c.shape[-1]
+    from .extrema_kernel import continuity_error
+
+    got = continuity_error(c, h, orders, _falling(K, min(max(int(orders.max()), 0), K - 1)))
+    if got is not None:  # (Why compiled: ~0.2 ms in numpy on 450 pieces, a fifth of the check)
+        return got
+    return _continuity_error_numpy(c, h, orders)
+
+
+def _continuity_error_numpy(c, h, orders) -> float:
+    """:func:`_continuity_error` in numpy: the reference of the compiled one."""
+    err = 0.0
     K = c.shape[-1]
     # the end values of pieces 0..S-2 and the start values of pieces 1..S-1, order by order
     powers = h[:, None] ** np.arange(K)[None, :]  # (S-1, K)

@@ -277,3 +277,26 @@ def test_compiled_evaluate_is_the_numpy_one_bit_for_bit(seed, K, S):
     got = evaluate(traj, t, order)
     ref = _evaluate_numpy(traj, t, order, _falling(K))
     np.testing.assert_array_equal(got, ref)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 10), st.integers(2, 6), st.integers(-1, 9))
+def test_compiled_continuity_equals_the_numpy_one(seed, K, S, order):
+    """The compiled continuity check against its numpy reference (end values by Horner there,
+    by powers here: equal to round-off), on jumps from 0 (an exact C^k join) to O(1)."""
+    from optitraj.verify import _continuity_error, _continuity_error_numpy
+
+    rng = np.random.default_rng(seed)
+    h = 10.0 ** rng.uniform(-3, 1, S)
+    c = rng.normal(size=(S, 2, K))
+    for s in range(S - 1):  # some joins made continuous, so that both sides see zeros too
+        if rng.random() < 0.5:
+            end = [np.polynomial.polynomial.polyval(h[s], np.polynomial.polynomial.polyder(c[s, 0], k))
+                   / factorial(k) if k < K else 0.0 for k in range(K)]
+            c[s + 1, 0, : min(K, 3)] = end[: min(K, 3)]
+    traj = Trajectory(np.concatenate([[0.0], np.cumsum(h)]), c)
+    orders = rng.integers(-1, order + 1, S - 1) if order >= 0 else order
+    got = _continuity_error(traj, orders)
+    ref = _continuity_error_numpy(traj.coeffs, traj.durations[:-1],
+                                  np.broadcast_to(np.asarray(orders, int), (S - 1,)))
+    assert got == pytest.approx(ref, rel=1e-12, abs=1e-15)
