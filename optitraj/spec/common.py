@@ -188,8 +188,11 @@ class LimitsSpec(StrictModel):
 
     def to_limits(self, n: int, scale: float = 1.0) -> Limits:
         """Numeric :class:`~optitraj.verify.Limits` for ``n`` joints in SI units."""
-        def arr(v):
-            return None if v is None else np.broadcast_to(np.asarray(v, float) * scale, (n,)).copy()
+        def arr(v):  # (Limits copies it: a broadcast view is enough here)
+            if v is None:
+                return None
+            a = np.asarray(v, float)
+            return np.broadcast_to(a if scale == 1.0 else a * scale, (n,))
 
         pos = None
         if self.position is not None:

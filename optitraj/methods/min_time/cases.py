@@ -195,9 +195,29 @@ def _fmt_window(w):
     return [[float(a), None if not np.isfinite(b) else float(b)] for a, b in w]
 
 
+def _any_obvious(s0, s1, lim: Limits, no_overshoot: bool) -> bool:
+    """True when :func:`precheck` would give a reason (the same tests, on all joints at once)."""
+    bad = np.zeros(s0.shape[0], bool)
+    if lim.position is not None:
+        lo, hi = lim.position[:, 0], lim.position[:, 1]
+        for x in (s0[:, 0], s1[:, 0]):
+            bad |= ~((lo <= x) & (x <= hi))
+    for k, L in ((1, lim.velocity), (2, lim.acceleration)):
+        if L is not None and s0.shape[1] > k:
+            bad |= (np.abs(s0[:, k]) > L * (1 + 1e-12)) | (np.abs(s1[:, k]) > L * (1 + 1e-12))
+    if no_overshoot and s0.shape[1] > 1:
+        D = s1[:, 0] - s0[:, 0]
+        moving = np.any(s0[:, 1:] != 0, axis=1) | np.any(s1[:, 1:] != 0, axis=1)
+        sg = np.sign(D)
+        bad |= ((D == 0) & moving) | ((D != 0) & ((sg * s0[:, 1] < 0) | (sg * s1[:, 1] < 0)))
+    return bool(bad.any())
+
+
 def precheck(s0: np.ndarray, s1: np.ndarray, lim: Limits, no_overshoot: bool,
              names) -> list[str]:
     """Reasons why NO motion time can work (empty list when none is obvious)."""
+    if not _any_obvious(s0, s1, lim, no_overshoot):  # (Why: the loop below costs ~8 us of a
+        return []                                     # ~0.2 ms solve; it only words reasons)
     out = []
     D = s1[:, 0] - s0[:, 0]
     for j, nm in enumerate(names):
