@@ -77,3 +77,25 @@ def _poly_extrema_reference(traj: Trajectory, order: int):
     peak = np.maximum(np.abs(vmax), np.abs(vmin))
     tpeak = np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
     return vmin, tmin, vmax, tmax, peak, tpeak
+
+
+def continuity_error_numpy(c, h, orders) -> float:
+    """:func:`optitraj.verify._continuity_error` in numpy: the reference of the compiled one
+    (:func:`optitraj.extrema_kernel.continuity_error`), used without numba."""
+    from .extrema import _falling
+
+    err = 0.0
+    K = c.shape[-1]
+    # the end values of pieces 0..S-2 and the start values of pieces 1..S-1, order by order
+    powers = h[:, None] ** np.arange(K)[None, :]  # (S-1, K)
+    top = min(int(orders.max()), K - 1)
+    table = _falling(K, top)  # (i + k)! / i!
+    for k in range(top + 1):
+        fall = table[k, : K - k]
+        at = orders >= k
+        if not at.any():
+            continue
+        left = np.einsum("snk,sk->sn", c[:-1][at][..., k:] * fall, powers[at][:, : K - k])
+        right = c[1:][at][..., k] * fall[0]
+        err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
+    return err

@@ -383,26 +383,9 @@ def _continuity_error(traj, continuity_order) -> float:
     got = continuity_error(c, h, orders, _falling(K, min(max(int(orders.max()), 0), K - 1)))
     if got is not None:  # (Why compiled: ~0.2 ms in numpy on 450 pieces, a fifth of the check)
         return got
-    return _continuity_error_numpy(c, h, orders)
+    from .extrema_reference import continuity_error_numpy
 
-
-def _continuity_error_numpy(c, h, orders) -> float:
-    """:func:`_continuity_error` in numpy: the reference of the compiled one."""
-    err = 0.0
-    K = c.shape[-1]
-    # the end values of pieces 0..S-2 and the start values of pieces 1..S-1, order by order
-    powers = h[:, None] ** np.arange(K)[None, :]  # (S-1, K)
-    top = min(int(orders.max()), K - 1)
-    table = _falling(K, top)  # (i + k)! / i!
-    for k in range(top + 1):
-        fall = table[k, : K - k]
-        at = orders >= k
-        if not at.any():
-            continue
-        left = np.einsum("snk,sk->sn", c[:-1][at][..., k:] * fall, powers[at][:, : K - k])
-        right = c[1:][at][..., k] * fall[0]
-        err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
-    return err
+    return continuity_error_numpy(c, h, orders)
 
 
 def _acceleration_jump(traj, limits: Limits, rtol: float = 1e-9) -> tuple[float, str | None]:

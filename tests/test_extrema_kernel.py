@@ -284,7 +284,8 @@ def test_compiled_evaluate_is_the_numpy_one_bit_for_bit(seed, K, S):
 def test_compiled_continuity_equals_the_numpy_one(seed, K, S, order):
     """The compiled continuity check against its numpy reference (end values by Horner there,
     by powers here: equal to round-off), on jumps from 0 (an exact C^k join) to O(1)."""
-    from optitraj.verify import _continuity_error, _continuity_error_numpy
+    from optitraj.extrema_reference import continuity_error_numpy as _continuity_error_numpy
+    from optitraj.verify import _continuity_error
 
     rng = np.random.default_rng(seed)
     h = 10.0 ** rng.uniform(-3, 1, S)
