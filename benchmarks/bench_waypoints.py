@@ -1,6 +1,6 @@
 """Waypoint minimum-time planner (``waypoints_ipopt``) vs TOPP-RA and chained Ruckig, one process.
 
-Usage: .venv/bin/python benchmarks/bench_waypoints.py [--quick] [--sizes 20 50 100] [--per-size 4]
+Usage: .venv/bin/python benchmarks/bench_waypoints.py [--quick] [--sizes 20 50 100] [--per-size 4] [--ipopt]
 
 Problems: the bench suite's random 7-joint family (:func:`optitraj.bench.suite.gen_waypoints`,
 seeded per size), W waypoints. Each problem is run twice, as two separate problems:
@@ -28,7 +28,8 @@ rest only): its duration.
 Prints one row per (W, start): TOPP-RA's compute, ours planner and end to end (median, warm)
 and their ratios to TOPP-RA's compute on the same problem, cold end to end and cold / warm,
 median and max duration ratio to TOPP-RA, max ratio to chained Ruckig, certified %, median
-IPOPT iterations, the solver step that answered (and whether a fallback ran). Wall times on a
+iterations (of the interior point or IPOPT, whichever answered; end to end CPU: process time
+around ot.solve), the solver step that answered (and whether a fallback ran). Wall times on a
 shared machine are noisy; the ratios are taken per problem in the same process.
 """
 
@@ -124,6 +125,7 @@ def summarize(res: dict, start: str) -> dict:
     out = {"W": res["W"], "start": start, "n": len(rows), "toppra_ms": float(np.median(tt) * 1e3),
            "planner_ms": float(np.median(plan[w]) * 1e3), "e2e_ms": float(np.median(wall[w]) * 1e3),
            "planner_ratio": float(np.median(plan[w] / tt[w])), "e2e_ratio": float(np.median(wall[w] / tt[w])),
+           "cpu_ms": float(np.median([u["cpu"] for u in runs][w]) * 1e3),
            "cold_ms": float(wall[0] * 1e3) if cold else None,
            "cold_over_warm": float(wall[0] / np.median(wall[w])) if cold else None,
            # Why nan-aware: TOPP-RA returns no motion on some short moving-start problems
@@ -149,15 +151,15 @@ def print_table(summ: list[dict]) -> None:
     print("\nduration vs TOPP-RA on its spline path through the same waypoints (our geometry between "
           "waypoints is free); ratios: ours / TOPP-RA's own compute_s on the same problem, median over "
           "the warm problems; cold: the first problem of a size, end to end")
-    print("\n| W | start | problems | TOPP-RA ms | planner ms (x) | end to end ms (x) | cold ms (/ warm) "
-          "| duration x TOPP-RA (median / max) | max x chained Ruckig | certified ours / TOPP-RA "
-          "| IPOPT it | fallbacks | answered by |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| W | start | problems | TOPP-RA ms | planner ms (x) | end to end ms (x) | end to end CPU ms "
+          "| cold ms (/ warm) | duration x TOPP-RA (median / max) | max x chained Ruckig "
+          "| certified ours / TOPP-RA | iterations | fallbacks | answered by |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for s in summ:
         cold = "–" if s["cold_ms"] is None else f"{s['cold_ms']:.0f} ({s['cold_over_warm']:.1f}x)"
         none = f" ({s['toppra_none']} without a TOPP-RA motion)" if s["toppra_none"] else ""
         print(f"| {s['W']} | {s['start']} | {s['n']} | {s['toppra_ms']:.1f} | {s['planner_ms']:.0f} "
-              f"({s['planner_ratio']:.1f}x) | {s['e2e_ms']:.0f} ({s['e2e_ratio']:.1f}x) | {cold} | "
+              f"({s['planner_ratio']:.1f}x) | {s['e2e_ms']:.0f} ({s['e2e_ratio']:.1f}x) | {s['cpu_ms']:.0f} | {cold} | "
               f"{s['dur_ratio_med']:.3f} / {s['dur_ratio_max']:.3f} | {_x(s.get('ruckig_ratio_max'), '.3f')} | "
               f"{s['certified_pct']:.0f} % / {s['toppra_certified_pct']:.0f} %{none} | {s['iters_med']:.0f} | "
               f"{s['fallbacks']} | {', '.join(s['bounds'])} |")
@@ -172,10 +174,15 @@ def main() -> None:
     ap.add_argument("--json", help="write the raw rows and the summary here")
     ap.add_argument("--accuracy", choices=["fast", "tight"], help="the case's accuracy (default: the planner's)")
     ap.add_argument("--subdivisions", type=int, help="the case's subdivisions (default: the planner's)")
+    ap.add_argument("--ipopt", action="store_true",
+                    help="solve with IPOPT instead of the banded interior point (the default before issue 29's "
+                         "third round): solver_options with IPOPT's own kept value select it")
     a = ap.parse_args()
     sizes, per = ([5, 10], 2) if a.quick else (a.sizes, a.per_size)
     t0 = time.perf_counter()
     opts = {k: v for k, v in (("accuracy", a.accuracy), ("subdivisions", a.subdivisions)) if v is not None}
+    if a.ipopt:
+        opts["solver_options"] = {"mumps_pivot_order": 0}
     results = [bench_size(W, per, a.seed, options=opts) for W in sizes]
     summ = [summarize(r, start) for r in results for start in START]
     print_table(summ)

@@ -62,7 +62,7 @@ def test_exact_peaks_never_exceed_limits_satisfied_by_the_control_points(seed, S
 def test_default_is_one_bernstein_solve_certified_exactly():
     r = ot.solve(_case(start_velocity=[0.3, -0.2, 0.1], start_acceleration=[0.4, 0.0, -0.3]))
     assert r.status.ok and r.certified and r.verification.method == "exact"
-    assert r.metrics["bounds"] == "bernstein S=1 fast" and len(r.solver_stats["solves"]) == 1
+    assert r.metrics["bounds"] == "bernstein S=1 ipm" and len(r.solver_stats["solves"]) == 1
     assert r.solver_stats["solves"][0]["polish"]["duration_scale"] == 1.0
     # conservative by construction: never above a limit, but some limit close to active
     assert 0.97 <= r.verification.worst_ratio <= 1.0
@@ -83,15 +83,16 @@ def test_fast_and_tight_agree_on_the_duration():
 
 
 def test_fallback_chain_reaches_the_grid_method_and_is_certified():
-    # a one-iteration cap makes every Bernstein solve stop early: the chain goes S=2 fast ->
-    # S=2 -> S=1 -> grid + refinement, and says so
+    # a one-iteration cap makes every Bernstein solve stop early: the chain goes S=2 ipm ->
+    # S=2 fast -> S=2 -> S=1 -> grid + refinement, and says so
     r = ot.solve(_case(positions=Q[:2], ipopt_max_iter=1, subdivisions=2))  # one segment: the grid part is quick
     assert r.certified and r.status.ok
     fb = r.solver_stats["fallback"]
-    assert fb[:3] == ["bernstein S=2 fast: IPOPT Maximum_Iterations_Exceeded",
+    assert fb[:4] == ["bernstein S=2 ipm: interior point max_iter",
+                      "bernstein S=2 fast: IPOPT Maximum_Iterations_Exceeded",
                       "bernstein S=2: IPOPT Maximum_Iterations_Exceeded",
                       "bernstein S=1: IPOPT Maximum_Iterations_Exceeded"]
-    assert fb[3] == "grid" and r.metrics["bounds"] == "grid (fallback)"
+    assert fb[4] == "grid" and r.metrics["bounds"] == "grid (fallback)"
     ref = ot.solve(_case(positions=Q[:2]))
     assert r.duration_s <= ref.duration_s * (1 + 1e-6)  # the exact-limit method is not worse
 

@@ -118,8 +118,13 @@ def test_faster_than_chained_ruckig_and_structure_is_reused(monkeypatch):
         ruck = ot.solve(_case(positions=q), "ruckig_chain")
         assert ours.certified and ruck.certified
         assert ours.duration_s < ruck.duration_s
-        assert ours.solver_stats["cached_structure"] == (i > 0)
-        assert (ours.solver_stats["build_s"] > 0) == (i == 0)
+        # the default interior point builds nothing; IPOPT (asked for by solver_options) builds
+        # its program for the first problem of a structure and reuses it
+        assert ours.metrics["bounds"] == "bernstein S=1 ipm" and ours.solver_stats["build_s"] == 0
+        ipo = ot.solve(_case(positions=q, solver_options={"mumps_pivot_order": 0}))
+        assert ipo.certified and ipo.metrics["bounds"] == "bernstein S=1 fast"
+        assert ipo.solver_stats["cached_structure"] == (i > 0)
+        assert (ipo.solver_stats["build_s"] > 0) == (i == 0)
 
 
 def test_bundled_spec_pareto_point_and_puma_case():

@@ -32,7 +32,8 @@ def _bench_case(seed: int, W: int, moving: bool, **extra):
 
 @pytest.mark.parametrize("seed,W,moving", [(11, 8, False), (12, 8, True), (13, 12, False)])
 def test_default_options_agree_with_mumps_defaults_within_half_a_percent(seed, W, moving):
-    new = ot.solve(_bench_case(seed, W, moving))
+    # (solver_options select IPOPT; mumps_pivot_order 0 is the kept value: IPOPT as by default)
+    new = ot.solve(_bench_case(seed, W, moving, solver_options={"mumps_pivot_order": 0}))
     old = ot.solve(_bench_case(seed, W, moving, solver_options=MUMPS_DEFAULTS))
     assert new.certified and old.certified and new.verification.method == "exact"
     assert new.metrics["bounds"] == old.metrics["bounds"] == "bernstein S=1 fast"  # no fallback
@@ -56,7 +57,7 @@ def test_durations_no_states_can_follow_hand_over_to_the_next_solve():
     assert short["ver"] is None or not short["ver"].certified
     good = wb.finish(case, lim, q, b0, b1, 1, sol, polish=True)
     assert good["status"].ok and good["ver"].certified
-    r = ot.solve(case)
+    r = ot.solve(case.model_copy(update={"solver_options": {"mumps_pivot_order": 0}}))  # IPOPT, not the ipm
     assert r.certified and r.duration_s == pytest.approx(good["traj"].tf, rel=1e-12)
 
 

@@ -339,15 +339,27 @@ def finish(case, lim: Limits, q, b0, b1, S: int, sol: dict, polish: bool) -> dic
     return {"status": status, "traj": traj, "ver": ver, "stats": stats}
 
 
-def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool = False,
+def solve_bernstein(case, lim: Limits, q, b0, b1, S: int, fast: bool | str = False,
                     deadline: Deadline | None = None) -> dict:
-    """One IPOPT solve with control-point bounds on S sub-intervals, then the exact check.
+    """One solve with control-point bounds on S sub-intervals, then the exact check.
 
     ``fast``: the loose program of :func:`_build`, then the knot states for its durations by
-    the LP of :func:`.polish.polish_states` (every Bernstein row, position rows included).
+    the LP of :func:`.polish.polish_states` (every Bernstein row, position rows included);
+    ``"ipm"``: the same program solved by the banded interior-point method of :mod:`.ipm`
+    instead of IPOPT, then the same LP.
 
     Returns a dict: status, traj (or None), ver, stats (return_status, iterations, time_s,
     build_s, cached)."""
+    if fast == "ipm":
+        from .ipm import failed, run_ipm
+
+        K, n, m = (q.shape[0] - 1) * case.pieces_per_segment, q.shape[1], (case.degree - 1) // 2
+        nx = K + (K - q.shape[0] + 1) * n + (K - 1) * m * n  # durations, free knot positions, derivatives
+        try:
+            sol = run_ipm(case, lim, q, b0, b1, S, _start_point(case, lim, q, b0, b1, S, nx), BACKOFF_MUL, deadline)
+        except (ValueError, IndexError, ArithmeticError, np.linalg.LinAlgError) as e:  # IPOPT takes over
+            sol = failed(S, f"{type(e).__name__}: {e}")
+        return finish(case, lim, q, b0, b1, S, sol, polish=True)
     return finish(case, lim, q, b0, b1, S, run_program(case, lim, q, b0, b1, S, fast, deadline),
                   polish=fast)
 
@@ -367,15 +379,19 @@ def piece_coeffs(T: np.ndarray, states: list, knots_q: np.ndarray, degree: int) 
     return out
 
 
-def fallback_chain(case) -> list[tuple[int, bool] | str]:
-    """The solves tried in order: (S, fast) pairs, then the grid method.
+def fallback_chain(case) -> list[tuple[int, bool | str] | str]:
+    """The solves tried in order: (S, mode) pairs (mode ``"ipm"``, True: fast, False: full),
+    then the grid method.
 
     ``accuracy: fast`` (min_time objective) first tries the loose program with the LP polish at
-    S = subdivisions, then the full program at S = subdivisions, ..., 1; ``tight`` only the full
-    ones. Why the fast step is skipped for ``time_jerk``: the LP would change the jerk integral
-    that the objective weighs."""
+    S = subdivisions, solved by the banded interior-point method of :mod:`.ipm` (not when the
+    case gives ``solver_options``: they are IPOPT's) and then by IPOPT, then the full program at
+    S = subdivisions, ..., 1; ``tight`` only the full ones. Why the fast step is skipped for
+    ``time_jerk``: the LP would change the jerk integral that the objective weighs."""
     fast = case.accuracy == "fast" and case.objective == "min_time"
     steps: list = [(case.subdivisions, True)] if fast else []
+    if fast and not getattr(case, "solver_options", None):
+        steps.insert(0, (case.subdivisions, "ipm"))
     return steps + [(S, False) for S in range(case.subdivisions, 0, -1)] + ["grid"]
 
 
@@ -399,7 +415,8 @@ def plan_bernstein(case, lim: Limits, q, b0, b1, deadline: Deadline | None = Non
         if r["status"].ok and cert:
             r["status"] = Status.OPTIMAL if r["status"] == Status.OPTIMAL else Status.FEASIBLE
             return r, attempts, notes
-        why = (f"IPOPT {r['stats']['return_status']}" if not r["status"].ok else
+        solver = "interior point" if fast == "ipm" else "IPOPT"
+        why = (f"{solver} {r['stats']['return_status']}" if not r["status"].ok else
                f"not certified (worst ratio {r['ver'].worst_ratio:.9g})" if r["ver"] else "no trajectory")
         notes.append(f"{r['stats']['bounds']}: {why}")
         if cert and (best is None or r["traj"].tf < best["traj"].tf):

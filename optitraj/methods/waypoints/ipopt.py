@@ -89,9 +89,12 @@ def _program_limits(lim: Limits, q: np.ndarray) -> Limits:
 @planner("waypoints_ipopt", default_for=("waypoints_min_time",))
 class WaypointsIpopt(Planner):
     kinds = ("waypoints_min_time",)
-    uses_solver_options = True  # (the Bernstein solves; the grid fallback takes time_limit_s only)
-    description = ("Piecewise quintic/septic, free durations and interior states, IPOPT with Bernstein "
-                   "control-point limits (fallback: grid + exact refinement).")
+    # (the Bernstein IPOPT solves, which solver_options select over the interior point; the grid
+    # fallback takes time_limit_s only)
+    uses_solver_options = True
+    description = ("Piecewise quintic/septic, free durations and interior states, Bernstein control-point "
+                   "limits; a banded interior point (fast), IPOPT (fallback, tight; then grid + exact "
+                   "refinement).")
 
     def plan(self, case) -> PlanOutput:
         lim = case.numeric_limits()
@@ -151,7 +154,8 @@ class WaypointsIpopt(Planner):
         if r.get("fallback_only"):  # certified, but IPOPT did not converge: feasible, not optimal
             msg, status = msg + "; kept the certified point of a capped solve", Status.FEASIBLE
         return PlanOutput(
-            status, traj, limits=lim, objective=float(traj.tf), solver="ipopt", message=msg,
+            status, traj, limits=lim, objective=float(traj.tf), message=msg,
+            solver="banded interior point (optitraj)" if r["stats"]["bounds"].endswith("ipm") else "ipopt",
             conditions=case.waypoint_conditions(t_way), continuity_order=m, solver_stats=stats,
             metrics={"segment_durations_s": np.diff(t_way), "degree": case.degree, "pieces_per_segment": pieces,
                      "bounds": r["stats"]["bounds"], "ipopt_iterations": sum(a["iterations"] for a in attempts),

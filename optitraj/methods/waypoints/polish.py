@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
-from scipy.sparse import coo_matrix, hstack
+from scipy.sparse import coo_matrix, diags, hstack
 
 from ...curves.bernstein import bernstein_matrix
 from ...curves.polynomial import _normalized_inverse
@@ -76,6 +76,11 @@ def polish_states(T: np.ndarray, q: np.ndarray, b0: np.ndarray, b1: np.ndarray, 
     col, fix, F = _columns(K, m, pieces, q, b0, b1)
     nv = F + (K - 1) * m
     A, lo_j, hi_j = _rows(C, row_k, T, col, fix, lim, backoff, backoff_rate, nv)
+    # rate rows in units of T^k (their bound is L T^k): HiGHS's absolute tolerance is then
+    # relative to the limit also for a piece of a fraction of a millisecond (unscaled, a 0.3 ms
+    # piece left a control point 28x above its jerk limit within the tolerance: issue 29)
+    sc = (1.0 / np.where(row_k[None, :] > 0, T[:, None] ** row_k[None, :], 1.0)).reshape(-1)
+    A, lo_j, hi_j = diags(sc) @ A, lo_j * sc[:, None], hi_j * sc[:, None]
     A2 = hstack([A, -A], format="csr")  # x = x0 + p - n
     q_out = np.array(target_q, float).reshape(F, n).copy()
     d_out = np.array(target_d, float).reshape(K - 1, m, n).copy()
@@ -202,6 +207,9 @@ def _state_box(j: int, q: np.ndarray, lim: Limits, F: int, K: int, m: int,
     return xl, xu, w
 
 
+ROW_SCREEN = 0.1  # rows with a slack above this fraction of their half-width enter the LP only if violated
+
+
 def _closest_states(A, A2, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, xl: np.ndarray, xu: np.ndarray,
                     w: np.ndarray) -> np.ndarray | None:
     """One joint's states x with ``lo <= A x <= hi`` and ``xl <= x <= xu``, closest to ``x0`` in
@@ -210,13 +218,33 @@ def _closest_states(A, A2, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, xl: n
 
     The distance is split as ``x = x0 + p - n`` (``p, n >= 0``; ``A2 = [A, -A]``), so the LP has
     only the control-point rows. Why not the epigraph form (``x - e <= x0 <= x + e``: two more
-    rows per state): the same states, HiGHS 1.2-2.7x slower on the bench problems (issue 29)."""
+    rows per state): the same states, HiGHS 1.2-2.7x slower on the bench problems (issue 29).
+    Why the row screening (``ROW_SCREEN``): after the interior point the LP moves the states by
+    1e-7-1e-3 and 85-90 % of the rows are far inside their bounds; leaving them out until
+    violated halves HiGHS's time (224 LPs of the bench: 0.33 vs 0.72 s CPU, the same L1
+    distance to HiGHS's tolerance; issue 29, third round)."""
     x0 = np.clip(x0, xl, xu)
     g = A @ x0
     if np.all(g >= lo) and np.all(g <= hi):
         return x0
-    res = milp(np.concatenate([w, w]), constraints=LinearConstraint(A2, lo - g, hi - g),
-               bounds=Bounds(np.zeros(2 * x0.size), np.concatenate([xu - x0, x0 - xl])))
-    if res.status != 0 or res.x is None:
-        return None
-    return x0 + res.x[:x0.size] - res.x[x0.size:]
+    # rows far inside their bounds at x0 are left out (the LP moves the states little); any
+    # that the LP's answer violates is added and the LP solved again, so the answer is the full
+    # LP's (its feasible set is a subset and contains the answer)
+    near = np.minimum(g - lo, hi - g) < ROW_SCREEN * 0.5 * (hi - lo)
+    cost = np.concatenate([w, w])
+    bounds = Bounds(np.zeros(2 * x0.size), np.concatenate([xu - x0, x0 - xl]))
+    for attempt in range(4):
+        if attempt == 3:  # (rows keep coming back: the full LP)
+            near[:] = True
+        rows = np.flatnonzero(near)
+        res = milp(cost, constraints=LinearConstraint(A2[rows], lo[rows] - g[rows], hi[rows] - g[rows]),
+                   bounds=bounds)
+        if res.status != 0 or res.x is None:
+            return None
+        x = x0 + res.x[:x0.size] - res.x[x0.size:]
+        gx = A @ x
+        out = ~near & ((gx < lo) | (gx > hi))  # (the LP's own rows: to its tolerance, as before)
+        if not np.any(out):
+            return x
+        near |= out
+    return None  # (not reached: the last round has every row)
