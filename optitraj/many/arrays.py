@@ -78,7 +78,7 @@ def piece_extrema(coeffs: np.ndarray, durations: np.ndarray):
 
 
 # ----------------------------------------------------------------------------- certificate
-def certify_arrays(coeffs, T, s0, s1, jl):
+def certify_arrays(coeffs, T, s0, s1, jl, parallel: bool | None = None):
     """Exact certificate of P single-piece polynomials against their limits and boundary states.
 
     Parameters
@@ -87,6 +87,8 @@ def certify_arrays(coeffs, T, s0, s1, jl):
     T : array (P,)
     s0, s1 : arrays (P, n, m+1) -- boundary states the polynomial must meet at 0 and T
     jl : JointLimits with arrays (P, n) (NaN position / inf rate: none)
+    parallel : bool, optional
+        Spread the compiled certificate over numba's threads (default: 512 problems or more).
 
     Returns
     -------
@@ -95,7 +97,7 @@ def certify_arrays(coeffs, T, s0, s1, jl):
     """
     from ..certify_kernel import certify_single_pieces
 
-    got = certify_single_pieces(coeffs, T, s0, s1, jl)
+    got = certify_single_pieces(coeffs, T, s0, s1, jl, parallel)
     return got if got is not None else certify_arrays_numpy(coeffs, T, s0, s1, jl)
 
 
@@ -179,7 +181,7 @@ def plan_certify(s0, s1, jl, no_overshoot, degree: int = 5, parallel: bool | Non
                           for k in ("lo", "hi", "vmax", "amax", "jmax"))))
     else:
         sub = (coeffs, r.T, s0, s1, jl)
-    cert = certify_arrays(*sub)
+    cert = certify_arrays(*sub, parallel=parallel)
     rows = {"index": good, "T": sub[1], "coeffs": sub[0], **cert}
     return rows, _left(list(range(r.T.size)), good)
 
