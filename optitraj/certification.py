@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
+from .extrema_kernel import _njit
 from .spec.common import UNIT_SCALE, LimitsSpec, PositiveOrList, Unit
 from .trajectory import SampledTrajectory, Trajectory
 from .trajectory_io import read_csv, read_csv_units, read_trajectory_json
@@ -279,30 +280,57 @@ def ruckig_to_trajectory(traj, joint_names: tuple[str, ...] = ()) -> Trajectory:
     for j, d in enumerate(per_dof):
         if d:
             P[j, : len(d)] = d
-    start, end = P[..., 0], P[..., 0] + P[..., 1]
-    # the phase holding each break: start - 1e-12 <= ts < end - 1e-12 (phases are
-    # consecutive, so the last phase starting before ts is the only candidate)
-    i = np.clip(np.sum(start[:, :, None] - 1e-12 <= ts[None, None, :], axis=1) - 1, 0,
-                np.maximum(cnt - 1, 0)[:, None])  # (n, S)
-    g = lambda k: np.take_along_axis(P[..., k], i, axis=1)  # noqa: E731
-    st = g(0)
-    inside = (st - 1e-12 <= ts) & (ts < st + g(1) - 1e-12)
-    p0, v0, a0, jj = _advance(g(2), g(3), g(4), g(5), ts - st)
-    # after its last phase a DoF goes on from its end state (constant acceleration, as
-    # Ruckig's own evaluation): its end state advanced to the break
-    last = P[np.arange(n), np.maximum(cnt - 1, 0)][:, :, None]  # (n, 6, 1)
-    pe, ve, ae, _ = _advance(last[:, 2], last[:, 3], last[:, 4], last[:, 5], last[:, 1])
-    pa, va, aa, _ = _advance(pe, ve, ae, 0.0, ts - last[:, 0] - last[:, 1])
-    held = (np.abs(va) < 1e-9) & (np.abs(aa) < 1e-9)
-    coeffs = np.stack([np.where(inside, p0, pa), np.where(inside, v0, np.where(held, 0.0, va)),
-                       np.where(inside, a0 / 2.0, np.where(held, 0.0, aa / 2)),
-                       np.where(inside, jj / 6.0, 0.0)], axis=-1).transpose(1, 0, 2)  # (S, n, 4)
+    coeffs = np.zeros((S, n, 4))
+    _ruckig_pieces(P, cnt, ts, coeffs)
     still = cnt == 0  # a DoF that never moves
     if still.any():
-        coeffs = np.ascontiguousarray(coeffs)
         coeffs[:, still] = 0.0
         coeffs[:, still, 0] = np.asarray(traj.at_time(0.0)[0], float)[still]
     return Trajectory(breaks, coeffs, joint_names)
+
+
+@_njit
+def _ruckig_pieces(P, cnt, ts, out):
+    """Cubic coefficients (S, n, 4) at the breaks ``ts`` of every DoF's phases ``P`` (n, M, 6)
+    = (start, duration, p, v, a, j), ``cnt`` phases each: the phase holding each break
+    (``start - 1e-12 <= t < end - 1e-12``; phases are consecutive), its state advanced to the
+    break; after its last phase a DoF goes on from its end state at constant acceleration
+    (as Ruckig's own evaluation), held at rest when it arrived at rest.
+
+    Why compiled: in numpy, ~40 array operations on a few dozen values each cost ~130 us per
+    7-DoF motion, six times Ruckig's own calculate()."""
+    n = P.shape[0]
+    for j in range(n):
+        m = cnt[j]
+        if m == 0:
+            continue
+        L = P[j, m - 1]
+        # the end state of the last phase, then advanced with zero jerk to each later break
+        d = L[1]
+        pe = L[2] + L[3] * d + L[4] * (d * d) / 2 + L[5] * (d * d * d) / 6
+        ve = L[3] + L[4] * d + L[5] * (d * d) / 2
+        ae = L[4] + L[5] * d
+        i = 0
+        for s in range(ts.shape[0]):
+            t = ts[s]
+            while i + 1 < m and P[j, i + 1, 0] - 1e-12 <= t:
+                i += 1
+            st = P[j, i, 0]
+            if st - 1e-12 <= t < st + P[j, i, 1] - 1e-12:
+                dt = t - st
+                p, v, a, jj = P[j, i, 2], P[j, i, 3], P[j, i, 4], P[j, i, 5]
+                out[s, j, 0] = p + v * dt + a * (dt * dt) / 2 + jj * (dt * dt * dt) / 6
+                out[s, j, 1] = v + a * dt + jj * (dt * dt) / 2
+                out[s, j, 2] = (a + jj * dt) / 2.0
+                out[s, j, 3] = jj / 6.0
+            else:
+                dt = t - L[0] - L[1]
+                pa, va, aa = pe + ve * dt + ae * (dt * dt) / 2, ve + ae * dt, ae
+                held = abs(va) < 1e-9 and abs(aa) < 1e-9
+                out[s, j, 0] = pa
+                out[s, j, 1] = 0.0 if held else va
+                out[s, j, 2] = 0.0 if held else aa / 2
+                out[s, j, 3] = 0.0
 
 
 def _phases(prof) -> list[tuple[float, float, float, float, float, float]]:
@@ -322,13 +350,6 @@ def _phases(prof) -> list[tuple[float, float, float, float, float, float]]:
             out.append((t, dt, *row[1:]))
             t += dt
     return out
-
-
-def _advance(p, v, a, j, dt):
-    """State after ``dt`` under constant jerk (scalars or arrays, elementwise)."""
-    d2 = dt * dt  # (Why not dt**2, dt**3: numpy's power on small arrays cost ~5 us a call)
-    d3 = d2 * dt
-    return p + v * dt + a * d2 / 2 + j * d3 / 6, v + a * dt + j * d2 / 2, a + j * dt, j
 
 
 def toppra_to_trajectory(param, joint_names: tuple[str, ...] = ()) -> Trajectory:

@@ -140,3 +140,29 @@ def test_unsupported_joints_are_left_to_pinocchio():
     free = pin.Model()
     free.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "free")
     assert chain_of(free) is None
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "tricky"])
+def test_compiled_frame_positions_equal_pinocchio(models, name):
+    from optitraj.robots.pinocchio_kinematics import PinocchioKinematics
+
+    dyn = models[name]
+    model = dyn.model
+    rng = np.random.default_rng(2)
+    q = rng.uniform(-2.5, 2.5, (50, dyn.n))
+    data = model.createData()
+    for fid in (model.nframes - 1, 1, model.nframes // 2):  # the tip, a frame on the base, one between
+        kin = PinocchioKinematics(dyn, model.frames[fid].name)
+        got = kin.positions(q)
+        ref = np.empty_like(got)
+        for k in range(q.shape[0]):
+            cfg = np.zeros(model.nq)
+            for i in range(1, model.njoints):
+                j = model.joints[i]
+                if j.nq == 2:
+                    cfg[j.idx_q], cfg[j.idx_q + 1] = np.cos(q[k, i - 1]), np.sin(q[k, i - 1])
+                else:
+                    cfg[j.idx_q] = q[k, i - 1]
+            pin.framesForwardKinematics(model, data, cfg)
+            ref[k] = data.oMf[kin.fid].translation
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .pinocchio_dynamics import PinocchioDynamics, RobotModelError, _import_pinocchio
+from .rnea_kernel import frame_positions
 
 
 @dataclass(frozen=True)
@@ -77,8 +78,16 @@ class PinocchioKinematics:
         return np.array(self.data.oMf[self.fid].homogeneous)
 
     def positions(self, q) -> np.ndarray:
-        """Frame positions (N, 3) at configurations ``q`` (N, n)."""
-        qc = self._dyn._config(np.atleast_2d(np.asarray(q, float)))
+        """Frame positions (N, 3) at configurations ``q`` (N, n): compiled forward kinematics
+        (:func:`optitraj.robots.rnea_kernel.frame_positions`) where the model's joints allow
+        it, else Pinocchio's ``framesForwardKinematics`` sample by sample (the oracle)."""
+        q = np.atleast_2d(np.asarray(q, float))
+        chain = self._dyn._compiled_chain()
+        if chain is not None:
+            f = self.model.frames[self.fid]
+            return frame_positions(chain, int(f.parentJoint) - 1, f.placement.rotation,
+                                   f.placement.translation, q)
+        qc = self._dyn._config(q)
         out = np.empty((qc.shape[0], 3))
         for k in range(qc.shape[0]):
             self._pin.framesForwardKinematics(self.model, self.data, qc[k])

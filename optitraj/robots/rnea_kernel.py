@@ -196,6 +196,65 @@ def _rnea(parent, kind, axis, R0, p0, mass, com, inertia, arm, g, q, qd, qdd, ta
                 f[j, 5] += R[i, 2, 0] * f[i, 3] + R[i, 2, 1] * f[i, 4] + R[i, 2, 2] * f[i, 5] + q2
 
 
+@_njit
+def _frame_positions(parent, kind, axis, R0, p0, fj, fR, fp, q, out):
+    """Origin (N, 3) of a frame fixed to joint ``fj`` (-1: the base) at placement (fR, fp),
+    ``oMf = oMi[fj] * placement``, ``oMi = oMi[parent] * jointPlacement * M_joint(q)``."""
+    N, n = q.shape
+    R = np.zeros((n, 3, 3))  # oMi of each joint
+    p = np.zeros((n, 3))
+    Rj = np.zeros((3, 3))
+    lR = np.zeros((3, 3))  # liMi
+    lp = np.zeros(3)
+    for s in range(N):
+        for i in range(n):
+            x, y, z = axis[i, 0], axis[i, 1], axis[i, 2]
+            qi = q[s, i]
+            tj0 = tj1 = tj2 = 0.0
+            if kind[i] == 0:
+                c, sn = np.cos(qi), np.sin(qi)
+                t = 1.0 - c
+                Rj[0, 0], Rj[0, 1], Rj[0, 2] = c + x * x * t, x * y * t - z * sn, x * z * t + y * sn
+                Rj[1, 0], Rj[1, 1], Rj[1, 2] = y * x * t + z * sn, c + y * y * t, y * z * t - x * sn
+                Rj[2, 0], Rj[2, 1], Rj[2, 2] = z * x * t - y * sn, z * y * t + x * sn, c + z * z * t
+            else:
+                for r in range(3):
+                    for k in range(3):
+                        Rj[r, k] = 1.0 if r == k else 0.0
+                tj0, tj1, tj2 = x * qi, y * qi, z * qi
+            for r in range(3):
+                lp[r] = p0[i, r] + R0[i, r, 0] * tj0 + R0[i, r, 1] * tj1 + R0[i, r, 2] * tj2
+                for k in range(3):
+                    lR[r, k] = R0[i, r, 0] * Rj[0, k] + R0[i, r, 1] * Rj[1, k] + R0[i, r, 2] * Rj[2, k]
+            j = parent[i]
+            for r in range(3):
+                if j >= 0:
+                    p[i, r] = p[j, r] + R[j, r, 0] * lp[0] + R[j, r, 1] * lp[1] + R[j, r, 2] * lp[2]
+                    for k in range(3):
+                        R[i, r, k] = R[j, r, 0] * lR[0, k] + R[j, r, 1] * lR[1, k] + R[j, r, 2] * lR[2, k]
+                else:
+                    p[i, r] = lp[r]
+                    for k in range(3):
+                        R[i, r, k] = lR[r, k]
+        for r in range(3):
+            if fj >= 0:
+                out[s, r] = p[fj, r] + R[fj, r, 0] * fp[0] + R[fj, r, 1] * fp[1] + R[fj, r, 2] * fp[2]
+            else:
+                out[s, r] = fp[r]
+
+
+def frame_positions(chain: tuple, joint: int, placement_R, placement_p, q) -> np.ndarray:
+    """Origins (N, 3) of a frame on ``joint`` (Pinocchio's joint index minus one; -1: the
+    base) with its placement, at the configurations ``q`` (N, n): forward kinematics of
+    ``chain`` (:func:`chain_of`), compiled."""
+    parent, kind, axis, R0, p0 = chain[:5]
+    q = np.ascontiguousarray(q, dtype=float)
+    out = np.empty((q.shape[0], 3))
+    _frame_positions(parent, kind, axis, R0, p0, int(joint), np.ascontiguousarray(placement_R, dtype=float),
+                     np.ascontiguousarray(placement_p, dtype=float), q, out)
+    return out
+
+
 def rnea(chain: tuple, gravity, q, qd, qdd) -> np.ndarray:
     """Joint torques (N, n) of N samples by the compiled RNEA of ``chain`` (:func:`chain_of`)."""
     q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (q, qd, qdd))
