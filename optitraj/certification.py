@@ -295,10 +295,8 @@ def _ruckig_pieces(P, cnt, ts, out):
     = (start, duration, p, v, a, j), ``cnt`` phases each: the phase holding each break
     (``start - 1e-12 <= t < end - 1e-12``; phases are consecutive), its state advanced to the
     break; after its last phase a DoF goes on from its end state at constant acceleration
-    (as Ruckig's own evaluation), held at rest when it arrived at rest.
-
-    Why compiled: in numpy, ~40 array operations on a few dozen values each cost ~130 us per
-    7-DoF motion, six times Ruckig's own calculate()."""
+    (as Ruckig's own evaluation), held at rest when it arrived at rest. Why compiled: ~40 numpy
+    operations on a few dozen values cost ~130 us per 7-DoF motion, 60x Ruckig's calculate()."""
     n = P.shape[0]
     for j in range(n):
         m = cnt[j]
