@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from . import jit
+from . import jit, jit_window
 from .margins import group_margin
-from .poly import JointLimits, _rep, char_scales, reverse_tensor, state_tensor
+from .poly import JointLimits, _pad, _rep, char_scales, reverse_tensor, state_tensor
 
 
 # ------------------------------------------------------------------------- exact window
@@ -150,7 +152,57 @@ def feasible_window(start, end, lim: JointLimits, sgn, degree: int = 5,
     list of (lo, hi): ``lo = 0`` means open at 0 (the constraint holds for every small T);
     ``hi = inf`` means unbounded. Boundaries are returned on their feasible side within
     ``rtol`` (relative).
+
+    Compiled (:func:`feasible_window_compiled`: the same candidates-then-classify method, the
+    discriminants expanded exactly and solved without eigenvalues, ~100x faster) when numba
+    imports; :func:`feasible_window_numpy` is the numpy reference it is tested against, and the
+    fallback where the compiled kernel does not apply (degree above 7).
     """
+    with np.errstate(all="ignore"):
+        if jit.AVAILABLE:
+            w = feasible_window_compiled(start, end, lim, sgn, degree, rtol)
+            if w is not None:
+                return w
+        return _feasible_window(start, end, lim, sgn, degree, rtol)
+
+
+_WORK: dict = {}  # (joints, degree) -> workspaces (Why cached: allocating them was ~10 % of a call)
+
+
+def _kernel_work(n: int, degree: int):
+    """Workspaces of :func:`.jit_window._window` for n joints: (:func:`.jit._work`, its own; the
+    last entry of which is BT[d, k, i] = C(k, i) / C(d, i), monomial to Bernstein coefficients)."""
+    key = (n, degree)
+    if key not in _WORK:
+        m, inv = jit._inv(degree)
+        K, R, C = 43, jit_window.MAXR, jit_window.CAP  # (43 >= 37: the largest discriminant, du = 7)
+        BT = np.array([[[math.comb(k, i) / math.comb(d, i) if i <= k <= d else 0.0 for i in range(R)]
+                        for k in range(R)] for d in range(R)])
+        _WORK[key] = (jit._work(n, inv.shape[0], m + 1),
+                      (np.empty((jit_window.NC + 1, R, 4)), np.zeros(jit_window.NC + 1, np.int64), np.empty((R, 4)),
+                       np.empty((R, 4)), np.empty((6, 6, 7)), np.empty((64, K)), np.empty(K), np.empty(K),
+                       np.empty((K, K)), np.empty(C), np.empty(C), BT))
+    return _WORK[key]
+
+
+def feasible_window_compiled(start, end, lim: JointLimits, sgn, degree: int = 5, rtol: float = 1e-14):
+    """:func:`feasible_window` by the compiled kernel :func:`.jit_window._window` (numba), or
+    None where it does not apply (degree above 7, a full candidate list; numba absent)."""
+    m, inv = jit._inv(degree)
+    if m > 3 or not jit.AVAILABLE:
+        return None
+    s0, s1 = (jit._f(_pad(np.asarray(s, float), max(m, 2))) for s in (start, end))  # (>= 3 orders)
+    n = s0.shape[0]
+    row = lambda x: jit._f(np.broadcast_to(np.asarray(x, float), (n,)))[None]  # noqa: E731
+    st, lo, hi = jit_window._window(s0[None], s1[None], inv, m, row(sgn), row(lim.lo), row(lim.hi), row(lim.vmax),
+                                    row(lim.amax), row(lim.jmax), float(rtol), *_kernel_work(n, degree))
+    return None if st != 0 else [(float(a), float(b)) for a, b in zip(lo, hi)]
+
+
+def feasible_window_numpy(start, end, lim: JointLimits, sgn, degree: int = 5,
+                          rtol: float = 1e-14) -> list[tuple[float, float]]:
+    """The numpy reference of :func:`feasible_window` (resultants interpolated on circles,
+    companion roots; the edge bisection compiled when numba imports)."""
     with np.errstate(all="ignore"):
         return _feasible_window(start, end, lim, sgn, degree, rtol)
 
