@@ -13,11 +13,20 @@ paths of each tool's best of ``--repeats`` runs after a warm-up:
 * the ratios to COPP (issue 28's targets: end to end <= 10x, planner <= 2x), durations vs
   TOPP-RA, certified share of each tool.
 
-``--jerk`` adds issue 17's jerk-limited rows (``path_topp`` with the jerk limit: duration vs
-TOPP-RA and vs our no-jerk law, certified %, solve time vs TOPP-RA, NLP iterations, fallbacks).
+``--jerk --old-jerk-rows`` adds issue 17's jerk-limited rows (``path_topp`` with the jerk limit:
+duration vs TOPP-RA and vs our no-jerk law, certified %, solve time vs TOPP-RA, NLP iterations,
+fallbacks).
 
 Usage: ``.venv/bin/python benchmarks/bench_path.py [--quick] [--sizes 10 20 40] [--per-size 3]
-[--repeats 3] [--jerk] [--jerk-constraints collocation|bernstein] [--jerk-resolves N]``
+[--repeats 3] [--jerk] [--jerk-constraints collocation|bernstein] [--jerk-resolves N]
+[--jerk-solver ipm|fatrop|ipopt] [--no-jerk-table] [--old-jerk-rows]``
+
+``--jerk`` also prints issue 28's jerk table (:func:`run_jerk`): COPP TOPP3-SOCP with a station
+before each knot and on the plain grid (``copp_path_jerk``, ``copp_path_jerk_plain``; their own
+calls, best of ``--repeats`` after a warm-up; T stretched to their sampled limits), ours end to
+end (``optitraj.solve``, wall and process CPU time, best of ``--repeats``) and its FIRST call of
+the size (the first path of each size, before any other jerk solve of that size), durations and
+certified share.
 """
 
 from __future__ import annotations
@@ -150,6 +159,90 @@ def report(rows: list[dict], jerk: bool) -> None:
         print(line)
 
 
+def _stretch(r) -> float:
+    """The slow-down that brings a law to its limits (sampled ratios for COPP's laws)."""
+    if r.verification is None or r.duration_s is None:  # no law (the tool failed)
+        return float("nan")
+    rt = r.verification.ratios
+    lam = max([1.0] + [float(np.max(rt[k])) ** (1.0 / q) for q, k in
+                       ((1, "velocity"), (2, "acceleration"), (3, "jerk")) if k in rt])
+    return lam
+
+
+def run_jerk(sizes: list[int], per_size: int, repeats: int, seed: int = 17,
+             solver: str | None = None) -> list[dict]:
+    """Issue 28's jerk rows: COPP TOPP3 (knot stations; plain grid) and ours on the same paths."""
+    rng = np.random.default_rng(seed)
+    pick = {} if solver is None else {"jerk_nlp_solver": solver}
+    # process-wide first costs (imports, compiled kernels) on a size of its own, not the first row's
+    optitraj.solve(_case({**gen_path(4, np.random.default_rng(0), 7, jerk=True), **pick}, "warm"), "path_topp")
+    rows = []
+    for size in sizes:
+        for i in range(per_size):
+            raw = gen_path(size, rng, 7, jerk=True)
+            cj = _case({**raw, **pick},
+                       f"p{size}_{i}_jerk")
+            rec = {"size": size, "first": i == 0}
+            w0, c0 = time.perf_counter(), time.process_time()
+            r = optitraj.solve(cj, "path_topp")
+            rec.update(cold_e2e=time.perf_counter() - w0, cold_cpu=time.process_time() - c0)
+            best = None
+            for _ in range(repeats):
+                w0, c0 = time.perf_counter(), time.process_time()
+                r = optitraj.solve(cj, "path_topp")
+                e2e, cpu = time.perf_counter() - w0, time.process_time() - c0
+                if best is None or e2e < best[0]:
+                    best = (e2e, cpu, r)
+            st = best[2].solver_stats or {}
+            rec.update(ours_e2e=best[0], ours_cpu=best[1], ours_T=best[2].duration_s,
+                       ours_cert=best[2].certified, solver=st.get("nlp_solver"),
+                       fallback=bool(st.get("nlp_fallback")), iters=st.get("ipopt_iterations"))
+            for key, name in (("copp", "copp_path_jerk"), ("plain", "copp_path_jerk_plain")):
+                optitraj.solve(cj, name)
+                rc, cs, _ = _best(cj, name, repeats)
+                rec.update({f"{key}_s": cs if rc.duration_s else float("nan"),
+                            f"{key}_T": rc.duration_s or float("nan"), f"{key}_lam": _stretch(rc),
+                            f"{key}_status": rc.status.value})
+            rows.append(rec)
+            print(f"  {size:3d} waypoints #{i}: COPP TOPP3 {1e3 * rec['copp_s']:.1f} ms (plain "
+                  f"{1e3 * rec['plain_s']:.1f}), ours {1e3 * rec['ours_e2e']:.1f} ms wall / "
+                  f"{1e3 * rec['ours_cpu']:.1f} ms CPU (first call {1e3 * rec['cold_e2e']:.1f} / "
+                  f"{1e3 * rec['cold_cpu']:.1f}) [{rec['solver']}{', fallback' if rec['fallback'] else ''}"
+                  f", {rec['iters']} it]; T ours / COPP stretched "
+                  f"{rec['ours_T'] / (rec['copp_T'] * rec['copp_lam']):.4f}, certified {rec['ours_cert']}",
+                  flush=True)
+    return rows
+
+
+def report_jerk(rows: list[dict]) -> None:
+    def med(xs):  # over the paths where the tool gave a law
+        return float(np.nanmedian(list(xs)))
+
+    print("\njerk (medians; ms) | COPP TOPP3 knot stations (lam) | COPP TOPP3 plain (lam) | ours end to "
+          "end wall / CPU | ours / COPP knots (wall; CPU) | first call wall / CPU (x warm) | T ours / COPP "
+          "knots stretched (min-max) | T ours / COPP plain stretched | certified | ours solver, fallbacks")
+    for size in sorted({r["size"] for r in rows}):
+        rs = [r for r in rows if r["size"] == size]
+        f = [r for r in rs if r["first"]][0]
+        tk = [r["ours_T"] / (r["copp_T"] * r["copp_lam"]) for r in rs]
+        if any(not np.isfinite(r["copp_T"]) for r in rs):
+            print(f"  ({size} waypoints: COPP TOPP3 gave no law on "
+                  f"{sum(not np.isfinite(r['copp_T']) for r in rs)}/{len(rs)} paths: "
+                  f"{sorted({r['copp_status'] for r in rs})})")
+        tp = med(r["ours_T"] / (r["plain_T"] * r["plain_lam"]) for r in rs)
+        solvers = sorted({str(r["solver"]) for r in rs})
+        print(f"{size:4d} waypoints | {1e3 * med(r['copp_s'] for r in rs):.1f} "
+              f"({np.nanmax([r['copp_lam'] for r in rs]):.4f}) | {1e3 * med(r['plain_s'] for r in rs):.1f} "
+              f"({np.nanmax([r['plain_lam'] for r in rs]):.4f}) | {1e3 * med(r['ours_e2e'] for r in rs):.1f} / "
+              f"{1e3 * med(r['ours_cpu'] for r in rs):.1f} | "
+              f"{med(r['ours_e2e'] / r['copp_s'] for r in rs):.3f}x; "
+              f"{med(r['ours_cpu'] / r['copp_s'] for r in rs):.3f}x | "
+              f"{1e3 * f['cold_e2e']:.1f} / {1e3 * f['cold_cpu']:.1f} ({f['cold_e2e'] / f['ours_e2e']:.2f}x) | "
+              f"{med(tk):.4f} ({np.nanmin(tk):.4f}-{np.nanmax(tk):.4f}) | {tp:.4f} | "
+              f"{100 * np.mean([r['ours_cert'] for r in rs]):.0f} % | {'/'.join(solvers)}, "
+              f"{sum(r['fallback'] for r in rs)}/{len(rs)}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 and 20 waypoints, 1 path each")
@@ -162,11 +255,19 @@ def main() -> None:
     ap.add_argument("--jerk-resolves", type=int, default=None, choices=range(11), metavar="0..10",
                     help="the case field jerk_resolves (default: the case default, 1 at rest): 0 = "
                     "the first NLP solve, then only the exact slow-down (faster, longer laws)")
+    ap.add_argument("--jerk-solver", choices=["ipm", "fatrop", "ipopt"], default=None,
+                    help="the case field jerk_nlp_solver (default: the case default)")
+    ap.add_argument("--no-jerk-table", action="store_true", help="skip the no-jerk table")
+    ap.add_argument("--old-jerk-rows", action="store_true", help="also issue 17's jerk rows")
     a = ap.parse_args()
     sizes, per = ([10, 20], 1) if a.quick else (a.sizes, a.per_size)
     optitraj.solve(_case(gen_path(4, np.random.default_rng(0), 7), "warm"), "path_topp")  # imports
-    report_no_jerk(run_no_jerk(sizes, per, a.repeats))
+    if not a.no_jerk_table:
+        report_no_jerk(run_no_jerk(sizes, per, a.repeats))
     if a.jerk:
+        print(f"\njerk-limited law (issue 28): jerk_nlp_solver = {a.jerk_solver or 'case default'}")
+        report_jerk(run_jerk(sizes, per, a.repeats, solver=a.jerk_solver))
+    if a.jerk and a.old_jerk_rows:
         print(f"\njerk-limited NLP: jerk_constraints = {a.jerk_constraints}, jerk_resolves = "
               f"{'case default' if a.jerk_resolves is None else a.jerk_resolves}")
         rows = run(sizes, per, True, jerk_constraints=a.jerk_constraints,

@@ -65,7 +65,8 @@ def test_a_fatrop_solve_past_its_deadline_falls_back_to_ipopt(monkeypatch):
     # a 3-joint spline path that fatrop solves when it has the time (tests/test_path_jerk_solvers.py)
     raw = {"name": "c", "kind": "path_min_time",
            "positions": [[0.0, -0.3, 0.0], [0.4, -0.1, 0.2], [0.8, 0.2, 0.1], [0.5, 0.5, -0.3]],
-           "limits": {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0}}
+           "limits": {"velocity": 2.0, "acceleration": 4.0, "jerk": 20.0},
+           "jerk_nlp_solver": "fatrop"}  # (the default, the banded interior point, has no deadline to miss)
     case = parse_spec({"name": "t", "cases": [raw]}).cases[0]
     monkeypatch.setattr(jerk_nlp, "_SOLVERS", {})
     monkeypatch.setattr(jerk_fatrop, "DEADLINE", (1e-4, 0.0))  # no real solve answers so fast

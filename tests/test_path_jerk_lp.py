@@ -65,7 +65,7 @@ def fresh(monkeypatch):
 
 
 def test_rest_to_rest_law_is_refined_by_lp_steps_and_agrees_with_the_nlp_resolve(fresh):
-    r = optitraj.solve(case())
+    r = optitraj.solve(case(jerk_nlp_solver="fatrop"))  # (the fatrop path of the rounds)
     st = r.solver_stats
     assert st["jerk_round_solvers"] == ["nlp", "lp"] and st["jerk_lp_steps"] >= 1
     assert r.solver == "fatrop + LP steps (HiGHS) (after toppra-reachability warm start)"
@@ -73,7 +73,7 @@ def test_rest_to_rest_law_is_refined_by_lp_steps_and_agrees_with_the_nlp_resolve
     assert scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)
     # the same case with solve_jerk's option resolve="nlp" (the NLP re-solve)
     fresh.setattr(planner, "solve_jerk", functools.partial(jerk.solve_jerk, resolve="nlp"))
-    n = optitraj.solve(case())
+    n = optitraj.solve(case(jerk_nlp_solver="fatrop"))
     assert n.solver_stats["jerk_round_solvers"] == ["nlp", "nlp"] and n.certified
     assert "LP" not in n.solver
     assert r.duration_s == pytest.approx(n.duration_s, rel=0.01)

@@ -98,7 +98,7 @@ def test_fatrop_and_ipopt_agree_and_certify(both):
 def test_fatrop_failure_falls_back_to_ipopt(monkeypatch):
     monkeypatch.setitem(jerk_mod.FATROP_OPTS, "fatrop.max_iter", 2)  # fatrop cannot converge
     monkeypatch.setattr(jerk_mod, "_SOLVERS", {})
-    r = optitraj.solve(case())
+    r = optitraj.solve(case(jerk_nlp_solver="fatrop"))  # (the default interior point: not fatrop)
     assert r.solver_stats["nlp_fallback"][0].startswith("round 1: fatrop")
     assert r.solver_stats["nlp_solver"] == "ipopt"
     assert r.certified and scipy_jerk_peak(r.trajectory) <= LIM["jerk"] * (1 + 1e-9)

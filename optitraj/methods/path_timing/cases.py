@@ -133,8 +133,9 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
         "excess; default 1 when the path is at rest at both ends (then an exact time stretch repairs any excess left), else 2.")
-    jerk_nlp_solver: Literal["fatrop", "ipopt"] = Field(
-        "fatrop", description="Jerk-limited law: NLP solver (fatrop, stage-structured; falls back to IPOPT if it fails).")
+    jerk_nlp_solver: Literal["ipm", "fatrop", "ipopt"] = Field(
+        "ipm", description="Jerk-limited law: NLP solver (ipm: a banded interior point, collocated rows without "
+        "torque or solver_options, at rest at both ends, else fatrop; fatrop: stage-structured; each falls back to the next, then IPOPT).")
     jerk_constraints: Literal["collocation", "bernstein"] = Field(
         "collocation", description="Jerk-limited law: limits at collocation points, then exact back-off and slow-down "
         "(faster), or on the Bernstein coefficients of each time piece (by construction, one solve; "

@@ -19,7 +19,9 @@ piecewise polynomial, so the SAME exact certificate as everywhere else applies; 
 ``(h, s, s', s'', s''')`` expresses the jerk exactly (no linearization to iterate on) and is
 warm-started from the certified no-jerk law, which fixes the shape of the solution.
 
-Solver: fatrop by default (:mod:`.jerk_fatrop`: the same NLP in stage order, Newton steps by a
+Solver: with collocated rows and no torque, a banded interior point by default
+(:mod:`.jerk_ipm`: nothing built per size, Newton steps by a banded Cholesky); otherwise, and
+when it fails, fatrop (:mod:`.jerk_fatrop`: the same NLP in stage order, Newton steps by a
 Riccati recursion), IPOPT as the fallback when fatrop fails (and on request). fatrop meets the
 node equations only to its tolerance, so its answer goes through :func:`exact_law` (the
 nearest law with the same durations that meets them exactly: one sparse linear solve) before
@@ -54,7 +56,7 @@ from .jerk_nlp import NlpState, Problem, _solver, nlp_round, record, solver_word
 from .topp import backoff, const_accel_law
 
 RESCUE_WALL_S = 10.0  # wall-time cap of the Bernstein rescue solve (IPOPT), s
-BACKENDS = ("fatrop", "ipopt")
+BACKENDS = ("ipm", "fatrop", "ipopt")
 RESOLVES = ("lp", "nlp")
 CERTIFIED = 1 + 1e-9  # a worst ratio up to this is within the limits
 
@@ -100,9 +102,10 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     torque : (model, tmax, resolution_s), optional
         ``|tau| <= tmax`` at the collocation points, checked after each solve by the sampled
         torque check and backed off like the other limits (see :func:`_slow_down`).
-    backend : {"fatrop", "ipopt"}, optional
-        The NLP solver (default fatrop); a fatrop failure is retried with IPOPT from the same
-        point (``info["fallback"]``).
+    backend : {"ipm", "fatrop", "ipopt"}, optional
+        The NLP solver (default ipm, :mod:`.jerk_ipm`, for collocated rows without torque or
+        ``options``, at rest at both ends; fatrop otherwise); a failure is retried by the next of ipm, fatrop, IPOPT
+        from the same point (``info["fallback"]``).
     rows : {"collocation", "bernstein"}
         Limits at collocation points, then back-off re-solves and the exact slow-down; or
         velocity, acceleration and jerk bounded on the Bernstein coefficients of each piece
@@ -126,9 +129,14 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         Rounds, solver, iterations, statuses, back-off factors, ``s_law`` and timings.
     """
     t0 = time.perf_counter()
-    backend = "fatrop" if backend is None else backend
+    backend = "ipm" if backend is None else backend
     if backend not in BACKENDS or resolve not in RESOLVES:
         raise ValueError(f"backend must be one of {BACKENDS} and resolve one of {RESOLVES}")
+    if backend == "ipm" and (rows != "collocation" or torque is not None or options or sd0 or sd1):
+        # the banded IPM: collocated rows without torque, at rest (there its one solve is
+        # followed by LP steps; with a moving end the warm re-solves and the Bernstein rescue
+        # are fatrop's, and the IPM did not win there: docs/path_timing.md)
+        backend = "fatrop"
     prob, xk = _problem(path, lim, sd0, sd1, m, warm, names, torque)
     user = {b: backend_options(b, options, time_limit_s, backend) for b in BACKENDS}
     tb = time.perf_counter()
@@ -253,7 +261,7 @@ def _rescue(prob: Problem, x: np.ndarray, traj: Trajectory, factors: list, state
     rf = [np.ones((prob.P, prob.n)) for _ in range(3)] + factors[3:]
     cap = RESCUE_WALL_S if time_limit_s is None else min(RESCUE_WALL_S, time_limit_s)
     capped = tuple(sorted({**dict(state.user["ipopt"]), "ipopt.max_wall_time": cap}.items()))
-    res, _ = nlp_round(prob, "bernstein", 0, x, rf, NlpState(state.backend,
+    res, _ = nlp_round(prob, "bernstein", 0, x, rf, NlpState(state.backend.replace("ipm", "fatrop"),
                                                               {**state.user, "ipopt": capped}),
                        info["rounds"])
     if res.ok and res.worst_ratio <= CERTIFIED:

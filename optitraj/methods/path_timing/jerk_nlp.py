@@ -31,6 +31,7 @@ FATROP_WARM: dict = {"fatrop.mu_init": 1e-5, "fatrop.bound_push": 1e-8, "fatrop.
 BERNSTEIN_MARGIN = 1 - 1e-6  # Bernstein rows: limits times this (see _bounds)
 
 _SOLVERS: dict = {}
+NEXT = {"ipm": "fatrop", "fatrop": "ipopt"}  # the fallback chain of a failed round
 PATH_SOLVERS = 4  # at most this many solvers bound to one path's torque fit (see _solver)
 
 
@@ -44,6 +45,10 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     reuses it. At most 16 are kept. ``user``: the case's own options for this backend,
     (name, value) pairs in CasADi's form (``fatrop.*``/``ipopt.*``), applied over ours.
     """
+    if backend == "ipm":  # nothing to build per size (jerk_ipm: compiled rows, banded Cholesky)
+        from .jerk_ipm import IpmSolver
+
+        return IpmSolver(n, P, D)
     key = (n, P, TAU, TAU_STATE, TAU_SPEED, warm, D, tuple(sorted(FATROP_OPTS.items())),
            tuple(sorted(FATROP_WARM.items())),
            None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows,
@@ -218,12 +223,12 @@ def nlp_round(prob: Problem, rows: str, rnd: int, xk: np.ndarray, factors: list,
     sol, st = _run(prob, backend, rnd, state.mult, args, rows, state.user[backend])
     if st.get("option_error"):  # the case's solver_options: reported, no fallback
         return Round(status=st["return_status"], solver=backend, option_error=True), state
-    if backend == "fatrop" and not st.get("success", False):
+    while backend in NEXT and not st.get("success", False):
         # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
         # restoration phase recovers; the answer is certified the same way either way
-        fallback.append(f"round {label}: fatrop {st.get('return_status')}")
-        backend = "ipopt"
-        sol, st = _run(prob, backend, 0, None, args, rows, state.user[backend])
+        fallback.append(f"round {label}: {backend} {st.get('return_status')}")
+        backend, warm = NEXT[backend], rnd if backend == "ipm" else 0
+        sol, st = _run(prob, backend, warm, None, args, rows, state.user[backend])
     state = replace(state, backend=backend, mult=(sol["lam_x"], sol["lam_g"]))
     cost = dict(solve_s=time.perf_counter() - ts, iterations=int(st.get("iter_count", 0)),
                 status=st.get("return_status", ""), solver=backend, fallback=tuple(fallback))
@@ -246,10 +251,10 @@ def _repaired(prob: Problem, x: np.ndarray, args: dict, rows: str, state: NlpSta
         x, dz = exact_law(x, prob.P, prob.lbx, prob.ubx)
         return x, float(np.abs(dz).max()), (), state
     except ValueError as e:
-        if state.backend != "fatrop":
+        if state.backend not in NEXT:
             return x, None, (), state
-        state = replace(state, backend="ipopt")
-        sol, st = _run(prob, "ipopt", 0, None, args, rows, state.user["ipopt"])
+        state = replace(state, backend=NEXT[state.backend])
+        sol, st = _run(prob, state.backend, 0, None, args, rows, state.user[state.backend])
         note = (f"round {label}: {e}",)
         return (np.asarray(sol["x"]).ravel() if _solved(st) else None), None, note, state
 

@@ -1,0 +1,255 @@
+"""Compiled inner loops of :mod:`.jerk_ipm` (numba; the numpy expressions there are the
+reference and the path without numba, ``OPTITRAJ_NO_JIT=1``).
+
+Why: the banded interior point's work per iteration is small (P pieces x 5 points x 4 x 4
+blocks), so numpy's per-call overhead on the many small batched products dominated: the
+condensed matrix cost ~0.6 ms per iteration at 117 pieces in numpy, the step-length and
+merit reductions ~0.5 ms more (docs/path_timing.md, issue 28).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...extrema_kernel import COMPILED, _njit
+
+NLOC = 8
+
+
+@_njit
+def assemble(Jy, M, H5, JeL, dsum, keep, fixed, inv_delta):  # pragma: no cover - compiled
+    """Banded lower storage (8, N) of ``sum_k Jy^T M Jy + H5 + Je^T Je / delta + diag(dsum)``
+    (``Je = [JeL, I3]`` per piece), pinned rows and columns replaced by the identity."""
+    P, K = M.shape[0], M.shape[1]
+    N = dsum.shape[0]
+    ab = np.zeros((NLOC, N))
+    K8 = np.zeros((NLOC, NLOC))
+    T = np.zeros((4, 5))
+    for p in range(P):
+        K8[:, :] = 0.0
+        for k in range(K):
+            for a in range(4):
+                for c in range(5):
+                    acc = 0.0
+                    for b in range(4):
+                        acc += M[p, k, a, b] * Jy[p, k, b, c]
+                    T[a, c] = acc
+            for c in range(5):
+                for d in range(c, 5):
+                    acc = 0.0
+                    for a in range(4):
+                        acc += Jy[p, k, a, c] * T[a, d]
+                    K8[d, c] += acc
+        for c in range(5):
+            for d in range(c, 5):
+                acc = 0.0
+                for q in range(3):
+                    acc += JeL[p, q, c] * JeL[p, q, d]
+                K8[d, c] += H5[p, d, c] + acc * inv_delta
+            for q in range(3):
+                K8[5 + q, c] += JeL[p, q, c] * inv_delta
+        for q in range(3):
+            K8[5 + q, 5 + q] += inv_delta
+        base = 5 * p
+        for c in range(NLOC):
+            for d in range(c, NLOC):
+                ab[d - c, base + c] += K8[d, c]
+    for i in range(N):
+        ab[0, i] += dsum[i]
+    for d in range(NLOC):
+        for i in range(N):
+            ab[d, i] *= keep[d, i]
+    for i in range(N):
+        if fixed[i]:
+            ab[0, i] = 1.0
+    return ab
+
+
+@_njit
+def rows(Z, Xn, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
+    """The rows at one point and their first derivatives, all pieces (see ``jerk_ipm.Rows``).
+
+    ``Z`` (P, 5) piece variables ``(s, s', s'', h, j)``, ``Xn`` (P, 3) the next node's states,
+    ``kn`` (P,) the knot of each piece's path piece, ``c`` (P, n, D) its coefficients
+    ascending in ``sigma = s - knot``, ``B`` (P, K, n, 3) row bounds, ``th`` (K,) points,
+    ``mv`` (K, 3) / ``ms`` (K,) masks of the v/a/j and s' rows. Returns ``dp, dm, ds, e, Jy,
+    G, Pk, st`` (``Pk`` (P, K, n, 6) the path derivatives at sigma, ``st`` (P, K, 4) = sigma,
+    s', s'', t)."""
+    P, n, D = c.shape[0], c.shape[1], c.shape[2]
+    K = th.shape[0]
+    dp, dm = np.empty((P, K, n, 3)), np.empty((P, K, n, 3))
+    ds, e = np.empty((P, K)), np.empty((P, 3))
+    Jy, G = np.zeros((P, K, 4, 5)), np.zeros((P, K, n, 3, 4))
+    Pk, st = np.zeros((P, K, n, 6)), np.empty((P, K, 4))
+    pw = np.empty(D)
+    for p in range(P):
+        S, V, A, H, J = Z[p, 0], Z[p, 1], Z[p, 2], Z[p, 3], Z[p, 4]
+        for k in range(K):
+            q = th[k]
+            t = q * H
+            sig = S - kn[p] + V * t + A * t * t / 2 + J * t * t * t / 6
+            sd = V + A * t + J * t * t / 2
+            sdd = A + J * t
+            st[p, k, 0], st[p, k, 1], st[p, k, 2], st[p, k, 3] = sig, sd, sdd, t
+            Jy[p, k, 0, 0], Jy[p, k, 0, 1], Jy[p, k, 0, 2] = 1.0, t, t * t / 2
+            Jy[p, k, 0, 3], Jy[p, k, 0, 4] = q * sd, t * t * t / 6
+            Jy[p, k, 1, 1], Jy[p, k, 1, 2], Jy[p, k, 1, 3], Jy[p, k, 1, 4] = 1.0, t, q * sdd, t * t / 2
+            Jy[p, k, 2, 2], Jy[p, k, 2, 3], Jy[p, k, 2, 4] = 1.0, q * J, t
+            Jy[p, k, 3, 4] = 1.0
+            ds[p, k] = sd if ms[k] != 0.0 else 1.0
+            pw[0] = 1.0
+            for d in range(1, D):
+                pw[d] = pw[d - 1] * sig
+            for i in range(n):
+                for m in range(6):
+                    acc = 0.0
+                    for d in range(m, D):
+                        f = 1.0
+                        for r in range(d - m + 1, d + 1):
+                            f *= r
+                        acc += c[p, i, d] * f * pw[d - m]
+                    Pk[p, k, i, m] = acc
+                P1, P2, P3, P4 = Pk[p, k, i, 1], Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4]
+                phi = (P1 * sd, P1 * sdd + P2 * sd * sd, P1 * J + 3 * P2 * sd * sdd + P3 * sd * sd * sd)
+                for r in range(3):
+                    if mv[k, r] != 0.0:
+                        x = phi[r] / B[p, k, i, r]
+                        dp[p, k, i, r], dm[p, k, i, r] = 1.0 - x, 1.0 + x
+                    else:
+                        dp[p, k, i, r], dm[p, k, i, r] = 1.0, 1.0
+                if mv[k, 0] != 0.0:
+                    b = 1.0 / B[p, k, i, 0]
+                    G[p, k, i, 0, 0], G[p, k, i, 0, 1] = P2 * sd * b, P1 * b
+                if mv[k, 1] != 0.0:
+                    b = 1.0 / B[p, k, i, 1]
+                    G[p, k, i, 1, 0], G[p, k, i, 1, 1] = (P2 * sdd + P3 * sd * sd) * b, 2 * P2 * sd * b
+                    G[p, k, i, 1, 2] = P1 * b
+                if mv[k, 2] != 0.0:
+                    b = 1.0 / B[p, k, i, 2]
+                    G[p, k, i, 2, 0] = (P2 * J + 3 * P3 * sd * sdd + P4 * sd * sd * sd) * b
+                    G[p, k, i, 2, 1] = (3 * P2 * sdd + 3 * P3 * sd * sd) * b
+                    G[p, k, i, 2, 2], G[p, k, i, 2, 3] = 3 * P2 * sd * b, P1 * b
+        e[p, 0] = Xn[p, 0] - (st[p, K - 1, 0] + kn[p])
+        e[p, 1] = Xn[p, 1] - st[p, K - 1, 1]
+        e[p, 2] = Xn[p, 2] - st[p, K - 1, 2]
+    return dp, dm, ds, e, Jy, G, Pk, st
+
+
+@_njit
+def lagrangian_blocks(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms):  # pragma: no cover - compiled
+    """Per point, ``Hy = sum u d2q/dy2 + G^T diag(w) G`` (P, K, 4, 4) and, per piece, the
+    y-gradient times the second derivatives of y (P, 5, 5) (see ``jerk_ipm._condensed``)."""
+    P, K, n = G.shape[0], G.shape[1], G.shape[2]
+    Hy, H5 = np.zeros((P, K, 4, 4)), np.zeros((P, 5, 5))
+    g = np.zeros(4)
+    for p in range(P):
+        Jp = J[p]
+        for k in range(K):
+            sd, sdd, t = st[p, k, 1], st[p, k, 2], st[p, k, 3]
+            g[:] = 0.0
+            h00 = h01 = h02 = h03 = h11 = h12 = 0.0
+            for i in range(n):
+                P2, P3, P4, P5 = Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4], Pk[p, k, i, 5]
+                uv = u[p, k, i, 0] / B[p, k, i, 0] if mv[k, 0] != 0.0 else 0.0
+                ua = u[p, k, i, 1] / B[p, k, i, 1] if mv[k, 1] != 0.0 else 0.0
+                uj = u[p, k, i, 2] / B[p, k, i, 2] if mv[k, 2] != 0.0 else 0.0
+                h00 += (uv * P3 * sd + ua * (P3 * sdd + P4 * sd * sd)
+                        + uj * (P3 * Jp + 3 * P4 * sd * sdd + P5 * sd * sd * sd))
+                h01 += uv * P2 + ua * 2 * P3 * sd + uj * (3 * P3 * sdd + 3 * P4 * sd * sd)
+                h02 += ua * P2 + uj * 3 * P3 * sd
+                h03 += uj * P2
+                h11 += ua * 2 * P2 + uj * 6 * P3 * sd
+                h12 += uj * 3 * P2
+                for r in range(3):
+                    ur, wr = u[p, k, i, r], w[p, k, i, r]
+                    for a in range(4):
+                        ga = G[p, k, i, r, a]
+                        if ga != 0.0:
+                            g[a] += ur * ga
+                            for b in range(4):
+                                Hy[p, k, a, b] += wr * ga * G[p, k, i, r, b]
+            Hy[p, k, 0, 0] += h00
+            Hy[p, k, 0, 1] += h01
+            Hy[p, k, 1, 0] += h01
+            Hy[p, k, 0, 2] += h02
+            Hy[p, k, 2, 0] += h02
+            Hy[p, k, 0, 3] += h03
+            Hy[p, k, 3, 0] += h03
+            Hy[p, k, 1, 1] += h11 + wS[p, k] * ms[k]
+            Hy[p, k, 1, 2] += h12
+            Hy[p, k, 2, 1] += h12
+            g[1] -= lS[p, k] * ms[k]
+            if k == K - 1:
+                g[0] -= yE[p, 0]
+                g[1] -= yE[p, 1]
+                g[2] -= yE[p, 2]
+            q = th[k]
+            H5[p, 1, 3] += g[0] * q
+            H5[p, 2, 3] += g[0] * q * t + g[1] * q
+            H5[p, 3, 3] += g[0] * q * q * sdd + g[1] * q * q * Jp
+            H5[p, 3, 4] += g[0] * q * t * t / 2 + g[1] * q * t + g[2] * q
+        H5[p, 3, 1], H5[p, 3, 2], H5[p, 4, 3] = H5[p, 1, 3], H5[p, 2, 3], H5[p, 3, 4]
+    return Hy, H5
+
+
+@_njit
+def ratio(v, dv):  # pragma: no cover - compiled
+    """``min(-v / dv)`` over ``dv < 0`` (inf if none); flat arrays."""
+    out = np.inf
+    for i in range(v.shape[0]):
+        if dv[i] < 0.0:
+            r = -v[i] / dv[i]
+            if r < out:
+                out = r
+    return out
+
+
+@_njit
+def slack_step(lam, s, r, dc, t):  # pragma: no cover - compiled
+    """The slack and multiplier steps of one row group (flat arrays): ``ds = dc - r``,
+    ``dl = (t - lam s - lam ds) / s``, and ``min(-s / ds)``, ``min(-lam / dl)`` over the
+    negative steps (inf if none)."""
+    n = s.shape[0]
+    ds, dl = np.empty(n), np.empty(n)
+    rp, rd = np.inf, np.inf
+    for i in range(n):
+        a = dc[i] - r[i]
+        b = (t - lam[i] * s[i] - lam[i] * a) / s[i]
+        ds[i], dl[i] = a, b
+        if a < 0.0 and -s[i] / a < rp:
+            rp = -s[i] / a
+        if b < 0.0 and -lam[i] / b < rd:
+            rd = -lam[i] / b
+    return ds, dl, rp, rd
+
+
+@_njit
+def merit(s, d, mk):  # pragma: no cover - compiled
+    """``(sum mk |s - d|, sum mk log s, min s)`` over flat arrays."""
+    th, lg, lo, prod, cnt = 0.0, 0.0, np.inf, 1.0, 0
+    for i in range(s.shape[0]):
+        if mk[i] != 0.0:
+            th += abs(s[i] - d[i])
+            if s[i] > 0.0:
+                prod *= s[i]  # one log per 8 slacks (in (1e-30, 1e3): no under- or overflow)
+                cnt += 1
+                if cnt == 8 or not 1e-200 < prod < 1e200:
+                    lg += np.log(prod)
+                    prod, cnt = 1.0, 0
+        if s[i] < lo:
+            lo = s[i]
+    return th, lg + np.log(prod), lo
+
+
+def keep_mask(fixed: np.ndarray) -> np.ndarray:
+    """(8, N) 0/1: band entries whose row and column are both free."""
+    N = fixed.size
+    keep = np.zeros((NLOC, N))
+    for d in range(NLOC):
+        r = np.arange(N) + d
+        ok = r < N
+        keep[d, ok] = (~fixed[ok] & ~fixed[r[ok]]).astype(float)
+    return keep
+
+
+__all__ = ["COMPILED", "assemble", "keep_mask", "lagrangian_blocks", "merit", "ratio", "rows", "slack_step"]
