@@ -213,20 +213,14 @@ def sample_motion(traj: Trajectory, resolution: float, with_pieces: bool = False
     -------
     t (M,), q, qd, qdd (M, n), actual largest step [s] (and the piece of each sample (M,))
     """
+    from .extrema_kernel import motion_samples
+    from .extrema_reference import motion_samples_numpy
+
     h = np.asarray(traj.durations, float)
     resolution = max(float(resolution), float(np.sum(h)) / MAX_MOTION_SAMPLES)
     m = np.maximum(np.ceil(h / resolution - 1e-9).astype(int), 1)
-    seg = np.repeat(np.arange(h.size), m + 1)
-    frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in m])
-    tau = frac * h[seg]
-    c = np.asarray(traj.coeffs, float)[seg]  # (M, n, K) ascending in local time
-    K = c.shape[-1]
-    pw = tau[:, None] ** np.arange(K)  # (M, K)
-    k = np.arange(K)
-    q = np.einsum("mnk,mk->mn", c, pw)
-    qd = np.einsum("mnk,mk->mn", c[..., 1:] * k[1:], pw[:, :-1])
-    qdd = np.einsum("mnk,mk->mn", c[..., 2:] * (k[2:] * (k[2:] - 1)), pw[:, :-2])
-    t = np.asarray(traj.breaks, float)[seg] + tau
+    got = motion_samples(traj.coeffs, traj.breaks, m)  # (compiled; numpy's the reference)
+    t, q, qd, qdd, seg = got if got is not None else motion_samples_numpy(traj.coeffs, traj.breaks, m)
     if with_pieces:
         return t, q, qd, qdd, float(np.max(h / m)), seg
     return t, q, qd, qdd, float(np.max(h / m))

@@ -373,3 +373,44 @@ def continuity_error(coeffs, durations, orders, fall) -> float | None:
     return float(_continuity(writable(coeffs), writable(durations),
                              np.ascontiguousarray(orders, dtype=np.int64), writable(fall)))
 
+
+@_njit
+def _motion_samples(c, breaks, m, start, t, q, qd, qdd, seg):
+    S, n, K = c.shape
+    for s in range(S):
+        h = breaks[s + 1] - breaks[s]
+        step = 1.0 / m[s]
+        for i in range(m[s] + 1):
+            r = start[s] + i
+            x = (i * step if i < m[s] else 1.0) * h  # (np.linspace's values: the end exact)
+            t[r] = breaks[s] + x
+            seg[r] = s
+            for j in range(n):
+                v = c[s, j, K - 1]
+                d1 = 0.0
+                d2 = 0.0
+                for k in range(K - 2, -1, -1):  # value, first and second derivative, one pass
+                    d2 = d2 * x + 2.0 * d1
+                    d1 = d1 * x + v
+                    v = v * x + c[s, j, k]
+                q[r, j], qd[r, j], qdd[r, j] = v, d1, d2
+
+
+def motion_samples(coeffs, breaks, m):
+    """``t, q, q', q'', piece`` at ``m[s] + 1`` equally spaced instants of every piece s (both
+    ends included; values by Horner in one pass), or None without numba (the numpy reference
+    :func:`optitraj.extrema_reference.motion_samples_numpy`: the same instants, values to
+    round-off). Why compiled: ~0.8 ms in numpy for the 1,800 samples of a 1.8 s motion, more
+    than its RNEA."""
+    if not COMPILED:
+        return None
+    c = writable(coeffs)
+    S, n, _ = c.shape
+    m = np.ascontiguousarray(m, dtype=np.int64)
+    start = np.concatenate([[0], np.cumsum(m + 1)[:-1]]).astype(np.int64)
+    M = int(np.sum(m + 1))
+    t, seg = np.empty(M), np.empty(M, np.int64)
+    q, qd, qdd = np.empty((M, n)), np.empty((M, n)), np.empty((M, n))
+    _motion_samples(c, writable(breaks), m, start, t, q, qd, qdd, seg)
+    return t, q, qd, qdd, seg
+

@@ -99,3 +99,21 @@ def continuity_error_numpy(c, h, orders) -> float:
         right = c[1:][at][..., k] * fall[0]
         err = max(err, float(np.max(np.abs(left - right) / np.maximum(1.0, np.abs(right)))))
     return err
+
+
+def motion_samples_numpy(coeffs, breaks, m):
+    """``t, q, q', q'', piece`` at ``m[s] + 1`` equally spaced instants of every piece s (both
+    ends included): the numpy reference of :func:`optitraj.extrema_kernel.motion_samples`."""
+    h = np.diff(np.asarray(breaks, float))
+    seg = np.repeat(np.arange(h.size), m + 1)
+    frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in m])
+    tau = frac * h[seg]
+    c = np.asarray(coeffs, float)[seg]  # (M, n, K) ascending in local time
+    K = c.shape[-1]
+    pw = tau[:, None] ** np.arange(K)  # (M, K)
+    k = np.arange(K)
+    q = np.einsum("mnk,mk->mn", c, pw)
+    qd = np.einsum("mnk,mk->mn", c[..., 1:] * k[1:], pw[:, :-1])
+    qdd = np.einsum("mnk,mk->mn", c[..., 2:] * (k[2:] * (k[2:] - 1)), pw[:, :-2])
+    return np.asarray(breaks, float)[seg] + tau, q, qd, qdd, seg
+

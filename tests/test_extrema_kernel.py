@@ -301,3 +301,24 @@ def test_compiled_continuity_equals_the_numpy_one(seed, K, S, order):
     ref = _continuity_error_numpy(traj.coeffs, traj.durations[:-1],
                                   np.broadcast_to(np.asarray(orders, int), (S - 1,)))
     assert got == pytest.approx(ref, rel=1e-12, abs=1e-15)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 10), st.integers(1, 6))
+def test_compiled_motion_samples_equal_the_numpy_ones(seed, K, S):
+    """The samples of the sampled torque check: the same instants as the numpy reference (the
+    piece ends exact) and the same q, q', q'' to round-off (Horner there, powers here)."""
+    from optitraj.extrema_kernel import motion_samples
+    from optitraj.extrema_reference import motion_samples_numpy
+
+    rng = np.random.default_rng(seed)
+    h = 10.0 ** rng.uniform(-4, 1, S)
+    breaks = rng.uniform(-2, 2) + np.concatenate([[0.0], np.cumsum(h)])
+    c = rng.normal(size=(S, 3, K)) * 10.0 ** rng.uniform(-3, 3, (S, 1, K))
+    m = rng.integers(1, 60, S)
+    got, ref = motion_samples(c, breaks, m), motion_samples_numpy(c, breaks, m)
+    np.testing.assert_array_equal(got[4], ref[4])
+    np.testing.assert_allclose(got[0], ref[0], rtol=1e-14, atol=1e-14)
+    for k in (1, 2, 3):
+        scale = np.abs(c).sum(axis=2).max() * max(1.0, h.max()) ** K * 10.0 ** (k - 1) * K ** k
+        np.testing.assert_allclose(got[k], ref[k], rtol=0, atol=1e-13 * scale)
