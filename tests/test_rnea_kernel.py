@@ -16,7 +16,7 @@ pin = pytest.importorskip("pinocchio")
 
 from optitraj.extrema_kernel import COMPILED  # noqa: E402
 from optitraj.robots.pinocchio_dynamics import PinocchioDynamics  # noqa: E402
-from optitraj.robots.rnea_kernel import chain_of, rnea  # noqa: E402
+from optitraj.robots.rnea_kernel import chain_of  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not COMPILED, reason="the compiled kernel needs numba")
 
@@ -53,19 +53,21 @@ def tricky_urdf(path):
     return path
 
 
+def pin_config(model, q):
+    """Pinocchio's configuration of one angle or length per joint (cos, sin: continuous)."""
+    cfg = np.zeros(model.nq)
+    for i in range(1, model.njoints):
+        j = model.joints[i]
+        if j.nq == 2:
+            cfg[j.idx_q], cfg[j.idx_q + 1] = np.cos(q[i - 1]), np.sin(q[i - 1])
+        else:
+            cfg[j.idx_q] = q[i - 1]
+    return cfg
+
+
 def pinocchio_loop(model, q, qd, qdd):
     data = model.createData()
-    out = np.zeros(q.shape)
-    for k in range(q.shape[0]):
-        cfg = np.zeros(model.nq)
-        for i in range(1, model.njoints):
-            j = model.joints[i]
-            if j.nq == 2:
-                cfg[j.idx_q], cfg[j.idx_q + 1] = np.cos(q[k, i - 1]), np.sin(q[k, i - 1])
-            else:
-                cfg[j.idx_q] = q[k, i - 1]
-        out[k] = pin.rnea(model, data, cfg, qd[k], qdd[k])
-    return out
+    return np.array([pin.rnea(model, data, pin_config(model, q[k]), qd[k], qdd[k]) for k in range(q.shape[0])])
 
 
 def _models(tmp_path_factory):
@@ -156,13 +158,6 @@ def test_compiled_frame_positions_equal_pinocchio(models, name):
         got = kin.positions(q)
         ref = np.empty_like(got)
         for k in range(q.shape[0]):
-            cfg = np.zeros(model.nq)
-            for i in range(1, model.njoints):
-                j = model.joints[i]
-                if j.nq == 2:
-                    cfg[j.idx_q], cfg[j.idx_q + 1] = np.cos(q[k, i - 1]), np.sin(q[k, i - 1])
-                else:
-                    cfg[j.idx_q] = q[k, i - 1]
-            pin.framesForwardKinematics(model, data, cfg)
+            pin.framesForwardKinematics(model, data, pin_config(model, q[k]))
             ref[k] = data.oMf[kin.fid].translation
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)

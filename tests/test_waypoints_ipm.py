@@ -5,9 +5,9 @@ Newton matrix (against the dense J^T S J + H), IPOPT on the same program (fast a
 
 import numpy as np
 import pytest
+from test_waypoints_speed import _bench_case
 
 import optitraj as ot
-from optitraj.bench.suite import gen_waypoints
 from optitraj.methods.waypoints import bernstein as wb
 from optitraj.methods.waypoints import ipm
 from optitraj.methods.waypoints.polish import _local_rows
@@ -15,18 +15,7 @@ from optitraj.methods.waypoints.polish import _local_rows
 IPOPT = {"mumps_pivot_order": 0}  # (any solver_options select IPOPT; this is its kept value)
 
 
-def _case(seed: int, W: int, moving: bool, **extra):
-    rng = np.random.default_rng(seed)
-    raw = {**gen_waypoints(W, rng, 7), "name": f"w{W}_{seed}"}
-    if moving:
-        q, v = np.asarray(raw["positions"]), np.asarray(raw["limits"]["velocity"])
-        a = np.asarray(raw["limits"]["acceleration"])
-        raw["start_velocity"] = (0.3 * v * np.sign(q[1] - q[0])).round(4).tolist()
-        raw["start_acceleration"] = (0.2 * a * rng.uniform(-1, 1, a.size)).round(4).tolist()
-    if "limits" in extra:
-        raw["limits"] = {**raw["limits"], **extra.pop("limits")}
-        raw["limits"] = {k: v for k, v in raw["limits"].items() if v is not None}
-    return ot.parse_spec({"name": "t", "cases": [{**raw, **extra}]}).cases[0]
+_case = _bench_case  # the bench family, at rest or with a moving start (test_waypoints_speed)
 
 
 def _dense(ab: np.ndarray) -> np.ndarray:

@@ -27,6 +27,9 @@ def _bench_case(seed: int, W: int, moving: bool, **extra):
         a = np.asarray(raw["limits"]["acceleration"])
         raw["start_velocity"] = (0.3 * v * np.sign(q[1] - q[0])).round(4).tolist()
         raw["start_acceleration"] = (0.2 * a * rng.uniform(-1, 1, a.size)).round(4).tolist()
+    if "limits" in extra:  # merged into the drawn limits; None removes one
+        raw["limits"] = {**raw["limits"], **extra.pop("limits")}
+        raw["limits"] = {k: v for k, v in raw["limits"].items() if v is not None}
     return ot.parse_spec({"name": "t", "cases": [{**raw, **extra}]}).cases[0]
 
 

@@ -30,9 +30,23 @@ import time
 import numpy as np
 
 from ..extrema import keep_extrema
-from .arrays import (ATOL, QUANTITIES, RTOL, ManyResult, _left, certify_arrays, certify_arrays_numpy,
-                     empty_rows, fill_from_result, fill_rows, many_result, piece_extrema,
-                     plan_arrays, plan_certify, solve_arrays)
+from .arrays import (
+    ATOL,
+    QUANTITIES,
+    RTOL,
+    ManyResult,
+    _left,
+    certify_arrays,
+    certify_arrays_numpy,
+    empty_rows,
+    fill_from_result,
+    fill_rows,
+    many_result,
+    piece_extrema,
+    plan_arrays,
+    plan_certify,
+    solve_arrays,
+)
 
 __all__ = ["ATOL", "QUANTITIES", "RTOL", "ManyResult", "case_arrays", "certify_arrays",
            "certify_arrays_numpy", "piece_extrema", "plan_arrays", "plan_certify", "solve_arrays",

@@ -314,17 +314,20 @@ def _states(name, x, m):
     return np.ascontiguousarray(x)
 
 
-def _bound(name, v, P, n):
-    if v is None:
-        return np.full((P, n), np.inf)
+def _per_joint(name, v, P, n, positive: bool):
+    """``v`` (a scalar, (n,) or (P, n)) as a (P, n) array; ValueError naming ``name``."""
     try:
         b = np.broadcast_to(np.asarray(v, float), (P, n)).copy()
     except ValueError:
         raise ValueError(f"solve_arrays: {name} has shape {np.shape(v)}; expected a scalar, "
                          f"({n},) or ({P}, {n})") from None
-    if not np.all(np.isfinite(b) & (b > 0)):
-        raise ValueError(f"solve_arrays: {name} must be finite and > 0")
+    if not np.all(np.isfinite(b) & ((b > 0) if positive else True)):
+        raise ValueError(f"solve_arrays: {name} must be finite" + (" and > 0" if positive else ""))
     return b
+
+
+def _bound(name, v, P, n):
+    return np.full((P, n), np.inf) if v is None else _per_joint(name, v, P, n, True)
 
 
 def _position(pos, P, n):
@@ -333,21 +336,10 @@ def _position(pos, P, n):
         return nan, nan.copy()
     if len(pos) != 2:
         raise ValueError("solve_arrays: position must be a pair (lower, upper)")
-    lo, hi = (_range_side(k, v, P, n) for k, v in zip(("lower", "upper"), pos))
+    lo, hi = (_per_joint(f"position {k}", v, P, n, False) for k, v in zip(("lower", "upper"), pos))
     if not np.all(lo < hi):
         raise ValueError("solve_arrays: position lower bound must be < upper bound")
     return lo, hi
-
-
-def _range_side(name, v, P, n):
-    try:
-        b = np.broadcast_to(np.asarray(v, float), (P, n)).copy()
-    except ValueError:
-        raise ValueError(f"solve_arrays: position {name} has shape {np.shape(v)}; expected a "
-                         f"scalar, ({n},) or ({P}, {n})") from None
-    if not np.all(np.isfinite(b)):
-        raise ValueError(f"solve_arrays: position {name} must be finite")
-    return b
 
 
 def _flags(no, P):

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..extrema_kernel import COMPILED, _njit
+from ..extrema_kernel import _njit
 
 REVOLUTE, PRISMATIC = 0, 1
 

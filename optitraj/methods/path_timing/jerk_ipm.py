@@ -30,6 +30,7 @@ import time
 import numpy as np
 from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 
+from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from .jerk_ipm_kernel import COMPILED
 from .jerk_ipm_rows import (
@@ -234,11 +235,7 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
                 wln, wun = gaps(zn)
                 spn, smn, sSn = sp + ap * dsp, sm + ap * dsm, sS + ap * dsS
                 th, ph = merit(rn, zn, spn, smn, sSn, wln, wun, t)
-                if th <= tmax:
-                    if Dphi < 0 and ap * (-Dphi) ** 2.3 > theta0 ** 1.1 and theta0 <= tmin:
-                        ok = ph <= phi0 + 1e-4 * ap * Dphi
-                    else:
-                        ok = th <= (1 - 1e-5) * theta0 or ph <= phi0 - 1e-8 * theta0
+                ok = filter_accepts(th, ph, theta0, phi0, Dphi, ap, tmax, tmin)
                 if ok:
                     break
                 ap *= 0.5

@@ -31,6 +31,7 @@ import time
 import numpy as np
 from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 
+from ...interior_point import filter_accepts
 from ...status import Status
 from .polish import _columns, _local_rows
 
@@ -331,11 +332,7 @@ def solve_ipm(st: Structure, x0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, L
                 spn, smn = sp + ap * dsp, sm + ap * dsm
                 th = float(np.abs(spn - rn.sp).sum() + np.abs(smn - rn.sm).sum())
                 ph = barrier(xn, spn, smn, wln, wun, t)
-                if th <= theta_max:
-                    if Dphi < 0 and ap * (-Dphi) ** 2.3 > theta0 ** 1.1 and theta0 <= theta_min:
-                        ok = ph <= phi0 + 1e-4 * ap * Dphi  # an objective step: Armijo
-                    else:
-                        ok = th <= (1 - 1e-5) * theta0 or ph <= phi0 - 1e-8 * theta0
+                ok = filter_accepts(th, ph, theta0, phi0, Dphi, ap, theta_max, theta_min)
                 if ok:
                     break
                 ap *= 0.5
