@@ -130,3 +130,49 @@ def test_a_step_keeps_the_pinned_states_and_the_trust_region():
     assert (1 - jerk_lp.TR_H) * h.sum() * (1 - 1e-9) <= loose[:P].sum() < h.sum()
     half = jerk_lp.lp_step(3, 4, P, par, xk, -far, far, lbx, ubx, tr=0.5)
     assert np.all(np.abs(half[:P] - h) <= 0.5 * jerk_lp.TR_H * h * (1 + 1e-9))
+
+
+@pytest.mark.parametrize("D", [4, 6])
+def test_exchange_rows_match_the_casadi_rows_and_finite_differences(D):
+    """The rows at the peaks (hand-derived, numpy) against the NLP's own CasADi rows at the same
+    fraction of the piece, and their gradients against central finite differences."""
+    rng = np.random.default_rng(10 + D)
+    n, P, M = 3, 4, 12
+    x = np.concatenate([rng.uniform(0.3, 0.8, P), rng.uniform(0, 1, P + 1), rng.uniform(0.2, 1, P + 1),
+                        rng.normal(size=P + 1), rng.normal(size=P)])  # (h, s, s', s'', s''')
+    C, kn = rng.normal(size=(P, n, D)), rng.uniform(0, 0.5, P)
+    pts = (rng.integers(0, P, M), rng.uniform(0, 1, M), rng.integers(0, n, M), np.arange(M) % 3,
+           rng.choice([-1.0, 1.0], M), rng.uniform(0.5, 2.0, M))
+    g, jac = jerk_lp.exchange_rows(x, P, C, kn, pts)
+    for m in range(M):
+        k, th, i, q, sign, lim = (p[m] for p in pts)
+        f = _piece_function(n, D, None, (float(th), 1.0))  # rows: v, a at th; jerk at th, 1
+        out = np.asarray(f(x[k], x[P + k], x[2 * P + 1 + k], x[3 * P + 2 + k], x[4 * P + 3 + k],
+                           kn[k], C[k], 1.7)).ravel()
+        assert g[m] == pytest.approx(sign * out[q * n + i] / lim, rel=1e-10, abs=1e-10)
+        cols = [k, P + k, 2 * P + 1 + k, 3 * P + 2 + k, 4 * P + 3 + k]
+        for c, col in enumerate(cols):
+            e = np.zeros(x.size)
+            e[col] = 1e-6
+            fd = (jerk_lp.exchange_rows(x + e, P, C, kn, pts)[0][m]
+                  - jerk_lp.exchange_rows(x - e, P, C, kn, pts)[0][m]) / 2e-6
+            assert jac[m, c] == pytest.approx(fd, rel=1e-6, abs=1e-6)
+
+
+def test_exchange_points_are_the_certificates_peaks(fresh):
+    """Each point sits at its piece's largest |derivative| (never below dense sampling of the
+    exact motion), and steps with and without the points both certify."""
+    r = optitraj.solve(case())
+    traj = r.trajectory
+    lims = (np.full(3, LIM["velocity"]), np.full(3, LIM["acceleration"]), np.full(3, LIM["jerk"]))
+    h = np.diff(traj.breaks)
+    k, th, i, q, sign, lim = jerk_lp.exchange_points(traj, lims, h)
+    assert k.size >= 3 and set(q.tolist()) <= {0, 1, 2} and np.all((th >= 0) & (th <= 1))
+    for m in range(k.size):  # piece k's own polynomial (the motion's derivatives jump at its ends)
+        poly = np.polynomial.Polynomial(np.asarray(traj.coeffs)[k[m], i[m]]).deriv(q[m] + 1)
+        dense = poly(np.linspace(0.0, h[k[m]], 4001))
+        val = sign[m] * poly(th[m] * h[k[m]])
+        assert val >= np.abs(dense).max() * (1 - 1e-9) and val >= 0.97 * lim[m] * (1 - 1e-9)
+    fresh.setattr(jerk_lp, "EXCHANGE", None)  # the back-off steps alone
+    b = optitraj.solve(case())
+    assert b.certified and r.certified and scipy_jerk_peak(traj) <= LIM["jerk"] * (1 + 1e-9)

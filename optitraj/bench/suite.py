@@ -147,3 +147,18 @@ def family_cases(fam: FamilySpec) -> list[tuple[int, dict]] | None:
             case["name"] = f"{fam.name}_{size}_{i}"
             out.append((size, case))
     return out
+
+
+def perturbed_path(case, seed: int, eps: float = 1e-12):
+    """A ``path_min_time`` case on the path ``p(s)`` with every coefficient multiplied by
+    ``1 +- eps`` (random signs): the round-off test of the jerk law (issue 28, item 4)."""
+    from scipy.interpolate import PPoly
+
+    from ..methods.path_timing.geometry import GeometricPath
+
+    p = case.path()
+    rng = np.random.default_rng(seed)
+    out = case.model_copy()
+    out.__dict__["_path"] = GeometricPath(PPoly(p.cspl.c * (1 + eps * rng.choice([-1.0, 1.0], p.cspl.c.shape)),
+                                                p.cspl.x))
+    return out

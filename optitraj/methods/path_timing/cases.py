@@ -128,7 +128,8 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     grid_per_segment: int = Field(50, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law; 50: durations within 1e-3 of TOPP-RA's, 40 gave up to 1.6e-3 longer).")
     pieces_per_segment: int | None = Field(
         None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 on a path of "
-        "fewer than 8 pieces, else 3 (a short path with 3 gave laws 2-12 % longer, the door path 48 %).")
+        "fewer than 8 pieces, else 3 with 6 on the first and last path pieces (a short path with 3 gave laws 2-12 % "
+        "longer, the door path 48 %).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
@@ -229,19 +230,27 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
         """Path position of each waypoint (the spline knots)."""
         return path_parameter(self.q(), self.path_parameter)
 
-    @property
-    def time_pieces_per_segment(self) -> int:
-        """``pieces_per_segment``, or its default for this path (see the field).
+    def time_pieces(self) -> np.ndarray:
+        """Time pieces of the jerk-limited law on each path piece: ``pieces_per_segment`` on
+        every piece when given, else the default of the field (an int array, one per piece).
 
-        Why more on a short path: the jerk-limited law has ``pieces_per_segment`` cubic pieces in
-        ``s(t)`` per path piece; on a path of few pieces 3 are too few to follow the speed
-        profile. Measured on 24 random 7-joint paths of 3-10 waypoints: 1.00-1.12x COPP's
-        TOPP3 law with 3, 0.98-1.02x with 6 (all certified), at 1.5-3x the solve time; on 40
-        waypoints 6 cost 2.7-8x the time for ~1 %, so long paths keep 3.
+        Why more on a short path: the jerk-limited law has cubic pieces in ``s(t)``; on a path
+        of few pieces 3 per path piece are too few to follow the speed profile. Measured on 24
+        random 7-joint paths of 3-10 waypoints: 1.00-1.12x COPP's TOPP3 law with 3, 0.98-1.02x
+        with 6 (all certified), at 1.5-3x the solve time; on 40 waypoints 6 cost 2.7-8x the
+        time for ~1 %, so long paths keep 3 -- except on their first and last path pieces,
+        which get 6: there the law ramps up from rest and down to it under the jerk limit, and
+        3 pieces cannot follow the ramp. Measured (issue 28, docs/path_timing.md): medians
+        1.6 / 0.8 / 0.3 % shorter laws at 10 / 20 / 40 waypoints for 0-13 % more solve time.
         """
+        K = self.path().knots.size - 1
         if self.pieces_per_segment is not None:
-            return self.pieces_per_segment
-        return 6 if self.path().knots.size - 1 < 8 else 3
+            return np.full(K, self.pieces_per_segment)
+        if K < 8:
+            return np.full(K, 6)
+        m = np.full(K, 3)
+        m[0] = m[-1] = 6
+        return m
 
     def path(self) -> GeometricPath:
         """The geometric path p(s) on [0, 1] (SI units), built once per case.

@@ -3,7 +3,7 @@
 Formulation. Joint jerk along a path is ``q''' = p'(s) s''' + 3 p''(s) s' s'' + p'''(s) s'^3``:
 non-convex in any choice of path states. We pose it as a direct NLP in TIME:
 
-- every cubic piece ``k`` of the path (``s`` in ``[knot_k, knot_k+1]``) is traversed in ``m``
+- every cubic piece ``k`` of the path (``s`` in ``[knot_k, knot_k+1]``) is traversed in ``m_k``
   time pieces; on each, ``s(t)`` is a cubic in local time (``s'''`` constant, free duration
   ``h``), integrated exactly from the node states ``(s, s', s'')``, which are continuous;
 - the node between two path pieces is pinned at ``s = knot``, so every time piece lies inside
@@ -49,7 +49,6 @@ import numpy as np
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .dynamics import piece_torque_peaks
 from .exact import compose, stretch, stretch_factor
 from .jerk_lp import lp_round
 from .jerk_nlp import NlpState, Problem, _solver, nlp_round, record, solver_words
@@ -61,8 +60,9 @@ RESOLVES = ("lp", "nlp")
 CERTIFIED = 1 + 1e-9  # a worst ratio up to this is within the limits
 
 
-def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
-    """Node times/states from the no-jerk law, with ``m`` equal time pieces per path piece."""
+def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m):
+    """Node times/states from the no-jerk law, with ``m`` (an int, or one per path piece) equal
+    time pieces per path piece."""
     breaks, law = const_accel_law(grid, sd)
 
     def state(t):
@@ -73,13 +73,15 @@ def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m: int):
 
     # times at which s(t) passes each knot (the knots are grid points)
     tk = breaks[np.searchsorted(grid, knots).clip(0, grid.size - 1)]
-    times = np.concatenate([np.linspace(a, b, m + 1)[:-1] for a, b in zip(tk[:-1], tk[1:])] + [[tk[-1]]])
+    ms = np.broadcast_to(np.asarray(m), (knots.size - 1,))
+    times = np.concatenate([np.linspace(a, b, mk + 1)[:-1] for a, b, mk in zip(tk[:-1], tk[1:], ms)]
+                           + [[tk[-1]]])
     X = np.array([state(t) for t in times])
     X[0, 2] = X[-1, 2] = 0.0
     return np.diff(times), X
 
 
-def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
+def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
                names: tuple[str, ...] = (), torque=None,
                backend: str | None = None, rows: str = "collocation", options: dict | None = None,
@@ -93,8 +95,10 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
         Velocity, acceleration and jerk limits, shape ``(n,)`` each.
     sd0, sd1 : float
         Path speed ``s'`` at the start and the end.
-    m, resolves : int
-        Time pieces per path piece; back-off re-solves at most.
+    m : int or array of int
+        Time pieces per path piece (one number for all, or one per path piece).
+    resolves : int
+        Back-off re-solves at most.
     warm : (ndarray, ndarray)
         ``(grid, sd)`` of the certified no-jerk law (the initial guess).
     names : tuple of str
@@ -167,14 +171,15 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
     return traj, info
 
 
-def _problem(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
+def _problem(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
              warm: tuple, names, torque) -> tuple[Problem, np.ndarray]:
     """The :class:`.jerk_nlp.Problem` of a path and the initial guess ``x`` (layout there):
     the knots pinned, the boundary speeds, zero path acceleration at the ends."""
     knots, C = path.knots, path.ascending()  # C (K, n, D)
     K, n, D = C.shape
-    P = K * m
-    seg = np.repeat(np.arange(K), m)
+    ms = np.broadcast_to(np.asarray(m), (K,))
+    P = int(ms.sum())
+    seg = np.repeat(np.arange(K), ms)
     h0, X0 = initial_guess(warm[0], warm[1], knots, m)
     cs = np.transpose(C[seg], (1, 0, 2)).reshape(n, D * P)  # block k: piece k
     par = np.concatenate([cs.ravel(order="F"), knots[seg], 1.0 / np.diff(knots)[seg]])
@@ -183,7 +188,7 @@ def _problem(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m: int,
                           np.full(P + 1, -inf), np.full(P, -inf)])
     ubx = np.concatenate([np.full(P, inf), np.full(P + 1, 1.0), np.full(P + 1, inf),
                           np.full(P + 1, inf), np.full(P, inf)])
-    s_idx = P + np.arange(0, P + 1, m)
+    s_idx = P + np.concatenate([[0], np.cumsum(ms)])
     lbx[s_idx] = ubx[s_idx] = knots
     v_idx, a_idx = 2 * P + 1, 3 * P + 2
     lbx[v_idx] = ubx[v_idx] = sd0
@@ -233,17 +238,48 @@ def _slow_down(prob: Problem, traj: Trajectory, ratios: list, info: dict):
 
     Why: with the path at rest at both ends, slowing the whole law down by lam scales v, a, j
     by 1/lam, 1/lam^2, 1/lam^3 -- exactly, so the measured ratios give the smallest lam that
-    certifies, at a known duration cost (no further solve). Gravity does not scale: torque is
-    checked again.
+    certifies, at a known duration cost (no further solve). Torque does not scale as a whole:
+    ``tau = tau_dyn + g(q)``, and only the velocity/acceleration part ``tau_dyn`` scales by
+    1/lam^2 (the models have no friction). So the torque is checked on the stretched law's
+    samples, and where it still exceeds, lam grows by the factor those samples ask,
+    ``max(tau_dyn / (limit - g))`` on the binding side (:func:`_torque_lam`), at most
+    ``TORQUE_STRETCHES`` times (the samples move with the stretch: each pass checks anew); it is
+    refused where gravity alone reaches the limit.
     """
     lam = stretch_factor(ratios) * (1 + 1e-9)
-    breaks, law = stretch(*info["s_law"], lam)
-    st = compose(prob.path.ascending(), prob.path.knots, prob.seg, law, breaks, prob.names)
     tq = prob.torque
-    tr = 0.0 if tq is None else float((piece_torque_peaks(tq[0], st, tq[2]) / tq[1][None, :]).max())
-    if tr <= CERTIFIED:
-        return st, {**info, "s_law": (breaks, law), "time_stretch": float(lam)}
+    for _ in range(TORQUE_STRETCHES + 1):
+        breaks, law = stretch(*info["s_law"], lam)
+        st = compose(prob.path.ascending(), prob.path.knots, prob.seg, law, breaks, prob.names)
+        tr, more = (0.0, None) if tq is None else _torque_lam(tq, st)
+        if tr <= CERTIFIED:
+            return st, {**info, "s_law": (breaks, law), "time_stretch": float(lam)}
+        if more is None:
+            break
+        lam *= more * (1 + 1e-6)
     return traj, {**info, "stretch_refused": f"torque ratio {tr:.6g} after the slow-down"}
+
+
+TORQUE_STRETCHES = 3  # extra slow-downs for torque (each on the samples of the previous one)
+
+
+def _torque_lam(tq: tuple, traj: Trajectory) -> tuple[float, float | None]:
+    """``(sampled torque ratio, the slow-down factor >= 1 its samples ask, or None when
+    gravity alone reaches a limit)``: ``tq`` = (model, limits (n,), resolution)."""
+    from ...certification import sample_motion
+
+    model, lim, res = tq
+    _, q, qd, qdd, _ = sample_motion(traj, res)
+    tau = model.rne(q, qd, qdd)
+    ratio = float((np.abs(tau) / lim[None, :]).max())
+    if ratio <= CERTIFIED:
+        return ratio, 1.0
+    g = model.rne(q, np.zeros_like(qd), np.zeros_like(qdd))
+    if np.any(np.abs(g) >= lim[None, :]):  # no slow-down brings the torque below gravity's
+        return ratio, None
+    dyn = tau - g
+    room = np.where(dyn > 0, lim[None, :] - g, lim[None, :] + g)  # to the side dyn points at
+    return ratio, float(np.sqrt(max(1.0, float((np.abs(dyn) / room).max()))))
 
 
 def _rescue(prob: Problem, x: np.ndarray, traj: Trajectory, factors: list, state: NlpState,

@@ -46,6 +46,13 @@ from .jerk_ipm_rows import (
 )
 
 IPM_MAX_ITER = 300  # (the bench paths take 40-170 iterations; a failed run hands over to fatrop)
+# A run that ends without a step (or at the iteration limit) returns its least violating iterate
+# with complementarity gap < LOOSE[0] * objective if that violation is < LOOSE[1]: the answer is
+# never trusted (exact repair, exact peaks, LP steps and the slow-down follow). Why: on
+# paper 000's `seven_dof_jerk` with the path perturbed by 1e-12 (issue 28, item 4) the barrier
+# parameter reached its floor before feasibility on 2 of 5 draws; the run had passed a point
+# with violation 1.2e-4, and fatrop's fallback law was 0.4 % longer than the others.
+LOOSE = (1e-4, 1e-3)
 
 
 def _factor(ab: np.ndarray, last: float, dsc: np.ndarray):
@@ -182,12 +189,15 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
                      + (zl * wl)[hasl].sum() + (zu * wu)[hasu].sum())
 
     hist, delta, taken, status, mu_t, since = [], 0.0, 0, "max_iter", mu0, 0
+    best = None  # (violation, z) of the least violating iterate near complementarity
     for _ in range(max_iter):
         f = float(z[pb.isH].sum())
         rp, rm, rS = sp - rw.dp, sm - rw.dm, sS - rw.ds
         viol = float(max((np.abs(rp) * mk).max(), (np.abs(rm) * mk).max(), (np.abs(rS) * mkS).max(),
                          np.abs(rw.e).max()))
         gap = complementarity(lp, sp, lm, sm, lS, sS, zl, wl, zu, wu)
+        if gap < LOOSE[0] * f and (best is None or viol < best[0]):
+            best = (viol, z)
         hist.append(f)
         if gap < gap_tol * f and viol < viol_tol and len(hist) > 2 and abs(hist[-3] - f) < obj_tol * f:
             status = "converged"
@@ -255,6 +265,8 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
         yE = yE + ap * dyE
         zl = np.where(hasl, np.clip(zl + ad * dzl, t / (kappa * wl), kappa * t / wl), 0.0)
         zu = np.where(hasu, np.clip(zu + ad * dzu, t / (kappa * wu), kappa * t / wu), 0.0)
+    if status in ("no_step", "max_iter") and best is not None and best[0] < LOOSE[1]:
+        z, status = best[1], "acceptable"  # (see LOOSE)
     return {"z": z, "iterations": taken, "status": status, "objective": float(z[pb.isH].sum())}
 
 

@@ -25,6 +25,17 @@ the LP feasible and the result is judged by the exact peaks anyway. Why only the
 ``ACTIVE`` of their bound: the others cannot reach it within the trust region to first order,
 and dropping them made the LP 5-6x faster (0.47 s -> 0.07-0.09 s at 50 waypoints, HiGHS).
 
+Rows at the peaks (the exchange method, ``EXCHANGE``). Backing a collocated row off by the
+measured excess aims at the peak only indirectly: the peak lies between collocation points,
+and after three steps the law still exceeded by up to ~2 % (acceleration, near the end of long
+pieces), which the final slow-down paid for on the WHOLE law (0.3-1.7 % of its duration on the
+bench paths). Instead, every (piece, joint, order) whose exact peak reaches ``EXCHANGE`` of its
+limit gets a row AT the peak's instant (the certificate's own extrema give it; the fraction of
+the piece is kept fixed, first-order exact because the derivative of a row vanishes at its
+maximum), with the limit itself, and the collocated rows keep the limits as given. The points
+are kept from step to step (an exchange method's memory). Measured (docs/path_timing.md,
+issue 28): the slow-down left 0.05-0.25 %, laws 0.3-1.4 % shorter at equal solve time.
+
 Used for rest-to-rest laws with the collocated rows and no torque rows (where the exact slow-down
 finishes the job); other cases keep the NLP re-solve.
 """
@@ -44,6 +55,8 @@ STEPS = 3  # kept steps at most (each from the previous one, limits backed off a
 MIN_GAIN = 1e-3  # a step that shortens the certified duration by less ends the steps
 
 LP_TAU = tuple(np.linspace(0.0, 1.0, 5))  # collocation points of the LP's rows (as jerk_rows.TAU)
+EXCHANGE = 0.97  # a (piece, joint, order) whose exact peak reaches this fraction of its limit
+# gets a row AT that peak (the exchange method); None: back-off factors only (the older steps)
 
 _JAC: dict = {}
 
@@ -94,8 +107,68 @@ def _dyn_jacobian(xk: np.ndarray, P: int):
     return res, sp.csr_matrix((val, (r, c)), shape=(3 * P, 5 * P + 3))
 
 
+def exchange_points(traj, lims: tuple, h: np.ndarray, old=None):
+    """Where the law's exact peaks reach ``EXCHANGE`` of their limits: ``(piece, fraction of the
+    piece, joint, order 0..2 for v/a/j, sign of the binding side, limit)`` arrays, merged with
+    the ``old`` points (an exchange method keeps the points it has met)."""
+    from .exact import kept_extrema
+
+    vmin, tmin, vmax, tmax = kept_extrema(traj)
+    cols = [[] for _ in range(6)]
+    for q in range(3):
+        up = np.abs(vmax[q + 1]) >= np.abs(vmin[q + 1])
+        peak = np.where(up, np.abs(vmax[q + 1]), np.abs(vmin[q + 1]))
+        at = np.where(up, tmax[q + 1], tmin[q + 1])
+        k, i = np.nonzero(peak >= EXCHANGE * lims[q][None, :])
+        for col, val in zip(cols, (k, np.clip(at[k, i] / h[k], 0.0, 1.0), i, np.full(k.size, q),
+                                    np.where(up[k, i], 1.0, -1.0), lims[q][i])):
+            col.append(val)
+    new = tuple(np.concatenate(c) for c in cols)
+    if old is None:
+        return new
+    both = tuple(np.concatenate([a, b]) for a, b in zip(old, new))
+    key = np.stack([both[0], np.round(both[1], 4), both[2], both[3]], axis=1)
+    _, first = np.unique(key, axis=0, return_index=True)
+    return tuple(b[np.sort(first)] for b in both)
+
+
+def exchange_rows(xk: np.ndarray, P: int, C: np.ndarray, kn: np.ndarray, pts) -> tuple:
+    """Values ``sign * q / limit`` at the exchange points and their gradients in the piece's
+    ``(h, s0, v0, a0, j)``: ``(g (M,), jac (M, 5))``. ``C`` (P, n, D) ascending coefficients of
+    each piece's path piece in ``s - kn``. Hand-derived (the IPM's rows, jerk_ipm_rows)."""
+    k, th, i, q, sign, lim = pts
+    h = xk[:P][k]
+    s0, v0 = xk[P: 2 * P + 1][k], xk[2 * P + 1: 3 * P + 2][k]
+    a0, j = xk[3 * P + 2: 4 * P + 3][k], xk[4 * P + 3:][k]
+    t = th * h
+    sg = s0 - kn[k] + v0 * t + a0 * t**2 / 2 + j * t**3 / 6
+    sd, sdd = v0 + a0 * t + j * t**2 / 2, a0 + j * t
+    c = C[k, i]  # (M, D)
+    D = c.shape[1]
+    Pm = np.zeros((5, k.size))
+    for m in range(5):
+        for d in range(m, D):
+            Pm[m] += c[:, d] * float(np.prod(np.arange(d - m + 1, d + 1))) * sg ** (d - m)
+    P1, P2, P3, P4 = Pm[1], Pm[2], Pm[3], Pm[4]
+    zero = np.zeros(k.size)
+    val = np.select([q == 0, q == 1], [P1 * sd, P1 * sdd + P2 * sd**2],
+                    P1 * j + 3 * P2 * sd * sdd + P3 * sd**3)
+    gy = np.where((q == 0)[:, None], np.stack([P2 * sd, P1, zero, zero], 1),
+                  np.where((q == 1)[:, None], np.stack([P2 * sdd + P3 * sd**2, 2 * P2 * sd, P1, zero], 1),
+                           np.stack([P2 * j + 3 * P3 * sd * sdd + P4 * sd**3,
+                                     3 * P2 * sdd + 3 * P3 * sd**2, 3 * P2 * sd, P1], 1)))
+    one = np.ones(k.size)
+    # d y / d (h, s0, v0, a0, j), y = (sigma, s', s'', j)
+    Jy = np.stack([np.stack([th * sd, one, t, t**2 / 2, t**3 / 6], 1),
+                   np.stack([th * sdd, zero, one, t, t**2 / 2], 1),
+                   np.stack([th * j, zero, zero, one, t], 1),
+                   np.stack([zero, zero, zero, zero, one], 1)], 1)  # (M, 4, 5)
+    f = (sign / lim)
+    return f * val, f[:, None] * np.einsum("ma,mab->mb", gy, Jy)
+
+
 def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndarray,
-            hi: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, tr: float = 1.0):
+            hi: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, tr: float = 1.0, extra=None):
     """One LP step from ``xk`` (:mod:`.jerk_nlp` layout) toward the rows ``lo <= g <= hi`` (P x rows,
     piece-major, the backed-off limits); ``tr`` scales the trust region. Returns the new
     ``x`` (node equations to first order only: the caller repairs them exactly) or None."""
@@ -125,18 +198,29 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
     keep_up, keep_dn = np.flatnonzero(up), np.flatnonzero(dn | zero)
     scale_up = 1.0 / np.abs(hi[keep_up])
     scale_dn = 1.0 / np.where(lo[keep_dn] < 0, np.abs(lo[keep_dn]), vscale)
-    N, mu, md = xk.size, keep_up.size, keep_dn.size
-
-    def rows_of(idx, sc, sign):
-        r = np.repeat(np.arange(idx.size), 5)
-        return sp.csr_matrix(((sign * sc[:, None] * jac[idx]).ravel(), (r, cols[idx].ravel())),
-                             shape=(idx.size, N))
-
-    A_ub = sp.vstack([sp.hstack([rows_of(keep_up, scale_up, 1.0), -sp.identity(mu), sp.csr_matrix((mu, md))]),
-                      sp.hstack([rows_of(keep_dn, scale_dn, -1.0), sp.csr_matrix((md, mu)), -sp.identity(md)])])
-    b_ub = np.concatenate([scale_up * (hi[keep_up] - g[keep_up]), -scale_dn * (lo[keep_dn] - g[keep_dn])])
+    N = xk.size
+    # the inequality rows, scaled, each with its elastic slack: the collocated rows near an upper
+    # bound, near a lower one, then the rows at the exchange points -- built as ONE sparse matrix
+    # (stacking blocks with scipy.sparse cost ~2 ms per LP at 20 waypoints)
+    vals = [(scale_up[:, None] * jac[keep_up]), (-scale_dn[:, None] * jac[keep_dn])]
+    colz = [cols[keep_up], cols[keep_dn]]
+    rhs = [scale_up * (hi[keep_up] - g[keep_up]), -scale_dn * (lo[keep_dn] - g[keep_dn])]
+    if extra is not None and extra[0].size:  # rows at the exchange points: g + J d <= 1 + slack
+        C, knp, pts = extra
+        ge, je = exchange_rows(xk, P, C, knp, pts)
+        kk = pts[0]
+        vals.append(je)
+        colz.append(np.stack([kk, P + kk, 2 * P + 1 + kk, 3 * P + 2 + kk, 4 * P + 3 + kk], axis=1))
+        rhs.append(1.0 - ge)
+    b_ub = np.concatenate(rhs)
+    ms = b_ub.size  # one elastic slack per row
+    A_ub = sp.csr_matrix((np.concatenate([np.concatenate([v.ravel() for v in vals]), -np.ones(ms)]),
+                          (np.concatenate([np.repeat(np.arange(ms), 5), np.arange(ms)]),
+                           np.concatenate([np.concatenate([c.ravel() for c in colz]), N + np.arange(ms)]))),
+                         shape=(ms, N + ms))
     res_dyn, J_dyn = _dyn_jacobian(xk, P)
-    A_eq = sp.hstack([J_dyn, sp.csr_matrix((3 * P, mu + md))])
+    J_dyn.resize((3 * P, N + ms))
+    A_eq = J_dyn
     lb, ub = lbx - xk, ubx - xk
     lb[:P] = np.maximum(lb[:P], -tr * TR_H * h)
     ub[:P] = np.minimum(ub[:P], tr * TR_H * h)
@@ -144,12 +228,12 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
         r = tr * TR_STATE * max(float(np.abs(xk[a_:b_]).max()), 1e-12)
         lb[a_:b_] = np.maximum(lb[a_:b_], -r)
         ub[a_:b_] = np.minimum(ub[a_:b_], r)
-    lb = np.concatenate([np.minimum(lb, 0.0), np.zeros(mu + md)])  # 0 is always inside
-    ub = np.concatenate([np.maximum(ub, 0.0), np.full(mu + md, np.inf)])
-    c = np.zeros(N + mu + md)
+    lb = np.concatenate([np.minimum(lb, 0.0), np.zeros(ms)])  # 0 is always inside
+    ub = np.concatenate([np.maximum(ub, 0.0), np.full(ms, np.inf)])
+    c = np.zeros(N + ms)
     c[:P] = 1.0
     c[N:] = ELASTIC * h.sum()
-    out = linprog(c, A_ub=A_ub.tocsr(), b_ub=b_ub, A_eq=A_eq.tocsr(), b_eq=-res_dyn,
+    out = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn,
                   bounds=np.stack([lb, ub], axis=1), method="highs")
     if out.x is None:
         return None
@@ -183,12 +267,20 @@ def lp_round(prob, xk: np.ndarray, traj, ratios, factors: list) -> Round:
     n, P, D = prob.n, prob.P, prob.D
     counts = row_counts(D, False, "collocation", LP_TAU)
     best = certified_duration(traj, ratios)
+    extra = None
+    if EXCHANGE is not None and traj.n_segments == P:  # rows at the exact peaks (docstring)
+        factors = [np.ones_like(f) for f in factors]
+        C, knp = prob.path.ascending()[prob.seg], prob.path.knots[prob.seg]
+        pts = exchange_points(traj, prob.lims, xk[:P])
+        extra = (C, knp, pts)
     tr, out, kept, tries = 1.0, None, 0, 0
     while kept < STEPS and tries < TRIES + STEPS - 1:
         lo, hi = (x.ravel() for x in row_bounds([prob.lims[q][None, :] * factors[q] for q in range(3)],
                                                counts))
         tries += 1
-        x = lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx, tr)
+        if extra is not None:
+            extra = (C, knp, pts)
+        x = lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx, tr, extra)
         if x is not None:
             try:
                 x, _dz = exact_law(x, P, prob.lbx, prob.ubx)
@@ -203,7 +295,10 @@ def lp_round(prob, xk: np.ndarray, traj, ratios, factors: list) -> Round:
                 best, out, kept, xk = cd, (x, tj, rt, law), kept + 1, x
                 if max(r.max() for r in rt) <= 1 + 1e-9:
                     break
-                factors = [f * backoff(r) for f, r in zip(factors, rt)]
+                if extra is not None:
+                    pts = exchange_points(tj, prob.lims, x[:P], pts)
+                else:
+                    factors = [f * backoff(r) for f, r in zip(factors, rt)]
                 continue
             if out is not None and cd < best:  # a smaller gain: kept, and the last step
                 out = (x, tj, rt, law)

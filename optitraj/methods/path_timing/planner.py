@@ -139,7 +139,7 @@ def _jerk_law(case, path: GeometricPath, lim: Limits, info: dict, torque) -> tup
     resolves = case.jerk_resolves
     if resolves is None:
         resolves = 1 if sd0 == 0 and sd1 == 0 else 2
-    return solve_jerk(path, lim, sd0, sd1, case.time_pieces_per_segment, (info["grid"], info["sd"]),
+    return solve_jerk(path, lim, sd0, sd1, case.time_pieces(), (info["grid"], info["sd"]),
                       resolves, case.joint_names, torque, backend=case.jerk_nlp_solver,
                       rows=case.jerk_constraints, options=case.solver_options,
                       time_limit_s=case.time_limit_s)
