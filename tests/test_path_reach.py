@@ -230,3 +230,50 @@ def test_closed_form_peaks_are_the_certificates(size):
         traj = compose_on_path(path, *const_accel_law(grid, sd))
         for mine, cert in zip(grid_law_peaks(path, grid, sd), peaks(traj, 2)):
             assert np.allclose(mine, cert, rtol=1e-12, atol=0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40), side=st.sampled_from([1.0, -1.0]),
+       scale=st.sampled_from([1e-6, 1.0, 1e4]))
+def test_coupling_cut_is_the_plain_min_and_max_bit_for_bit(seed, n, side, scale):
+    """``_cut`` divides only where a line can move a bound; the bounds are those of every
+    line's ``r / c`` (the plain formulation), with c of both signs, ties and zero slopes."""
+    from optitraj.methods.path_timing.reach import _cut
+
+    rng = np.random.default_rng(seed)
+    p, q = rng.normal(size=n) * scale, rng.normal(size=n) * 50
+    q[rng.random(n) < 0.2] = -1.0 / 0.01  # c = 0 for d2 = 0.01
+    p[n // 2:] = p[: n - n // 2]  # repeated lines
+    d2, k = 0.01, float(rng.normal() * scale)
+    xlo, xhi = float(rng.uniform(-1, 0) * scale), float(rng.uniform(0, 1) * scale)
+    lo, hi, ok = xlo, xhi, True
+    for i in range(n):  # the plain formulation (before the division test)
+        c, r = side * (1.0 + d2 * q[i]), side * (k - d2 * p[i])
+        if c > 0.0:
+            hi = min(hi, r / c)
+        elif c < 0.0:
+            lo = max(lo, r / c)
+        elif r < 0.0:
+            ok = False
+            break
+    got = _cut(p, q, n, d2, k, side, xlo, xhi)
+    assert got[2] == ok
+    if ok:
+        assert got[0] == lo and got[1] == hi
+
+
+def test_lines_report_their_values_at_zero():
+    """``_lines``' ``L0, U0`` are ``_interval``'s L(0), U(0) exactly: what lets the backward
+    pass skip the scan of a stage's lower end at x = 0."""
+    from optitraj.methods.path_timing.reach import _interval, _lines
+
+    path, grid, vmax, amax, tq = _setup(_case(gen_path(6, np.random.default_rng(6), 7)))
+    (case,) = [c for c in load_spec(SPEC).cases if c.name == "puma560_torque"]
+    for rows in (collocated_rows(path, grid, vmax, amax, THETAS),
+                 collocated_rows(*_setup(case)[:4], THETAS, _setup(case)[4])):
+        m = rows[0].shape[1] + 1
+        pl, ql, pu, qu = (np.empty(m) for _ in range(4))
+        for i in range(rows[0].shape[0]):
+            nl, nu, _, _, ok, L0, U0 = _lines(*rows[:4], i, rows[4], pl, ql, pu, qu)
+            L, _, U, _ = _interval(0.0, pl, ql, nl, pu, qu, nu)
+            assert ok and L0 == L and U0 == U

@@ -37,6 +37,7 @@ class GeometricPath:
         self._d = [pp, pp.derivative(1), pp.derivative(2), pp.derivative(3)]
         self._c = [np.ascontiguousarray(d.c, float) for d in self._d]
         self._x = np.ascontiguousarray(pp.x, float)
+        self._asc = np.ascontiguousarray(self.ascending())  # (what the compiled kernels read)
 
     def __call__(self, s, order: int = 0) -> np.ndarray:
         if not COMPILED:
@@ -147,8 +148,33 @@ def path_range(p: GeometricPath) -> tuple[np.ndarray, np.ndarray]:
     joints at once; scipy's PPoly roots for a path of higher degree)."""
     c = p.ascending()  # (K, n, d+1) in s - knot_k
     if c.shape[2] <= 4:
+        if COMPILED and c.shape[2] == 4:
+            return _cubic_range_kernel(p._asc, np.diff(p.knots))
         return _cubic_piece_range(c, np.diff(p.knots)[:, None])
     return _ppoly_range(p.cspl)
+
+
+@_njit
+def _cubic_range_kernel(c, h):
+    """:func:`_cubic_piece_range` of cubic pieces, compiled: the same candidates and the same
+    expressions per piece and joint, so the same extreme values."""
+    K, n = c.shape[0], c.shape[1]
+    lo = np.full(n, np.inf)
+    hi = np.full(n, -np.inf)
+    cand = np.empty(5)
+    for k in range(K):
+        for j in range(n):
+            a0, a1, a2, a3 = c[k, j, 0], c[k, j, 1], c[k, j, 2], c[k, j, 3]
+            disc = np.sqrt(max((2 * a2) * (2 * a2) - 12 * a3 * a1, 0.0))
+            qq = -0.5 * (2 * a2 + np.copysign(disc, a2))
+            cand[0], cand[1], cand[2] = 0.0, h[k], qq / (3 * a3)
+            cand[3], cand[4] = a1 / qq, -a1 / (2 * a2)
+            for r in cand:
+                x = r if np.isfinite(r) and r >= 0 and r <= h[k] else 0.0
+                v = a0 + x * (a1 + x * (a2 + x * a3))
+                lo[j] = min(lo[j], v)
+                hi[j] = max(hi[j], v)
+    return lo, hi
 
 
 def _cubic_piece_range(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -174,3 +200,97 @@ def _ppoly_range(pp: PPoly) -> tuple[np.ndarray, np.ndarray]:
         lo.append(vals.min())
         hi.append(vals.max())
     return np.array(lo), np.array(hi)
+
+
+def compose_law(p: GeometricPath, law: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """Coefficients (P, n, deg + 1) of ``p(s(t))`` for a law (P, d+1) whose pieces each start
+    inside one path piece (ascending, local time), each divided by ``scale[k]`` when given.
+
+    Compiled: :func:`optitraj.curves.composition.compose`'s expansion (the same products, added
+    in the same order, so the same coefficients bit for bit), reading the path pieces in place
+    and writing no intermediate trajectory; ``scale = lam ** arange(deg + 1)`` gives the
+    slowed-down law ``s(t / lam)``'s coefficients as the division of the composed ones.
+    """
+    law = np.ascontiguousarray(law, dtype=float)
+    deg = (p._asc.shape[2] - 1) * (law.shape[1] - 1)
+    sc = np.ones(deg + 1) if scale is None else np.ascontiguousarray(scale, dtype=float)
+    if p._asc.shape[2] == 4 and law.shape[1] == 3:  # a cubic path, the no-jerk law
+        return _compose_cubic_quadratic(p._asc, p._x, law, sc, scale is not None)
+    return _compose_kernel(p._asc, p._x, law, sc, scale is not None)
+
+
+@_njit
+def _compose_cubic_quadratic(c, knots, law, scale, divide):
+    """:func:`_compose_kernel` for cubic pieces and a quadratic law, written out: the same
+    products and sums in the same order (``w_m = sigma^m`` by ``_expand``'s convolutions,
+    then ``0 + c_0 w_0 + c_1 w_1 + ...`` per coefficient), without loops of varying length."""
+    P = law.shape[0]
+    n = c.shape[1]
+    out = np.empty((P, n, 7))
+    last = knots.size - 2
+    for p in range(P):
+        seg = min(max(np.searchsorted(knots, law[p, 0], side="right") - 1, 0), last)
+        s0, s1, s2 = law[p, 0] - knots[seg], law[p, 1], law[p, 2]
+        a0, a1, a2 = 0.0 + 1.0 * s0, 0.0 + 1.0 * s1, 0.0 + 1.0 * s2  # w_1
+        b0 = 0.0 + a0 * s0  # w_2 = w_1 * sigma
+        b1 = 0.0 + a0 * s1 + a1 * s0
+        b2 = 0.0 + a0 * s2 + a1 * s1 + a2 * s0
+        b3 = 0.0 + a1 * s2 + a2 * s1
+        b4 = 0.0 + a2 * s2
+        d0 = 0.0 + b0 * s0  # w_3 = w_2 * sigma
+        d1 = 0.0 + b0 * s1 + b1 * s0
+        d2 = 0.0 + b0 * s2 + b1 * s1 + b2 * s0
+        d3 = 0.0 + b1 * s2 + b2 * s1 + b3 * s0
+        d4 = 0.0 + b2 * s2 + b3 * s1 + b4 * s0
+        d5 = 0.0 + b3 * s2 + b4 * s1
+        d6 = 0.0 + b4 * s2
+        for j in range(n):
+            c0, c1, c2, c3 = c[seg, j, 0], c[seg, j, 1], c[seg, j, 2], c[seg, j, 3]
+            o = out[p, j]
+            o[0] = 0.0 + c0 * 1.0 + c1 * a0 + c2 * b0 + c3 * d0
+            o[1] = 0.0 + c1 * a1 + c2 * b1 + c3 * d1
+            o[2] = 0.0 + c1 * a2 + c2 * b2 + c3 * d2
+            o[3] = 0.0 + c2 * b3 + c3 * d3
+            o[4] = 0.0 + c2 * b4 + c3 * d4
+            o[5] = 0.0 + c3 * d5
+            o[6] = 0.0 + c3 * d6
+            if divide:
+                for k in range(7):
+                    o[k] /= scale[k]
+    return out
+
+
+@_njit
+def _compose_kernel(c, knots, law, scale, divide):
+    """:func:`compose_law` in one pass. Per piece, the powers ``sigma^m`` (``sigma = s - knot``)
+    by the convolutions of ``composition._expand`` (the same products, in the same order), then
+    each coefficient ``k`` of a joint as ``sum_m c_m [sigma^m]_k`` added in ascending ``m``
+    from 0 -- ``_expand``'s sums, term for term, kept in a register."""
+    P, ks = law.shape
+    n, K = c.shape[1], c.shape[2]
+    deg = (K - 1) * (ks - 1)
+    out = np.empty((P, n, deg + 1))
+    pw = np.zeros((K, deg + 1))
+    sig = np.empty(ks)
+    last = knots.size - 2
+    for p in range(P):
+        seg = min(max(np.searchsorted(knots, law[p, 0], side="right") - 1, 0), last)
+        for k in range(ks):
+            sig[k] = law[p, k]
+        sig[0] -= knots[seg]
+        pw[0, 0] = 1.0
+        for m in range(1, K):
+            length = (m - 1) * (ks - 1) + 1
+            for k in range(length + ks - 1):
+                pw[m, k] = 0.0
+            for i in range(length):
+                for k in range(ks):
+                    pw[m, i + k] += pw[m - 1, i] * sig[k]
+        for j in range(n):
+            for k in range(deg + 1):
+                acc = 0.0
+                for m in range(K):
+                    if k <= m * (ks - 1):
+                        acc += c[seg, j, m] * pw[m, k]
+                out[p, j, k] = acc / scale[k] if divide else acc
+    return out

@@ -15,14 +15,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...extrema_kernel import piece_extrema
+from ...extrema_kernel import COMPILED, piece_extrema
 from ...planners import Planner, PlanOutput, planner
 from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
 from .jerk import solve_jerk
-from .topp import time_optimal
+from .topp import quadratic_excursion, time_optimal
 
 
 def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) -> float:
@@ -31,6 +31,10 @@ def law_stays_on_path(path: GeometricPath, breaks: np.ndarray, law: np.ndarray) 
     ``law`` (P, d+1) ascending coefficients in local time; exact extrema of each polynomial.
     """
     k = path.knots
+    if COMPILED and law.shape[1] == 3:  # the no-jerk law: one compiled pass
+        dev = quadratic_excursion(k, np.asarray(breaks, float), np.ascontiguousarray(law, float))
+        if not np.isnan(dev):
+            return float(dev)
     seg = np.clip(np.searchsorted(k, law[:, 0], side="right") - 1, 0, k.size - 2)
     h = np.diff(breaks)
     if law.shape[1] <= 3 and np.all(law[:, 1] >= 0) and np.all(law[:, 1] + 2 * law[:, 2] * h >= 0):
@@ -70,7 +74,7 @@ class PathTopp(Planner):
         sd0, sd1 = case.start_path_velocity, case.end_path_velocity
         tl = case.torque_limits()
         torque = None if tl is None else (case.dynamics(), tl, case.torque_check_resolution_s)
-        traj, info = time_optimal(path, Limits(None, lim.velocity, lim.acceleration), sd0, sd1,
+        traj, info = time_optimal(path, lim, sd0, sd1,  # (it reads the velocity and acceleration)
                                   case.grid_per_segment, case.max_backoff, case.joint_names,
                                   torque, warm_start=lim.jerk is not None)
         if traj is None:

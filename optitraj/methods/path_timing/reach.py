@@ -48,6 +48,7 @@ START_ATOL = 1e-5  # toppra's SMALL: a start speed^2 outside K_0 by more is infe
 MAX_NEWTON = 100
 TOPPRA_MARGIN = 1e-8  # toppra's forward pass: x_{i+1} = max(x - TINY, 0.9999 x), TINY = 1e-8
 MARGIN_REL = 1e-4
+CUT_RTOL = 1e-12  # a coupling line whose r exceeds bound * c by more cannot move the bound
 
 OK, INFEASIBLE, TROUBLE = 0, 1, 2
 
@@ -57,11 +58,14 @@ def _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu):
     """Lower lines ``u >= pl + ql x`` and upper lines ``u <= pu + qu x`` of stage ``i`` into
     the scratch arrays (the |u| bounds first), and the interval the x-only rows leave.
 
-    Returns ``(nl, nu, xa, xb, ok)``; ``ok`` is False when an x-only row cannot hold.
+    Returns ``(nl, nu, xa, xb, ok, L0, U0)``; ``ok`` is False when an x-only row cannot hold;
+    ``L0, U0``: ``L(0), U(0)`` (the largest lower and the smallest upper ``p``: the lines' values
+    at ``x = 0``, what :func:`_interval` finds there).
     """
     m = a.shape[1]
     pl[0], ql[0], pu[0], qu[0] = -UMAX, 0.0, UMAX, 0.0
     nl, nu = 1, 1
+    L0, U0 = -UMAX, UMAX
     xa, xb = 0.0, min(xmax[i], XMAX)
     for k in range(m):
         ak, bk, lk, hk = a[i, k], b[i, k], lo[i, k], hi[i, k]
@@ -75,40 +79,46 @@ def _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu):
                 xa = max(xa, hk / bk)
                 xb = min(xb, lk / bk)
             elif lk > 0.0 or hk < 0.0:
-                return nl, nu, xa, xb, False
+                return nl, nu, xa, xb, False, L0, U0
             continue
         r = 1.0 / ak
         q = -bk * r
         if ak > 0.0:
             if hk < np.inf:
                 pu[nu], qu[nu] = hk * r, q
+                U0 = min(U0, pu[nu])
                 nu += 1
             if lk > -np.inf:
                 pl[nl], ql[nl] = lk * r, q
+                L0 = max(L0, pl[nl])
                 nl += 1
         else:
             if lk > -np.inf:
                 pu[nu], qu[nu] = lk * r, q
+                U0 = min(U0, pu[nu])
                 nu += 1
             if hk < np.inf:
                 pl[nl], ql[nl] = hk * r, q
+                L0 = max(L0, pl[nl])
                 nl += 1
-    return nl, nu, xa, xb, True
+    return nl, nu, xa, xb, True, L0, U0
 
 
 @_njit
 def _interval(x, pl, ql, nl, pu, qu, nu):
     """``L(x), slope of its active line, U(x), slope of its active line``."""
     L, sL = pl[0] + ql[0] * x, ql[0]
-    for k in range(1, nl):
+    for k in range(1, nl):  # (selects, not branches: the first largest line, as before)
         v = pl[k] + ql[k] * x
-        if v > L:
-            L, sL = v, ql[k]
+        g = v > L
+        sL = ql[k] if g else sL
+        L = v if g else L
     U, sU = pu[0] + qu[0] * x, qu[0]
     for k in range(1, nu):
         v = pu[k] + qu[k] * x
-        if v < U:
-            U, sU = v, qu[k]
+        g = v < U
+        sU = qu[k] if g else sU
+        U = v if g else U
     return L, sL, U, sU
 
 
@@ -138,14 +148,22 @@ def _mvc_end(x, bound, upper, pl, ql, nl, pu, qu, nu):
 @_njit
 def _cut(p, q, n, d2, k, side, xlo, xhi):
     """``[xlo, xhi]`` cut by ``side * (x + d2 (p + q x) - k) <= 0`` for each of ``n`` lines
-    (``side`` +1: an upper bound on the next state, -1: a lower one). ``(xlo, xhi, ok)``."""
+    (``side`` +1: an upper bound on the next state, -1: a lower one). ``(xlo, xhi, ok)``.
+
+    Why the test before each division: ``r / c`` moves the bound only if ``r < bound c``; a
+    line whose ``r`` exceeds ``bound c`` by more than its round-off (``CUT_RTOL``) cannot move
+    it, so most lines cost a product instead of a division, and the bounds are the same."""
     for i in range(n):
         c = side * (1.0 + d2 * q[i])
         r = side * (k - d2 * p[i])
         if c > 0.0:
-            xhi = min(xhi, r / c)
+            t = xhi * c
+            if not r > t + CUT_RTOL * abs(t):
+                xhi = min(xhi, r / c)
         elif c < 0.0:
-            xlo = max(xlo, r / c)
+            t = xlo * c
+            if not r > t + CUT_RTOL * abs(t):
+                xlo = max(xlo, r / c)
         elif r < 0.0:
             return xlo, xhi, False
     return xlo, xhi, True
@@ -167,16 +185,19 @@ def _backward(a, b, lo, hi, xmax, ds, x1, K, pl, ql, pu, qu):
     N = ds.size
     K[N, 0], K[N, 1] = x1, x1
     for i in range(N - 1, -1, -1):
-        nl, nu, xa, xb, ok = _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu)
+        nl, nu, xa, xb, ok, L0, U0 = _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu)
         if not ok or xa > xb * (1.0 + F_RTOL) + F_RTOL:
             return INFEASIBLE, i
         xa = min(xa, xb)
         top, st = _mvc_end(xb, xa, True, pl, ql, nl, pu, qu, nu)
         if st != OK:
             return st, i
-        bot, st = _mvc_end(xa, top, False, pl, ql, nl, pu, qu, nu)
-        if st != OK:
-            return st, i
+        if xa == 0.0 and L0 - U0 <= F_RTOL * (1.0 + abs(L0) + abs(U0)):
+            bot = 0.0  # (what _mvc_end's first test decides at x = 0, without its scan)
+        else:
+            bot, st = _mvc_end(xa, top, False, pl, ql, nl, pu, qu, nu)
+            if st != OK:
+                return st, i
         xlo, xhi, ok = _couple(pl, ql, nl, pu, qu, nu, 2.0 * ds[i], K[i + 1, 0], K[i + 1, 1],
                                bot, top)
         tol = F_RTOL * (1.0 + abs(xhi))
@@ -194,7 +215,7 @@ def _forward(a, b, lo, hi, xmax, ds, x0, K, xs, pl, ql, pu, qu, margin):
     N = ds.size
     xs[0] = min(max(x0, K[0, 0]), K[0, 1])
     for i in range(N):
-        nl, nu, xa, xb, ok = _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu)
+        nl, nu, xa, xb, ok, _, _ = _lines(a, b, lo, hi, i, xmax, pl, ql, pu, qu)
         x = xs[i]
         L, sL, U, sU = _interval(x, pl, ql, nl, pu, qu, nu)
         scale = 1.0 + abs(L) + abs(U) + (abs(sL) + abs(sU)) * x
@@ -259,7 +280,10 @@ def reachability(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, x
     N = ds.size
     K = np.zeros((N + 1, 2))
     xs = np.zeros(N + 1)
-    args = [np.ascontiguousarray(v, dtype=float) for v in (a, b, lo, hi)]
+    # (lo, hi may be read-only views of one row, as collocated_rows gives them: kept as views)
+    args = [v if isinstance(v, np.ndarray) and v.dtype == float and v.ndim == 2 and
+            (v.flags.c_contiguous or v.strides[0] == 0) else np.ascontiguousarray(v, dtype=float)
+            for v in (a, b, lo, hi)]
     st, _ = _reach(*args, np.ascontiguousarray(xmax, dtype=float),
                    np.ascontiguousarray(ds, dtype=float), float(x0), float(x1), K, xs,
                    float(margin))
