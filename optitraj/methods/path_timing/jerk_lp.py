@@ -33,7 +33,9 @@ bench paths). Instead, every (piece, joint, order) whose exact peak reaches ``EX
 limit gets a row AT the peak's instant (the certificate's own extrema give it; the fraction of
 the piece is kept fixed, first-order exact because the derivative of a row vanishes at its
 maximum), with the limit itself, and the collocated rows keep the limits as given. The points
-are kept from step to step (an exchange method's memory). Measured (docs/path_timing.md,
+are kept from step to step (an exchange method's memory), and a rejected trial adds ITS peaks
+before the trust region is halved (on paper 001's door path the velocity peak moved within its
+piece from step to step: without that the steps stopped at a law 1 % over, slowed down). Measured (docs/path_timing.md,
 issue 28): the slow-down left 0.05-0.25 %, laws 0.3-1.4 % shorter at equal solve time.
 
 Used for rest-to-rest laws with the collocated rows and no torque rows (where the exact slow-down
@@ -303,6 +305,10 @@ def lp_round(prob, xk: np.ndarray, traj, ratios, factors: list) -> Round:
             if out is not None and cd < best:  # a smaller gain: kept, and the last step
                 out = (x, tj, rt, law)
                 break
+            if extra is not None:  # a rejected trial's own peaks join the points; again, smaller
+                pts = exchange_points(tj, prob.lims, x[:P], pts)
+                tr /= 2
+                continue
         if out is not None:  # the step after a kept one did not help: stop there
             break
         tr /= 2
