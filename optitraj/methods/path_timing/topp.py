@@ -45,11 +45,13 @@ from .reach import INFEASIBLE, OK, reachability
 
 THETAS = (0.0, 0.5, 1.0)  # collocation points per grid interval (fractions of ds)
 STRETCH_MAX = 1e-3  # largest excess repaired by a uniform slow-down (at rest at both ends)
-# Why toppra's solver for the jerk NLP's warm start: the NLP (fatrop, then IPOPT) depends on
-# round-off in its start -- measured: door_bspline_jerk solves from toppra's profile and fails
-# (IPOPT iteration limit) from the compiled pass's, which differs by 4e-14 (issue 28, item 4).
-# Set to "auto" once the jerk law no longer depends on it.
-WARM_START_SOLVER = "toppra"
+# The jerk NLP's warm start: the compiled pass, as every other no-jerk law. It used to be
+# toppra's solver because the NLP (fatrop, then IPOPT) depended on round-off in its start:
+# door_bspline_jerk solved from toppra's profile and failed (IPOPT iteration limit) from the
+# compiled pass's, which differs by 4e-14. With the banded IPM and the round-off test
+# (tests/test_path_roundoff.py, issue 28 item 4) it no longer does: the door law from either
+# start is 0.6571 s +- 0.01 % over six 1e-12 perturbations of its path.
+WARM_START_SOLVER = "auto"
 
 
 def path_grid(path: GeometricPath, per_segment: int) -> np.ndarray:
