@@ -19,6 +19,8 @@ exact windows, reported on a few problems as a separate line). Per problem, medi
 each against Ruckig's ``calculate()`` on the same boundary states and v/a limits with the jerk
 limit set to the polynomial's exact peak jerk (as ``optitraj.baselines.ruckig_planner``), on
 Ruckig's own clock only (its input setup and our conversions are not timed). All in one process.
+(e) repeats (d) paired with Ruckig on the whole batch, round by round (robust to a load that
+changes between the measurements above; Ruckig's mean per problem instead of the median).
 Targets (issue 26): (a) <= 100x Ruckig (aim 50x); the batch entry point <= 1x Ruckig (aim 0.5x).
 """
 
@@ -63,6 +65,55 @@ def ruckig_seconds(case, jerk, repeats: int = 20) -> float:
         otg.calculate(inp, tr)
         ts.append(time.perf_counter() - t)
     return float(np.median(ts))
+
+
+def ruckig_batch(s0, s1, vmax, amax, jerk):
+    """A callable timing one Ruckig ``calculate()`` per problem of a batch (its own clock,
+    summed; inputs set up once, off the clock), for the paired ratio of (e)."""
+    from ruckig import InputParameter, Ruckig
+    from ruckig import Trajectory as RTraj
+
+    P, n = s0.shape[:2]
+    otg, tr = Ruckig(n), RTraj(n)
+    inps = []
+    for i in range(P):
+        inp = InputParameter(n)
+        inp.current_position, inp.current_velocity, inp.current_acceleration = (s0[i, :, k].tolist() for k in range(3))
+        inp.target_position, inp.target_velocity, inp.target_acceleration = (s1[i, :, k].tolist() for k in range(3))
+        inp.max_velocity, inp.max_acceleration = vmax[i].tolist(), amax[i].tolist()
+        inp.max_jerk = np.maximum(jerk[i], 1e-9).tolist()
+        inps.append(inp)
+
+    def run() -> float:
+        tot = 0.0
+        for inp in inps:
+            t = time.perf_counter()
+            otg.calculate(inp, tr)
+            tot += time.perf_counter() - t
+        return tot
+    return run
+
+
+def paired_ratio(cases, rounds: int = 7, parallel=False):
+    """(e): ``ot.solve_arrays`` on one thread over the whole batch and one Ruckig
+    ``calculate()`` per problem of the same batch, alternated ``rounds`` times; the median of
+    the per-round ratios of the totals (Why: on a shared machine the load changes between
+    the separate measurements above; a pair taken back to back sees the same load)."""
+    from optitraj.many import case_arrays
+
+    s0, s1, jl = case_arrays(cases)
+    v, a = jl.vmax.copy(), jl.amax.copy()
+    A = ot.solve_arrays(s0, s1, velocity=v, acceleration=a, parallel=parallel)
+    rk = ruckig_batch(s0, s1, v, a, A.peaks[3])
+    rk()
+    out = []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        ot.solve_arrays(s0, s1, velocity=v, acceleration=a, parallel=parallel)
+        ours = time.perf_counter() - t
+        out.append((ours, rk()))
+    r = [o / q for o, q in out]
+    return float(np.median(r)), min(r), max(r), float(np.median([q for _, q in out])) / len(cases)
 
 
 def _array_core(cases, parallel=None):
@@ -115,6 +166,10 @@ def main(P: int, single: int) -> None:
     print(f"  certified by solve_many: {int(A.certified.sum())}/{P}; one by one (batched rows): {len(A.results)} cases")
     print(f"  certified by solve_arrays: {int(D.certified.sum())}/{P}; one by one: {len(D.results)}; "
           f"durations equal to solve_many's: {bool(np.array_equal(D.duration_s, A.duration_s))}")
+    for label, par in (("one thread", False), ("2 threads", None)):
+        med, lo, hi, rkm = paired_ratio(cases, parallel=par)
+        print(f"  (e) solve_arrays {label}, paired with Ruckig on the same {P} problems: {med:.2f} x Ruckig "
+              f"(rounds {lo:.2f}..{hi:.2f}; Ruckig mean {rkm * 1e6:.2f} us)")
     ref = [ot.solve(c, "min_time_fast") for c in cases[:50]]
     dev = max(abs(A.duration_s[i] - r.duration_s) / r.duration_s for i, r in enumerate(ref))
     print(f"  max relative duration difference solve_many vs ot.solve (50 problems): {dev:.3g}")

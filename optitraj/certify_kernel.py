@@ -12,83 +12,96 @@ Why a kernel of its own: in numpy the ratios, the Horner evaluations of the boun
 and the temporaries of every step cost as much per problem as the extrema themselves
 (~1 us of a ~3.5 us certificate); fused they cost ~0.1 us. The numpy implementation stays as
 the reference (used without numba, and compared in ``tests/test_solve_many.py``).
+:func:`_certify_one` (one problem) is also the certificate of the one-pass search of
+``ot.solve_arrays`` (:mod:`optitraj.methods.min_time.fastpath.jit_batch`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .extrema_kernel import COMPILED, _njit, _njit_parallel, _one, _prange, writable
+from .extrema_kernel import COMPILED, _njit, _njit_inline, _njit_parallel, _one, _prange, writable
 
 RTOL = ATOL = 1e-9  # as optitraj.verify.verify: limit tolerance, condition tolerance
 CHUNK = 64  # problems per parallel task (each task has its own workspace)
 
 
 @_njit
-def _certify_range(C, T, S0, S1, LO, HI, VM, AM, JM, a, b, ext, ratios, peaks, worst, cond, ok):
-    """Problems ``a..b-1``: extrema into ``ext`` (4, 4, P, n) = (vmin, tmin, vmax, tmax) per
-    order, ratios and peaks (4, P, n), worst ratio, boundary error and verdict (P,)."""
-    P, n, K = C.shape
+def _work(K):
+    """Workspace of the certificate of polynomials with K coefficients:
+    (d, roots, nroot, brk, cu, res, dc)."""
+    return (np.zeros((K, K)), np.zeros((K + 1, K + 1)), np.zeros(K + 1, np.int64), np.zeros(K + 2),
+            np.zeros(K), np.zeros((4, 4, 1)), np.zeros(K))
+
+
+@_njit_inline
+def _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+                 ratios, peaks, worst, cond, ok):
+    """Problem ``p``: extrema into ``ext[:, :, pe]`` ((4, 4, *, n) = (vmin, tmin, vmax, tmax)
+    per order), ratios and peaks (4, P, n), worst ratio, boundary error and verdict (P,) at
+    ``p``; ``d .. dc`` the workspace of :func:`_work`."""
+    n, K = C.shape[1], C.shape[2]
     m1 = S0.shape[2]
-    d = np.zeros((K, K))
-    roots = np.zeros((K + 1, K + 1))
-    nroot = np.zeros(K + 1, np.int64)
-    brk = np.zeros(K + 2)
-    cu = np.zeros(K)
-    res = np.zeros((4, 4, 1))
-    dc = np.zeros(K)
-    for p in range(a, b):
-        h = T[p]
-        w = -np.inf
-        err = 0.0
-        for j in range(n):
-            f = 1.0
-            for k in range(K):
-                cu[k] = C[p, j, k] * f
-                f *= h
-            for m in range(4):  # (orders above the degree: zeros, as piece_extrema)
-                for q in range(4):
-                    res[m, q, 0] = 0.0
-            _one(cu, K, 3, d, roots, nroot, brk, res, 0)
-            f = 1.0
-            for m in range(4):
-                ext[0, m, p, j] = res[m, 0, 0] / f
-                ext[1, m, p, j] = res[m, 1, 0] * h
-                ext[2, m, p, j] = res[m, 2, 0] / f
-                ext[3, m, p, j] = res[m, 3, 0] * h
-                peaks[m, p, j] = max(abs(ext[0, m, p, j]), abs(ext[2, m, p, j]))
-                f *= h
-            c, half = 0.5 * (LO[p, j] + HI[p, j]), 0.5 * (HI[p, j] - LO[p, j])
-            r0 = (ext[2, 0, p, j] - c) / half
-            r1 = (c - ext[0, 0, p, j]) / half
-            ratios[0, p, j] = r1 if r1 > r0 else r0  # (NaN without a position range)
-            for m, L in ((1, VM[p, j]), (2, AM[p, j]), (3, JM[p, j])):
-                ratios[m, p, j] = peaks[m, p, j] / L if abs(L) < np.inf else np.nan
-            for m in range(4):
-                if ratios[m, p, j] == ratios[m, p, j]:  # (NaN: no such limit)
-                    w = max(w, ratios[m, p, j])
-            # boundary states: derivative k at 0 and at h (Horner), relative to max(1, |want|)
-            for k in range(K):
-                dc[k] = C[p, j, k]
-            for k in range(m1):
-                nk = K - k
-                if k:
-                    for i in range(nk):
-                        dc[i] = dc[i + 1] * (i + 1)
-                at1 = 0.0
-                for i in range(nk - 1, -1, -1):
-                    at1 = at1 * h + dc[i]
-                want0, want1 = S0[p, j, k], S1[p, j, k]
-                err = max(err, abs(dc[0] - want0) / max(1.0, abs(want0)),
-                          abs(at1 - want1) / max(1.0, abs(want1)))
-        worst[p] = w if abs(w) < np.inf else 0.0  # (no limit at all: 0, as verify)
-        cond[p] = err
-        good = err <= ATOL
+    h = T[p]
+    w = -np.inf
+    err = 0.0
+    for j in range(n):
+        f = 1.0
+        for k in range(K):
+            cu[k] = C[p, j, k] * f
+            f *= h
+        for m in range(4):  # (orders above the degree: zeros, as piece_extrema)
+            for q in range(4):
+                res[m, q, 0] = 0.0
+        _one(cu, K, 3, d, roots, nroot, brk, res, 0)
+        f = 1.0
         for m in range(4):
-            for j in range(n):
-                if ratios[m, p, j] > 1.0 + RTOL:
-                    good = False
-        ok[p] = good
+            ext[0, m, pe, j] = res[m, 0, 0] / f
+            ext[1, m, pe, j] = res[m, 1, 0] * h
+            ext[2, m, pe, j] = res[m, 2, 0] / f
+            ext[3, m, pe, j] = res[m, 3, 0] * h
+            peaks[m, p, j] = max(abs(ext[0, m, pe, j]), abs(ext[2, m, pe, j]))
+            f *= h
+        c, half = 0.5 * (LO[p, j] + HI[p, j]), 0.5 * (HI[p, j] - LO[p, j])
+        r0 = (ext[2, 0, pe, j] - c) / half
+        r1 = (c - ext[0, 0, pe, j]) / half
+        ratios[0, p, j] = r1 if r1 > r0 else r0  # (NaN without a position range)
+        for m, L in ((1, VM[p, j]), (2, AM[p, j]), (3, JM[p, j])):
+            ratios[m, p, j] = peaks[m, p, j] / L if abs(L) < np.inf else np.nan
+        for m in range(4):
+            if ratios[m, p, j] == ratios[m, p, j]:  # (NaN: no such limit)
+                w = max(w, ratios[m, p, j])
+        # boundary states: derivative k at 0 and at h (Horner), relative to max(1, |want|)
+        for k in range(K):
+            dc[k] = C[p, j, k]
+        for k in range(m1):
+            nk = K - k
+            if k:
+                for i in range(nk):
+                    dc[i] = dc[i + 1] * (i + 1)
+            at1 = 0.0
+            for i in range(nk - 1, -1, -1):
+                at1 = at1 * h + dc[i]
+            want0, want1 = S0[p, j, k], S1[p, j, k]
+            err = max(err, abs(dc[0] - want0) / max(1.0, abs(want0)),
+                      abs(at1 - want1) / max(1.0, abs(want1)))
+    worst[p] = w if abs(w) < np.inf else 0.0  # (no limit at all: 0, as verify)
+    cond[p] = err
+    good = err <= ATOL
+    for m in range(4):
+        for j in range(n):
+            if ratios[m, p, j] > 1.0 + RTOL:
+                good = False
+    ok[p] = good
+
+
+@_njit
+def _certify_range(C, T, S0, S1, LO, HI, VM, AM, JM, a, b, ext, ratios, peaks, worst, cond, ok):
+    """Problems ``a..b-1`` (:func:`_certify_one`, ``ext`` (4, 4, P, n))."""
+    d, roots, nroot, brk, cu, res, dc = _work(C.shape[2])
+    for p in range(a, b):
+        _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, p,
+                     ratios, peaks, worst, cond, ok)
 
 
 @_njit_parallel

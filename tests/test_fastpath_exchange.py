@@ -169,6 +169,33 @@ def test_start_faster_than_the_limit_is_proven_infeasible():
     J = fp.min_time_batch(s0, s1, lim, jit=True)
     N = fp.min_time_batch(s0, s1, lim, jit=False)
     assert not J.found[0] and not N.found[0]
+    # overshoot allowed: the fixed rows carry no end constraint of v (it does not depend on
+    # T); the exact check binds at u = 0, that instant is added and fails for every T
+    J = fp.min_time_batch(s0, s1, lim, no_overshoot=False, jit=True)
+    N = fp.min_time_batch(s0, s1, lim, no_overshoot=False, jit=False)
+    assert not J.found[0] and not N.found[0]
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 3), pos=st.booleans(), jerk=st.booleans(),
+       no_ov=st.booleans())
+def test_a_deferred_exchange_goes_on_exactly_as_one_that_was_not(seed, n, pos, jerk, no_ov):
+    # _exchange(defer=True) stops at its first exact check (fastpath.jit_batch checks that
+    # time with the certificate); _exchange_loop(resume=True) from there must give what the
+    # undeferred exchange gives, bit for bit
+    rng = np.random.default_rng(seed)
+    s0, s1, lim = groups(rng, 1, n, toward=seed % 2 == 0, pos=pos, jerk=jerk)
+    sgn = np.sign(s1[..., 0] - s0[..., 0]) * no_ov
+    (Y, Yr, k0, k1, PK, S, SB, Q), bad, base = prepared(s0, s1, lim, sgn)
+    ref = jit._exchange(Y, Yr, PK, S, SB, Q, base, 1e-13)
+    (Y, Yr, k0, k1, PK, S, SB, Q), bad, base = prepared(s0, s1, lim, sgn)
+    got = jit._exchange(Y, Yr, PK, S, SB, Q, base, 1e-13, True)
+    if got[0] == 3:
+        assert got[1] == got[3] * (1 + 0.5e-13)  # the time the exact check would take
+        it, nrow, nq, _ = got[4]
+        got = jit._exchange_loop(Y, Yr, PK, S, SB, Q, 1e-13, got[3], -1, 0, nrow, nq, it, True, False)
+    assert got[0] == ref[0] and got[3] == ref[3] and got[4][1:3] == ref[4][1:3]
+    assert np.array_equal([got[1], got[2][0]], [ref[1], ref[2][0]], equal_nan=True)
 
 
 def test_exchange_agrees_with_the_compiled_scan_on_quintics():

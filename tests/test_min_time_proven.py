@@ -4,13 +4,13 @@ exact batched margin, dense sampling by ``_assert_within_case_limits``-style che
 
 import numpy as np
 import pytest
+from test_solve_many import suite_cases  # (tests/ is on the path under pytest)
 
 import optitraj as ot
 from optitraj.methods.min_time import MinTimeCase, MinTimeFast
 from optitraj.methods.min_time import fastpath as fp
 from optitraj.methods.min_time.cases import joint_limits
 from optitraj.spec.loader import load_spec
-from tests.test_solve_many import suite_cases
 
 LIM = {"velocity": 3.0, "acceleration": 4.0}
 PAPER = dict(start=[[1.0, 0.5, 0.52]], end=[[6.4, 2.3, 1.22]], limits=LIM)

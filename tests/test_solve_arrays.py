@@ -70,6 +70,44 @@ def test_position_range_jerk_and_the_rows_solved_one_by_one():
         assert B.duration_s[i] == B.results[i].duration_s and B.certified[i] == B.results[i].certified
 
 
+@pytest.mark.parametrize("limits", ["va", "jerk", "position", "no_overshoot", "rest"])
+def test_the_certificate_as_the_search_check_gives_the_independent_answer(limits):
+    # default: the search's exact check at its time is the certificate itself; independent:
+    # the search's own margin first, then the certificate. Same rows, same certificate.
+    # Seed 4 has rows whose sampled bound misses the peak (the certificate's check fails
+    # there and the search goes on); jerk-bound rows and no-overshoot rows take the
+    # independent route in both; rest-to-rest rows take the closed form (with jerk and a
+    # position range that excludes the end of two rows: infeasible)
+    s0, s1, v, a = problems(60, seed=4)
+    lo, hi = np.minimum(s0[..., 0], s1[..., 0]) - 0.05, np.maximum(s0[..., 0], s1[..., 0]) + 0.05
+    kw = {"va": {}, "jerk": {"jerk": 12.0}, "position": {"position": (lo, hi)},
+          "no_overshoot": {"no_overshoot": True}, "rest": {"jerk": 12.0, "position": (lo, hi)}}[limits]
+    if limits == "rest":
+        s0[..., 1] = 0.0
+        s0[:40:2, 3] = s1[:40:2, 3]  # (joints that do not move)
+        hi[[5, 9], 2] = np.maximum(s0[[5, 9], 2, 0], s1[[5, 9], 2, 0]) - 1e-3
+    F = ot.solve_arrays(s0, s1, velocity=v, acceleration=a, **kw)
+    I = ot.solve_arrays(s0, s1, velocity=v, acceleration=a, independent=True, **kw)
+    assert sorted(F.results) == sorted(I.results) and F.status == I.status
+    np.testing.assert_array_equal(F.certified, I.certified)
+    np.testing.assert_allclose(F.duration_s, I.duration_s, rtol=1e-12, atol=0)
+    for k in ("worst_ratio", "ratios", "peaks", "coeffs"):
+        np.testing.assert_allclose(getattr(F, k), getattr(I, k), rtol=1e-11, atol=1e-14, err_msg=k)
+    # the times are feasible by the numpy exact margin (an implementation of its own)
+    ok = np.isfinite(F.duration_s)
+    assert ok.sum() >= 20
+    nan = np.full((ok.sum(), 7), np.nan)
+    pos, jerk = "position" in kw, "jerk" in kw
+    lim = fp.JointLimits(lo[ok] if pos else nan, hi[ok] if pos else nan, v[ok], a[ok],
+                         np.full(nan.shape, 12.0 if jerk else np.inf))
+    sgn = np.sign(s1[ok, :, 0] - s0[ok, :, 0]) * (limits == "no_overshoot")
+    if limits == "rest":
+        assert not ok[[5, 9]].any() and not F.certified[[5, 9]].any()
+    m = fp.group_margin(fp.state_tensor(s0[ok], s1[ok]), F.duration_s[ok], lim, sgn,
+                        Yr=fp.reverse_tensor(s0[ok], s1[ok]))[0]
+    assert np.all(m >= 0), m.min()
+
+
 def test_an_infeasible_row_gets_its_status_and_reason():
     # arriving at rest from a start moving away from the target, no overshoot allowed
     s0 = np.array([[[0.0, 0.0, 0.0]], [[0.0, -1.0, 0.0]]])

@@ -9,6 +9,11 @@ resulting polynomials with ONE call of the exact extrema kernel over every probl
 that is not proven, bad input) is solved one by one by :func:`optitraj.solving.solve_case`,
 so each result is exactly what ``ot.solve(case, "min_time_fast")`` returns.
 
+The array form (``as_arrays=True``, and :func:`solve_arrays`) takes one compiled pass that
+searches, builds the coefficients and certifies each problem
+(:mod:`optitraj.methods.min_time.fastpath.jit_batch`; there the search's one exact check at
+its time is the certificate itself, ``solve_arrays(independent=True)`` keeps the two apart).
+
 Why the certificate is independent of the planner: it reads only the final polynomials'
 coefficients (exact extrema of positions..jerk over each piece's continuous interval: ends and
 real roots of the next derivative) and the case's limits and boundary states, never the
@@ -53,10 +58,16 @@ __all__ = ["ATOL", "QUANTITIES", "RTOL", "ManyResult", "case_arrays", "certify_a
            "solve_many"]
 
 # ----------------------------------------------------------------------------- cases
-def _batchable(case, planner) -> bool:
-    """True when the batched pass gives exactly what ``solve_case`` gives for this case."""
+def _batchable(cases, planner) -> list[int]:
+    """Positions of the cases for which the batched pass gives exactly what ``solve_case``
+    gives. (Why one call for all: the import below, once per case, was ~1 us of the ~2 us
+    that reading a case's fields costs here.)"""
     from ..methods.min_time.cases import window_skip_reason
 
+    return [i for i, c in enumerate(cases) if _batchable_one(c, planner, window_skip_reason)]
+
+
+def _batchable_one(case, planner, window_skip_reason) -> bool:
     one_group = case.groups is None and (case.sync == "synchronized" or len(case.start) == 1)
     return (one_group and planner.accepts(case) is None and window_skip_reason(case) is not None
             and not case.baselines and not case.has_urdf  # (a robot: torque is sampled)
@@ -106,6 +117,12 @@ def _bulk_rate(values, n):
     """(P, n) array of one rate limit (inf = none) from each case's value (None, one, or n)."""
     if all(v is None for v in values):
         return np.full((len(values), n), np.inf)
+    first = values[0]
+    if all(v is first for v in values):  # one limits object shared by every case: read once
+        a = np.array(first, float)
+        if a.ndim > 1:
+            raise ValueError("a rate limit is one value or one per joint")
+        return np.broadcast_to(a, (len(values), n)).copy()
     a = np.array(values, float)  # (ValueError for mixed forms)
     return np.broadcast_to(a[:, None] if a.ndim == 1 else a, (len(values), n)).copy()
 
@@ -226,7 +243,7 @@ def solve_many(cases, planner: str = "min_time_fast", *, as_arrays: bool = False
             raise ValueError("as_arrays=True needs min_time_p2p cases and planner 'min_time_fast'")
         return [solve_case(c, p) for c in cases]
     p.warm_up()
-    batch_idx = [i for i, c in enumerate(cases) if _batchable(c, p)]
+    batch_idx = _batchable(cases, p)
     if as_arrays:
         return _many_arrays(cases, p, batch_idx, parallel)
     out: dict[int, object] = {}

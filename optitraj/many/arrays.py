@@ -13,6 +13,7 @@ what ``ot.solve(case, "min_time_fast")`` would return.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -165,13 +166,22 @@ def plan_arrays(s0, s1, jl, no_overshoot, degree: int = 5, parallel: bool | None
 
 
 # ----------------------------------------------------------------------------- rows
-def plan_certify(s0, s1, jl, no_overshoot, degree: int = 5, parallel: bool | None = None):
-    """Plan P one-group problems in one batched pass and certify the proven ones in another.
+def plan_certify(s0, s1, jl, no_overshoot, degree: int = 5, parallel: bool | None = None,
+                 independent: bool = False):
+    """Plan P one-group problems and certify the proven ones (compiled: in one pass).
 
     Returns ``(rows, left)``: ``rows`` a dict of the proven problems' positions (``index``),
     times ``T``, coefficients and the certificate's arrays (:func:`certify_arrays`); ``left``
-    the positions the search could not prove minimal (for ``ot.solve``).
+    the positions the search could not prove minimal (for ``ot.solve``). ``independent``: as
+    :func:`solve_arrays`.
     """
+    full = _plan_certify_full(s0, s1, jl, no_overshoot, degree, parallel, independent)
+    if full is not None:
+        good = np.nonzero(full["good"])[0]
+        rows = {"index": good, "T": full["T"][good], "coeffs": full["coeffs"][good],
+                "ratios": full["ratios"][:, good], "peaks": full["peaks"][:, good],
+                **{k: full[k][good] for k in ("worst_ratio", "condition_error", "certified")}}
+        return rows, _left(list(range(full["T"].size)), good)
     r, coeffs = plan_arrays(s0, s1, jl, no_overshoot, degree, parallel)
     good = np.nonzero(r.proven & (r.margin >= 1e-13))[0]
     if good.size < r.T.size:
@@ -184,6 +194,22 @@ def plan_certify(s0, s1, jl, no_overshoot, degree: int = 5, parallel: bool | Non
     cert = certify_arrays(*sub, parallel=parallel)
     rows = {"index": good, "T": sub[1], "coeffs": sub[0], **cert}
     return rows, _left(list(range(r.T.size)), good)
+
+
+def _plan_certify_full(s0, s1, jl, no_overshoot, degree, parallel, independent):
+    """The compiled one-pass search and certificate of every row
+    (:func:`optitraj.methods.min_time.fastpath.jit_batch.solve_certify_many`), or None
+    without numba."""
+    from ..extrema_kernel import COMPILED
+    from ..methods.min_time.fastpath.jit import AVAILABLE
+
+    if not (AVAILABLE and COMPILED):
+        return None
+    from ..methods.min_time.fastpath.jit_batch import solve_certify_many
+
+    no = np.asarray(no_overshoot, bool)
+    no = no[:, None] if no.ndim == 1 else no
+    return solve_certify_many(s0, s1, jl, no, degree, parallel, fused=not independent)
 
 
 def _left(idx: list[int], good: np.ndarray) -> list[int]:
@@ -239,7 +265,8 @@ def many_result(names, a: dict, results: dict) -> ManyResult:
 
 # ----------------------------------------------------------------------------- arrays in
 def solve_arrays(start, end, *, velocity=None, acceleration=None, jerk=None, position=None,
-                 degree: int = 5, no_overshoot=False, parallel: bool | None = None) -> ManyResult:
+                 degree: int = 5, no_overshoot=False, parallel: bool | None = None,
+                 independent: bool = False) -> ManyResult:
     """Minimum-time point-to-point motions of P problems given as arrays, certified exactly.
 
     The inputs are what Ruckig's ``InputParameter`` holds, for many problems at once; the
@@ -262,6 +289,12 @@ def solve_arrays(start, end, *, velocity=None, acceleration=None, jerk=None, pos
         Require ``sign(xf - x0) x' >= 0`` over the motion (per problem).
     parallel : bool, optional
         Spread the batched passes over numba's threads (default: for 256 problems or more).
+    independent : bool
+        The search accepts each time on its own exact margin and the certificate then checks
+        it (two independent exact extrema computations per problem). Default False: the
+        search's one exact evaluation is the certificate itself
+        (:mod:`optitraj.methods.min_time.fastpath.jit_batch`); the same certificate, the same
+        minimum (within 1e-13 relative), ~1 us less per problem.
 
     Returns
     -------
@@ -291,15 +324,31 @@ def solve_arrays(start, end, *, velocity=None, acceleration=None, jerk=None, pos
     lo, hi = _position(position, P, n)
     no = _flags(no_overshoot, P)
     jl = JointLimits(lo, hi, *rates)
-    a = empty_rows(P, n, degree + 1)
+    full = _plan_certify_full(s0, s1, jl, no, degree, parallel, independent) if P else None
+    if full is not None:  # (the compiled pass fills every row: NaN where it proves nothing)
+        a = {"duration_s": full["T"], **{k: full[k] for k in ("certified", "worst_ratio", "ratios", "peaks",
+                                                               "condition_error", "coeffs")},
+             "status": [Status.OPTIMAL] * P, "messages": [""] * P}
+        left = np.nonzero(~full["good"])[0].tolist()
+    else:
+        a = empty_rows(P, n, degree + 1)
+        left = []
+        if P:
+            rows, left = plan_certify(s0, s1, jl, no, degree, parallel)
+            fill_rows(a, rows)
     results = {}
     if P:
-        rows, left = plan_certify(s0, s1, jl, no, degree, parallel)
-        fill_rows(a, rows)
         for i in left:
             results[i] = _solve_row(s0[i], s1[i], jl, i, no[i], degree)
             fill_from_result(a, i, results[i])
-    return many_result((f"problem_{i}" for i in range(P)), a, results)
+    return many_result(_names(P), a, results)
+
+
+@functools.lru_cache(maxsize=8)
+def _names(P: int) -> tuple[str, ...]:
+    """``problem_0 .. problem_{P-1}`` (a tuple: shared safely; Why cached: formatting them was
+    ~0.07 us of a ~3 us problem)."""
+    return tuple(f"problem_{i}" for i in range(P))
 
 
 def _states(name, x, m):

@@ -35,9 +35,10 @@ cross-check the two.
 Layout: :mod:`.poly` (state tensors, extrema, limits, scales), :mod:`.margins` (exact and
 pre-screen margins), :mod:`.search` (vectorized minimum search),
 :mod:`.scalar` (the same search for one problem in plain floats), :mod:`.window` (exact window),
-:mod:`.jit` + :mod:`.jit_margin` + :mod:`.jit_quintic` + :mod:`.jit_sampled` (optional, numba:
-the scalar search compiled, and for quintics an exchange method whose sampled constraints give
-a proven lower bound certified by one exact evaluation; :func:`min_time_one` and
+:mod:`.jit` + :mod:`.jit_margin` + :mod:`.jit_quintic` + :mod:`.jit_sampled` + :mod:`.jit_scan`
+(optional, numba: the scalar search compiled, and for quintics an exchange method whose sampled
+constraints give a proven lower bound certified by one exact evaluation; :mod:`.jit_batch`:
+search, coefficients and certificate of ``ot.solve_arrays`` in one pass; :func:`min_time_one` and
 :func:`min_time_batch` use it by default when numba imports, ``jit=False`` or the environment
 variable ``OPTITRAJ_NO_JIT=1`` selects the numpy / plain-Python code).
 """

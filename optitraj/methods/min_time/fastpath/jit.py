@@ -13,9 +13,9 @@ the same exact root-based margin (every returned T passes it; the numpy check ag
   minimum. Typically 1-2 exact evaluations and ~2 bound updates per problem instead of ~16
   evaluations; in the rare case the samples cannot decide (round-off) it hands over to the
   scan below from its proven bound.
-- **any odd degree**: the search of :mod:`.scalar`, compiled (geometric scan from the
-  necessary lower bound, narrow-window golden search, safeguarded secant / exact-slope Newton
-  with a closing probe pair).
+- **any odd degree**: the search of :mod:`.scalar`, compiled (:mod:`.jit_scan`: geometric
+  scan from the necessary lower bound, narrow-window golden search, safeguarded secant /
+  exact-slope Newton with a closing probe pair).
 
 Exact extrema from the roots of the derivative (closed forms up to degree 3, companion
 eigenvalues above, Newton-polished); two-sided no-overshoot margin with the T-independent end
@@ -39,162 +39,20 @@ import os
 import numpy as np
 
 from ....curves.polynomial import _check_degree, _normalized_inverse
-from .jit_margin import _margin, _nb, _njit, _prep_into, _slope
-from .jit_quintic import _margin5, _slope5
-from .jit_sampled import N_CON, N_EXTRA, N_FIXED, _add_row, _fixed_rows, _jump, _peak_bound
+from .jit_margin import _nb, _njit, _prep_into
+from .jit_quintic import _mg
+from .jit_sampled import N_CON, N_EXTRA, N_FIXED, SAFE, _add_row, _fixed_rows, _jump, _peak_bound
+from .jit_scan import _search, _secant
 from .poly import MinTimeBatch
 
 AVAILABLE = _nb is not None and os.environ.get("OPTITRAJ_NO_JIT", "") in ("", "0")
-SAFE = 1e-13  # as .scalar.SAFE: every returned T must also pass the batched exact check
+# SAFE (.jit_sampled), as .scalar.SAFE: every returned T must also pass the batched exact check
 NOT_KEPT = (-2.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # _solve's info when the search did not keep it
 
 
 # ----------------------------------------------------------------------- the search
-SCAN_STOP = -0.25  # scan margins below this need not be exact (see _search)
-
-
-# Why the group's arrays (Y, Yr, PK, S) are passed one by one and not as a tuple: a tuple of
-# arrays cost ~45 ns per margin evaluation in reference counting (measured), a third of one.
-@_njit(error_model="numpy", inline="always")
-def _mg(Y, Yr, PK, S, T, stop=-np.inf):
-    """Exact margin at T of one group: the quintic kernel for degree 5, else the general one."""
-    if Y.shape[1] == 6 and Y.shape[2] == 3:
-        return _margin5(Y, Yr, PK, S, T, stop)
-    return _margin(Y, Yr, PK, S, T)
-
-
-@_njit(error_model="numpy", inline="always")
-def _sl(Y, T, info):
-    if Y.shape[1] == 6 and Y.shape[2] == 3:
-        return _slope5(Y, T, info)
-    return _slope(Y, T, info)
-
-
 @_njit(error_model="numpy")
-def _golden(Y, Yr, PK, S, a, b, iters=40):
-    gr = (math.sqrt(5.0) - 1) / 2
-    x1, x2 = b - gr * (b - a), a + gr * (b - a)
-    f1, f2 = _mg(Y, Yr, PK, S, x1), _mg(Y, Yr, PK, S, x2)
-    for _ in range(iters):
-        if max(f1[0], f2[0]) >= SAFE:
-            break
-        if f1[0] > f2[0]:
-            b, x2, f2 = x2, x1, f1
-            x1 = b - gr * (b - a)
-            f1 = _mg(Y, Yr, PK, S, x1)
-        else:
-            a, x1, f1 = x1, x2, f2
-            x2 = a + gr * (b - a)
-            f2 = _mg(Y, Yr, PK, S, x2)
-    if max(f1[0], f2[0]) < SAFE:
-        return False, 0.0, f1
-    return (True, x1, f1) if f1[0] >= f2[0] else (True, x2, f2)
-
-
-@_njit(error_model="numpy")
-def _secant(Y, Yr, PK, S, lo, hi, fl, best, rtol, max_iter=100):
-    """Compiled twin of :func:`.scalar._secant`: (T, (margin, worst, joint, info), rounds)."""
-    xp, fp_, xc, fc = lo, fl, hi, best[0]
-    dc = _sl(Y, hi, best[3])
-    width, age, close, step = hi - lo, 0, False, np.inf
-    it = 0
-    for _ in range(max_iter):
-        if hi - lo <= rtol * hi:
-            break
-        it += 1
-        newton = dc == dc and dc != 0
-        den = fc - fp_
-        if newton:
-            c = xc - (fc - 2 * SAFE) / dc
-            close = close or abs(c - xc) < 1e-9 * xc
-            if close:
-                c = xc - (fc - SAFE) / dc
-        else:
-            c = xc - (fc - SAFE) * (xc - xp) / den if den != 0 else np.nan
-        bis = not (lo < c < hi) or (age >= 3 and abs(c - xc) > 0.5 * step)
-        if bis:
-            c = math.sqrt(lo * hi) if hi > 4 * lo else 0.5 * (lo + hi)
-        step = abs(c - xc)
-        pair = close and not bis
-        up = min(c * (1 + 0.25 * rtol), hi)
-        dn = max(c * (1 - 0.25 * rtol), lo) if pair else c
-        f_dn = _mg(Y, Yr, PK, S, dn)
-        f_up = f_dn
-        has_up = pair and up < hi  # (hi itself is known feasible)
-        if has_up:
-            f_up = _mg(Y, Yr, PK, S, up)
-        if f_dn[0] >= SAFE and dn < hi:
-            hi, best = dn, f_dn
-        elif f_dn[0] < SAFE and dn > lo:
-            lo = dn
-        if has_up:
-            if f_up[0] >= SAFE and up < hi:
-                hi, best = up, f_up
-            elif f_up[0] < SAFE and up > lo:
-                lo = up
-        close = abs(c - xc) < 1e-9 * c
-        use_up = has_up and f_dn[0] < SAFE
-        xp, fp_ = xc, fc
-        if use_up:
-            xc, fc = up, f_up[0]
-            dc = _sl(Y, xc, f_up[3])
-        else:
-            xc, fc = dn, f_dn[0]
-            dc = _sl(Y, xc, f_dn[3])
-        new_w = hi - lo
-        if new_w <= 0.5 * width or age >= 3:
-            width, age = new_w, 0
-        else:
-            age += 1
-    return hi, best, it
-
-
-@_njit(error_model="numpy")
-def _search(Y, Yr, PK, S, base, span, n_scan, rtol, proven=False):
-    """Compiled twin of :func:`.scalar._min_time_one` after the group data: (T, margin, worst, joint, rounds)."""
-    ratio = span ** (1.0 / (n_scan - 1))
-    ms = np.empty(n_scan)
-    k, cnt = n_scan, 0
-    last = (np.inf, 0, 0, (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0))  # (typed placeholder)
-    for col in range(n_scan):
-        # Why an early exit below SCAN_STOP: only margins above it enter the narrow-window test
-        # below, and a value below it stays below it (it is an upper bound of the margin)
-        last = _mg(Y, Yr, PK, S, base * ratio ** col, SCAN_STOP)
-        ms[col] = last[0]
-        cnt = col + 1
-        if last[0] >= SAFE:
-            k = col
-            break
-    lo_i = k - 1
-    hi_T = base * ratio ** k if k < n_scan else np.nan
-    best = last
-    lo_T = base * ratio ** lo_i if k > 0 else base
-    jj, mj = -1, -np.inf
-    # narrow window before the first feasible column; from a PROVEN lower bound (nothing below
-    # base is feasible) the first column counts too: a window may start right above it
-    for i in range(0 if proven else 1, min(k, n_scan) - 1):
-        if ms[i] > SCAN_STOP and (i == 0 or ms[i] >= ms[i - 1]) and ms[i] >= ms[i + 1] and ms[i] > mj:
-            jj, mj = i, ms[i]
-    if jj >= 0:
-        a = base * ratio ** (jj - 1) if jj > 0 else base
-        ok, x, f = _golden(Y, Yr, PK, S, a, base * ratio ** (jj + 1))
-        if ok:
-            hi_T, best, lo_T = x, f, a
-            k = max(jj, 1)  # (jj = 0: base is infeasible, the bracket is [base, x])
-    if k >= n_scan:
-        return np.nan, last[0], last[1], last[2], 0
-    if k == 0:
-        return hi_T, best[0], best[1], best[2], 0
-    if lo_i < cnt and lo_T == base * ratio ** lo_i:
-        fl = ms[lo_i]
-    else:
-        fl = _mg(Y, Yr, PK, S, lo_T)[0]
-    T, b, it = _secant(Y, Yr, PK, S, lo_T, hi_T, fl, best, rtol)
-    return T, b[0], b[1], b[2], it
-
-
-@_njit(error_model="numpy")
-def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
+def _exchange(Y, Yr, PK, S, SB, Q, base, rtol, defer=False):
     """Minimum time of one quintic group by an exchange method on sampled constraints.
 
     :func:`.jit_sampled._jump` gives Ts, a proven lower bound (nothing in [base, Ts) is
@@ -208,41 +66,57 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
     added and the loop goes on; once that adds nothing (round-off), probes a little higher and
     the safeguarded secant (:func:`_secant`) close the bracket [Ts, T].
 
-    Returns (status, T, (margin, worst, joint, info) at T, Ts): status 0 = solved,
+    Returns (status, T, (margin, worst, joint, info) at T, Ts, state): status 0 = solved,
     2 = proven infeasible above base, 1 = undecided (no instant to add, or round-off); the
-    scan then takes over from Ts.
+    scan then takes over from Ts. ``defer``: stop at the first exact evaluation instead, with
+    status 3, T the time it would check (``Ts (1 + rtol / 2)``; the margin data empty) and
+    ``state`` = (round, rows, constraints, z of the binding sampled constraint), for a caller
+    that checks that time exactly itself (:mod:`.jit_batch`); :func:`_exchange_loop` with
+    ``resume`` goes on from there exactly as without ``defer``.
     """
     nrow, nq = _fixed_rows(Y, PK, SB, Q)
     Ts, never, br, bz = _jump(Q, nq, base, -1, 0)
     if never:
-        return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
+        return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts, (0, nrow, nq, bz)
+    return _exchange_loop(Y, Yr, PK, S, SB, Q, rtol, Ts, br, bz, nrow, nq, 0, False, defer)
+
+
+@_njit(error_model="numpy")
+def _exchange_loop(Y, Yr, PK, S, SB, Q, rtol, Ts, br, bz, nrow, nq, it0, resume, defer):
+    """The rounds of :func:`_exchange` from round ``it0`` (``resume``: straight to that
+    round's exact evaluation at ``Ts (1 + rtol / 2)``, as after a deferred return)."""
     g = (np.nan, 0, 0, (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-    for _ in range(12):
-        if br >= 0 and nrow < SB.shape[0]:
-            j = int(SB[br, 0])
-            # Why stop at steps of 1e-8: convergence is quadratic, the next would be ~1e-16
-            Tn, u, never = _peak_bound(Y, PK, j, SB[br, 1], bz, Ts, 1e-8)
-            if never:
-                return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
-            Ts = max(Ts, Tn)
-            nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, j, u)
-            Tn, never, br, bz = _jump(Q, nq, Ts, -1, 0)  # all samples must hold too
-            if never:
-                return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts
-            if Tn > Ts * (1 + 0.1 * rtol):  # another sampled constraint binds above: refine it
-                Ts = Tn
-                continue
+    for it in range(it0, 12):
+        if not resume:
+            zb = bz
+            if br >= 0 and nrow < SB.shape[0]:
+                j = int(SB[br, 0])
+                # Why stop at steps of 1e-8: convergence is quadratic, the next would be ~1e-16
+                Tn, u, never = _peak_bound(Y, PK, j, SB[br, 1], bz, Ts, 1e-8)
+                if never:
+                    return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts, (it, nrow, nq, zb)
+                Ts = max(Ts, Tn)
+                nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, j, u)
+                Tn, never, br, bz = _jump(Q, nq, Ts, -1, 0)  # all samples must hold too
+                if never:
+                    return 2, np.nan, _mg(Y, Yr, PK, S, Ts), Ts, (it, nrow, nq, zb)
+                if Tn > Ts * (1 + 0.1 * rtol):  # another sampled constraint binds above: refine it
+                    Ts = Tn
+                    continue
+            if defer:
+                return 3, Ts * (1 + 0.5 * rtol), g, Ts, (it, nrow, nq, zb)
+        resume = False
         hi = Ts * (1 + 0.5 * rtol)
         g = _mg(Y, Yr, PK, S, hi)
         if g[0] >= SAFE:
-            return 0, hi, g, Ts
+            return 0, hi, g, Ts, (it, nrow, nq, bz)
         info = g[3]
         if info[0] < 0 or nrow >= SB.shape[0]:  # no instant to add
-            return 1, np.nan, g, Ts
+            return 1, np.nan, g, Ts, (it, nrow, nq, bz)
         nrow, nq = _add_row(Y, PK, SB, Q, nrow, nq, int(info[0]), info[2])  # the exact check's worst instant
         Tn, never, br, bz = _jump(Q, nq, Ts, -1, 0)
         if never:
-            return 2, np.nan, g, Ts
+            return 2, np.nan, g, Ts, (it, nrow, nq, bz)
         if not Tn > Ts * (1 + 0.1 * rtol):  # it adds nothing: converged within round-off
             break
         Ts = Tn
@@ -252,9 +126,9 @@ def _exchange(Y, Yr, PK, S, SB, Q, base, rtol):
         g = _mg(Y, Yr, PK, S, hi)
         if g[0] >= SAFE:
             T, b, _ = _secant(Y, Yr, PK, S, Ts, hi, fl, g, rtol)
-            return 0, T, b, Ts
+            return 0, T, b, Ts, (12, nrow, nq, bz)
         step *= 30.0
-    return 1, np.nan, g, Ts  # the samples cannot decide
+    return 1, np.nan, g, Ts, (12, nrow, nq, bz)  # the samples cannot decide
 
 
 @_njit(error_model="numpy")
@@ -284,7 +158,7 @@ def _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, base, span, n_scan, rtol,
     if not 1e-60 < base < 1e60:  # T^k would under/overflow
         return 1, np.nan, np.nan, 0, 0, L, 0, NOT_KEPT
     if Y.shape[1] == 6 and Y.shape[2] == 3 and sampled:
-        st, T, f, Ts = _exchange(Y, Yr, PK, S, SB, Q, base, rtol)
+        st, T, f, Ts, _ = _exchange(Y, Yr, PK, S, SB, Q, base, rtol)
         if st == 0:  # minimal to rtol: T feasible, nothing below Ts feasible
             return 0, T, f[0], f[1], f[2], L, -1, f[3]
         if st == 2:  # some necessary condition fails for every T >= base
@@ -429,7 +303,7 @@ def min_time_batch(start, end, lim, no_overshoot=True, degree: int = 5, span: fl
     degenerate scales, left for the numpy search (their entries are not meaningful), with the
     broadcast ``sgn`` and limit arrays it needs. Otherwise as the numpy search (``iterations`` is the largest number of bracket rounds of
     any group; ``margin`` of a group without a feasible time is the one at the last scanned T,
-    an upper bound when it is below :data:`SCAN_STOP`). ``parallel``: spread the groups over
+    an upper bound when it is below :data:`.jit_scan.SCAN_STOP`). ``parallel``: spread the groups over
     numba's threads (``numba.set_num_threads`` / ``NUMBA_NUM_THREADS``; default: for 256 groups
     or more when numba has more than one thread). The result does not depend on it. Caveat of
     numba's OpenMP threading layer (measured here): a process that has run a parallel batch

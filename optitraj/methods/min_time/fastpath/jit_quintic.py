@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit_margin import _cubic_s, _extrema, _njit, _pmin, _quad_s, _upd
+from .jit_margin import _cubic_s, _extrema, _margin, _njit, _pmin, _quad_s, _slope, _upd
 from .margins import OVERSHOOT_TOL
 
 _NO_INFO = (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # no slope information (position, overshoot)
@@ -236,3 +236,21 @@ def _slope5(Y, T, info):
         dP = dP * u + f * (Y[j, k, 1] + 2.0 * Y[j, k, 2] * T)
     Tr = T if r == 1 else (T * T if r == 2 else T * T * T)
     return -sig * dP / (L * Tr) + r * P / (L * Tr * T)
+
+
+# ----------------------------------------------------------------------- dispatch
+# Why the group's arrays (Y, Yr, PK, S) are passed one by one and not as a tuple: a tuple of
+# arrays cost ~45 ns per margin evaluation in reference counting (measured), a third of one.
+@_njit(error_model="numpy", inline="always")
+def _mg(Y, Yr, PK, S, T, stop=-np.inf):
+    """Exact margin at T of one group: the quintic kernel for degree 5, else the general one."""
+    if Y.shape[1] == 6 and Y.shape[2] == 3:
+        return _margin5(Y, Yr, PK, S, T, stop)
+    return _margin(Y, Yr, PK, S, T)
+
+
+@_njit(error_model="numpy", inline="always")
+def _sl(Y, T, info):
+    if Y.shape[1] == 6 and Y.shape[2] == 3:
+        return _slope5(Y, T, info)
+    return _slope(Y, T, info)

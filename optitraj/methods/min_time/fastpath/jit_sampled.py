@@ -88,12 +88,18 @@ def _add_row(Y, PK, SB, Q, row, nq, j, u):
     """Sample ``row``: joint j at instant u. SB[row] := (j, u); its active constraints are
     appended to Q as (d, a, b, c, |d|, |a|, |b|, |c|, row, z) (:func:`_constraint`).
     Returns (row + 1, nq)."""
+    return _add_row_from(Y, PK, SB, Q, row, nq, j, u, 0)
+
+
+@_njit(error_model="numpy", inline="always")
+def _add_row_from(Y, PK, SB, Q, row, nq, j, u, z0):
+    """:func:`_add_row` with the constraints z >= z0 only."""
     SB[row, 0], SB[row, 1] = j, u
     V, Ac = _coeffs_at(Y, j, u, 1), _coeffs_at(Y, j, u, 2)
     # (position and jerk coefficients only where those limits exist)
     P = _coeffs_at(Y, j, u, 0) if np.isfinite(PK[j, 2]) or np.isfinite(PK[j, 3]) else V
     Jk = _coeffs_at(Y, j, u, 3) if np.isfinite(PK[j, 6]) else V
-    for z in range(N_CON):
+    for z in range(z0, N_CON):
         on, d, a, b, c = _constraint(PK, j, z, P, V, Ac, Jk)
         if on:
             Q[nq, 0], Q[nq, 1], Q[nq, 2], Q[nq, 3] = d, a, b, c
@@ -105,11 +111,25 @@ def _add_row(Y, PK, SB, Q, row, nq, j, u):
 
 @_njit(error_model="numpy")
 def _fixed_rows(Y, PK, SB, Q):
-    """The fixed sample rows of every joint: (rows, constraints)."""
+    """The fixed sample rows of every joint: (rows, constraints).
+
+    Why the ends (u = 0, 1) of a joint that may overshoot carry only the jerk constraints:
+    there y, y' and y'' are the boundary states (x, v T, a T^2), so the position, velocity and
+    acceleration constraints at the ends do not depend on T (up to round-off, which the
+    violation test ignores): they can never move the bound. Where a boundary state itself
+    breaks a limit, the exact check binds at that end and its instant is added then
+    (:func:`.jit._exchange`). Dropping them was ~a third of the rows and of the jumps' work.
+    Where no overshoot is required the ends keep every constraint: their overshoot
+    constraint proves a wrong-way start infeasible for every T at once."""
     row = nq = 0
     for j in range(Y.shape[0]):
+        full = PK[j, 7] != 0
+        jerk = np.isfinite(PK[j, 6])
         for q in range(N_FIXED):
-            row, nq = _add_row(Y, PK, SB, Q, row, nq, j, _US[q])
+            end = q == 0 or q == N_FIXED - 1
+            if end and not (full or jerk):
+                continue
+            row, nq = _add_row_from(Y, PK, SB, Q, row, nq, j, _US[q], 7 if end and not full else 0)
     return row, nq
 
 

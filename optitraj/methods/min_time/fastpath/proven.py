@@ -64,11 +64,11 @@ def _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out):
     out[p, 6] = 1.0 if (st == 0 and T == T and it < 0 and L > 0) else 0.0
 
 
-@_njit(error_model="numpy")
-def _coeffs_at(S0, S1, p, inv, m, T, C):
+@_njit(error_model="numpy", inline="always")
+def _coeffs_into(S0, S1, p, inv, m, T, C, tk, ti):
     """The polynomial of group p at its time T into ``C[p]`` (n, D+1), ascending powers of the
     local time (as :func:`optitraj.curves.polynomial.normalized_coefficients` / T^k); NaN
-    where no time was found."""
+    where no time was found. ``tk`` (m+1,), ``ti`` (D+1,): workspace."""
     n, r = S0.shape[1], S0.shape[2]
     D1 = inv.shape[0]
     if not (T > 0 and T < np.inf):
@@ -76,28 +76,35 @@ def _coeffs_at(S0, S1, p, inv, m, T, C):
             for i in range(D1):
                 C[p, j, i] = np.nan
         return
+    # Why the powers of T once per group (same products, same pow, same bits as per entry):
+    # the pow per coefficient was a sixth of a batched problem
+    f = 1.0
+    for k in range(m + 1):
+        tk[k] = f
+        f *= T
+    ti[0] = 1.0
+    for i in range(1, D1):  # (T ** 1.0 == T exactly)
+        ti[i] = T ** float(i) if i > 1 else T
     for j in range(n):
         for i in range(D1):
-            acc, f = 0.0, 1.0
+            acc = 0.0
             for k in range(m + 1):
                 a0 = S0[p, j, k] if k < r else 0.0
-                acc += (a0 * f) * inv[i, k]
-                f *= T
-            f = 1.0
+                acc += (a0 * tk[k]) * inv[i, k]
             for k in range(m + 1):
                 a1 = S1[p, j, k] if k < r else 0.0
-                acc += (a1 * f) * inv[i, m + 1 + k]
-                f *= T
-            C[p, j, i] = acc / T ** float(i)
+                acc += (a1 * tk[k]) * inv[i, m + 1 + k]
+            C[p, j, i] = acc / ti[i]
 
 
 @_njit(error_model="numpy")
 def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, a, b, out, C, with_c):
     W = _work(S0.shape[1], inv.shape[0], m + 1)
+    tk, ti = np.empty(m + 1), np.empty(inv.shape[0])
     for p in range(a, b):
         _at(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, W, out)
         if with_c:
-            _coeffs_at(S0, S1, p, inv, m, out[p, 1], C)
+            _coeffs_into(S0, S1, p, inv, m, out[p, 1], C, tk, ti)
 
 
 @_njit(error_model="numpy", parallel=True)
