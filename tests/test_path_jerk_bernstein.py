@@ -107,3 +107,27 @@ def test_moving_ends_uncertified_collocation_is_rescued_by_bernstein_rows():
     B = np.asarray(BEZ)
     assert np.allclose(v[0], 3 * (B[1] - B[0]) * BEZ_SPEED, atol=1e-9)
     assert np.allclose(v[1], 3 * (B[3] - B[2]) * BEZ_SPEED, atol=1e-9)
+
+
+def test_a_failed_bernstein_nlp_falls_back_to_the_collocated_law(monkeypatch):
+    """When the NLP with Bernstein rows finds no law (measured: the Panda path, IPOPT at its
+    iteration limit), the collocated law answers, certified, and both the record and the
+    message say so. The failure is forced on the Bernstein rounds only (the solvers are real)."""
+    from optitraj.methods.path_timing import jerk
+
+    real = jerk._rounds
+
+    def rounds(prob, rows, *a, **k):
+        if rows == "bernstein":
+            return None, [np.ones((prob.P, prob.n)) for _ in prob.lims], {
+                **a[-1], "nlp_solver": "fatrop", "ipopt_status": "forced failure"}
+        return real(prob, rows, *a, **k)
+
+    monkeypatch.setattr(jerk, "_rounds", rounds)
+    r = optitraj.solve(case(jerk_constraints="bernstein"))
+    assert r.status.value == "optimal" and r.certified
+    st = r.solver_stats
+    assert st["jerk_constraints"] == "collocation"
+    assert st["bernstein_fallback"] == ("the NLP with Bernstein rows failed (fatrop forced failure): "
+                                        "collocated rows instead")
+    assert "jerk_constraints: bernstein: the NLP with Bernstein rows failed" in r.message

@@ -158,6 +158,17 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
     n_rounds = resolves + 1 if rows == "collocation" or torque is not None else 1
     last, factors, info = _rounds(prob, rows, n_rounds, xk, NlpState(backend, user), lp,
                                   (t0, time_limit_s), info)
+    if last is None and rows == "bernstein" and "time_limit" not in info and (
+            time_limit_s is None or time.perf_counter() - t0 < time_limit_s):
+        # the Bernstein NLP failed: the collocated law, certified exactly like every law (the
+        # Bernstein rows' guarantee is the certificate's anyway); said in the record
+        left = None if time_limit_s is None else time_limit_s - (time.perf_counter() - t0)
+        traj, cinfo = solve_jerk(path, lim, sd0, sd1, m, warm, resolves, names, torque, backend,
+                                 "collocation", options, left, resolve)
+        why = f"{info.get('nlp_solver', '')} {info.get('ipopt_status', '')}".strip()
+        cinfo["bernstein_fallback"] = f"the NLP with Bernstein rows failed ({why}): collocated rows instead"
+        cinfo["compute_s"] = time.perf_counter() - t0
+        return traj, cinfo
     traj = last.traj if last is not None else None
     if traj is not None and info["worst_ratio"] > CERTIFIED and sd0 == 0 and sd1 == 0:
         traj, info = _slow_down(prob, traj, last.ratios, info)

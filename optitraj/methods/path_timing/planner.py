@@ -163,6 +163,8 @@ def _jerk_stats(jinfo: dict) -> dict:
         stats["nlp_fallback"] = jinfo["fallback"]
     if "bernstein_rescue" in jinfo:
         stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
+    if "bernstein_fallback" in jinfo:
+        stats["bernstein_fallback"] = jinfo["bernstein_fallback"]
     return stats
 
 
@@ -215,6 +217,8 @@ def _message(case, lim: Limits, torque: bool, jinfo: dict | None) -> str:
     elif lim.jerk is not None:
         if "time_limit" in jinfo:
             msg += f"; {jinfo['time_limit']}"
+        if "bernstein_fallback" in jinfo:
+            msg += f"; jerk_constraints: bernstein: {jinfo['bernstein_fallback']}"
         if jinfo.get("bernstein_rescue") == "certified":
             msg += ("; the collocated law was not certified (moving end, no slow-down "
                     "possible): re-solved with the limits on Bernstein coefficients")
