@@ -46,12 +46,16 @@ from .jerk_ipm_rows import (
 )
 
 IPM_MAX_ITER = 300  # (the bench paths take 40-170 iterations; a failed run hands over to fatrop)
-# A run that ends without a step (or at the iteration limit) returns its least violating iterate
+# A run that ends without a step, with a Cholesky that fails at every shift, or at the iteration
+# limit returns its least violating iterate
 # with complementarity gap < LOOSE[0] * objective if that violation is < LOOSE[1]: the answer is
 # never trusted (exact repair, exact peaks, LP steps and the slow-down follow). Why: on
 # paper 000's `seven_dof_jerk` with the path perturbed by 1e-12 (issue 28, item 4) the barrier
 # parameter reached its floor before feasibility on 2 of 5 draws; the run had passed a point
-# with violation 1.2e-4, and fatrop's fallback law was 0.4 % longer than the others.
+# with violation 1.2e-4, and fatrop's fallback law was 0.4 % longer than the others. Both
+# 20-waypoint bench paths of seed 5 that ended "singular" (mu at its floor at a violation of
+# 1e-2) went to fatrop in 0.74 / 0.23 s; from their best iterate: 0.14 / 0.12 s, laws 0.04 /
+# 0.05 % shorter, certified.
 LOOSE = (1e-4, 1e-3)
 
 
@@ -265,7 +269,7 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
         yE = yE + ap * dyE
         zl = np.where(hasl, np.clip(zl + ad * dzl, t / (kappa * wl), kappa * t / wl), 0.0)
         zu = np.where(hasu, np.clip(zu + ad * dzu, t / (kappa * wu), kappa * t / wu), 0.0)
-    if status in ("no_step", "max_iter") and best is not None and best[0] < LOOSE[1]:
+    if status in ("no_step", "max_iter", "singular") and best is not None and best[0] < LOOSE[1]:
         z, status = best[1], "acceptable"  # (see LOOSE)
     return {"z": z, "iterations": taken, "status": status, "objective": float(z[pb.isH].sum())}
 
