@@ -236,7 +236,8 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
     c[:P] = 1.0
     c[N:] = ELASTIC * h.sum()
     out = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn,
-                  bounds=np.stack([lb, ub], axis=1), method="highs")
+                  bounds=np.stack([lb, ub], axis=1), method="highs",
+                  options={"presolve": False})  # (a few hundred rows: presolve cost more than it saved)
     if out.x is None:
         return None
     return xk + out.x[:N]
