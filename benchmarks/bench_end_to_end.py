@@ -15,8 +15,11 @@ Prints, each as a ratio to a yardstick measured in this process (medians after a
    (:mod:`bench_p2p_end_to_end`). Targets: <= 100x end to end, <= 1x batched.
 4. ``--overhead``: every bundled spec, the time ``ot.solve`` spends outside the planner
    (``total_s - compute_s``) against the budget max(10 % of the planner, 1 ms).
+5. ``--stages``: where one point-to-point ``ot.solve`` (section 3's cases, each solved once)
+   spends its time, in thread CPU time (robust to other jobs on the machine): reading the
+   case into arrays, the planner, the check, the metrics, the rest (the result, the clocks).
 
-Usage: ``.venv/bin/python benchmarks/bench_end_to_end.py [--quick] [--overhead]``
+Usage: ``.venv/bin/python benchmarks/bench_end_to_end.py [--quick] [--overhead] [--stages]``
 """
 
 from __future__ import annotations
@@ -158,12 +161,53 @@ def _p2p(quick: bool) -> None:
     p2p.main(300, 50) if quick else p2p.main(1000, 200)
 
 
+def p2p_stages(P: int = 300) -> None:
+    """Section 5: medians over ``P`` fresh cases, each stage timed on its own copy of a case
+    (a case keeps its arrays once read, so each copy is read where its stage needs it)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_p2p_end_to_end as p2p
+
+    from optitraj.solving import _common_metrics, _plan_recorded, get_planner
+
+    a, b = p2p.make_cases(P + 20), p2p.make_cases(P + 20)  # (equal cases, separate objects)
+    planner = get_planner("min_time_fast", a[0])
+    for c in a[:20]:
+        ot.solve(c, "min_time_fast")
+    clock = time.thread_time
+    rows: dict[str, list[float]] = {k: [] for k in ("case", "plan", "verify", "metrics", "total")}
+    for c, d in zip(a[20:], b[20:]):
+        t = clock()
+        c.states(), c.numeric_limits(), c.joint_names
+        t1 = clock()
+        out = _plan_recorded(c, planner, {})
+        t2 = clock()
+        ver = ot.verify(out.trajectory, out.limits, conditions=out.conditions)
+        t3 = clock()
+        _common_metrics(out.trajectory, ver, out.conditions, ("rad",) * c.n_joints)
+        t4 = clock()
+        ot.solve(d, "min_time_fast")
+        t5 = clock()
+        for k, v in zip(rows, (t1 - t, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+            rows[k].append(v)
+    med = {k: statistics.median(v) for k, v in rows.items()}
+    rest = med["total"] - sum(med[k] for k in ("case", "plan", "verify", "metrics"))
+    print(f"\n5. one point-to-point ot.solve, thread CPU time, medians over {P} fresh cases (us)")
+    print("| reading the case | planner | check (verify) | metrics | rest | total |")
+    print("|---|---|---|---|---|---|")
+    print(f"| {med['case'] * 1e6:.1f} | {med['plan'] * 1e6:.1f} | {med['verify'] * 1e6:.1f} | "
+          f"{med['metrics'] * 1e6:.1f} | {rest * 1e6:.1f} | {med['total'] * 1e6:.1f} |")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer paths and repeats")
     ap.add_argument("--overhead", action="store_true", help="also profile every bundled spec")
     ap.add_argument("--no-p2p", action="store_true", help="skip the point-to-point section")
+    ap.add_argument("--stages", action="store_true", help="only section 5 (point-to-point stages)")
     args = ap.parse_args(argv)
+    if args.stages:
+        p2p_stages()
+        return
     per_size, repeats = (1, 3) if args.quick else (3, 5)
     _print_path(path_rows((20, 40), per_size, repeats))
     _print_verify(verify_row(repeats))

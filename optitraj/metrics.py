@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .extrema_kernel import _njit, writable
+from .extrema import _falling
+from .extrema_kernel import COMPILED, _njit, evaluate_at, writable
 from .trajectory import SampledTrajectory, Trajectory
 from .verify import evaluate, extrema, piece_extrema
 
@@ -114,17 +115,46 @@ def overshoot(traj: Trajectory | SampledTrajectory, breaks=None, rtol: float = 1
     if breaks is None:
         breaks = traj.breaks if isinstance(traj, Trajectory) else np.array([traj.t0, traj.tf])
     breaks = np.asarray(breaks, dtype=float)
-    exact = isinstance(traj, Trajectory) and traj.t0 <= breaks.min() and breaks.max() <= traj.tf
-    ends = evaluate(traj, breaks, np.zeros(breaks.size, int)) if exact else traj.sample(breaks, 0)
-    seg = _piece_groups(traj, breaks) if exact else None
-    if seg is not None:  # the motion segments are runs of whole pieces: the kept extrema
-        ex = [_group_extrema(traj, seg, k) for k in range(2)]
+    two = breaks.size == 2 and breaks[0] <= breaks[1]  # (start and end: min and max, no reduction)
+    lo, hi = (breaks[0], breaks[1]) if two else (breaks.min(), breaks.max())
+    exact = isinstance(traj, Trajectory) and traj.t0 <= lo and hi <= traj.tf
+    if exact:  # (position, order 0: straight to evaluate()'s kernel, without its argument tests)
+        zero = np.zeros(breaks.size, np.int64)
+        ends = evaluate_at(traj.coeffs, traj.breaks, breaks, zero, _falling(traj.coeffs.shape[-1])) \
+            if COMPILED and breaks.size else None
+        ends = evaluate(traj, breaks, zero) if ends is None else ends
     else:
-        ex = [_segment_extrema(traj, breaks, k) for k in range(2)]
-    (pmin, pmax), (vmin, vmax) = ex
+        ends = traj.sample(breaks, 0)
+    seg = _piece_groups(traj, breaks) if exact else None
+    if seg is not None:  # the motion segments are runs of whole pieces: the kept extrema,
+        vmin, _, vmax, _ = piece_extrema(traj)  # reduced over each run in the kernel
+        # (Why there and not by np.minimum.reduceat: ~4 us of a ~0.15 ms point-to-point solve)
+        pct, ab, mono = _overshoot_runs(writable(ends), writable(vmin[:2]), writable(vmax[:2]),
+                                        np.ascontiguousarray(seg, dtype=np.int64), float(rtol))
+        return Overshoot(pct, ab, mono)
+    (pmin, pmax), (vmin, vmax) = (_segment_extrema(traj, breaks, k) for k in range(2))
     pct, ab, mono = _overshoot_core(*(writable(a) for a in (ends, pmin, pmax, vmin, vmax)),
                                     float(rtol))
     return Overshoot(pct, ab, mono)
+
+
+@_njit
+def _overshoot_runs(ends, vmin, vmax, seg, rtol):
+    """:func:`_overshoot_core` of motion segments that are runs of whole pieces: ``vmin``,
+    ``vmax`` (2, S, n) the per-piece extrema of position and velocity, segment ``s`` the pieces
+    ``seg[s]:seg[s + 1]``; their minimum / maximum as ``np.minimum.reduceat`` (NaN kept)."""
+    M, n = seg.shape[0] - 1, vmin.shape[2]
+    red = np.empty((4, M, n))  # position min, max; velocity min, max
+    for s in range(M):
+        for j in range(n):
+            for k in range(2):
+                lo, hi = vmin[k, seg[s], j], vmax[k, seg[s], j]
+                for i in range(seg[s] + 1, seg[s + 1]):
+                    a, b = vmin[k, i, j], vmax[k, i, j]
+                    lo = a if (a < lo or a != a) else lo
+                    hi = b if (b > hi or b != b) else hi
+                red[2 * k, s, j], red[2 * k + 1, s, j] = lo, hi
+    return _overshoot_core(ends, red[0], red[1], red[2], red[3], rtol)
 
 
 @_njit
@@ -173,14 +203,6 @@ def _piece_groups(traj: Trajectory, breaks: np.ndarray) -> np.ndarray | None:
     if a.size == 0 or not whole.all() or not runs:
         return None
     return np.append(i0, traj.n_segments)
-
-
-def _group_extrema(traj: Trajectory, seg: np.ndarray, order: int):
-    """(min, max) of one order on each motion segment, shape (M, n), from the kept extrema."""
-    vmin, _, vmax, _ = piece_extrema(traj)
-    starts = seg[:-1]
-    return (np.minimum.reduceat(vmin[order], starts, axis=0)[: starts.size],
-            np.maximum.reduceat(vmax[order], starts, axis=0)[: starts.size])
 
 
 def _segment_extrema(traj, breaks: np.ndarray, order: int):

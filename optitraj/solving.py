@@ -10,8 +10,9 @@ import logging
 import time
 import traceback
 import warnings
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,7 @@ from .comparison import reference_trajectory, run_baselines
 from .errors import user_message, warning_note
 from .metrics import overshoot, square_integrals
 from .planners import DEFAULT_PLANNER, PLANNERS, Planner, PlanOutput
-from .spec.loader import Spec, _ensure_registered
+from .spec.loader import Spec, _ensure_registered, load_spec
 from .status import Status
 from .threads import planner_threads
 from .trajectory import SampledTrajectory, Trajectory
@@ -171,10 +172,10 @@ def _motion_breaks(traj, conditions) -> np.ndarray:
     pieces (TOPP-RA grid intervals, B-spline spans); per waypoint-to-waypoint motion it is what
     a user means by overshoot.
     """
-    times = sorted({float(t) for (t, order, _v) in conditions or [] if order == 0})
-    times = [t for t in times if traj.t0 - 1e-12 <= t <= traj.tf + 1e-12]
-    if len(times) < 2 or times[0] > traj.t0 + 1e-9 or times[-1] < traj.tf - 1e-9:
-        return np.array([traj.t0, traj.tf])
+    t0, tf, times = traj.t0, traj.tf, sorted({float(t) for (t, o, _v) in conditions or [] if o == 0})
+    times = [t for t in times if t0 - 1e-12 <= t <= tf + 1e-12]
+    if len(times) < 2 or times[0] > t0 + 1e-9 or times[-1] < tf - 1e-9:
+        return np.array([t0, tf])
     return np.array(times)
 
 
@@ -183,8 +184,9 @@ def _common_metrics(traj, v: Verification, conditions=None, units=()) -> dict[st
     acc2, jerk2 = square_integrals(traj)
     out: dict[str, Any] = {
         "duration_s": traj.duration,
-        "kappa_jerk": float(np.sqrt(np.mean(jerk2))),  # paper 001 eq. (18), as kappa_jerk()
-        "acceleration_energy": float(np.sum(acc2)),  # sum_i int a_i^2 dt
+        # paper 001 eq. (18), as kappa_jerk() (sum / size: np.mean's arithmetic, ~1 us less)
+        "kappa_jerk": float(np.sqrt(jerk2.sum() / jerk2.size)),
+        "acceleration_energy": float(acc2.sum()),  # sum_i int a_i^2 dt
     }
     units = tuple(units) or (UNKNOWN,) * traj.n_joints
     one = len(set(units)) == 1
@@ -221,27 +223,41 @@ def result_units(case, out: PlanOutput) -> tuple[str, ...]:
     return si_units(out.artifacts.get("unit", getattr(case, "units", None)), n)
 
 
-def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveResult:
+def _hook(case, name: str):
+    """The case's method ``name`` or None (on its class first: a pydantic miss raises, ~1 us)."""
+    if hasattr(type(case), name):
+        return getattr(case, name)
+    return getattr(case, "__dict__", {}).get(name)  # (an instance's own attribute)
+
+
+def _finish(case, planner: Planner, out: PlanOutput, elapsed: float, stats: dict | None = None,
+            metrics: dict | None = None, artifacts: dict | None = None,
+            message: str | None = None) -> SolveResult:
+    """The verified SolveResult of a plan; ``stats``... ``message``: the plan's as _solve_case
+    completed them (Why not a copy of the plan, dataclasses.replace: ~2.5 us a copy)."""
     traj = out.trajectory
-    status, message, suggestion = out.status, out.message, out.suggestion
-    ver = None
-    metrics = dict(out.metrics)
+    status, suggestion = out.status, out.suggestion
+    message, artifacts = (out.message if message is None else message,
+                          out.artifacts if artifacts is None else artifacts)
+    ver, metrics = None, dict(out.metrics if metrics is None else metrics)
     units = result_units(case, out)
     if traj is not None:
         ver = verify(traj, out.limits, conditions=out.conditions,
                      continuity_order=out.continuity_order)
         # limits the exact check cannot see (joint torque): the case samples them
-        sampled = getattr(case, "sampled_checks", None)
+        sampled = _hook(case, "sampled_checks")
         if sampled is not None:
             ver = with_sampled(ver, sampled(traj), traj.joint_names)
         metrics = {**_common_metrics(traj, ver, out.conditions, units), **metrics}
         # a URDF robot: where each limit came from, and what the case measures on the result
-        metrics.update(getattr(case, "limit_sources", lambda: None)() or {})
-        metrics.update(getattr(case, "result_metrics", lambda tr: {})(traj))
+        hook, measure = _hook(case, "limit_sources"), _hook(case, "result_metrics")
+        metrics.update((hook() if hook else None) or {})
+        metrics.update(measure(traj) if measure else {})
         if any(c.quantity == "torque" for c in ver.sampled):  # (the figure's torque panel)
-            tau = getattr(case, "torque_of", lambda tr: None)(traj)
+            hook = _hook(case, "torque_of")
+            tau = hook(traj) if hook else None
             if tau is not None:
-                out = replace(out, artifacts={**out.artifacts, "torque": tau})
+                artifacts = {**artifacts, "torque": tau}
         if status.ok and ver.violations:
             worst = ver.violations[0]
             reason = worst.describe(*_joint_units(case, traj, units, worst.joint))
@@ -264,7 +280,7 @@ def _finish(case, planner: Planner, out: PlanOutput, elapsed: float) -> SolveRes
         name=case.name, kind=case.kind, method=planner.name, status=status, trajectory=traj,
         verification=ver, limits=out.limits, metrics=metrics, objective=out.objective,
         solver=out.solver, solve_time_s=elapsed, message=message, suggestion=suggestion,
-        solver_stats=out.solver_stats, artifacts=out.artifacts, units=units,
+        solver_stats=out.solver_stats if stats is None else stats, artifacts=artifacts, units=units,
     )
 
 
@@ -280,8 +296,7 @@ def _tool_logs(caught: list):
                                               record.pathname, record.lineno))
         return False
 
-    names = [n for n in list(logging.Logger.manager.loggerDict) if n.split(".")[0] == "toppra"]
-    tools = [logging.getLogger(n) for n in names]
+    tools = _toppra_loggers()
     for t in tools:
         t.addFilter(keep)
     try:
@@ -289,6 +304,18 @@ def _tool_logs(caught: list):
     finally:
         for t in tools:
             t.removeFilter(keep)
+
+
+_TOOL_LOGGERS: list = [-1, []]  # (size of the logger registry when listed, toppra's loggers)
+
+
+def _toppra_loggers() -> list:
+    """TOPP-RA's loggers, listed again when the registry grew (none is removed; ~1 us a listing)."""
+    reg = logging.Logger.manager.loggerDict
+    if _TOOL_LOGGERS[0] != len(reg):
+        tools = [logging.getLogger(n) for n in list(reg) if n.split(".")[0] == "toppra"]
+        _TOOL_LOGGERS[:] = [len(reg), tools]
+    return _TOOL_LOGGERS[1]
 
 
 def _with_note(res, caught: list):
@@ -305,8 +332,10 @@ def _plan_recorded(case, p: Planner, kwargs: dict) -> PlanOutput | SolveResult:
     numeric contract (optitraj.spec.numeric) did not prevent is said in the result's message.
     """
     try:
-        with planner_threads(p.limits_blas), warnings.catch_warnings(record=True) as caught, \
-                _tool_logs(caught):
+        # (Why nullcontext where nothing is to be done: each context manager was ~1 us)
+        with (planner_threads() if p.limits_blas else nullcontext()), \
+                warnings.catch_warnings(record=True) as caught, \
+                (_tool_logs(caught) if _toppra_loggers() else nullcontext()):
             warnings.simplefilter("always")  # one BLAS thread (see optitraj.threads)
             return _with_note(p.plan(case, **kwargs), caught)
     except ValueError as exc:
@@ -362,36 +391,37 @@ def _solve_case(case, planner: str | Planner | None = None) -> SolveResult:
     stats = {"compute_s": elapsed, **out.solver_stats}
     if prep_s:
         stats["reference_s"] = prep_s
-    out = replace(out, solver_stats=stats)
+    metrics, artifacts, message = out.metrics, out.artifacts, out.message
     if getattr(case, "baselines", None) and out.trajectory is not None:
         # the comparison the case asks for, composed here and not in the method; recorded
         # apart (baselines_s) and not part of the method's solve time
         tb = time.perf_counter()
         base = run_baselines(case, out.trajectory, out.limits)
-        out = replace(out, metrics={**out.metrics, "baselines": base},
-                      solver_stats={**out.solver_stats, "baselines_s": time.perf_counter() - tb})
+        metrics = {**metrics, "baselines": base}
+        stats["baselines_s"] = time.perf_counter() - tb
     paper = getattr(case, "paper", None)
     if paper:
-        out = replace(out, artifacts={**out.artifacts, "paper": dict(paper)})
+        artifacts = {**artifacts, "paper": dict(paper)}
     if not p.uses_solver_options and (getattr(case, "solver_options", None)
                                       or getattr(case, "time_limit_s", None) is not None):
         note = (f"solver_options / time_limit_s not used: planner {p.name!r} has no iterative "
                 "solver that takes them")
-        out = replace(out, message=f"{out.message}; {note}" if out.message else note)
+        message = f"{message}; {note}" if message else note
     try:  # (the check and metrics of a motion the contract did not foresee: a status, too)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            result = _with_note(_finish(case, p, out, elapsed), caught)
+            result = _with_note(_finish(case, p, out, elapsed, stats, metrics, artifacts, message),
+                                caught)
     except ValueError as exc:
         return SolveResult(case.name, case.kind, p.name, Status.INVALID, None, None, out.limits,
                            solve_time_s=elapsed, message=user_message(str(exc)))
-    st = result.solver_stats
-    total = time.perf_counter() - t_start - st.get("baselines_s", 0.0) - st.get("reference_s", 0.0)
-    result = replace(result, solver_stats={**st, "total_s": total})
-    log.info("%s: %s -> %s in %.4g s, %s", case.name, p.name, result.status.value, elapsed,
-             "certified" if result.certified else "NOT certified")
-    log.debug("%s: solver stats %s", case.name, {k: v for k, v in out.solver_stats.items()
-                                                   if isinstance(v, (int, float, str))})
+    # the last clock, after the result (into its own stats dict, built above)
+    stats["total_s"] = time.perf_counter() - t_start - stats.get("baselines_s", 0.0) - prep_s
+    if log.isEnabledFor(logging.INFO):  # (Why asked first: the arguments cost time)
+        log.info("%s: %s -> %s in %.4g s, %s", case.name, p.name, result.status.value, elapsed,
+                 "certified" if result.certified else "NOT certified")
+        log.debug("%s: solver stats %s", case.name, {k: v for k, v in stats.items()
+                                                       if isinstance(v, (int, float, str))})
     return result
 
 
@@ -410,10 +440,6 @@ def solve(problem, planner: str | Planner | None = None, cases: list[str] | None
     -------
     SolveResult for a case; list of SolveResult for a spec or a list of cases.
     """
-    from pathlib import Path
-
-    from .spec.loader import load_spec
-
     if isinstance(problem, (str, Path)):
         problem = load_spec(problem)
     if isinstance(problem, Spec):

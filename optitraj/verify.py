@@ -15,7 +15,7 @@ companion-eigenvalue implementation this replaced is kept as the test oracle
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -29,6 +29,7 @@ from .extrema import (  # noqa: F401  (re-exported: the names the project always
     extrema,
     piece_extrema,
 )
+from .extrema_kernel import COMPILED, evaluate_at
 from .extrema_reference import _poly_extrema_reference, real_roots_in_unit  # noqa: F401
 from .trajectory import ORDER_NAMES, SampledTrajectory, Trajectory
 
@@ -53,6 +54,7 @@ class Limits:
     jerk: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        sizes = set()  # (each given limit's joint count; tests not by np.atleast_*d: ~2 us less)
         for name in QUANTITIES:
             v = getattr(self, name)
             if v is None:
@@ -62,19 +64,21 @@ class Limits:
             except (TypeError, ValueError):
                 raise ValueError(f"{name} limits must be numbers, got {v!r}") from None
             if name == "position":
-                a = np.atleast_2d(a)
-                if a.ndim != 2 or a.shape[-1] != 2 or np.any(~(a[:, 0] < a[:, 1])):
+                a = a.reshape((1,) * (2 - a.ndim) + a.shape) if a.ndim < 2 else a  # (atleast_2d)
+                if a.ndim != 2 or a.shape[-1] != 2 or not (a[:, 0] < a[:, 1]).all():
                     raise ValueError("position limits must be [lower, upper] or one such pair per "
                                      f"joint (shape (n, 2)) with lower < upper, got shape {a.shape}")
             else:
-                a = np.atleast_1d(a)
+                a = a.reshape(1) if a.ndim == 0 else a
                 if a.ndim != 1:
                     raise ValueError(f"{name} limits must be one number or one per joint, got "
                                      f"shape {a.shape}")
-                if np.any(~(a > 0)):
+                if not (a > 0).all():
                     raise ValueError(f"{name} limits must be > 0")
             a.setflags(write=False)
             object.__setattr__(self, name, a)
+            sizes.add(len(a))
+        object.__setattr__(self, "_joints", sizes.pop() if len(sizes) == 1 else -len(sizes))
 
     def for_joints(self, n: int) -> "Limits":
         """Broadcast scalar limits to ``n`` joints.
@@ -84,8 +88,8 @@ class Limits:
         ValueError
             When a limit has neither one value nor ``n`` values (names the limit).
         """
-        if all(getattr(self, q) is None or len(getattr(self, q)) == n for q in QUANTITIES):
-            return self  # already one value per joint (Why: verify calls this on every check)
+        if self._joints == n or self._joints == 0:  # already one value per joint (Why the
+            return self  # count kept (0: no limit, < 0: counts differ): 0.4 us a test, 3 a solve)
         kw = {}
         for name in QUANTITIES:
             v = getattr(self, name)
@@ -226,8 +230,6 @@ def with_sampled(ver: Verification, checks: list[SampledCheck], joint_names: tup
     """
     if not checks:
         return ver
-    from dataclasses import replace
-
     n = ver.extrema.peak["position"].size
     joints = list(joint_names) or [f"q{j + 1}" for j in range(n)]
     viol = list(ver.violations)
@@ -280,7 +282,7 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
     n = traj.n_joints
     limits = (limits or Limits()).for_joints(n)
     ex = extrema(traj)
-    ratios, violations, excess = _limit_ratios(ex, limits, traj.joint_names, rtol)
+    ratios, violations, excess, worst = _limit_ratios(ex, limits, traj.joint_names, rtol)
     cond_err = max(_condition_error(traj, conditions or []),
                    _continuity_error(traj, continuity_order))
     notes: list[str] = []
@@ -298,7 +300,6 @@ def verify(traj: Trajectory | SampledTrajectory, limits: Limits | None = None, *
             notes.append("estimated by finite differences: " + ", ".join(checked))
     else:
         method, resolution = "exact", None
-    worst = max([float(r.max()) for r in ratios.values()], default=0.0)
     certified = not violations and cond_err <= atol
     violations.sort(key=lambda v: -v.ratio)
     return Verification(method, resolution, ex, limits, ratios, tuple(violations),
@@ -309,11 +310,12 @@ _SYMMETRIC = QUANTITIES[1:]  # velocity, acceleration, jerk: bounds on the absol
 
 
 def _limit_ratios(ex: Extrema, limits: Limits, names, rtol: float):
-    """Per-quantity peak/limit ratios, the violations (ratio > 1 + rtol) and the largest
-    relative excess; position as distance from the range centre over the half-range."""
+    """Per-quantity peak/limit ratios, the violations (ratio > 1 + rtol), the largest
+    relative excess and the largest ratio (0 without limits); position as distance from the
+    range centre over the half-range."""
     ratios: dict[str, np.ndarray] = {}
     violations: list[Violation] = []
-    excess = 0.0
+    excess, top = 0.0, []
     pos = limits.position
     if pos is not None:
         lo, hi = pos[:, 0], pos[:, 1]
@@ -322,7 +324,8 @@ def _limit_ratios(ex: Extrema, limits: Limits, names, rtol: float):
         below = (c - ex.minimum["position"]) / half
         r = np.maximum(above, below)
         ratios["position"] = r
-        excess = max(excess, float(r.max()) - 1.0)
+        top.append(float(r.max()))
+        excess = max(excess, top[-1] - 1.0)
         for j in np.flatnonzero(r > 1.0 + rtol):
             side = "maximum" if above[j] >= below[j] else "minimum"
             bound = hi[j] if above[j] >= below[j] else lo[j]
@@ -337,13 +340,14 @@ def _limit_ratios(ex: Extrema, limits: Limits, names, rtol: float):
         r = ex.peak[name] / lim
         ratios[name] = r
         worst = float(r.max())
+        top.append(worst)
         excess = max(excess, worst - 1.0)
         if worst <= 1.0 + rtol:
             continue
         for j in np.flatnonzero(r > 1.0 + rtol):
             violations.append(Violation(name, names[j], float(ex.peak_time[name][j]),
                                         float(ex.peak[name][j]), float(lim[j]), float(r[j])))
-    return ratios, violations, excess
+    return ratios, violations, excess, max(top, default=0.0)
 
 
 def _condition_error(traj, conditions) -> float:
@@ -352,22 +356,30 @@ def _condition_error(traj, conditions) -> float:
         return 0.0
     n = traj.n_joints
     t = np.array([c[0] for c in conditions], dtype=float)
-    order = np.array([c[1] for c in conditions], dtype=int)
+    orders = [int(c[1]) for c in conditions]
+    order = np.array(orders, dtype=int)
     try:
         want = np.array([c[2] for c in conditions], dtype=float).reshape(t.size, n)
     except ValueError:  # scalars among the values: broadcast one by one
         want = np.array([np.broadcast_to(np.asarray(c[2], dtype=float), (n,))
                          for c in conditions])
-    if isinstance(traj, Trajectory) and order.max() <= MAX_ORDER:
-        got = evaluate(traj, t, order)
+    got = None
+    if isinstance(traj, Trajectory) and max(orders) <= MAX_ORDER:
+        if COMPILED and min(orders) >= 0:  # (evaluate()'s kernel without its tests: ~3 us less)
+            got = evaluate_at(traj.coeffs, traj.breaks, t, order, _falling(traj.coeffs.shape[-1]))
+        got = evaluate(traj, t, order) if got is None else got
     else:
         got = np.array([traj.sample(np.array([ti]), int(o), clip=False)[0]
                         for ti, o in zip(t, order)])
     mask = np.isfinite(want)
-    if not mask.any():
+    if mask.all():  # every value stated (Why no gathers: ~1.5 us of a ~0.15 ms solve)
+        e = np.abs(got - want) / np.maximum(1.0, np.abs(want))
+    elif not mask.any():
         return 0.0
-    e = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
-    return float(np.max(e))
+    else:
+        e = np.abs(got[mask] - want[mask]) / np.maximum(1.0, np.abs(want[mask]))
+    return float(e.max())
+
 
 
 def _continuity_error(traj, continuity_order) -> float:

@@ -19,6 +19,7 @@ from .cases import (
     explain_empty,
     joint_limits,
     precheck,
+    screen,
     window_skip_reason,
     windows,
 )
@@ -54,24 +55,31 @@ class MinTimeBase(Planner):
 
     def plan(self, case: MinTimeCase) -> PlanOutput:
         s0, s1 = case.states()
-        lim = case.numeric_limits().for_joints(case.n_joints)
+        n = case.n_joints
+        lim = case.numeric_limits().for_joints(n)
         names = case.joint_names
-        reasons = precheck(s0, s1, lim, case.no_overshoot, names)
+        jl = joint_limits(lim, n)  # (lim is per joint already)
+        obvious, still = screen(s0, s1, lim, case.no_overshoot, jl)
+        reasons = precheck(s0, s1, lim, case.no_overshoot, names, jl) if obvious else []
         if reasons:
             forced = case.no_overshoot and any("overshoot" in r for r in reasons)
             return PlanOutput(Status.INFEASIBLE, None, lim, message="; ".join(reasons),
                               suggestion=NO_OVERSHOOT_HINT if forced else "")
-        if np.all(s0 == s1) and np.all(s0[:, 1:] == 0):
+        if still:
             raise ValueError("start equals end and every joint is at rest: nothing to plan")
-        jl = fp.JointLimits.from_limits(lim, (case.n_joints,))  # (lim is per joint already)
-        sgn = np.sign(s1[:, 0] - s0[:, 0]) if case.no_overshoot else np.zeros(case.n_joints)
-        groups = case.group_index()
+        sgn = np.sign(s1[:, 0] - s0[:, 0]) if case.no_overshoot else np.zeros(n)
         skip = None if self.window_always else window_skip_reason(case)
+        one = case.groups is None and case.sync == "synchronized"
+        groups = [np.arange(n)] if one else case.group_index()
         T, info, stats = np.zeros(len(groups)), [], {}
         status = Status.OPTIMAL
         for g, idx in enumerate(groups):
-            gl = fp.JointLimits(*(getattr(jl, k)[idx] for k in ("lo", "hi", "vmax", "amax", "jmax")))
-            got = self._plan_group(s0[idx], s1[idx], gl, sgn[idx], case, [names[i] for i in idx], lim, skip, g)
+            if one:  # every joint, in order (Why not copies by index: ~4 us of a ~0.15 ms solve)
+                got = self._plan_group(s0, s1, jl, sgn, case, list(names), lim, skip, g, False)
+            else:
+                gl = fp.JointLimits(*(getattr(jl, k)[idx] for k in ("lo", "hi", "vmax", "amax", "jmax")))
+                got = self._plan_group(s0[idx], s1[idx], gl, sgn[idx], case, [names[i] for i in idx], lim,
+                                       skip, g)
             if isinstance(got, PlanOutput):
                 return replace(got, solver_stats={**stats, **got.solver_stats})
             entry, T[g], st, gstats = got
@@ -84,16 +92,19 @@ class MinTimeBase(Planner):
         return PlanOutput(status, traj, lim, objective=float(np.max(T)), solver=self.solver_name,
                           conditions=conds, metrics=metrics, solver_stats=stats)
 
-    def _plan_group(self, s0, s1, gl, sgn, case, names, lim, skip, g):
+    def _plan_group(self, s0, s1, gl, sgn, case, names, lim, skip, g, still=None):
         """One synchronized group: ``(entry, T, status, stats)``, or a PlanOutput that ends the plan.
 
         The exact windows are computed when the case needs them (``skip`` is None) or when the
         planner's own answer is not proven minimal without them (``solve_group`` returns
-        ``T = None``; only the fast planner does, when ``w_all`` is None).
+        ``T = None``; only the fast planner does, when ``w_all`` is None). ``still``: whether
+        the group does not move, when the caller knows it (else tested here).
         """
         entry = {"joints": names}
         w = None if skip else windows(s0, s1, gl, sgn, case.degree)
-        if np.all(s0 == s1) and np.all(s0[:, 1:] == 0):  # a group that does not move: tm = 0
+        if still is None:
+            still = bool(np.all(s0 == s1) and np.all(s0[:, 1:] == 0))
+        if still:  # a group that does not move: tm = 0
             entry.update(_window_entry(w, case.no_overshoot), tm_s=0.0, binding=None)
             return entry, 0.0, Status.OPTIMAL, None
         for _ in range(2):

@@ -36,6 +36,7 @@ import numpy as np
 from pydantic import Field, FiniteFloat, PositiveFloat, model_validator
 
 from ...curves.polynomial import _normalized_inverse, normalized_coefficients, taylor_shift
+from ...extrema_kernel import _njit
 from ...spec.common import UNIT_SCALE, CaseBase, LimitsSpec, Name, Unit, raise_problems
 from ...spec.loader import register_case
 from ...spec.robot import RobotSpec, UrdfRobotCase
@@ -98,8 +99,11 @@ class P2PFields(UrdfRobotCase, CaseBase):
 
     @property
     def scales(self) -> np.ndarray:
+        return np.array(self._unit_scales())
+
+    def _unit_scales(self) -> list[float]:
         u = self.units if isinstance(self.units, list) else [self.units] * self.n_joints
-        return np.array([UNIT_SCALE[x] for x in u])
+        return [UNIT_SCALE[x] for x in u]
 
     def states(self) -> tuple[np.ndarray, np.ndarray]:
         """(start, end) as arrays of shape (n, m+1) in SI units (missing orders zero)."""
@@ -111,7 +115,8 @@ class P2PFields(UrdfRobotCase, CaseBase):
         # Why kept: the case is frozen and a point-to-point solve is ~0.1 ms, a tenth of which
         # went to reading the rows again (callers get copies: arrays are mutable)
         m = (self.degree - 1) // 2
-        sc = self.scales
+        sc = self._unit_scales()
+        si = all(x == 1.0 for x in sc)  # (Why not np.all(scales == 1): ~2 us a test)
         out = []
         for rows in (self.start, self.end):
             if all(len(r) == m + 1 for r in rows):  # full rows: one conversion (~3x faster)
@@ -120,7 +125,7 @@ class P2PFields(UrdfRobotCase, CaseBase):
                 a = np.zeros((self.n_joints, m + 1))
                 for i, r in enumerate(rows):
                     a[i, : len(r)] = r
-            out.append(a if np.all(sc == 1.0) else a * sc[:, None])
+            out.append(a if si else a * np.array(sc)[:, None])
         return out[0], out[1]
 
     def numeric_limits(self) -> Limits:
@@ -134,9 +139,9 @@ class P2PFields(UrdfRobotCase, CaseBase):
         if self.limits is None:
             return Limits(), None
         lim = self.limits.to_limits(self.n_joints, 1.0)
+        if all(x == 1.0 for x in self._unit_scales()):  # SI already (Why: a second Limits
+            return lim, None                             # cost ~8 us of a ~0.3 ms solve)
         s = self.scales
-        if np.all(s == 1.0):  # SI already (Why: a second Limits cost ~8 us of a ~0.3 ms solve)
-            return lim, None
         kw = {k: (None if getattr(lim, k) is None else getattr(lim, k) * s) for k in ("velocity", "acceleration", "jerk")}
         pos = None if lim.position is None else lim.position * s[:, None]
         return Limits(pos, **kw), None
@@ -195,29 +200,56 @@ def _fmt_window(w):
     return [[float(a), None if not np.isfinite(b) else float(b)] for a, b in w]
 
 
-def _any_obvious(s0, s1, lim: Limits, no_overshoot: bool) -> bool:
-    """True when :func:`precheck` would give a reason (the same tests, on all joints at once)."""
-    bad = np.zeros(s0.shape[0], bool)
-    if lim.position is not None:
-        lo, hi = lim.position[:, 0], lim.position[:, 1]
-        for x in (s0[:, 0], s1[:, 0]):
-            bad |= ~((lo <= x) & (x <= hi))
-    for k, L in ((1, lim.velocity), (2, lim.acceleration)):
-        if L is not None and s0.shape[1] > k:
-            bad |= (np.abs(s0[:, k]) > L * (1 + 1e-12)) | (np.abs(s1[:, k]) > L * (1 + 1e-12))
-    if no_overshoot and s0.shape[1] > 1:
-        D = s1[:, 0] - s0[:, 0]
-        moving = np.any(s0[:, 1:] != 0, axis=1) | np.any(s1[:, 1:] != 0, axis=1)
-        sg = np.sign(D)
-        bad |= ((D == 0) & moving) | ((D != 0) & ((sg * s0[:, 1] < 0) | (sg * s1[:, 1] < 0)))
-    return bool(bad.any())
+def _any_obvious(s0, s1, lim: Limits, no_overshoot: bool, jl: fp.JointLimits | None = None) -> bool:
+    """True when :func:`precheck` would give a reason (the same tests, on all joints at once);
+    ``jl``: the same limits as JointLimits, when the caller has them."""
+    return screen(s0, s1, lim, no_overshoot, joint_limits(lim, s0.shape[0]) if jl is None else jl)[0]
+
+
+def screen(s0, s1, lim: Limits, no_overshoot: bool, jl: fp.JointLimits) -> tuple[bool, bool]:
+    """(:func:`precheck` would give a reason, the joints do not move: start equals end and
+    every joint is at rest) of states (n, r) under ``lim`` (``jl``: the same limits as
+    JointLimits). Why compiled: the same tests as ~20 small array operations cost ~10 us of a
+    ~0.15 ms point-to-point solve."""
+    return _screen(_c(s0), _c(s1), jl.lo, jl.hi, jl.vmax, jl.amax, lim.position is not None,
+                   bool(no_overshoot), s0.shape[1])
+
+
+def _c(a):
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
+
+
+@_njit
+def _screen(s0, s1, lo, hi, vm, am, has_pos, no_overshoot, r):
+    bad, still = False, True
+    for j in range(s0.shape[0]):
+        if has_pos and not (lo[j] <= s0[j, 0] and s0[j, 0] <= hi[j] and lo[j] <= s1[j, 0]
+                            and s1[j, 0] <= hi[j]):
+            bad = True
+        if r > 1 and (abs(s0[j, 1]) > vm[j] * (1 + 1e-12) or abs(s1[j, 1]) > vm[j] * (1 + 1e-12)):
+            bad = True  # (an absent limit is inf here)
+        if r > 2 and (abs(s0[j, 2]) > am[j] * (1 + 1e-12) or abs(s1[j, 2]) > am[j] * (1 + 1e-12)):
+            bad = True
+        moving = False
+        for k in range(1, r):
+            if s0[j, k] != 0 or s1[j, k] != 0:
+                moving = True
+        D = s1[j, 0] - s0[j, 0]
+        if no_overshoot and r > 1:
+            sg = 1.0 if D > 0 else (-1.0 if D < 0 else 0.0)
+            if (D == 0 and moving) or (D != 0 and (sg * s0[j, 1] < 0 or sg * s1[j, 1] < 0)):
+                bad = True
+        if moving or D != 0:
+            still = False
+    return bad, still
 
 
 def precheck(s0: np.ndarray, s1: np.ndarray, lim: Limits, no_overshoot: bool,
-             names) -> list[str]:
+             names, jl: fp.JointLimits | None = None) -> list[str]:
     """Reasons why NO motion time can work (empty list when none is obvious)."""
-    if not _any_obvious(s0, s1, lim, no_overshoot):  # (Why: the loop below costs ~8 us of a
-        return []                                     # ~0.2 ms solve; it only words reasons)
+    if not _any_obvious(s0, s1, lim, no_overshoot, jl):  # (Why: the loop below costs ~8 us of
+        return []                                         # a ~0.2 ms solve; it only words reasons)
     out = []
     D = s1[:, 0] - s0[:, 0]
     for j, nm in enumerate(names):
@@ -250,7 +282,17 @@ def precheck(s0: np.ndarray, s1: np.ndarray, lim: Limits, no_overshoot: bool,
 
 
 def joint_limits(lim: Limits, n: int) -> fp.JointLimits:
-    return fp.JointLimits.from_limits(lim.for_joints(n), (n,))
+    """``fp.JointLimits.from_limits(lim.for_joints(n), (n,))``: the same arrays (copies; NaN
+    for no position limit, inf for no rate limit). Why not through it: its broadcasts cost
+    ~7 us of a ~0.15 ms point-to-point solve."""
+    lim = lim.for_joints(n)
+    pos = lim.position
+
+    def rate(v):
+        return np.full(n, np.inf) if v is None else np.array(v, dtype=float)
+    lo = np.full(n, np.nan) if pos is None else np.array(pos[:, 0], dtype=float)
+    hi = np.full(n, np.nan) if pos is None else np.array(pos[:, 1], dtype=float)
+    return fp.JointLimits(lo, hi, rate(lim.velocity), rate(lim.acceleration), rate(lim.jerk))
 
 
 def windows(s0, s1, jl: fp.JointLimits, sgn, degree):
@@ -295,9 +337,9 @@ def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
     if len(groups) == 1 and T[0] > 0:  # one synchronized group, one piece (Why: the common
         Tg = float(T[0])               # case; the general path below costs ~3x more)
         # normalized_coefficients' arithmetic without its argument checks (s0, s1 are (n, m+1))
-        scale = Tg ** np.arange(s0.shape[1])[None, :]
-        b = np.hstack([s0 * scale, s1 * scale]) @ _normalized_inverse(degree).T
-        poly = b / Tg ** np.arange(degree + 1)[None, :]
+        scale = Tg ** _powers(s0.shape[1])  # (the same operations, without re-making aranges)
+        b = np.concatenate((s0 * scale, s1 * scale), axis=1) @ _normalized_inverse(degree).T
+        poly = b / Tg ** _powers(degree + 1)
         conds = ([(t0, k, s0[:, k]) for k in range(s0.shape[1])]
                  + [(t0 + Tg, k, s1[:, k].copy()) for k in range(s1.shape[1])])
         return Trajectory(np.array([t0, t0 + Tg]), poly[None], names), conds
@@ -329,6 +371,18 @@ def assemble(s0, s1, T: np.ndarray, groups, degree, names, t0: float = 0.0):
             vals[idx] = s1[idx, k]
             conds.append((t0 + Tg, k, vals))
     return Trajectory(cuts + t0, coeffs, names), conds
+
+
+_POWERS: dict[int, np.ndarray] = {}
+
+
+def _powers(k: int) -> np.ndarray:
+    """``np.arange(k)`` (read-only, kept per length)."""
+    a = _POWERS.get(k)
+    if a is None:
+        a = _POWERS[k] = np.arange(k)
+        a.setflags(write=False)
+    return a
 
 
 def binding(traj_T, s0, s1, jl, sgn, degree, names):

@@ -4,6 +4,7 @@ when the compiled search cannot prove its minimum alone (paper 000, beyond the p
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -65,7 +66,7 @@ def _proven_group(s0, s1, jl, sgn, degree):
     """
     t = time.perf_counter()
     r = fp.proven.search_one(s0, s1, jl, sgn, degree)
-    if r is None or not (r[5] and np.isfinite(r[0]) and r[1] >= fp.jit.SAFE):
+    if r is None or not (r[5] and math.isfinite(r[0]) and r[1] >= fp.jit.SAFE):
         return None, Status.OPTIMAL, {}
     T, m, w, j, u, _ = r
     stats = {"search_s": time.perf_counter() - t, "scan_found": True, "window_min_s": None,
