@@ -33,17 +33,18 @@ def _screen_numpy(s0, s1, lim: Limits, no_overshoot: bool) -> bool:
     return bool(bad.any())
 
 
+def _states(rng, n: int, r: int) -> np.ndarray:
+    a = rng.normal(0, 1, (n, r)).round(int(rng.integers(0, 3)))
+    a[rng.random((n, r)) < 0.3] = 0
+    return a
+
+
 def test_screen_and_joint_limits_equal_the_numpy_forms():
     rng = np.random.default_rng(1)
     seen = [0, 0]
     for _ in range(1500):
         n, r = int(rng.integers(1, 5)), int(rng.integers(1, 5))
-
-        def states():
-            a = rng.normal(0, 1, (n, r)).round(int(rng.integers(0, 3)))
-            a[rng.random((n, r)) < 0.3] = 0
-            return a
-        s0, s1 = states(), states()
+        s0, s1 = _states(rng, n, r), _states(rng, n, r)
         if rng.random() < 0.2:
             s1 = s0.copy()
         if rng.random() < 0.1:
