@@ -38,41 +38,47 @@ def square_integrals(traj: Trajectory | SampledTrajectory) -> tuple[np.ndarray, 
 
 @_njit
 def _square_integrals(c, h, out):
-    """``out[m - 2, j] += int_0^h (d^m p / dt^m)^2 dt`` for m = 2, 3 over every piece:
-    the square's coefficients, then exact integration of each power.
+    """``out[m - 2, j] += int_0^h (d^m p / dt^m)^2 dt`` for m = 2, 3 over every piece: with
+    ``d`` the derivative's coefficients, the integral is the quadratic form
+    ``sum_ik d_i d_k h^(i+k+1) / (i+k+1)``, summed over its upper triangle (half the products).
 
     Why compiled: on thousands of pieces the array form spends more in temporaries than in
-    arithmetic (~3 ms at 1,500 pieces x 7 joints, about the whole certificate)."""
+    arithmetic (~3 ms at 1,500 pieces x 7 joints, about the whole certificate). Why the
+    triangle and the joints in the inner loop: 180 -> 78 us on the 450 degree-6 pieces of a
+    10-waypoint no-jerk path law (~15 % of its solve outside the planner); the same sums up
+    to round-off (2e-16 relative)."""
     S, n, K = c.shape
-    d = np.zeros(K)
-    sq = np.zeros(2 * K)
     fall = np.ones((2, K))  # (i + m)! / i! for m = 2, 3 (exact small integers)
     for mi in range(2):
         for i in range(K):
             for r in range(mi + 2):
                 fall[mi, i] *= i + mi + 2 - r
     hp = np.zeros(2 * K)  # h^(p+1) / (p+1) of the piece
+    d = np.zeros((n, K))
+    acc = np.zeros((2, n))
     for s in range(S):
         x = h[s]
         for p in range(2 * K):
             hp[p] = x / (p + 1)
             x *= h[s]
+        for m in (2, 3):
+            if K <= m:
+                continue
+            L = K - m
+            for j in range(n):
+                for i in range(L):
+                    d[j, i] = c[s, j, i + m] * fall[m - 2, i]
+            for j in range(n):
+                a = 0.0
+                for i in range(L):
+                    t = d[j, i] * hp[2 * i]
+                    for k in range(i + 1, L):
+                        t += 2.0 * d[j, k] * hp[i + k]
+                    a += d[j, i] * t
+                acc[m - 2, j] += a
+    for m in range(2):
         for j in range(n):
-            for m in (2, 3):
-                if K <= m:
-                    continue
-                L = K - m
-                for i in range(L):
-                    d[i] = c[s, j, i + m] * fall[m - 2, i]
-                for p in range(2 * L - 1):
-                    sq[p] = 0.0
-                for i in range(L):
-                    for k in range(L):
-                        sq[i + k] += d[i] * d[k]
-                acc = 0.0
-                for p in range(2 * L - 1):
-                    acc += sq[p] * hp[p]
-                out[m - 2, j] += acc
+            out[m, j] += acc[m, j]
 
 
 def jerk_integral(traj: Trajectory | SampledTrajectory) -> np.ndarray:
