@@ -125,12 +125,14 @@ def _evaluate_numpy(traj: Trajectory, t: np.ndarray, order: np.ndarray, fall) ->
 
 def _reduce_pieces(traj: Trajectory, lo: int = 0, hi: int | None = None):
     """Per-joint (vmin, tmin, vmax, tmax, peak, tpeak), each (4, n), over pieces ``lo:hi``."""
-    vmin_p, tmin_p, vmax_p, tmax_p = (a[:, lo:hi] for a in piece_extrema(traj))
+    got = piece_extrema(traj)
+    # (Why not sliced when the range is every piece: four slices were ~1 us of a ~10 us call)
+    vmin_p, tmin_p, vmax_p, tmax_p = got if lo == 0 and hi is None else (a[:, lo:hi] for a in got)
     if vmin_p.shape[1] == 1:  # one piece: its own extrema (Why: the gathers below cost ~8 us)
         t0 = traj.breaks[lo]
         vmin, vmax, tmin, tmax = vmin_p[:, 0], vmax_p[:, 0], t0 + tmin_p[:, 0], t0 + tmax_p[:, 0]
-        peak = np.maximum(np.abs(vmax), np.abs(vmin))
-        return vmin, tmin, vmax, tmax, peak, np.where(np.abs(vmax) >= np.abs(vmin), tmax, tmin)
+        amax, amin = np.abs(vmax), np.abs(vmin)
+        return vmin, tmin, vmax, tmax, np.maximum(amax, amin), np.where(amax >= amin, tmax, tmin)
     imin, imax = vmin_p.argmin(axis=1), vmax_p.argmax(axis=1)  # (4, n)
     k = np.arange(vmin_p.shape[0])[:, None]
     j = np.arange(vmin_p.shape[2])[None, :]
@@ -161,8 +163,8 @@ def extrema(traj: Trajectory | SampledTrajectory, max_order: int = 3) -> Extrema
     else:
         arrays = _sampled_extrema(traj, max_order)
     names = ORDER_NAMES[: max_order + 1]
-    vmin, tmin, vmax, tmax, pk, tpk = ({name: a[k] for k, name in enumerate(names)}
-                                       for a in arrays)
+    # (zip with the rows of each (4, n) array: the same row views as a[k], ~1 us less)
+    vmin, tmin, vmax, tmax, pk, tpk = (dict(zip(names, a)) for a in arrays)
     return Extrema(pk, tpk, vmin, tmin, vmax, tmax)
 
 

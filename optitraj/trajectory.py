@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import math
+import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,21 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
     return a
+
+
+def _finite_increasing(b: np.ndarray) -> bool:
+    """1-D ``b`` finite and strictly increasing. Why not ``np.diff``: ~2 us of a ~10 us
+    construction; for finite values ``b[i+1] - b[i] <= 0`` exactly when ``b[i+1] <= b[i]``
+    (two distinct doubles never differ by a rounded 0); a few are faster as Python floats."""
+    if b.size <= 16:
+        x = b.tolist()
+        return all(map(math.isfinite, x)) and all(map(operator.lt, x, x[1:]))
+    return bool(np.isfinite(b).all() and (b[1:] > b[:-1]).all())
+
+
+def _finite(c: np.ndarray) -> bool:
+    """All of ``c`` finite (a few values: faster as Python floats, the same test)."""
+    return all(map(math.isfinite, c.ravel().tolist())) if c.size <= 64 else bool(np.isfinite(c).all())
 
 
 def _default_names(n: int) -> tuple[str, ...]:
@@ -83,13 +99,13 @@ class Trajectory:
         c = np.asarray(self.coeffs, dtype=float)
         if b.ndim != 1 or b.size < 2:
             raise ValueError("breaks must be a 1-D array with at least 2 entries")
-        if not np.all(np.isfinite(b)) or np.any(np.diff(b) <= 0):
+        if not _finite_increasing(b):
             raise ValueError("breaks must be finite and strictly increasing")
         if c.ndim != 3 or c.shape[0] != b.size - 1 or c.shape[2] < 1:
             raise ValueError(
                 f"coeffs must have shape (S={b.size - 1}, n, K+1); got {c.shape}"
             )
-        if not np.all(np.isfinite(c)):
+        if not _finite(c):
             raise ValueError("coeffs must be finite")
         names = tuple(self.joint_names) or _default_names(c.shape[1])
         if len(names) != c.shape[1]:

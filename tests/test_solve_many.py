@@ -176,3 +176,115 @@ def test_random_boundary_states_never_crash(us, no_ov):
             assert ref.certified and r.duration_s == pytest.approx(ref.duration_s, rel=1e-9)
         else:
             assert r.message and r.trajectory is None
+
+
+def _alike_group(field, value, n=3):
+    """n cases alike in every field but the states, one field set to ``value`` in all."""
+    lim = {"velocity": [3.0, 2.0], "acceleration": 4.0}
+    kw = {"no_overshoot": False, field: value} if field else {"no_overshoot": False}
+    return [MinTimeCase(name=f"a{i}", start=[[0.1 * i, 0.2, 0], [0, 0, 0]], end=[[1 + i, 0, 0], [2, 0, 0]],
+                        limits=lim, **kw) for i in range(n)]
+
+
+def test_alike_cases_share_the_verdict_of_each_case():
+    # oracle: _batchable_one asked of every case (the per-case path)
+    from optitraj.many import _alike, _batchable, _batchable_one
+    from optitraj.methods.min_time.cases import window_skip_reason
+    from optitraj.solving import get_planner
+
+    groups = [_alike_group(None, None), _alike_group("no_overshoot", True), _alike_group("energy_weight", 0.5),
+              _alike_group("baselines", ["ruckig"]), _alike_group("paper", {"no_overshoot_window_hi": 1.0}),
+              _alike_group("paper", {"min_time_s": 1.0}), _alike_group("solver_options", {"max_iter": 5}),
+              _alike_group("time_limit_s", 1.0), _alike_group("sync", "independent"),
+              _alike_group("groups", [["q1"], ["q2"]])]
+    p = get_planner("min_time_fast", groups[0][0])
+    verdicts = set()
+    for g in groups:
+        al = _alike(g)
+        assert al is not None
+        ref = [i for i, c in enumerate(g) if _batchable_one(c, p, window_skip_reason)]
+        assert _batchable(g, p, al) == ref
+        verdicts.add(len(ref))
+    assert verdicts == {0, 3}
+    mixed = _alike_group(None, None) + _alike_group("no_overshoot", True)
+    assert _alike(mixed) is None and _batchable(mixed, p) == [0, 1, 2]
+
+
+@pytest.mark.parametrize("limits", [{"velocity": [3.0, 2.0], "acceleration": 4.0, "jerk": 20.0},
+                                    {"velocity": 3.0, "acceleration": [4.0, 5.0]}])
+def test_bulk_reading_of_alike_cases_gives_the_general_paths_arrays(limits):
+    # oracle: the general path (per-case verdicts, per-shape rows, one case's limits at a time)
+    from optitraj.many import _alike, _alike_arrays, _many_arrays
+    from optitraj.solving import get_planner
+
+    rng = np.random.default_rng(4)
+    cases = [MinTimeCase(name=f"b{i}", start=rng.uniform(-1, 1, (2, 3)).tolist(),
+                         end=np.c_[rng.uniform(-2, 2, 2), np.zeros((2, 2))].tolist(), limits=limits,
+                         no_overshoot=False) for i in range(12)]
+    cases[5] = MinTimeCase(name="b5", start=[[0, 5.0, 0], [0, 0, 0]], end=[[2, 0, 0], [1, 0, 0]], limits=limits,
+                           no_overshoot=False)  # (infeasible: solved one by one)
+    p = get_planner("min_time_fast", cases[0])
+    p.warm_up()
+    fast = _alike_arrays(cases, p, False, _alike(cases))
+    ref = _many_arrays(cases, p, list(range(12)), False)
+    assert fast is not None and sorted(fast.results) == sorted(ref.results) == [5]
+    for k in ("duration_s", "certified", "worst_ratio", "ratios", "peaks", "condition_error", "coeffs"):
+        np.testing.assert_array_equal(getattr(fast, k), getattr(ref, k), err_msg=k)
+    assert fast.status == ref.status and fast.messages == ref.messages and fast.names == ref.names
+    assert fast.status[5] == Status.INFEASIBLE and fast.certified[:5].all()
+
+
+def test_alike_cases_outside_the_bulk_form_take_the_general_path():
+    # short state rows, degrees and a position range: each as ot.solve
+    from optitraj.many import _alike, _alike_arrays
+    from optitraj.solving import get_planner
+
+    lim = {"velocity": 3.0, "acceleration": 4.0}
+    short = [MinTimeCase(name=f"s{i}", start=[[0.1 * i, 0.2]], end=[[1.0 + i]], limits=lim, no_overshoot=False)
+             for i in range(3)]
+    deg = [MinTimeCase(name=f"d{i}", units="deg", start=[[10.0 * i, 20, 0]], end=[[100.0, 0, 0]],
+                       limits={"velocity": 90.0, "acceleration": 200.0}, no_overshoot=False) for i in range(3)]
+    pos = [MinTimeCase(name=f"p{i}", start=[[0.1 * i, 0.2, 0]], end=[[1.0, 0, 0]],
+                       limits={"position": [-5, 5], **lim}, no_overshoot=False) for i in range(3)]
+    p = get_planner("min_time_fast", short[0])
+    for cases in (short, deg, pos):
+        assert _alike(cases) is not None and _alike_arrays(cases, p, False, _alike(cases)) is None
+        A = solve_many(cases, as_arrays=True)
+        ref = [ot.solve(c, "min_time_fast") for c in cases]
+        assert A.duration_s.tolist() == [r.duration_s for r in ref]
+        assert A.certified.tolist() == [r.certified for r in ref]
+
+
+def test_trajectory_input_checks_agree_with_numpy():
+    # the checks behind every solve's Trajectory (few values as Python floats, many in numpy),
+    # oracle: numpy's isfinite / diff on the same arrays, for both sizes of input
+    from optitraj.trajectory import Trajectory
+
+    rng = np.random.default_rng(2)
+    for S in (1, 3, 15, 16, 40):
+        for trial in range(30):
+            b = np.cumsum(rng.uniform(0.1, 1.0, S + 1))
+            c = rng.normal(size=(S, 2, 4))
+            if trial % 3 == 1:
+                b[rng.integers(S + 1)] = rng.choice([np.nan, np.inf, -np.inf, b[0], b[-1] + 1])
+            if trial % 3 == 2:
+                c.flat[rng.integers(c.size)] = rng.choice([np.nan, np.inf, 1e308])
+            ok_b = np.all(np.isfinite(b)) and not np.any(np.diff(b) <= 0)
+            ok_c = np.all(np.isfinite(c))
+            if ok_b and ok_c:
+                assert Trajectory(b, c).breaks.tolist() == b.tolist()
+            else:
+                with pytest.raises(ValueError, match="breaks must be finite" if not ok_b else "coeffs must be finite"):
+                    Trajectory(b, c)
+
+
+def test_every_case_field_is_either_compared_by_the_alike_shortcut_or_known_not_to_matter():
+    """solve_many's shortcut for cases that agree (many._alike) compares the fields in
+    ``_SAME`` and reads ``_DATA``; a field added to the case model must be placed in one of
+    them or in the list below (fields the batched fast path does not read) -- on purpose."""
+    from optitraj.many import _DATA, _SAME
+    from optitraj.methods.min_time.cases import MinTimeCase
+
+    unread = {"description", "grid", "joints", "known_limitation", "max_refinements", "method",
+              "torque_check_resolution_s"}
+    assert set(MinTimeCase.model_fields) == set(_SAME) | set(_DATA) | unread

@@ -30,11 +30,14 @@ Two output forms:
 from __future__ import annotations
 
 import itertools
+import operator
+import struct
 import time
 
 import numpy as np
 
 from ..extrema import keep_extrema
+from ..status import Status
 from .arrays import (
     ATOL,
     QUANTITIES,
@@ -58,13 +61,51 @@ __all__ = ["ATOL", "QUANTITIES", "RTOL", "ManyResult", "case_arrays", "certify_a
            "solve_many"]
 
 # ----------------------------------------------------------------------------- cases
-def _batchable(cases, planner) -> list[int]:
+def _batchable(cases, planner, alike=None) -> list[int]:
     """Positions of the cases for which the batched pass gives exactly what ``solve_case``
-    gives. (Why one call for all: the import below, once per case, was ~1 us of the ~2 us
-    that reading a case's fields costs here.)"""
+    gives; ``alike``: :func:`_alike` of the cases when they are (then the first case's
+    verdict is every case's). (Why one call for all: the import below, once per case, was
+    ~1 us of the ~2 us that reading a case's fields costs here.)"""
     from ..methods.min_time.cases import window_skip_reason
 
+    if alike is not None and _fast_accepts(planner):
+        return list(range(len(cases))) if _batchable_one(cases[0], planner, window_skip_reason) else []
     return [i for i, c in enumerate(cases) if _batchable_one(c, planner, window_skip_reason)]
+
+
+#: every field :func:`_batchable_one` (with ``accepts`` and ``window_skip_reason``) and the bulk
+#: reading of :func:`_alike_arrays` decide on, besides the states, limits and name
+_SAME = ("kind", "groups", "sync", "energy_weight", "no_overshoot", "paper", "baselines", "robot",
+         "solver_options", "time_limit_s", "degree", "units")
+_same_fields = operator.itemgetter(*_SAME)
+_DATA = ("start", "end", "limits", "name")
+
+
+def _fast_accepts(planner) -> bool:
+    """Whether ``planner.accepts`` is min_time_fast's own (it reads ``kind`` and
+    ``energy_weight`` only), so that :func:`_alike` cases share its verdict."""
+    from ..methods.min_time.fast import MinTimeFast
+
+    return type(planner).accepts is MinTimeFast.accepts
+
+
+def _alike(cases):
+    """(starts, ends, limits, names) of cases that agree on every field of ``_SAME`` and on
+    the number of joints, else None; then the first case's verdict of :func:`_batchable_one`
+    is every case's. Why: asking each case (``accepts``, ``window_skip_reason``, its
+    properties) was ~1 us per case of a ~4 us batched problem; the fields are read from each
+    model's ``__dict__`` in C-level passes (a case without one of them: None), each case's
+    tuple compared and dropped at once (Why: thousands of live tuples set off the garbage
+    collector, ~0.3 us per case)."""
+    try:
+        dicts = list(map(vars, cases))
+        if not all(map(operator.eq, map(_same_fields, dicts), itertools.repeat(_same_fields(dicts[0])))):
+            return None
+        starts, ends, lims, names = (list(map(operator.itemgetter(k), dicts)) for k in _DATA)
+    except (KeyError, TypeError):
+        return None
+    lens = list(map(len, starts))
+    return (starts, ends, lims, names) if lens.count(lens[0]) == len(lens) else None
 
 
 def _batchable_one(case, planner, window_skip_reason) -> bool:
@@ -115,14 +156,21 @@ def _bulk_states(rows, n, m1):
 
 def _bulk_rate(values, n):
     """(P, n) array of one rate limit (inf = none) from each case's value (None, one, or n)."""
-    if all(v is None for v in values):
-        return np.full((len(values), n), np.inf)
+    if values.count(None) == len(values):  # (C-level passes: a generator per value was
+        return np.full((len(values), n), np.inf)  # ~0.1 us of a ~4 us batched problem)
     first = values[0]
-    if all(v is first for v in values):  # one limits object shared by every case: read once
+    if len(set(map(id, values))) == 1:  # one limits object shared by every case: read once
         a = np.array(first, float)
         if a.ndim > 1:
             raise ValueError("a rate limit is one value or one per joint")
         return np.broadcast_to(a, (len(values), n)).copy()
+    if set(map(type, values)) == {list} and set(map(len, values)) == {n}:  # one per joint in
+        out = np.empty((len(values), n))  # every case: packed, as in _packed_states
+        try:
+            struct.Struct(f"{out.size}d").pack_into(out, 0, *itertools.chain.from_iterable(values))
+            return out
+        except struct.error:  # (a value that is not a number: as np.array below)
+            pass
     a = np.array(values, float)  # (ValueError for mixed forms)
     return np.broadcast_to(a[:, None] if a.ndim == 1 else a, (len(values), n)).copy()
 
@@ -187,6 +235,77 @@ def _batch_arrays(cases, idx, parallel):
     return rows, [idx[i] for i in left]
 
 
+def _alike_arrays(cases, planner, parallel, got) -> ManyResult | None:
+    """:func:`_many_arrays` of cases that are all batchable and :func:`_alike`, in radians,
+    without position limits and with full state rows: the arrays read in one pass per field
+    and the compiled pass's arrays taken whole (no per-shape rows to gather and scatter).
+    None when the cases are not such (or numba is missing): the general path."""
+    from ..methods.min_time.cases import window_skip_reason
+    from ..methods.min_time.fastpath import JointLimits
+    from .arrays import _plan_certify_full
+
+    c0 = cases[0]
+    if got is None or not _fast_accepts(planner) or c0.units != "rad" \
+            or not _batchable_one(c0, planner, window_skip_reason):
+        return None
+    starts, ends, lims, names = got
+    P, n, m1 = len(cases), len(starts[0]), (c0.degree - 1) // 2 + 1
+    rates = _alike_rates(lims, n)
+    s = _packed_states(starts, ends, n, m1)
+    if rates is None or s is None:
+        return None
+    nan = np.full((P, n), np.nan)
+    jl = JointLimits(nan, nan.copy(), *rates)
+    full = _plan_certify_full(s[0], s[1], jl, np.zeros(P, bool), c0.degree, parallel, False)
+    if full is None:
+        return None
+    a = {"duration_s": full["T"], **{k: full[k] for k in ("certified", "worst_ratio", "ratios", "peaks",
+                                                           "condition_error", "coeffs")},
+         "status": [Status.OPTIMAL] * P, "messages": [""] * P}
+    from ..solving import solve_case
+
+    results = {}
+    for i in np.nonzero(~full["good"])[0].tolist():  # (unproven: one by one, as the general path)
+        results[i] = solve_case(cases[i], planner)
+        fill_from_result(a, i, results[i])
+    return many_result(names, a, results)
+
+
+def _packed_states(starts, ends, n, m1):
+    """(2, P, n, m1) array of the start and end rows of P cases of n joints, or None unless
+    every row has m1 values. Why ``struct``: packing the floats straight into the array is
+    ~2x faster than ``np.fromiter`` over the same chain. Why the count suffices: the case
+    model allows 1..m1 values per row and n rows in ``end``, so P * n * m1 values in all
+    means every row is full."""
+    P = len(starts)
+    out = np.empty((2, P, n, m1))
+    ch = itertools.chain.from_iterable
+    try:
+        struct.Struct(f"{out.size}d").pack_into(out, 0, *ch(ch(starts + ends)))
+    except struct.error:  # (short rows, or a value that is not a number)
+        return None
+    return out
+
+
+def _alike_rates(lims, n):
+    """(velocity, acceleration, jerk) limits (P, n) of P LimitsSpec without a position
+    range, as :func:`_bulk_rate`; None when one has a position range or the values differ in
+    form (one by one then)."""
+    try:
+        first = lims[0]
+        if len(set(map(id, lims))) == 1:  # (one limits object shared by every case)
+            cols = [[v] * len(lims) for v in (first.position, first.velocity, first.acceleration,
+                                               first.jerk)]
+        else:
+            ld = list(map(vars, lims))
+            cols = [list(map(operator.itemgetter(k), ld)) for k in ("position", "velocity", "acceleration", "jerk")]
+        if cols[0].count(None) != len(lims):
+            return None
+        return [_bulk_rate(list(v), n) for v in cols[1:]]
+    except (ValueError, TypeError, AttributeError, KeyError):
+        return None
+
+
 def _many_arrays(cases, planner, batch_idx, parallel) -> ManyResult:
     from ..solving import solve_case
 
@@ -232,7 +351,8 @@ def solve_many(cases, planner: str = "min_time_fast", *, as_arrays: bool = False
     from ..solving import get_planner, solve_case
 
     cases = list(cases)
-    kinds = sorted({c.kind for c in cases})
+    alike = _alike(cases) if cases else None  # (cases alike share one kind)
+    kinds = [cases[0].kind] if alike is not None else sorted({c.kind for c in cases})
     if len(kinds) > 1:
         raise ValueError(f"solve_many takes cases of one kind, got {kinds}")
     if not cases:
@@ -243,9 +363,10 @@ def solve_many(cases, planner: str = "min_time_fast", *, as_arrays: bool = False
             raise ValueError("as_arrays=True needs min_time_p2p cases and planner 'min_time_fast'")
         return [solve_case(c, p) for c in cases]
     p.warm_up()
-    batch_idx = _batchable(cases, p)
     if as_arrays:
-        return _many_arrays(cases, p, batch_idx, parallel)
+        fast = _alike_arrays(cases, p, parallel, alike)
+        return fast if fast is not None else _many_arrays(cases, p, _batchable(cases, p, alike), parallel)
+    batch_idx = _batchable(cases, p, alike)
     out: dict[int, object] = {}
     rest = _left(list(range(len(cases))), np.asarray(batch_idx, int))
     for idx in _shapes(cases, batch_idx).values():

@@ -197,4 +197,10 @@ class LimitsSpec(StrictModel):
         pos = None
         if self.position is not None:
             pos = np.broadcast_to(np.asarray(self.position, float) * scale, (n, 2)).copy()
+        rates = (self.velocity, self.acceleration, self.jerk)
+        if scale == 1.0 and all(v is None or type(v) is float or (type(v) is list and len(v) == n)
+                                for v in rates):
+            # Why the values as they are: Limits makes each one array of them (the same
+            # floats); the views below (asarray, broadcast_to) were ~6 us of a ~0.1 ms solve
+            return Limits(pos, *(v if v is None or type(v) is list else [v] * n for v in rates))
         return Limits(pos, arr(self.velocity), arr(self.acceleration), arr(self.jerk))
