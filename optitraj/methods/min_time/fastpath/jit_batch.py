@@ -41,9 +41,9 @@ import numpy as np
 
 from ....certify_kernel import _certify_one
 from ....certify_kernel import _work as _cert_work
-from .jit import _CHUNK, SAFE, _exchange, _exchange_loop, _f, _inv, _njit, _solve, _work
+from .jit import _CHUNK, SAFE, _exchange, _exchange_loop, _njit, _solve, _work
 from .jit_margin import _nb
-from .proven import _coeffs_into
+from .proven import _coeffs_into, batch_inputs
 
 
 @_njit(error_model="numpy", inline="always")
@@ -237,19 +237,13 @@ def solve_certify_many(start, end, lim, no_overshoot, degree: int = 5, parallel:
     ``worst_ratio``, ``condition_error``, ``certified`` (P,) as
     :func:`optitraj.many.certify_arrays`.
     """
-    s0, s1 = _f(start), _f(end)
+    s0, s1, sgn, lims, m, inv, parallel = batch_inputs(start, end, lim, no_overshoot, degree, parallel)
     P, n = s0.shape[:2]
-    sgn = np.where(np.broadcast_to(no_overshoot, (P, n)), np.sign(s1[..., 0] - s0[..., 0]), 0.0)
-    lims = [_f(np.broadcast_to(np.asarray(getattr(lim, k), float), (P, n)))
-            for k in ("lo", "hi", "vmax", "amax", "jmax")]
-    m, inv = _inv(degree)
     out = {"T": np.empty(P), "coeffs": np.empty((P, n, inv.shape[0])), "ratios": np.empty((4, P, n)),
            "peaks": np.empty((4, P, n)), "worst_ratio": np.empty(P), "condition_error": np.empty(P),
            "certified": np.zeros(P, np.bool_), "good": np.zeros(P, np.bool_)}
-    if parallel is None:
-        parallel = P >= 4 * _CHUNK and _nb.get_num_threads() > 1
     if P:
-        args = (s0, s1, inv, m, _f(sgn), *lims, float(span), int(n_scan), float(rtol), bool(fused))
+        args = (s0, s1, inv, m, sgn, *lims, float(span), int(n_scan), float(rtol), bool(fused))
         outs = (out["coeffs"], out["T"], out["ratios"], out["peaks"], out["worst_ratio"],
                 out["condition_error"], out["certified"], out["good"])
         if parallel:

@@ -116,6 +116,22 @@ def _range_par(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, out,
                min(P, (c + 1) * _CHUNK), out, C, with_c)
 
 
+def batch_inputs(start, end, lim, no_overshoot, degree: int, parallel):
+    """The compiled batch passes' inputs (:func:`search_many`, :func:`.jit_batch.plan_certify`):
+    ``(s0, s1, sgn, [lo, hi, vmax, amax, jmax], m, inv, parallel)`` -- the states as contiguous
+    floats, the no-overshoot sign per row (0: none), the limits (P, n), the degree's inverse
+    and whether to spread over numba's threads (default: large batches with threads free)."""
+    s0, s1 = _f(start), _f(end)
+    P, n = s0.shape[:2]
+    sgn = np.where(np.broadcast_to(no_overshoot, (P, n)), np.sign(s1[..., 0] - s0[..., 0]), 0.0)
+    lims = [_f(np.broadcast_to(np.asarray(getattr(lim, k), float), (P, n)))
+            for k in ("lo", "hi", "vmax", "amax", "jmax")]
+    m, inv = _inv(degree)
+    if parallel is None:
+        parallel = P >= 4 * _CHUNK and _nb.get_num_threads() > 1
+    return s0, s1, _f(sgn), lims, m, inv, parallel
+
+
 def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float = 1e4,
                 n_scan: int = 64, rtol: float = 1e-13, parallel: bool | None = None,
                 coefficients: bool = False):
@@ -139,16 +155,10 @@ def search_many(start, end, lim, no_overshoot=True, degree: int = 5, span: float
     -------
     ProvenSearch, or (ProvenSearch, coefficients) with ``coefficients=True``
     """
-    s0, s1 = _f(start), _f(end)
+    s0, s1, sgn, lims, m, inv, parallel = batch_inputs(start, end, lim, no_overshoot, degree, parallel)
     P, n = s0.shape[:2]
-    sgn = np.where(np.broadcast_to(no_overshoot, (P, n)), np.sign(s1[..., 0] - s0[..., 0]), 0.0)
-    lims = [_f(np.broadcast_to(np.asarray(getattr(lim, k), float), (P, n)))
-            for k in ("lo", "hi", "vmax", "amax", "jmax")]
-    m, inv = _inv(degree)
     out = np.empty((P, 7))
-    if parallel is None:
-        parallel = P >= 4 * _CHUNK and _nb.get_num_threads() > 1
-    args = (s0, s1, inv, m, _f(sgn), *lims, float(span), int(n_scan), float(rtol))
+    args = (s0, s1, inv, m, sgn, *lims, float(span), int(n_scan), float(rtol))
     C = np.empty((P, n, inv.shape[0]) if coefficients else (0, 0, 0))
     if parallel:
         _range_par(*args, out, C, bool(coefficients))
