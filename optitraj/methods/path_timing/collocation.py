@@ -11,7 +11,8 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from ...extrema_kernel import COMPILED, _njit, _njit_inline
+from ...extrema_kernel import COMPILED, _njit
+from .geometry import piece_sum
 
 
 def collocation_points(gridpoints: np.ndarray, thetas) -> Iterator[tuple[float, np.ndarray, np.ndarray]]:
@@ -102,20 +103,6 @@ def station_derivatives(path, gridpoints: np.ndarray, thetas):
     return path(s, 1).reshape(N, T, n), path(s, 2).reshape(N, T, n), path(g[:-1], 3)
 
 
-@_njit_inline
-def _piece_sum(c, x, v, j, i):
-    """scipy's ``evaluate`` sum of piece ``i`` (already found) of ``c`` at ``v``, joint ``j``."""
-    K = c.shape[0]
-    d = v - x[i]
-    res = 0.0
-    z = 1.0
-    for kp in range(K):
-        res = res + c[K - kp - 1, i, j] * z
-        if kp < K - 1:
-            z *= d
-    return res
-
-
 @_njit
 def _stations(c1, c2, c3, x, g, th):
     """:func:`station_derivatives` in one compiled pass (pieces ``c1, c2, c3`` of ``p', p'',
@@ -139,11 +126,11 @@ def _stations(c1, c2, c3, x, g, th):
                     pss[i, t, j] = 0.0 + c2[1, k, j] * 1.0 + c2[0, k, j] * d
                 continue
             for j in range(n):
-                ps[i, t, j] = _piece_sum(c1, x, v, j, k)
-                pss[i, t, j] = _piece_sum(c2, x, v, j, k)
+                ps[i, t, j] = piece_sum(c1, x, v, j, k)
+                pss[i, t, j] = piece_sum(c2, x, v, j, k)
         k = min(max(np.searchsorted(x, g[i], side="right") - 1, 0), P - 1)
         for j in range(n):
-            p3[i, j] = _piece_sum(c3, x, g[i], j, k)
+            p3[i, j] = piece_sum(c3, x, g[i], j, k)
     return ps, pss, p3
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ...extrema_kernel import COMPILED, _njit
+from ...extrema_kernel import COMPILED, _njit, _njit_inline
 
 
 class GeometricPath:
@@ -87,16 +87,24 @@ def _ppoly_eval(c, x, s):
             continue
         i = np.searchsorted(x, v, side="right") - 1
         i = min(max(i, 0), P - 1)
-        d = v - x[i]
         for j in range(n):
-            res = 0.0
-            z = 1.0
-            for kp in range(K):
-                res = res + c[K - kp - 1, i, j] * z
-                if kp < K - 1:
-                    z *= d
-            out[m, j] = res
+            out[m, j] = piece_sum(c, x, v, j, i)
     return out
+
+
+@_njit_inline
+def piece_sum(c, x, v, j, i):
+    """scipy's ``evaluate`` sum of piece ``i`` (already found) of ``c`` (K, P, n) at ``v``,
+    joint ``j``: the ``c z`` terms with ``z = (v - x_i)^k``, in scipy's order (bit for bit)."""
+    K = c.shape[0]
+    d = v - x[i]
+    res = 0.0
+    z = 1.0
+    for kp in range(K):
+        res = res + c[K - kp - 1, i, j] * z
+        if kp < K - 1:
+            z *= d
+    return res
 
 
 def spline_path(ss: np.ndarray, q: np.ndarray) -> GeometricPath:
