@@ -213,10 +213,10 @@ def test_the_simulations_of_a_mixing_case_share_one_step_bound(monkeypatch):
 
 def test_a_hold_too_long_for_the_controller_stops_at_the_integrator_bound():
     # fuzz: pid_zoh, zoh_rate_hz 1000 -> 1 (an unstable sampled loop; was: a hang)
+    # (no wall-clock bound: on a fresh clone the first solve includes numba's compilation; the
+    # integrator bound in the message is what ends the simulation)
     case = _tracking(zoh_rate_hz=1.0)
-    t0 = time.perf_counter()
     r = _solve_quietly(case)
-    assert time.perf_counter() - t0 < 2.0
     assert r.status.value == "time_limit"
     assert r.message == ("the closed-loop simulation reached its bound of 100100 integrator "
                          "steps at t = 2.28951 s of 4.025 s: the loop sampled at 1 Hz is unstable "
