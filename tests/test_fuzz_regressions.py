@@ -35,13 +35,17 @@ def _solve_quietly(case):
     return r
 
 
-def test_a_sampled_controller_over_a_very_long_motion_stops_at_its_step_bound():
+def test_a_sampled_controller_over_a_very_long_motion_stops_at_its_step_bound(monkeypatch):
     # fuzz: limits.velocity[0] 50 -> 1e-3 deg/s: a 1.8e5 s motion at 1 kHz (was: a hang)
     case = _tracking(limits={"velocity": [1e-3, 40], "acceleration": [100, 60]},
                      zoh_rate_hz=1000)
-    t0 = time.perf_counter()
+    from optitraj.control import sim
+
+    def no_integration(*a, **k):  # (the bound is checked before any step: none is taken)
+        raise AssertionError("the simulation integrated a step past its bound")
+
+    monkeypatch.setattr(sim, "solve_ivp", no_integration)
     r = _solve_quietly(case)
-    assert time.perf_counter() - t0 < 2.0
     assert r.status.value == "time_limit" and not r.certified
     assert r.message == ("the closed-loop simulation of 176250 s at 1000 Hz needs 176250500 "
                          "controller samples, more than its bound of 20000: shorten the motion "
@@ -95,14 +99,22 @@ def test_a_very_long_compliance_simulation_stops_at_its_step_bound():
                          "500000: shorten duration or raise plant.dt")
 
 
-def test_waypoints_ipopt_grid_stops_at_the_time_limit():
-    # was: time_limit_s ignored by bounds: grid (7.8 s for a limit of 0.05 s)
+def test_waypoints_ipopt_grid_stops_at_the_time_limit(monkeypatch):
+    # was: time_limit_s ignored by bounds: grid (7.8 s for a limit of 0.05 s, 9 solves).
+    # Counted, not timed (a shared machine): IPOPT gets at most the limit as its wall time,
+    # and no solve starts once the limit has passed (at most the one that ran into it; none
+    # when building the program took the 0.05 s).
+    from optitraj.methods.waypoints import grid
+
+    solves, walls = [], []
+    real_solve, real_wall = grid._solve_once, grid.set_wall_time
+    monkeypatch.setattr(grid, "_solve_once", lambda *a: solves.append(1) or real_solve(*a))
+    monkeypatch.setattr(grid, "set_wall_time", lambda B, w: walls.append(w) or real_wall(B, w))
     spec = ot.load_spec("problems/waypoints_min_time.yaml")
     case = spec.case("puma560_cartesian_waypoints").model_copy(
         update={"bounds": "grid", "time_limit_s": 0.05})
-    t0 = time.perf_counter()
     r = _solve_quietly(case)
-    assert time.perf_counter() - t0 < 2.0
+    assert len(solves) <= 1 and len(walls) == len(solves) and all(w <= 0.05 for w in walls)
     assert r.status.value == "time_limit" and r.trajectory is None
     assert r.message.startswith("the time limit time_limit_s = 0.05 s was reached (after ")
 
@@ -128,15 +140,27 @@ def test_the_time_limit_holds_for_the_whole_fallback_chain(monkeypatch):
     assert "; the time limit time_limit_s = 0.05 s was reached (after " in r.message
 
 
-def test_an_out_of_reach_cartesian_line_fails_fast_and_names_the_time():
+def test_an_out_of_reach_cartesian_line_fails_fast_and_names_the_time(monkeypatch):
     # fuzz: end.xyz[1] 0.4642 -> 4.642 (was: 31 s of IK at 1400 failing samples, and
     # "IK failed at 1402 point(s), first index 599")
     spec = ot.load_spec("problems/puma560_polynomial_cartesian.yaml")
     c = spec.case("quintic")
     end = c.end.model_copy(update={"xyz": [0.4764, 4.642, 0.2834]})
-    t0 = time.perf_counter()
+    from optitraj.methods.interpolation import cartesian
+
+    poses, real = [], cartesian.ik_along  # counted, not timed: IK stops in the failing chunk
+
+    class Counting:
+        def __init__(self, robot):
+            self.robot = robot
+
+        def ik_path(self, Ts, *a, **k):
+            poses.append(len(Ts))
+            return self.robot.ik_path(Ts, *a, **k)
+
+    monkeypatch.setattr(cartesian, "ik_along", lambda robot, *a: real(Counting(robot), *a))
     r = _solve_quietly(c.model_copy(update={"end": end}))
-    assert time.perf_counter() - t0 < 2.0
+    assert sum(poses) <= 600 + cartesian.IK_CHUNK, poses  # (it fails at sample 600 of 2001)
     assert r.status.value == "infeasible"
     assert r.message == ("the end effector cannot follow the line from start to end: inverse "
                          "kinematics fails at t = 2.995 s (sample 600 of 2001), where the pose "
@@ -264,9 +288,10 @@ def test_waypoints_ipopt_lowers_a_limit_that_cannot_bind():
     jerk = [7.5e303] + [20.0] * 6  # (the bundled 20 on every joint)
     case = c.model_copy(update={"limits": c.limits.model_copy(update={"jerk": jerk}),
                                 "time_limit_s": 5.0})
-    t0 = time.perf_counter()
     r = _solve_quietly(case)
-    assert time.perf_counter() - t0 < 2.0
+    # (not timed, a shared machine: the hang ended at the time limit; now one solve converges)
+    assert [s["return_status"] for s in r.solver_stats["solves"]] == ["converged"]
+    assert r.status.value == "optimal" and r.solver_stats["solves"][0]["iterations"] < 100
     assert r.certified and r.limits.jerk[0] == 7.5e303  # (checked against the case's limits)
 
 
