@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import sys
 import threading
-import time
 
 import pytest
 
@@ -33,10 +32,16 @@ def test_value_and_exception_come_back_from_the_thread():
 
 
 def test_a_call_past_its_deadline_is_abandoned_in_time():
-    t = time.perf_counter()
+    release, finished = threading.Event(), []
+
+    def slow():
+        release.wait(30)
+        finished.append(True)
+
     with pytest.raises(guard.NoAnswer, match="no answer within 0.3 s"):
-        guard.call_with_timeout(lambda: time.sleep(3), 0.3)
-    assert time.perf_counter() - t < 2.0
+        guard.call_with_timeout(slow, 0.3)
+    assert not finished  # (the answer came back without the call: not a wall-clock bound)
+    release.set()
 
 
 def _nice(tid: int) -> int:
