@@ -6,6 +6,7 @@ no sentence broken before the margin. Regenerate after a deliberate change with
 ``OPTITRAJ_UPDATE_GOLDEN=1 pytest tests/test_cli_help.py``.
 """
 
+import functools
 import os
 import subprocess
 import sys
@@ -17,8 +18,10 @@ GOLDEN = Path(__file__).parent / "golden" / "help"
 COMMANDS = ["", "solve", "batch", "bench", "validate", "schema", "list", "certify"]
 
 
+@functools.lru_cache(maxsize=None)
 def _help(command: str, width: int) -> str:
-    # Why a process, not CliRunner: click's test runner forces 80 columns whatever COLUMNS says
+    # Why a process, not CliRunner: click's test runner forces 80 columns whatever COLUMNS says.
+    # Why cached: the golden and the plain-text test read the same text (a process ~0.8 s)
     args = [sys.executable, "-m", "optitraj.cli", *([command] if command else []), "--help"]
     r = subprocess.run(args, capture_output=True, text=True, timeout=60,
                        env={**os.environ, "COLUMNS": str(width)})
