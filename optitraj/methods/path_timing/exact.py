@@ -91,11 +91,15 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     pinned = np.flatnonzero(lbx[P:] == ubx[P:])  # indices into z (same order as xk[P:])
     put(3 * P + np.arange(pinned.size), pinned, np.ones(pinned.size))
     m = 3 * P + pinned.size
-    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(m, nz))
+    r_, c_, v_ = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    A = sp.csr_matrix((v_, (r_, c_)), shape=(m, nz))
     b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
     z = xk[P:].copy()
-    kkt = sp.bmat([[sp.identity(nz), A.T], [A, None]], format="csc")
+    # [[I, A^T], [A, 0]] built in one step (the same matrix as scipy's bmat, ~1.5 ms less)
+    d = np.arange(nz)
+    kkt = sp.csc_matrix((np.concatenate([np.ones(nz), v_, v_]),
+                         (np.concatenate([d, c_, nz + r_]), np.concatenate([d, nz + r_, c_]))),
+                        shape=(nz + m, nz + m))
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", MatrixRankWarning)  # singular: reported just below
         dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]

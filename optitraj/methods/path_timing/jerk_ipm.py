@@ -11,7 +11,8 @@ LAPACK's banded Cholesky in O(P). Nothing is built per size: cold = warm.
 
 Rows, their gradients and the Lagrangian's Hessian are hand-derived (:mod:`.jerk_ipm_rows`)
 and evaluated for all pieces at once by compiled loops (:mod:`.jerk_ipm_kernel`; numpy without
-numba).
+numba); the element-wise algebra of each iteration (residuals, row weights, trial slacks,
+multiplier updates) runs in compiled passes too (:mod:`.jerk_ipm_loop`, the same numbers).
 
 The method is that of :mod:`optitraj.methods.waypoints.ipm` (IPOPT's in outline): slacks for
 the two-sided rows ``1 -+ q / bound >= 0`` and ``s' >= 0``, a MONOTONE barrier parameter
@@ -32,6 +33,7 @@ from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 
 from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
+from . import jerk_ipm_loop as loop
 from .jerk_ipm_kernel import COMPILED
 from .jerk_ipm_rows import (
     DELTA,
@@ -157,8 +159,14 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
         return th, float(z[pb.isH].sum() - mu * bar)
 
     def direction(L, t, tb, rp, rm, rS):
-        vp, vm, vS = (t + lp * rp) / sp, (t + lm * rm) / sm, (t + lS * rS) / sS
-        rhs = -gf - grad_rows(pb, rw, (vp - vm) * mk, vS * mkS, yE + rw.e / delta_c)
+        if COMPILED:
+            uv, vS = loop.newton_weights(t, lp.ravel(), rp.ravel(), sp.ravel(), lm.ravel(), rm.ravel(), sm.ravel(),
+                                         lS.ravel(), rS.ravel(), sS.ravel(), mkf, mkSf)
+            uv, vS = uv.reshape(sp.shape), vS.reshape(sS.shape)
+        else:
+            vp, vm, vS = (t + lp * rp) / sp, (t + lm * rm) / sm, (t + lS * rS) / sS
+            uv, vS = (vp - vm) * mk, vS * mkS
+        rhs = -gf - grad_rows(pb, rw, uv, vS, yE + rw.e / delta_c)
         rhs += np.where(hasl, tb / wl, 0.0) - np.where(hasu, tb / wu, 0.0)
         rhs[fixed] = 0.0
         dz = cho_solve_banded((L, True), rhs, check_finite=False)
@@ -196,10 +204,17 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
     best = None  # (violation, z) of the least violating iterate near complementarity
     for _ in range(max_iter):
         f = float(z[pb.isH].sum())
-        rp, rm, rS = sp - rw.dp, sm - rw.dm, sS - rw.ds
-        viol = float(max((np.abs(rp) * mk).max(), (np.abs(rm) * mk).max(), (np.abs(rS) * mkS).max(),
-                         np.abs(rw.e).max()))
-        gap = complementarity(lp, sp, lm, sm, lS, sS, zl, wl, zu, wu)
+        if COMPILED:  # residuals, violation, complementarity: one pass (jerk_ipm_loop)
+            rp, rm, rS, viol, gap = loop.residuals(sp.ravel(), rw.dp.ravel(), sm.ravel(), rw.dm.ravel(), sS.ravel(),
+                                                   rw.ds.ravel(), lp.ravel(), lm.ravel(), lS.ravel(), mkf, mkSf)
+            rp, rm, rS = rp.reshape(sp.shape), rm.reshape(sp.shape), rS.reshape(sS.shape)
+            viol = float(max(viol, np.abs(rw.e).max()))
+            gap += float((zl * wl)[hasl].sum() + (zu * wu)[hasu].sum())
+        else:
+            rp, rm, rS = sp - rw.dp, sm - rw.dm, sS - rw.ds
+            viol = float(max((np.abs(rp) * mk).max(), (np.abs(rm) * mk).max(), (np.abs(rS) * mkS).max(),
+                             np.abs(rw.e).max()))
+            gap = complementarity(lp, sp, lm, sm, lS, sS, zl, wl, zu, wu)
         if gap < LOOSE[0] * f and (best is None or viol < best[0]):
             best = (viol, z)
         hist.append(f)
@@ -207,19 +222,26 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
             status = "converged"
             break
         dsum = np.where(hasl, zl / wl, 0.0) + np.where(hasu, zu / wu, 0.0)
-        ab = _condensed(pb, rw, lp, lm, lS, yE, sp, sm, sS, dsum, fixed, delta_c, keep)
+        if COMPILED:
+            u, um, w = loop.weights(lp.ravel(), lm.ravel(), sp.ravel(), sm.ravel(), mkf)
+            u, um, w = u.reshape(sp.shape), um.reshape(sp.shape), w.reshape(sp.shape)
+        else:
+            u, w = lp - lm, (lp / sp + lm / sm) * MASK
+            um = u * mk
+        ab = _condensed(pb, rw, lp, lm, lS, yE, sp, sm, sS, dsum, fixed, delta_c, keep, uw=(u, w))
         L, delta = _factor(ab, delta, dsc)
         if L is None:
             status = "singular"
             break
         if mu_t > mu_min:  # monotone: the barrier problem solved to 10 mu, then mu decreases
-            rd = gf + grad_rows(pb, rw, (lp - lm) * mk, lS * mkS, yE) - zl + zu
+            rd = gf + grad_rows(pb, rw, um, lS * mkS, yE) - zl + zu
             rd[fixed] = 0.0
             scale = max(1.0, float((lp * mk).sum() + (lm * mk).sum()) / nrows)
             stalled = (bool(stall) and len(hist) - since > 3 and viol < stall[1]
                        and max(hist[-4:]) - min(hist[-4:]) < stall[0] * f)
             while mu_t > mu_min:
-                comp = max(float((np.abs(lp * sp - mu_t) * mk).max()), float((np.abs(lm * sm - mu_t) * mk).max()))
+                comp = (loop.centrality(lp.ravel(), sp.ravel(), lm.ravel(), sm.ravel(), mkf, mu_t) if COMPILED else
+                        max(float((np.abs(lp * sp - mu_t) * mk).max()), float((np.abs(lm * sm - mu_t) * mk).max())))
                 if max(np.abs(rd * zsc).max() / scale, viol, comp) > kappa_eps * mu_t and not stalled:
                     break
                 mu_t, stalled, since = max(mu_min, min(kappa_mu * mu_t, mu_t ** 1.5)), False, len(hist)
@@ -240,14 +262,21 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
             ap, ad = steps(d, max(0.99, 1.0 - t))
             ap0 = ap
             dz, dsp, dsm, dsS, dlp, dlm, dlS, dyE, dzl, dzu, _ = d
-            Dphi = float(dz[pb.isH].sum() - t * ((dsp / sp * mk).sum() + (dsm / sm * mk).sum()
-                                                 + (dsS / sS * mkS).sum() + (dz / wl)[hasl].sum()
-                                                 - (dz / wu)[hasu].sum()))
+            if COMPILED:
+                rows_slope = loop.barrier_slope(dsp.ravel(), sp.ravel(), dsm.ravel(), sm.ravel(), dsS.ravel(),
+                                                sS.ravel(), mkf, mkSf)
+            else:
+                rows_slope = (dsp / sp * mk).sum() + (dsm / sm * mk).sum() + (dsS / sS * mkS).sum()
+            Dphi = float(dz[pb.isH].sum() - t * (rows_slope + (dz / wl)[hasl].sum() - (dz / wu)[hasu].sum()))
             for _ls in range(25):
                 zn = z + ap * dz
                 rn = Rows(pb, zn, derivs=False)
                 wln, wun = gaps(zn)
-                spn, smn, sSn = sp + ap * dsp, sm + ap * dsm, sS + ap * dsS
+                if COMPILED:
+                    spn, smn, sSn = (loop.moved(x.ravel(), dx.ravel(), ap).reshape(x.shape)
+                                     for x, dx in ((sp, dsp), (sm, dsm), (sS, dsS)))
+                else:
+                    spn, smn, sSn = sp + ap * dsp, sm + ap * dsm, sS + ap * dsS
                 th, ph = merit(rn, zn, spn, smn, sSn, wln, wun, t)
                 ok = filter_accepts(th, ph, theta0, phi0, Dphi, ap, tmax, tmin)
                 if ok:
@@ -263,9 +292,13 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
         z, sp, sm, sS, wl, wu = zn, spn, smn, sSn, wln, wun
         taken += 1
         rw = rn.derivatives(pb)
-        lp = np.clip(lp + ad * dlp, t / (kappa * sp), kappa * t / sp)
-        lm = np.clip(lm + ad * dlm, t / (kappa * sm), kappa * t / sm)
-        lS = np.clip(lS + ad * dlS, t / (kappa * sS), kappa * t / sS)
+        if COMPILED:
+            lp, lm, lS = (loop.multiplier(x.ravel(), dx.ravel(), s_.ravel(), ad, t, kappa).reshape(x.shape)
+                          for x, dx, s_ in ((lp, dlp, sp), (lm, dlm, sm), (lS, dlS, sS)))
+        else:
+            lp = np.clip(lp + ad * dlp, t / (kappa * sp), kappa * t / sp)
+            lm = np.clip(lm + ad * dlm, t / (kappa * sm), kappa * t / sm)
+            lS = np.clip(lS + ad * dlS, t / (kappa * sS), kappa * t / sS)
         yE = yE + ap * dyE
         zl = np.where(hasl, np.clip(zl + ad * dzl, t / (kappa * wl), kappa * t / wl), 0.0)
         zu = np.where(hasu, np.clip(zu + ad * dzu, t / (kappa * wu), kappa * t / wu), 0.0)

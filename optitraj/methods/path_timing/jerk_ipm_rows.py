@@ -182,6 +182,11 @@ def _ygrad(rw: Rows, u: np.ndarray) -> np.ndarray:
 def _scatter(pb: JerkData, loc: np.ndarray) -> np.ndarray:
     """Local vectors (P, 8) summed into the stage-order vector."""
     out = np.zeros(pb.N)
+    if loc.shape[1] == NLOC:  # each entry gets at most two terms: the same sums as np.add.at
+        P = pb.P
+        out[:5 * P] += loc[:, :5].ravel()
+        out[(5 * np.arange(1, P + 1)[:, None] + np.arange(3)[None, :]).ravel()] += loc[:, 5:].ravel()
+        return out
     idx = 5 * np.arange(pb.P)[:, None] + np.arange(loc.shape[1])[None, :]
     np.add.at(out, idx.ravel(), loc.ravel())
     return out
@@ -211,11 +216,12 @@ def _jdz(pb: JerkData, rw: Rows, dz: np.ndarray):
 
 
 def _condensed(pb: JerkData, rw: Rows, lp, lm, lS, yE, sp, sm, sS, dsum, fixed, delta_c=DELTA,
-               keep=None, compiled: bool = COMPILED) -> np.ndarray:
+               keep=None, compiled: bool = COMPILED, uw=None) -> np.ndarray:
     """Banded lower storage of ``H + J^T diag(lambda / s) J + J_e^T J_e / delta + diag(dsum)``
-    (the compiled :func:`.jerk_ipm_kernel.assemble`, or these numpy expressions)."""
-    u = lp - lm  # the Lagrangian's coefficient of q = phi / b
-    w = (lp / sp + lm / sm) * MASK
+    (the compiled :func:`.jerk_ipm_kernel.assemble`, or these numpy expressions). ``uw``:
+    ``(lp - lm, (lp / sp + lm / sm) * MASK)`` when the caller has them."""
+    # the Lagrangian's coefficient of q = phi / b, and the rows' weights
+    u, w = (lp - lm, (lp / sp + lm / sm) * MASK) if uw is None else uw
     if compiled and rw.compiled:
         M, d2 = kernel.lagrangian_blocks(rw.Pkc, rw.st, rw.J, pb.B, rw.G, u, w, lS / sS, lS, yE, TH, MV, MS)
         return assemble(rw.Jy, M, d2, np.ascontiguousarray(-rw.Jy[:, -1, :3]), dsum,

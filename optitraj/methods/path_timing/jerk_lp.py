@@ -80,9 +80,51 @@ def _piece_jacobian(n: int, D: int, P: int):
         kn, w = ca.SX.sym("kn"), ca.SX.sym("w")
         c = ca.SX.sym("c", n, D)
         out = piece(*xs, kn, c, w)
-        f = ca.Function("piece_jac", [*xs, kn, c, w], [out, ca.densify(ca.jacobian(out, ca.vertcat(*xs)))])
-        _JAC[key] = f.map(P)
+        f = ca.Function("piece_jac", [*xs, kn, c, w], [ca.densify(out), ca.densify(ca.jacobian(out, ca.vertcat(*xs)))])
+        _JAC[key] = Evaluator(f.map(P))
     return _JAC[key]
+
+
+class Evaluator:
+    """A CasADi function with dense inputs and outputs, evaluated straight into numpy arrays
+    (casadi's ``Function.buffer()``); its outputs as numpy arrays, the same numbers as
+    ``np.asarray`` of the plain call's.
+
+    Why: at 40 waypoints the rows' Jacobian is 94 x 615 numbers; the plain call took ~1.2 ms and
+    turning its DM outputs into numpy ~3-4 ms more (docs/path_timing.md, issue 28, session 5).
+    The plain call is used when the buffer cannot be set up (another casadi), when it reports
+    an error, or while another thread uses it (one buffer per function).
+    """
+
+    def __init__(self, f) -> None:
+        import threading
+
+        self.f, self.lock, self.buf = f, threading.Lock(), None
+        try:
+            if all(f.sparsity_in(i).is_dense() for i in range(f.n_in())) and all(
+                    f.sparsity_out(i).is_dense() for i in range(f.n_out())):
+                self.ins = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+                self.outs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+                buf, self.run = f.buffer()
+                for i, x in enumerate(self.ins):
+                    buf.set_arg(i, memoryview(x))
+                for i, x in enumerate(self.outs):
+                    buf.set_res(i, memoryview(x))
+                self.buf = buf
+        except Exception:  # noqa: BLE001 - no buffer in this casadi: the plain call
+            self.buf = None
+
+    def __call__(self, *args) -> list:
+        if self.buf is not None and self.lock.acquire(blocking=False):
+            try:
+                for i, x in enumerate(args):  # nonzeros in column-major order
+                    self.ins[i][:] = np.broadcast_to(np.asarray(x, float), self.f.size_in(i)).ravel(order="F")
+                self.run()
+                if self.buf.ret() == 0:
+                    return [o.reshape(self.f.size_out(i), order="F").copy() for i, o in enumerate(self.outs)]
+            finally:
+                self.lock.release()
+        return [np.asarray(x) for x in self.f(*args)]
 
 
 def _dyn_jacobian(xk: np.ndarray, P: int):
@@ -235,12 +277,58 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
     c = np.zeros(N + ms)
     c[:P] = 1.0
     c[N:] = ELASTIC * h.sum()
-    out = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn,
-                  bounds=np.stack([lb, ub], axis=1), method="highs",
-                  options={"presolve": False})  # (a few hundred rows: presolve cost more than it saved)
-    if out.x is None:
+    bounds = np.stack([lb, ub], axis=1)
+    try:
+        x = highs_lp(c, A_ub, b_ub, A_eq, -res_dyn, bounds)
+    except Exception:  # noqa: BLE001 - scipy's private HiGHS module differs: linprog itself
+        x = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn, bounds=bounds, method="highs",
+                    options={"presolve": False}).x  # (a few hundred rows: presolve cost more than it saved)
+    return None if x is None else xk + x[:N]
+
+
+def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds):
+    """``x`` of ``min c x`` s.t. ``A_ub x <= b_ub``, ``A_eq x = b_eq``, ``bounds`` (n, 2), or None
+    when HiGHS finds no optimum: HiGHS's dual simplex set up exactly as scipy's
+    ``linprog(method="highs", options={"presolve": False})`` sets it up (the same model, the
+    same options: the same ``x`` to the bit, tests/test_path_jerk_speed.py), through scipy's
+    own HiGHS module without linprog's checks and its wrapper's Python work.
+
+    Why: that work cost ~1.3 ms of a ~5.7 ms LP at 10 waypoints, ~2.5 of ~21 ms at 40
+    (docs/path_timing.md, issue 28, session 5). The module is scipy's private one: any error
+    (another scipy) makes the caller use linprog itself.
+    """
+    import scipy.sparse as sps
+    from scipy.optimize._highspy import _core as h
+
+    def finite(v):  # HiGHS's infinity for +-inf, as linprog does
+        v = np.array(v, dtype=float)
+        big = np.isinf(v)
+        v[big] = np.sign(v[big]) * h.kHighsInf
+        return v
+
+    # as linprog: coo copies of both blocks, stacked, one column-wise matrix
+    A = sps.csc_array(sps.vstack((sps.coo_array(A_ub, dtype=float, copy=True),
+                                  sps.coo_array(A_eq, dtype=float, copy=True))))
+    lp = h.HighsLp()
+    lp.num_row_, lp.num_col_ = A.shape
+    lp.a_matrix_.num_row_, lp.a_matrix_.num_col_ = A.shape
+    lp.a_matrix_.format_ = h.MatrixFormat.kColwise
+    lp.col_cost_ = np.asarray(c, float)
+    lp.col_lower_, lp.col_upper_ = finite(bounds[:, 0]), finite(bounds[:, 1])
+    lp.row_lower_ = finite(np.concatenate([np.full(np.size(b_ub), -np.inf), b_eq]))
+    lp.row_upper_ = finite(np.concatenate([b_ub, b_eq]))
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
+    opts = h.HighsOptions()
+    opts.presolve, opts.log_to_console, opts.output_flag = "off", False, False
+    opts.highs_debug_level = h.HighsDebugLevel.kHighsDebugLevelNone
+    opts.simplex_strategy = h.simplex_constants.SimplexStrategy.kSimplexStrategyDual
+    solver = h._Highs()
+    for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(lp), solver.run):
+        if step() == h.HighsStatus.kError:
+            return None
+    if solver.getModelStatus() != h.HighsModelStatus.kOptimal:
         return None
-    return xk + out.x[:N]
+    return np.array(solver.getSolution().col_value)
 
 
 def certified_duration(traj, ratios) -> float:
