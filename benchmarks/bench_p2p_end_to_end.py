@@ -19,9 +19,12 @@ exact windows, reported on a few problems as a separate line). Per problem, medi
 each against Ruckig's ``calculate()`` on the same boundary states and v/a limits with the jerk
 limit set to the polynomial's exact peak jerk (as ``optitraj.baselines.ruckig_planner``), on
 Ruckig's own clock only (its input setup and our conversions are not timed). All in one process.
-(e) repeats (d) paired with Ruckig on the whole batch, round by round (robust to a load that
-changes between the measurements above; Ruckig's mean per problem instead of the median).
+(e) repeats (d), and (c) as arrays, paired with Ruckig on the whole batch, round by round (robust
+to a load that changes between the measurements above; Ruckig's mean per problem instead of
+the median).
 Targets (issue 26): (a) <= 100x Ruckig (aim 50x); the batch entry point <= 1x Ruckig (aim 0.5x).
+``--split`` prints instead where ``solve_many(as_arrays=True)`` and ``solve_arrays`` spend their
+time per problem (the case reading stage by stage, the compiled pass, the certificate alone).
 """
 
 from __future__ import annotations
@@ -94,11 +97,13 @@ def ruckig_batch(s0, s1, vmax, amax, jerk):
     return run
 
 
-def paired_ratio(cases, rounds: int = 7, parallel=False):
+def paired_ratio(cases, rounds: int = 7, parallel=False, from_cases: bool = False):
     """(e): ``ot.solve_arrays`` on one thread over the whole batch and one Ruckig
     ``calculate()`` per problem of the same batch, alternated ``rounds`` times; the median of
     the per-round ratios of the totals (Why: on a shared machine the load changes between
-    the separate measurements above; a pair taken back to back sees the same load)."""
+    the separate measurements above; a pair taken back to back sees the same load).
+    ``from_cases``: ``ot.solve_many(cases, as_arrays=True)`` instead (the cases read on the
+    clock, as (c))."""
     from optitraj.many import case_arrays
 
     s0, s1, jl = case_arrays(cases)
@@ -106,10 +111,12 @@ def paired_ratio(cases, rounds: int = 7, parallel=False):
     A = ot.solve_arrays(s0, s1, velocity=v, acceleration=a, parallel=parallel)
     rk = ruckig_batch(s0, s1, v, a, A.peaks[3])
     rk()
+    ours_f = (lambda: ot.solve_many(cases, as_arrays=True, parallel=parallel)) if from_cases else \
+        (lambda: ot.solve_arrays(s0, s1, velocity=v, acceleration=a, parallel=parallel))
     out = []
     for _ in range(rounds):
         t = time.perf_counter()
-        ot.solve_arrays(s0, s1, velocity=v, acceleration=a, parallel=parallel)
+        ours_f()
         ours = time.perf_counter() - t
         out.append((ours, rk()))
     r = [o / q for o, q in out]
@@ -166,9 +173,10 @@ def main(P: int, single: int) -> None:
     print(f"  certified by solve_many: {int(A.certified.sum())}/{P}; one by one (batched rows): {len(A.results)} cases")
     print(f"  certified by solve_arrays: {int(D.certified.sum())}/{P}; one by one: {len(D.results)}; "
           f"durations equal to solve_many's: {bool(np.array_equal(D.duration_s, A.duration_s))}")
-    for label, par in (("one thread", False), ("2 threads", None)):
-        med, lo, hi, rkm = paired_ratio(cases, parallel=par)
-        print(f"  (e) solve_arrays {label}, paired with Ruckig on the same {P} problems: {med:.2f} x Ruckig "
+    for what, label, par in (("solve_arrays", "one thread", False), ("solve_arrays", "2 threads", None),
+                             ("solve_many as_arrays", "2 threads", None)):
+        med, lo, hi, rkm = paired_ratio(cases, parallel=par, from_cases=what != "solve_arrays")
+        print(f"  (e) {what} {label}, paired with Ruckig on the same {P} problems: {med:.2f} x Ruckig "
               f"(rounds {lo:.2f}..{hi:.2f}; Ruckig mean {rkm * 1e6:.2f} us)")
     ref = [ot.solve(c, "min_time_fast") for c in cases[:50]]
     dev = max(abs(A.duration_s[i] - r.duration_s) / r.duration_s for i, r in enumerate(ref))
@@ -179,9 +187,58 @@ def main(P: int, single: int) -> None:
     print(f"  (no_overshoot: true, the exact windows asked for: ot.solve {tw * 1e3:.2f} ms = {tw / rk:.0f} x Ruckig)")
 
 
+def split(P: int, rounds: int = 9) -> None:
+    """``--split``: per problem, medians of ``rounds`` interleaved rounds; thread CPU time for the
+    one-thread stages (robust to a busy machine), wall time for the two-thread pass."""
+    from optitraj.certify_kernel import certify_single_pieces
+    from optitraj.many import _alike, _alike_rates, _packed_states
+    from optitraj.many.arrays import _plan_certify_full
+    from optitraj.methods.min_time.fastpath import JointLimits
+
+    cases = make_cases(P)
+    starts, ends, lims, _ = _alike(cases)
+    n = len(starts[0])
+    rates, s = _alike_rates(lims, n), _packed_states(starts, ends, n, 3)
+    nan = np.full((P, n), np.nan)
+    jl = JointLimits(nan, nan.copy(), *rates)
+    no = np.zeros(P, bool)
+    A = ot.solve_arrays(s[0], s[1], velocity=rates[0], acceleration=rates[1], parallel=False)
+    stages = {
+        "solve_many(as_arrays=True), one thread": (lambda: ot.solve_many(cases, as_arrays=True, parallel=False), 1),
+        "  reading the case fields (_alike)": (lambda: _alike(cases), 1),
+        "  reading the rate limits (_alike_rates)": (lambda: _alike_rates(lims, n), 1),
+        "  reading the states (_packed_states)": (lambda: _packed_states(starts, ends, n, 3), 1),
+        "  compiled pass (search, coefficients, certificate)": (
+            lambda: _plan_certify_full(s[0], s[1], jl, no, 5, False, False), 1),
+        "    of which the certificate alone (same polynomials)": (
+            lambda: certify_single_pieces(A.coeffs, A.duration_s, s[0], s[1], jl, False), 1),
+        "solve_arrays, one thread": (
+            lambda: ot.solve_arrays(s[0], s[1], velocity=rates[0], acceleration=rates[1], parallel=False), 1),
+        "solve_arrays, numba's threads (wall time)": (
+            lambda: ot.solve_arrays(s[0], s[1], velocity=rates[0], acceleration=rates[1], parallel=True), 2),
+        "solve_many(as_arrays=True), numba's threads (wall time)": (lambda: ot.solve_many(cases, as_arrays=True), 2),
+    }
+    got = {k: [] for k in stages}
+    for f, _ in stages.values():
+        f()
+    for _ in range(rounds):
+        for k, (f, threads) in stages.items():
+            clock = time.thread_time if threads == 1 else time.perf_counter
+            t = clock()
+            f()
+            got[k].append(clock() - t)
+    print(f"per problem, {P} bench problems, medians of {rounds} rounds:")
+    for k, v in got.items():
+        print(f"  {k:58s} {np.median(v) / P * 1e6:7.3f} us")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", type=int, default=1000)
     ap.add_argument("--single", type=int, default=200)
+    ap.add_argument("--split", action="store_true", help="where the batch's time goes (see the notes)")
     a = ap.parse_args()
-    main(a.problems, a.single)
+    if a.split:
+        split(a.problems)
+    else:
+        main(a.problems, a.single)

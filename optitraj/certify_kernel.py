@@ -20,10 +20,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from .extrema_kernel import COMPILED, _njit, _njit_inline, _njit_parallel, _one, _prange, writable
+from .extrema_kernel import (
+    COMPILED,
+    _nb,
+    _njit,
+    _njit_inline,
+    _njit_parallel,
+    _one,
+    _prange,
+    writable,
+)
 
 RTOL = ATOL = 1e-9  # as optitraj.verify.verify: limit tolerance, condition tolerance
 CHUNK = 64  # problems per parallel task (each task has its own workspace)
+
+# The same cascade, inlined into the quintic's certificate (:func:`_certify6`) with K = 6
+# spelled out: numba compiles every loop of it for those sizes (the same operations in the
+# same order, so the same bits). Not cached on its own (only its callers are).
+_one6 = _nb.njit(error_model="numpy", nogil=True, inline="always")(_one.py_func) if COMPILED else _one
 
 
 @_njit
@@ -39,60 +53,103 @@ def _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, 
                  ratios, peaks, worst, cond, ok):
     """Problem ``p``: extrema into ``ext[:, :, pe]`` ((4, 4, *, n) = (vmin, tmin, vmax, tmax)
     per order), ratios and peaks (4, P, n), worst ratio, boundary error and verdict (P,) at
-    ``p``; ``d .. dc`` the workspace of :func:`_work`."""
-    n, K = C.shape[1], C.shape[2]
-    m1 = S0.shape[2]
-    h = T[p]
-    w = -np.inf
-    err = 0.0
-    for j in range(n):
-        f = 1.0
-        for k in range(K):
-            cu[k] = C[p, j, k] * f
-            f *= h
-        for m in range(4):  # (orders above the degree: zeros, as piece_extrema)
-            for q in range(4):
-                res[m, q, 0] = 0.0
-        _one(cu, K, 3, d, roots, nroot, brk, res, 0)
-        f = 1.0
-        for m in range(4):
-            ext[0, m, pe, j] = res[m, 0, 0] / f
-            ext[1, m, pe, j] = res[m, 1, 0] * h
-            ext[2, m, pe, j] = res[m, 2, 0] / f
-            ext[3, m, pe, j] = res[m, 3, 0] * h
-            peaks[m, p, j] = max(abs(ext[0, m, pe, j]), abs(ext[2, m, pe, j]))
-            f *= h
-        c, half = 0.5 * (LO[p, j] + HI[p, j]), 0.5 * (HI[p, j] - LO[p, j])
-        r0 = (ext[2, 0, pe, j] - c) / half
-        r1 = (c - ext[0, 0, pe, j]) / half
-        ratios[0, p, j] = r1 if r1 > r0 else r0  # (NaN without a position range)
-        for m, L in ((1, VM[p, j]), (2, AM[p, j]), (3, JM[p, j])):
-            ratios[m, p, j] = peaks[m, p, j] / L if abs(L) < np.inf else np.nan
-        for m in range(4):
-            if ratios[m, p, j] == ratios[m, p, j]:  # (NaN: no such limit)
-                w = max(w, ratios[m, p, j])
-        # boundary states: derivative k at 0 and at h (Horner), relative to max(1, |want|)
-        for k in range(K):
-            dc[k] = C[p, j, k]
-        for k in range(m1):
-            nk = K - k
-            if k:
-                for i in range(nk):
-                    dc[i] = dc[i + 1] * (i + 1)
-            at1 = 0.0
-            for i in range(nk - 1, -1, -1):
-                at1 = at1 * h + dc[i]
-            want0, want1 = S0[p, j, k], S1[p, j, k]
-            err = max(err, abs(dc[0] - want0) / max(1.0, abs(want0)),
-                      abs(at1 - want1) / max(1.0, abs(want1)))
-    worst[p] = w if abs(w) < np.inf else 0.0  # (no limit at all: 0, as verify)
-    cond[p] = err
-    good = err <= ATOL
-    for m in range(4):
+    ``p``; ``d .. dc`` the workspace of :func:`_work`. Quintics (K = 6) go to
+    :func:`_certify6`, other degrees to :func:`_certify_any`. Why two compiled functions and
+    only this dispatch inlined: the body is compiled once each instead of once per caller
+    (the one-pass batch of ``solve_arrays`` has four), for ~0.05 us per call."""
+    if C.shape[2] == 6:
+        _certify6(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+                  ratios, peaks, worst, cond, ok)
+    else:
+        _certify_any(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+                     ratios, peaks, worst, cond, ok)
+
+
+@_njit
+def _certify_any(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+                 ratios, peaks, worst, cond, ok):
+    """The certificate's body for any K (the generic cascade)."""
+    _body_any(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+              ratios, peaks, worst, cond, ok, C.shape[2])
+
+
+@_njit
+def _certify6(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+              ratios, peaks, worst, cond, ok):
+    """The certificate's body compiled for K = 6 (a quintic: every loop for its sizes, the
+    cascade inlined). Why: the same operations in the same order as the generic code (the
+    same bits), 10-15 % less time (1.76-1.78 -> 1.51-1.61 us per 7-joint problem, one
+    process)."""
+    _body6(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+           ratios, peaks, worst, cond, ok, 6)
+
+
+def _body(cascade):
+    """The body of :func:`_certify_one` for polynomials of K coefficients, the extrema from
+    ``cascade`` (:func:`optitraj.extrema_kernel._one` or its inlined :data:`_one6`). Why a
+    factory: each body names only its own cascade (a flag choosing between the two inlined
+    the quintic's cascade into the generic body too, ~6 s more of cold compile)."""
+
+    def body(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, pe,
+             ratios, peaks, worst, cond, ok, K):
+        n = C.shape[1]
+        m1 = S0.shape[2]
+        h = T[p]
+        w = -np.inf
+        err = 0.0
         for j in range(n):
-            if ratios[m, p, j] > 1.0 + RTOL:
-                good = False
-    ok[p] = good
+            f = 1.0
+            for k in range(K):
+                cu[k] = C[p, j, k] * f
+                f *= h
+            for m in range(4):  # (orders above the degree: zeros, as piece_extrema)
+                for q in range(4):
+                    res[m, q, 0] = 0.0
+            cascade(cu, K, 3, d, roots, nroot, brk, res, 0)
+            f = 1.0
+            for m in range(4):
+                ext[0, m, pe, j] = res[m, 0, 0] / f
+                ext[1, m, pe, j] = res[m, 1, 0] * h
+                ext[2, m, pe, j] = res[m, 2, 0] / f
+                ext[3, m, pe, j] = res[m, 3, 0] * h
+                peaks[m, p, j] = max(abs(ext[0, m, pe, j]), abs(ext[2, m, pe, j]))
+                f *= h
+            c, half = 0.5 * (LO[p, j] + HI[p, j]), 0.5 * (HI[p, j] - LO[p, j])
+            r0 = (ext[2, 0, pe, j] - c) / half
+            r1 = (c - ext[0, 0, pe, j]) / half
+            ratios[0, p, j] = r1 if r1 > r0 else r0  # (NaN without a position range)
+            for m, L in ((1, VM[p, j]), (2, AM[p, j]), (3, JM[p, j])):
+                ratios[m, p, j] = peaks[m, p, j] / L if abs(L) < np.inf else np.nan
+            for m in range(4):
+                if ratios[m, p, j] == ratios[m, p, j]:  # (NaN: no such limit)
+                    w = max(w, ratios[m, p, j])
+            # boundary states: derivative k at 0 and at h (Horner), relative to max(1, |want|)
+            for k in range(K):
+                dc[k] = C[p, j, k]
+            for k in range(m1):
+                nk = K - k
+                if k:
+                    for i in range(nk):
+                        dc[i] = dc[i + 1] * (i + 1)
+                at1 = 0.0
+                for i in range(nk - 1, -1, -1):
+                    at1 = at1 * h + dc[i]
+                want0, want1 = S0[p, j, k], S1[p, j, k]
+                err = max(err, abs(dc[0] - want0) / max(1.0, abs(want0)),
+                          abs(at1 - want1) / max(1.0, abs(want1)))
+        worst[p] = w if abs(w) < np.inf else 0.0  # (no limit at all: 0, as verify)
+        cond[p] = err
+        good = err <= ATOL
+        for m in range(4):
+            for j in range(n):
+                if ratios[m, p, j] > 1.0 + RTOL:
+                    good = False
+        ok[p] = good
+
+    return _njit_inline(body)
+
+
+_body6, _body_any = _body(_one6), _body(_one)
 
 
 @_njit

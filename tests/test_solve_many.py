@@ -211,7 +211,8 @@ def test_alike_cases_share_the_verdict_of_each_case():
 
 
 @pytest.mark.parametrize("limits", [{"velocity": [3.0, 2.0], "acceleration": 4.0, "jerk": 20.0},
-                                    {"velocity": 3.0, "acceleration": [4.0, 5.0]}])
+                                    {"velocity": 3.0, "acceleration": [4.0, 5.0]},
+                                    {"velocity": [3.0, 2.0], "acceleration": [4.0, 5.0], "jerk": [20.0, 30.0]}])
 def test_bulk_reading_of_alike_cases_gives_the_general_paths_arrays(limits):
     # oracle: the general path (per-case verdicts, per-shape rows, one case's limits at a time)
     from optitraj.many import _alike, _alike_arrays, _many_arrays

@@ -276,15 +276,17 @@ def _packed_states(starts, ends, n, m1):
     every row has m1 values. Why ``struct``: packing the floats straight into the array is
     ~2x faster than ``np.fromiter`` over the same chain. Why the count suffices: the case
     model allows 1..m1 values per row and n rows in ``end``, so P * n * m1 values in all
-    means every row is full."""
+    means every row is full. Why case by case (each case's start rows, then its end rows)
+    and not every start before every end: a case's values lie near each other in memory, so
+    each is read while its neighbours are in cache (~40 % less time on the bench's cases)."""
     P = len(starts)
-    out = np.empty((2, P, n, m1))
+    out = np.empty((P, 2, n, m1))
     ch = itertools.chain.from_iterable
     try:
-        struct.Struct(f"{out.size}d").pack_into(out, 0, *ch(ch(starts + ends)))
-    except struct.error:  # (short rows, or a value that is not a number)
+        struct.Struct(f"{out.size}d").pack_into(out, 0, *ch(map(ch, map(operator.add, starts, ends))))
+    except (struct.error, TypeError):  # (short rows, or a value that is not a number)
         return None
-    return out
+    return np.ascontiguousarray(out.transpose(1, 0, 2, 3))
 
 
 def _alike_rates(lims, n):
@@ -301,9 +303,29 @@ def _alike_rates(lims, n):
             cols = [list(map(operator.itemgetter(k), ld)) for k in ("position", "velocity", "acceleration", "jerk")]
         if cols[0].count(None) != len(lims):
             return None
+        pair = _per_joint_pair(cols[1], cols[2], n)
+        if pair is not None:
+            return [*pair, _bulk_rate(cols[3], n)]
         return [_bulk_rate(list(v), n) for v in cols[1:]]
     except (ValueError, TypeError, AttributeError, KeyError):
         return None
+
+
+def _per_joint_pair(vel, acc, n):
+    """(velocity, acceleration) limits (P, n) when every case gives both as lists of n values
+    (else None: :func:`_bulk_rate` then reads each), packed case by case (Why: a case's two
+    lists lie near each other in memory; ~30 % less time than one pass per quantity). Lists
+    shared by every case are left to :func:`_bulk_rate`, which reads them once."""
+    if len(set(map(id, vel))) == 1 or len(set(map(id, acc))) == 1:
+        return None
+    if not (set(map(type, vel)) == {list} == set(map(type, acc)) and set(map(len, vel)) == {n} == set(map(len, acc))):
+        return None
+    out = np.empty((len(vel), 2, n))
+    try:
+        struct.Struct(f"{out.size}d").pack_into(out, 0, *itertools.chain.from_iterable(map(operator.add, vel, acc)))
+    except struct.error:  # (a value that is not a number: as np.array in _bulk_rate)
+        return None
+    return out[:, 0].copy(), out[:, 1].copy()
 
 
 def _many_arrays(cases, planner, batch_idx, parallel) -> ManyResult:

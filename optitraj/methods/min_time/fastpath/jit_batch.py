@@ -78,13 +78,14 @@ def _nan_row(p, C, T, ratios, peaks, worst, cond, ok):
 
 
 @_njit(error_model="numpy", inline="always")
-def _prep_plain(S0, S1, p, inv, m, LO, HI, VM, AM, JM, Y, PK):
+def _prep_plain(S0, S1, p, inv, m, D1, r, LO, HI, VM, AM, JM, Y, PK):
     """:func:`.jit_margin._prep_into` for a problem without overshoot constraints: the same
     state tensor ``Y`` and packed data ``PK`` (end multiplicities 0: only the overshoot margin
     reads them, and the reverse tensor ``Yr`` is not built), and the lower bound L. Why: the
-    reverse tensor was about half of the preparation."""
-    n, r = S0.shape[1], S0.shape[2]
-    D1 = inv.shape[0]
+    reverse tensor was about half of the preparation. The sizes (``m``, ``D1 = inv.shape[0]``,
+    ``r = S0.shape[2]``) are arguments so that a caller spelling them out gets loops compiled
+    for them (the same operations, the same bits)."""
+    n = S0.shape[1]
     L = 0.0
     for j in range(n):
         for i in range(D1):
@@ -136,15 +137,19 @@ def _plain(SGN, p, n):
     return True
 
 
-@_njit(error_model="numpy", inline="always")
-def _certified_row(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot, brk, cu, res,
-                   dc, ext, ratios, peaks, worst, cond, ok, good):
-    """Row p at its time Tp: the coefficients and the certificate."""
+@_njit(error_model="numpy")
+def _cert_at(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot, brk, cu, res, dc,
+             ext, ratios, peaks, worst, cond, ok):
+    """Row p at its time Tp: the coefficients, the certificate, and the exact margin from the
+    certificate's extrema (:func:`_cert_margin`). Why one function called from every route
+    and not inlined into each: the certificate is compiled once instead of four times, and
+    the loop of :func:`_range` got smaller (with the calls: 5.13 -> 4.41 us per bench problem
+    together with the quintic certificate of :mod:`optitraj.certify_kernel`, one process)."""
     T[p] = Tp
     _coeffs_into(S0, S1, p, inv, m, Tp, C, tk, ti)
     _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc, ext, 0,
                  ratios, peaks, worst, cond, ok)
-    good[p] = True
+    return _cert_margin(ext, ratios, LO, HI, p, S0.shape[1])
 
 
 @_njit(error_model="numpy")
@@ -159,29 +164,26 @@ def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, fused, a
     tk, ti = np.empty(m + 1), np.empty(inv.shape[0])
     ext = np.empty((4, 4, 1, n))
     quintic = inv.shape[0] == 6 and m == 2
+    full_rows = quintic and S0.shape[2] == 3
     for p in range(a, b):
         good[p] = False
         if fused and quintic and _plain(SGN, p, n):
             Tr = _rest_to_rest(S0, S1, p, VM, AM, JM)
             if Tr > 0 and Tr < 1e60:  # (closed form: no search; the certificate checks it)
-                Tp = Tr * (1 + 0.5 * rtol)
-                T[p] = Tp
-                _coeffs_into(S0, S1, p, inv, m, Tp, C, tk, ti)
-                _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc,
-                             ext, 0, ratios, peaks, worst, cond, ok)
-                if _cert_margin(ext, ratios, LO, HI, p, n) >= SAFE:
+                if _cert_at(S0, S1, p, inv, m, Tr * (1 + 0.5 * rtol), LO, HI, VM, AM, JM, C, T, tk, ti, d,
+                            roots, nroot, brk, cu, res, dc, ext, ratios, peaks, worst, cond, ok) >= SAFE:
                     good[p] = True
                     continue
-            L = _prep_plain(S0, S1, p, inv, m, LO, HI, VM, AM, JM, Y, PK)
+            if full_rows:  # (the sizes spelled out: ~a third of the preparation's time)
+                L = _prep_plain(S0, S1, p, inv, 2, 6, 3, LO, HI, VM, AM, JM, Y, PK)
+            else:
+                L = _prep_plain(S0, S1, p, inv, m, inv.shape[0], S0.shape[2], LO, HI, VM, AM, JM, Y, PK)
             if L > 0 and 1e-60 < L < 1e60:  # (the scan base is L when L > 0)
                 st, Tp, f, Ts, state = _exchange(Y, Yr, PK, S, SB, Q, L, rtol, True)
                 it, nrow, nq, zb = state
                 if st == 3 and zb < 7:  # (jerk binds: see the module notes)
-                    T[p] = Tp
-                    _coeffs_into(S0, S1, p, inv, m, Tp, C, tk, ti)
-                    _certify_one(C, T, S0, S1, LO, HI, VM, AM, JM, p, d, roots, nroot, brk, cu, res, dc,
-                                 ext, 0, ratios, peaks, worst, cond, ok)
-                    if _cert_margin(ext, ratios, LO, HI, p, n) >= SAFE:
+                    if _cert_at(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot,
+                                brk, cu, res, dc, ext, ratios, peaks, worst, cond, ok) >= SAFE:
                         good[p] = True
                         continue
                 if st == 3:  # on from the deferred evaluation, as the independent search
@@ -190,8 +192,9 @@ def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, fused, a
                 # (as _solve: only the exchange's own answers are proven; status 1 hands over
                 # to the scan, whose answer is not)
                 if st == 0 and f[0] >= SAFE:
-                    _certified_row(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot,
-                                   brk, cu, res, dc, ext, ratios, peaks, worst, cond, ok, good)
+                    _cert_at(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot, brk,
+                             cu, res, dc, ext, ratios, peaks, worst, cond, ok)
+                    good[p] = True
                 else:
                     _nan_row(p, C, T, ratios, peaks, worst, cond, ok)
                 continue
@@ -199,8 +202,9 @@ def _range(S0, S1, inv, m, SGN, LO, HI, VM, AM, JM, span, n_scan, rtol, fused, a
         st, Tp, mg, _, _, L, it, _ = _solve(S0, S1, p, inv, m, SGN, LO, HI, VM, AM, JM, -1.0, span,
                                             n_scan, rtol, W)
         if st == 0 and Tp == Tp and it < 0 and L > 0 and mg >= SAFE:
-            _certified_row(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot, brk, cu,
-                           res, dc, ext, ratios, peaks, worst, cond, ok, good)
+            _cert_at(S0, S1, p, inv, m, Tp, LO, HI, VM, AM, JM, C, T, tk, ti, d, roots, nroot, brk, cu, res,
+                     dc, ext, ratios, peaks, worst, cond, ok)
+            good[p] = True
         else:
             _nan_row(p, C, T, ratios, peaks, worst, cond, ok)
 

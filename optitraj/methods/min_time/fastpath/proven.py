@@ -85,7 +85,18 @@ def _coeffs_into(S0, S1, p, inv, m, T, C, tk, ti):
     ti[0] = 1.0
     for i in range(1, D1):  # (T ** 1.0 == T exactly)
         ti[i] = T ** float(i) if i > 1 else T
-    for j in range(n):
+    if m == 2 and D1 == 6 and r == 3:  # the quintic with full rows: the sums for its sizes
+        _sums_into(S0, S1, p, inv, 2, 6, 3, C, tk, ti)
+    else:
+        _sums_into(S0, S1, p, inv, m, D1, r, C, tk, ti)
+
+
+@_njit(error_model="numpy", inline="always")
+def _sums_into(S0, S1, p, inv, m, D1, r, C, tk, ti):
+    """The sums of :func:`_coeffs_into` (sizes as arguments: spelled out for the quintic, numba
+    compiles its loops for them; the same operations in the same order, the same bits).
+    Why: ~a third of the coefficients' time on 7-joint quintics."""
+    for j in range(S0.shape[1]):
         for i in range(D1):
             acc = 0.0
             for k in range(m + 1):
@@ -123,7 +134,8 @@ def batch_inputs(start, end, lim, no_overshoot, degree: int, parallel):
     and whether to spread over numba's threads (default: large batches with threads free)."""
     s0, s1 = _f(start), _f(end)
     P, n = s0.shape[:2]
-    sgn = np.where(np.broadcast_to(no_overshoot, (P, n)), np.sign(s1[..., 0] - s0[..., 0]), 0.0)
+    no = np.broadcast_to(no_overshoot, (P, n))
+    sgn = np.where(no, np.sign(s1[..., 0] - s0[..., 0]), 0.0) if no.any() else np.zeros((P, n))
     lims = [_f(np.broadcast_to(np.asarray(getattr(lim, k), float), (P, n)))
             for k in ("lo", "hi", "vmax", "amax", "jmax")]
     m, inv = _inv(degree)
