@@ -24,8 +24,10 @@ demo: $(STAMP)
 	$(BIN)/optitraj bench benchmarks/suite.yaml -o results/bench --quick
 	@echo "optitraj is installed in $(BIN)/, not on PATH: run $(BIN)/optitraj, or first: source $(BIN)/activate"
 
+# Why on several workers: a fresh clone compiles numba's kernels (~3 min of CPU) and the suite
+# then needs ~6 min of CPU; tests/_precompile.py splits the compiling between the workers
 test: $(STAMP)
-	$(BIN)/python -m pytest tests
+	$(BIN)/python -m pytest tests -n auto --maxprocesses 4 --dist loadfile
 
 # the benchmark suite, and docs/benchmarks.md regenerated from it (make bench BENCH_ARGS=--quick)
 bench: $(STAMP)

@@ -23,3 +23,14 @@ def root():
     from pathlib import Path
 
     return Path(ROOT)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _numba_kernels_compiled_once(tmp_path_factory):
+    """Under xdist: numba's kernel families compiled once for all workers (tests/_precompile.py)."""
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if workers > 1 and worker.startswith("gw"):
+        from _precompile import precompile
+
+        precompile(tmp_path_factory.getbasetemp().parent, int(worker[2:]), workers)
