@@ -34,3 +34,17 @@ def _numba_kernels_compiled_once(tmp_path_factory):
         from _precompile import precompile
 
         precompile(tmp_path_factory.getbasetemp().parent, int(worker[2:]), workers)
+
+
+#: the files that take longest (seconds of one core, a warm run, 2026-12-24), started first
+#: under xdist so that no long file is left to run alone at the end
+LONGEST_FIRST = ["test_notebooks.py", "test_fuzz_specs.py", "test_batch_faults.py",
+                 "test_batch.py", "test_min_time.py", "test_mixing_control.py",
+                 "test_library_conventions.py", "test_solve_arrays.py", "test_cli_help.py",
+                 "test_waypoints_ipopt.py", "test_docs.py"]
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # (one process: the files in their usual order)
+        rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+        items.sort(key=lambda it: rank.get(it.path.name, len(rank)))
