@@ -39,6 +39,7 @@ import numpy as np
 
 import optitraj
 from optitraj.bench.suite import gen_path
+from optitraj.errors import SpecError
 from optitraj.spec.loader import parse_spec
 
 
@@ -58,13 +59,27 @@ def _best(case, planner: str, repeats: int):
     return best
 
 
+def _valid_path(size: int, rng, jerk: bool = False) -> dict:
+    """``gen_path``'s next draw that is a valid case. Why: a long random walk clipped at the
+    position limits can repeat a waypoint (the loader refuses it); such a draw is drawn again
+    (said on stdout), so the draws before it, and every draw at 10-40 waypoints, are as before."""
+    for _ in range(50):
+        raw = gen_path(size, rng, 7, jerk=jerk)
+        try:
+            _case(raw, "check")
+            return raw
+        except SpecError as e:
+            print(f"  ({size} waypoints: a draw refused by the loader, drawn again: {e.issues[0]})")
+    raise RuntimeError(f"no valid {size}-waypoint path in 50 draws")
+
+
 def run_no_jerk(sizes: list[int], per_size: int, repeats: int, seed: int = 28) -> list[dict]:
     """Issue 28's no-jerk rows: TOPP-RA, COPP TOPP2-RA and ours on the same paths."""
     rng = np.random.default_rng(seed)
     rows = []
     for size in sizes:
         for i in range(per_size):
-            raw = gen_path(size, rng, 7)
+            raw = _valid_path(size, rng)
             c0 = _case(raw, f"p{size}_{i}")
             rec = {"size": size}
             for key, name in (("toppra", "toppra_path_min_time"), ("copp", "copp_path_min_time"),
@@ -106,7 +121,7 @@ def run(sizes: list[int], per_size: int, jerk: bool, seed: int = 17,
     rows = []
     for size in sizes:
         for i in range(per_size):
-            raw = gen_path(size, rng, 7, jerk=True)
+            raw = _valid_path(size, rng, jerk=True)
             lim_j = raw["limits"]
             plain = {**raw, "limits": {k: v for k, v in lim_j.items() if k != "jerk"}}
             c0 = _case(plain, f"p{size}_{i}")
@@ -179,7 +194,7 @@ def run_jerk(sizes: list[int], per_size: int, repeats: int, seed: int = 17,
     rows = []
     for size in sizes:
         for i in range(per_size):
-            raw = gen_path(size, rng, 7, jerk=True)
+            raw = _valid_path(size, rng, jerk=True)
             cj = _case({**raw, **pick},
                        f"p{size}_{i}_jerk")
             rec = {"size": size, "first": i == 0}
