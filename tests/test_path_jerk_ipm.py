@@ -26,9 +26,9 @@ def bench_case(W: int, seed: int, **kw):
     return parse_spec({"name": "x", "cases": [{**raw, "name": f"p{W}_{seed}", **kw}]}).cases[0]
 
 
-@pytest.fixture(scope="module")
-def nlp():
-    """(problem, solver arguments) of the first jerk round of a 5-waypoint bench-like case."""
+def first_round(case):
+    """(problem, solver arguments) of the first jerk round that ``optitraj.solve`` gives its NLP
+    solver on ``case`` (also used by tests/test_path_jerk_speed.py)."""
     got = {}
     orig = jerk.nlp_round
 
@@ -40,10 +40,16 @@ def nlp():
     mp = pytest.MonkeyPatch()
     mp.setattr(jerk, "nlp_round", spy)
     try:
-        optitraj.solve(bench_case(5, 3), "path_topp")
+        optitraj.solve(case, "path_topp")
     finally:
         mp.undo()
-    prob, args = got["prob"], got["args"]
+    return got["prob"], got["args"]
+
+
+@pytest.fixture(scope="module")
+def nlp():
+    """(problem, solver arguments) of the first jerk round of a 5-waypoint bench-like case."""
+    prob, args = first_round(bench_case(5, 3))
     pb = jerk_ipm_rows.JerkData(prob.n, prob.P, prob.D, args["p"], args["lbg"], args["ubg"])
     z = args["x0"][jerk_ipm_rows.stage_index(prob.P)]
     return prob, args, pb, z

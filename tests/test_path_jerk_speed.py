@@ -10,14 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_path_jerk_ipm import bench_case, first_round
 
-import optitraj
-from optitraj.bench.suite import gen_path
-from optitraj.methods.path_timing import jerk, jerk_ipm, jerk_ipm_rows
+from optitraj.methods.path_timing import jerk_ipm, jerk_ipm_rows
 from optitraj.methods.path_timing import jerk_ipm_loop as loop
 from optitraj.methods.path_timing.exact import exact_law
-from optitraj.methods.path_timing.jerk_nlp import _bounds
-from optitraj.spec.loader import parse_spec
 
 
 def _arrays(seed: int, n: int = 600, m: int = 130):
@@ -99,18 +96,7 @@ def test_the_exact_repair_is_the_minimum_norm_correction():
 def test_the_compiled_loop_takes_the_numpy_loops_iterates(monkeypatch):
     """A whole first round with the compiled passes and with the numpy expressions: the same
     iterations and the same law (the passes change nothing but the order of two sums)."""
-    got = {}
-    orig = jerk.nlp_round
-
-    def spy(prob, rows, rnd, xk, factors, state, label):
-        got.setdefault("prob", prob)
-        got.setdefault("args", {"x0": xk, **_bounds(prob, rows, factors)})
-        return orig(prob, rows, rnd, xk, factors, state, label)
-
-    monkeypatch.setattr(jerk, "nlp_round", spy)
-    raw = gen_path(6, np.random.default_rng(12), 7, jerk=True)
-    optitraj.solve(parse_spec({"name": "x", "cases": [{**raw, "name": "p6"}]}).cases[0], "path_topp")
-    prob, args = got["prob"], got["args"]
+    prob, args = first_round(bench_case(6, 12))
     runs = []
     for compiled in (True, False):
         monkeypatch.setattr(jerk_ipm, "COMPILED", compiled)
