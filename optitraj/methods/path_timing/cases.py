@@ -129,7 +129,9 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     pieces_per_segment: int | None = Field(
         None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 on a path of "
         "fewer than 8 pieces, else 3 with 6 on the first and last path pieces (a short path with 3 gave laws 2-12 % "
-        "longer, the door path 48 %).")
+        "longer, the door path 48 %). More pieces give shorter laws for more solve time: on 7-joint bench paths "
+        "of 10-40 waypoints 6 gave laws 0.6-1.1 % shorter than the default (medians) for 1.7-2.7x its solve time "
+        "(docs/path_timing.md, session 6).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
