@@ -3,7 +3,11 @@
 Oracles: central finite differences of the node equations and of the collocated rows (the
 Jacobians the LP is built from), scipy PPoly roots of the composed motion's jerk (not the
 planner's peak finder), and the NLP re-solve on the same case (an independent formulation of
-the same step): both must certify and agree on the duration.
+the same step): both must certify and agree on the duration. The step loop: the documented
+acceptance rule (certified duration ``T * max(r_v, sqrt(r_a), cbrt(r_j), 1)``, MIN_GAIN, the
+trust region halved after a rejected trial) replayed on the recorded trials of a real round,
+peak ratios and exchange points against dense sampling of the exact motion, and one step's
+move against the rows linearized by central differences.
 """
 
 from __future__ import annotations
@@ -176,3 +180,194 @@ def test_exchange_points_are_the_certificates_peaks(fresh):
     fresh.setattr(jerk_lp, "EXCHANGE", None)  # the back-off steps alone
     b = optitraj.solve(case())
     assert b.certified and r.certified and scipy_jerk_peak(traj) <= LIM["jerk"] * (1 + 1e-9)
+
+
+# --- the step loop (lp_round) on the recorded steps of a real re-solve ---------------------------
+
+@pytest.fixture(scope="module")
+def round_inputs():
+    """The arguments ``optitraj.solve`` gives :func:`jerk_lp.lp_round` on the 3-joint case (the
+    law of the first NLP round, its motion and peak ratios, the back-off factors)."""
+    got = []
+    orig = jerk.lp_round
+
+    def spy(*args):
+        got.append(args)
+        return orig(*args)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(jerk, "lp_round", spy)
+    try:
+        optitraj.solve(case())
+    finally:
+        mp.undo()
+    return got[0]
+
+
+def _dense_ratios(traj, lims):
+    """Peak |q'|, |q''|, |q'''| / limit per (piece, joint), by dense sampling of each piece."""
+    coeffs, h = np.asarray(traj.coeffs), np.diff(traj.breaks)
+    out = [np.empty(coeffs.shape[:2]) for _ in range(3)]
+    for k in range(coeffs.shape[0]):
+        t = np.linspace(0.0, h[k], 801)
+        for i in range(coeffs.shape[1]):
+            poly = np.polynomial.Polynomial(coeffs[k, i])
+            for q in range(3):
+                out[q][k, i] = np.abs(poly.deriv(q + 1)(t)).max() / lims[q][i]
+    return out
+
+
+def _record_round(monkeypatch, inputs):
+    """Run :func:`jerk_lp.lp_round` on ``inputs``, recording each LP trial: its trust-region
+    scale, row bounds and exchange points, then the certified duration and ratios of the law
+    it gave (None when it gave none). Returns ``(round, certified duration of the input, trials)``."""
+    trials, first = [], []
+    step, cert = jerk_lp.lp_step, jerk_lp.certified_duration
+
+    def lp_step(n, D, P, par, xk, lo, hi, lbx, ubx, tr=1.0, extra=None):
+        trials.append({"tr": tr, "lo": lo.copy(), "hi": hi.copy(), "law": None,
+                       "pts": None if extra is None else [np.array(p) for p in extra[2]]})
+        return step(n, D, P, par, xk, lo, hi, lbx, ubx, tr, extra)
+
+    def certified_duration(traj, ratios):
+        value = cert(traj, ratios)
+        # the certificate's rule, by hand: T * max(r_v, sqrt(r_a), cbrt(r_j), 1)
+        lam = max(ratios[0].max(), np.sqrt(ratios[1].max()), np.cbrt(ratios[2].max()), 1.0)
+        assert value == pytest.approx(traj.duration * lam, rel=1e-12)
+        if trials:
+            trials[-1]["law"] = (traj, ratios, value)
+        else:  # the input law's, before any LP
+            first.append(value)
+        return value
+
+    monkeypatch.setattr(jerk_lp, "lp_step", lp_step)
+    monkeypatch.setattr(jerk_lp, "certified_duration", certified_duration)
+    rnd = jerk_lp.lp_round(*inputs)
+    return rnd, first[0], trials
+
+
+@pytest.mark.parametrize("min_gain, exchange", [(1e-3, 0.97), (0.0, 0.97), (3e-3, 0.97),
+                                                (1e-2, 0.97), (1e-3, None), (0.0, None)])
+def test_lp_round_keeps_only_steps_that_shorten_the_certified_duration(round_inputs, monkeypatch,
+                                                                       min_gain, exchange):
+    """The rule of the module docstring replayed on the recorded trials: a step is kept only if
+    its certified duration is below ``(1 - MIN_GAIN)`` of the best so far (or, after a kept step,
+    below the best at all: then it is the last); a rejected trial halves the trust region, a
+    kept step keeps it; at most ``TRIES + STEPS - 1`` LP solves and ``STEPS`` kept steps; the
+    round returns the last kept step's law (none: ``x`` None). The gains and row kinds chosen
+    reach the branches: no kept step and the limit on solves (1e-2), a smaller last gain (1e-3),
+    the limit on kept steps (0), a step after a kept one that does not help (1e-3, no exchange)."""
+    monkeypatch.setattr(jerk_lp, "MIN_GAIN", min_gain)
+    monkeypatch.setattr(jerk_lp, "EXCHANGE", exchange)
+    rnd, best0, trials = _record_round(monkeypatch, round_inputs)
+    prob = round_inputs[0]
+    best, tr, kept, last, i = best0, 1.0, 0, None, 0
+    while kept < jerk_lp.STEPS and i < jerk_lp.TRIES + jerk_lp.STEPS - 1:
+        assert i < len(trials), "the rule asks for another LP trial"
+        assert trials[i]["tr"] == tr
+        law, i = trials[i]["law"], i + 1
+        if law is not None:
+            cd, worst = law[2], max(r.max() for r in law[1])
+            if cd < best * (1 - min_gain):  # kept
+                best, last, kept = cd, i - 1, kept + 1
+                if worst <= 1 + 1e-9:
+                    break
+                continue
+            if last is not None and cd < best:  # a smaller gain: kept, and the last step
+                last = i - 1
+                break
+            if exchange is not None:
+                tr /= 2
+                continue
+        if last is not None:
+            break
+        tr /= 2
+    assert len(trials) == i and rnd.lp_steps == i
+    if last is None:
+        assert rnd.x is None
+        return
+    traj, ratios, cd = trials[last]["law"]
+    assert rnd.traj is traj and rnd.x is not None and cd < best0 * (1 - min_gain)
+    # the round's law: its own breaks, ratios that dense sampling of its motion confirms
+    assert np.allclose(np.cumsum(rnd.x[:prob.P]), traj.breaks[1:], rtol=1e-12)
+    dense = _dense_ratios(traj, prob.lims)
+    for q in range(3):
+        assert np.all(rnd.ratios[q] >= dense[q] * (1 - 1e-9))
+        assert np.allclose(rnd.ratios[q], dense[q], rtol=1e-4)
+
+
+def test_steps_back_off_the_rows_or_add_the_peaks_as_rows(round_inputs, monkeypatch):
+    """Without exchange rows, the next step's collocated bounds are the last kept law's limits
+    divided by its own excess (slightly more), per piece, joint and order; with them, the bounds
+    stay the limits themselves and the next trial's points include every (piece, joint, order)
+    whose dense-sampled peak of the last trial clearly reaches ``EXCHANGE`` of its limit, and
+    every earlier point (the exchange method's memory)."""
+    prob = round_inputs[0]
+    n, P = prob.n, prob.P
+    counts = (4, 4, 5)  # velocity, acceleration, jerk rows per piece and joint (LP_TAU: 5 points)
+    monkeypatch.setattr(jerk_lp, "EXCHANGE", None)
+    _, _, trials = _record_round(monkeypatch, round_inputs)
+    assert len(trials) >= 2 and trials[0]["law"] is not None
+    for a, b in zip(trials, trials[1:]):
+        excess = [np.where(r > 1 + 1e-9, (1 - 1e-6) / r, 1.0) for r in a["law"][1]]
+        col = 0
+        for q, cnt in enumerate(counts):
+            ha = a["hi"].reshape(P, -1)[:, col: col + cnt * n].reshape(P, cnt, n)
+            hb = b["hi"].reshape(P, -1)[:, col: col + cnt * n].reshape(P, cnt, n)
+            assert np.allclose(hb, ha * excess[q][:, None, :], rtol=1e-12)
+            col += cnt * n
+    monkeypatch.setattr(jerk_lp, "EXCHANGE", 0.97)
+    monkeypatch.setattr(jerk_lp, "MIN_GAIN", 1e-2)  # (rejected trials too)
+    _, _, trials = _record_round(monkeypatch, round_inputs)
+    assert len(trials) >= 3
+    kin = np.concatenate([np.tile(prob.lims[q], cnt) for q, cnt in enumerate(counts)])
+    for t in trials:
+        hi, lo = t["hi"].reshape(P, -1), t["lo"].reshape(P, -1)
+        assert np.array_equal(hi[:, :kin.size], np.tile(kin, (P, 1)))
+        assert np.array_equal(lo[:, :kin.size], -hi[:, :kin.size])
+        assert np.all(lo[:, kin.size:] == 0) and np.all(np.isinf(hi[:, kin.size:]))
+    for a, b in zip(trials, trials[1:]):
+        have = set(zip(*(b["pts"][c].tolist() for c in (0, 2, 3))))
+        assert set(zip(*(a["pts"][c].tolist() for c in (0, 2, 3)))) <= have
+        dense = _dense_ratios(a["law"][0], prob.lims)
+        for q in range(3):
+            for k, i in zip(*np.nonzero(dense[q] >= 0.97 * (1 + 1e-6))):
+                assert (k, i, q) in have
+
+
+def test_an_lp_step_meets_every_collocated_row_to_first_order(round_inputs):
+    """With the limits 5 % above the current law's, one step shortens it and its move ``d``
+    meets every collocated row to first order, ``lo <= g + J d <= hi``, with ``g`` and ``J``
+    from the rows' own CasADi function by central differences in each piece's
+    ``(h, s0, v0, a0, j)`` (the LP builds its Jacobian and its column map itself), and the
+    node equations to first order (a central difference of their residual along ``d``)."""
+    from optitraj.methods.path_timing.jerk_rows import row_bounds, row_counts
+
+    prob, xk = round_inputs[:2]
+    n, P, D = prob.n, prob.P, prob.D
+    b = [1.05 * np.tile(prob.lims[q], (P, 1)) for q in range(3)]
+    lo, hi = (r.ravel() for r in row_bounds(b, row_counts(D, False, "collocation", jerk_lp.LP_TAU)))
+    x = jerk_lp.lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx)
+    d = x - xk
+    assert d[:P].sum() < -0.01 * xk[:P].sum()  # the room the rows left is used
+    f = _piece_function(n, D, None, jerk_lp.LP_TAU)
+    cs = prob.par[: D * n * P].reshape(n, D * P, order="F")
+    kn, w = prob.par[D * n * P: D * n * P + P], prob.par[D * n * P + P:]
+    lin = []
+    for k in range(P):
+        cols = [k, P + k, 2 * P + 1 + k, 3 * P + 2 + k, 4 * P + 3 + k]  # (h, s0, v0, a0, j)
+
+        def rows(y, k=k):
+            return np.asarray(f(*y, kn[k], cs[:, D * k: D * (k + 1)], w[k])).ravel()
+
+        y, eps = xk[cols], 1e-6
+        J = np.stack([(rows(y + eps * e) - rows(y - eps * e)) / (2 * eps) for e in np.eye(5)], axis=1)
+        lin.append(rows(y) + J @ d[cols])
+    lin = np.concatenate(lin)
+    fin = np.isfinite(hi)
+    assert np.all(lin[fin] <= hi[fin] * (1 + 1e-7)) and np.all(lin[fin] >= lo[fin] * (1 + 1e-7))
+    assert np.all(lin[~fin] >= -1e-7 * np.abs(xk[2 * P + 1: 3 * P + 2]).max())  # s' >= 0
+    eps = 1e-4
+    res = jerk_lp._dyn_jacobian(xk, P)[0]
+    along = (jerk_lp._dyn_jacobian(xk + eps * d, P)[0] - jerk_lp._dyn_jacobian(xk - eps * d, P)[0]) / (2 * eps)
+    assert np.abs(res + along).max() <= 1e-9
