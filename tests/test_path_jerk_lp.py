@@ -224,10 +224,10 @@ def _record_round(monkeypatch, inputs):
     trials, first = [], []
     step, cert = jerk_lp.lp_step, jerk_lp.certified_duration
 
-    def lp_step(n, D, P, par, xk, lo, hi, lbx, ubx, tr=1.0, extra=None):
+    def lp_step(n, D, P, par, xk, lo, hi, lbx, ubx, tr=1.0, extra=None, basis=None):
         trials.append({"tr": tr, "lo": lo.copy(), "hi": hi.copy(), "law": None,
                        "pts": None if extra is None else [np.array(p) for p in extra[2]]})
-        return step(n, D, P, par, xk, lo, hi, lbx, ubx, tr, extra)
+        return step(n, D, P, par, xk, lo, hi, lbx, ubx, tr, extra, basis)
 
     def certified_duration(traj, ratios):
         value = cert(traj, ratios)
@@ -370,4 +370,38 @@ def test_an_lp_step_meets_every_collocated_row_to_first_order(round_inputs):
     eps = 1e-4
     res = jerk_lp._dyn_jacobian(xk, P)[0]
     along = (jerk_lp._dyn_jacobian(xk + eps * d, P)[0] - jerk_lp._dyn_jacobian(xk - eps * d, P)[0]) / (2 * eps)
-    assert np.abs(res + along).max() <= 1e-9
+    # (to HiGHS's primal feasibility tolerance, 1e-7: the LP meets its equality rows to that)
+    assert np.abs(res + along).max() <= 1e-7
+
+
+def test_warm_started_lps_reach_the_cold_optimum_in_fewer_simplex_iterations(round_inputs, monkeypatch):
+    """Each LP of a round started from the last one's basis (jerk_highs.Basis) against the same
+    LP solved cold by scipy's ``linprog`` (HiGHS dual simplex, no presolve): the same optimal
+    objective (to HiGHS's tolerances, 1e-7 of the objective's scale), the warm start used on every
+    LP after the first, and the round's simplex iterations below the cold solves' total."""
+    from scipy.optimize import linprog
+
+    from optitraj.methods.path_timing import jerk_highs
+
+    calls = []
+    orig = jerk_highs.highs_lp
+
+    def spy(c, A_ub, b_ub, A_eq, b_eq, bounds, basis=None, keys=None, n_struct=0):
+        before = None if basis is None or basis.keys is None else basis.iterations
+        x = orig(c, A_ub, b_ub, A_eq, b_eq, bounds, basis, keys, n_struct)
+        cold = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs-ds",
+                       options={"presolve": False})
+        warm_its = None if basis is None else basis.iterations - (before or 0)
+        calls.append((x, cold, c, warm_its, before is not None))
+        return x
+
+    monkeypatch.setattr(jerk_lp, "highs_lp", spy)
+    monkeypatch.setattr(jerk_lp, "WARM_BASIS", True)
+    jerk_lp.lp_round(*round_inputs)
+    assert len(calls) >= 2
+    assert all(started for *_, started in calls[1:]) and not calls[0][4]
+    for x, cold, c, _, _ in calls:
+        assert x is not None and cold.status == 0
+        scale = np.abs(c).sum() * max(np.abs(cold.x).max(), 1e-12)
+        assert abs(c @ x - cold.fun) <= 1e-7 * scale
+    assert sum(w for *_, w, _ in calls[1:]) < sum(cold.nit for _, cold, *_ in calls[1:])

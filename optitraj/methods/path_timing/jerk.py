@@ -58,6 +58,14 @@ RESCUE_WALL_S = 10.0  # wall-time cap of the Bernstein rescue solve (IPOPT), s
 BACKENDS = ("ipm", "fatrop", "ipopt")
 RESOLVES = ("lp", "nlp")
 CERTIFIED = 1 + 1e-9  # a worst ratio up to this is within the limits
+# The banded IPM's stopping rule when LP steps follow it (jerk_ipm.solve_ipm's arguments): the
+# rows met to 1e-3 of their bounds, the gap and the objective's change to 1e-3, a barrier
+# problem "stalled" at a 1e-4 change over 4 iterations below a 1e-2 violation. Why: the LP steps
+# (exchange rows at the exact peaks) and the exact repair finish the law anyway, and with 6 time
+# pieces per path piece the IPM spent a third of its iterations taking the violation from 1e-3
+# to 1e-5: 25-45 % fewer iterations. The laws move: at 6 per piece within +-0.06 %; at 3 per piece
+# 2 of 9 20-waypoint bench paths ended 0.2-0.3 % longer (other local optima; docs/path_timing.md)
+IPM_BEFORE_LP = {"gap_tol": 1e-3, "viol_tol": 1e-3, "obj_tol": 1e-3, "stall": (1e-4, 1e-2)}
 
 
 def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m):
@@ -85,7 +93,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
                warm: tuple[np.ndarray, np.ndarray], resolves: int,
                names: tuple[str, ...] = (), torque=None,
                backend: str | None = None, rows: str = "collocation", options: dict | None = None,
-               time_limit_s: float | None = None, resolve: str = "lp") -> tuple[Trajectory | None, dict]:
+               time_limit_s: float | None = None, resolve: str = "lp",
+               fallback: bool = True) -> tuple[Trajectory | None, dict]:
     """The jerk-limited law; ``warm`` = (grid, sd) of the certified no-jerk law.
 
     Parameters
@@ -125,6 +134,9 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
         How a back-off re-solve is done where the exact slow-down finishes the job (rest to
         rest, collocated rows, no torque): LP steps on the linearized NLP (:mod:`.jerk_lp`,
         about a third of the NLP re-solve's time), or the NLP re-solved. Elsewhere: the NLP.
+    fallback : bool
+        False: no fallback after the first solver (the planner's first try on fine time
+        pieces, :func:`.planner._jerk_law`, which falls back to coarser pieces itself).
 
     Returns
     -------
@@ -136,13 +148,18 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
     backend = "ipm" if backend is None else backend
     if backend not in BACKENDS or resolve not in RESOLVES:
         raise ValueError(f"backend must be one of {BACKENDS} and resolve one of {RESOLVES}")
-    if backend == "ipm" and (rows != "collocation" or torque is not None or options or sd0 or sd1):
+    if backend == "ipm" and not uses_ipm(rows, torque, options, sd0, sd1):
         # the banded IPM: collocated rows without torque, at rest (there its one solve is
         # followed by LP steps; with a moving end the warm re-solves and the Bernstein rescue
         # are fatrop's, and the IPM did not win there: docs/path_timing.md)
         backend = "fatrop"
     prob, xk = _problem(path, lim, sd0, sd1, m, warm, names, torque)
     user = {b: backend_options(b, options, time_limit_s, backend) for b in BACKENDS}
+    lp = resolve == "lp" and rows == "collocation" and torque is None and sd0 == sd1 == 0
+    # Bernstein rows need no re-solve for v, a, j; torque (collocated, sampled) still may
+    n_rounds = resolves + 1 if rows == "collocation" or torque is not None else 1
+    if backend == "ipm" and lp and n_rounds > 1:  # LP steps polish what the IPM leaves
+        user["ipm"] = tuple(sorted(IPM_BEFORE_LP.items()))
     tb = time.perf_counter()
     try:
         _solver(prob.n, prob.P, D=prob.D, dyn=prob.dyn, backend=backend, rows=rows,
@@ -153,10 +170,8 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
                       "option_error": True}
     info: dict = {"pieces": prob.P, "rounds": 0, "ipopt_iterations": 0,
                   "build_s": time.perf_counter() - tb, "rows": rows}
-    lp = resolve == "lp" and rows == "collocation" and torque is None and sd0 == sd1 == 0
-    # Bernstein rows need no re-solve for v, a, j; torque (collocated, sampled) still may
-    n_rounds = resolves + 1 if rows == "collocation" or torque is not None else 1
-    last, factors, info = _rounds(prob, rows, n_rounds, xk, NlpState(backend, user), lp,
+    last_solver = "ipopt" if fallback else backend
+    last, factors, info = _rounds(prob, rows, n_rounds, xk, NlpState(backend, user, last=last_solver), lp,
                                   (t0, time_limit_s), info)
     if last is None and rows == "bernstein" and "time_limit" not in info and (
             time_limit_s is None or time.perf_counter() - t0 < time_limit_s):
@@ -174,12 +189,18 @@ def solve_jerk(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,
         traj, info = _slow_down(prob, traj, last.ratios, info)
     if (traj is not None and rows == "collocation" and info["worst_ratio"] > CERTIFIED
             and "time_stretch" not in info and "time_limit" not in info):
-        traj, info = _rescue(prob, last.x, traj, factors, NlpState(backend, user), info,
+        traj, info = _rescue(prob, last.x, traj, factors, NlpState(backend, user, last=last_solver), info,
                              time_limit_s)
     info["compute_s"] = time.perf_counter() - t0
     info["backoff"] = {k: float(f.min()) for k, f in
                        zip(("velocity", "acceleration", "jerk", "torque"), factors)}
     return traj, info
+
+
+def uses_ipm(rows: str, torque, options, sd0: float, sd1: float) -> bool:
+    """Whether the banded IPM (:mod:`.jerk_ipm`) can solve the law: collocated rows, no torque
+    rows, no ``solver_options``, at rest at both ends (elsewhere the default backend is fatrop)."""
+    return rows == "collocation" and torque is None and not options and sd0 == 0 and sd1 == 0
 
 
 def _problem(path: GeometricPath, lim: Limits, sd0: float, sd1: float, m,

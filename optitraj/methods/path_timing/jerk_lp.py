@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .jerk_highs import Basis, highs_lp, row_keys  # noqa: F401  (highs_lp: also this module's name)
 from .jerk_nlp import Round
 
 TR_H = 0.1  # trust region on every duration, relative
@@ -57,6 +58,7 @@ STEPS = 3  # kept steps at most (each from the previous one, limits backed off a
 MIN_GAIN = 1e-3  # a step that shortens the certified duration by less ends the steps
 
 LP_TAU = tuple(np.linspace(0.0, 1.0, 5))  # collocation points of the LP's rows (as jerk_rows.TAU)
+WARM_BASIS = True  # each LP of a round starts from the previous LP's basis (jerk_highs)
 EXCHANGE = 0.97  # a (piece, joint, order) whose exact peak reaches this fraction of its limit
 # gets a row AT that peak (the exchange method); None: back-off factors only (the older steps)
 
@@ -212,10 +214,12 @@ def exchange_rows(xk: np.ndarray, P: int, C: np.ndarray, kn: np.ndarray, pts) ->
 
 
 def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndarray,
-            hi: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, tr: float = 1.0, extra=None):
+            hi: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, tr: float = 1.0, extra=None,
+            basis: Basis | None = None):
     """One LP step from ``xk`` (:mod:`.jerk_nlp` layout) toward the rows ``lo <= g <= hi`` (P x rows,
-    piece-major, the backed-off limits); ``tr`` scales the trust region. Returns the new
-    ``x`` (node equations to first order only: the caller repairs them exactly) or None."""
+    piece-major, the backed-off limits); ``tr`` scales the trust region; ``basis``: the round's
+    last LP basis to start from (:mod:`.jerk_highs`), updated. Returns the new ``x`` (node
+    equations to first order only: the caller repairs them exactly) or None."""
     import scipy.sparse as sp
     from scipy.optimize import linprog
 
@@ -279,56 +283,12 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
     c[N:] = ELASTIC * h.sum()
     bounds = np.stack([lb, ub], axis=1)
     try:
-        x = highs_lp(c, A_ub, b_ub, A_eq, -res_dyn, bounds)
+        keys = row_keys(keep_up, keep_dn, None if extra is None else extra[2])
+        x = highs_lp(c, A_ub, b_ub, A_eq, -res_dyn, bounds, basis, keys, N)
     except Exception:  # noqa: BLE001 - scipy's private HiGHS module differs: linprog itself
         x = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn, bounds=bounds, method="highs",
                     options={"presolve": False}).x  # (a few hundred rows: presolve cost more than it saved)
     return None if x is None else xk + x[:N]
-
-
-def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds):
-    """``x`` of ``min c x`` s.t. ``A_ub x <= b_ub``, ``A_eq x = b_eq``, ``bounds`` (n, 2), or None
-    when HiGHS finds no optimum: HiGHS's dual simplex set up exactly as scipy's
-    ``linprog(method="highs", options={"presolve": False})`` sets it up (the same model, the
-    same options: the same ``x`` to the bit, tests/test_path_jerk_speed.py), through scipy's
-    own HiGHS module without linprog's checks and its wrapper's Python work.
-
-    Why: that work cost ~1.3 ms of a ~5.7 ms LP at 10 waypoints, ~2.5 of ~21 ms at 40
-    (docs/path_timing.md, issue 28, session 5). The module is scipy's private one: any error
-    (another scipy) makes the caller use linprog itself.
-    """
-    import scipy.sparse as sps
-    from scipy.optimize._highspy import _core as h
-
-    def finite(v):  # HiGHS's infinity for +-inf, as linprog does
-        v = np.array(v, dtype=float)
-        big = np.isinf(v)
-        v[big] = np.sign(v[big]) * h.kHighsInf
-        return v
-
-    # as linprog: coo copies of both blocks, stacked, one column-wise matrix
-    A = sps.csc_array(sps.vstack((sps.coo_array(A_ub, dtype=float, copy=True),
-                                  sps.coo_array(A_eq, dtype=float, copy=True))))
-    lp = h.HighsLp()
-    lp.num_row_, lp.num_col_ = A.shape
-    lp.a_matrix_.num_row_, lp.a_matrix_.num_col_ = A.shape
-    lp.a_matrix_.format_ = h.MatrixFormat.kColwise
-    lp.col_cost_ = np.asarray(c, float)
-    lp.col_lower_, lp.col_upper_ = finite(bounds[:, 0]), finite(bounds[:, 1])
-    lp.row_lower_ = finite(np.concatenate([np.full(np.size(b_ub), -np.inf), b_eq]))
-    lp.row_upper_ = finite(np.concatenate([b_ub, b_eq]))
-    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
-    opts = h.HighsOptions()
-    opts.presolve, opts.log_to_console, opts.output_flag = "off", False, False
-    opts.highs_debug_level = h.HighsDebugLevel.kHighsDebugLevelNone
-    opts.simplex_strategy = h.simplex_constants.SimplexStrategy.kSimplexStrategyDual
-    solver = h._Highs()
-    for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(lp), solver.run):
-        if step() == h.HighsStatus.kError:
-            return None
-    if solver.getModelStatus() != h.HighsModelStatus.kOptimal:
-        return None
-    return np.array(solver.getSolution().col_value)
 
 
 def certified_duration(traj, ratios) -> float:
@@ -365,13 +325,14 @@ def lp_round(prob, xk: np.ndarray, traj, ratios, factors: list) -> Round:
         pts = exchange_points(traj, prob.lims, xk[:P])
         extra = (C, knp, pts)
     tr, out, kept, tries = 1.0, None, 0, 0
+    basis = Basis() if WARM_BASIS else None  # each LP starts from the last one's (jerk_highs)
     while kept < STEPS and tries < TRIES + STEPS - 1:
         lo, hi = (x.ravel() for x in row_bounds([prob.lims[q][None, :] * factors[q] for q in range(3)],
                                                counts))
         tries += 1
         if extra is not None:
             extra = (C, knp, pts)
-        x = lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx, tr, extra)
+        x = lp_step(n, D, P, prob.par, xk, lo, hi, prob.lbx, prob.ubx, tr, extra, basis)
         if x is not None:
             try:
                 x, _dz = exact_law(x, P, prob.lbx, prob.ubx)

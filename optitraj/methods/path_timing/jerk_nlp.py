@@ -48,7 +48,7 @@ def _solver(n: int, P: int, warm: bool = False, D: int = 4, dyn=None, backend: s
     if backend == "ipm":  # nothing to build per size (jerk_ipm: compiled rows, banded Cholesky)
         from .jerk_ipm import IpmSolver
 
-        return IpmSolver(n, P, D)
+        return IpmSolver(n, P, D, dict(user))  # (user: solve_ipm's keyword arguments)
     key = (n, P, TAU, TAU_STATE, TAU_SPEED, warm, D, tuple(sorted(FATROP_OPTS.items())),
            tuple(sorted(FATROP_WARM.items())),
            None if dyn is None else (dyn.name, dyn.armature.tobytes()), backend, rows,
@@ -130,6 +130,7 @@ class NlpState:
     backend: str
     user: dict
     mult: tuple | None = None
+    last: str = "ipopt"  # the last solver of the fallback chain (the planner's first try: "ipm")
 
 
 @dataclass(frozen=True)
@@ -223,7 +224,7 @@ def nlp_round(prob: Problem, rows: str, rnd: int, xk: np.ndarray, factors: list,
     sol, st = _run(prob, backend, rnd, state.mult, args, rows, state.user[backend])
     if st.get("option_error"):  # the case's solver_options: reported, no fallback
         return Round(status=st["return_status"], solver=backend, option_error=True), state
-    while backend in NEXT and not st.get("success", False):
+    while backend in NEXT and backend != state.last and not st.get("success", False):
         # Why a fallback: fatrop's line search gives up on some paths where IPOPT's
         # restoration phase recovers; the answer is certified the same way either way
         fallback.append(f"round {label}: {backend} {st.get('return_status')}")
@@ -251,7 +252,7 @@ def _repaired(prob: Problem, x: np.ndarray, args: dict, rows: str, state: NlpSta
         x, dz = exact_law(x, prob.P, prob.lbx, prob.ubx)
         return x, float(np.abs(dz).max()), (), state
     except ValueError as e:
-        if state.backend not in NEXT:
+        if state.backend not in NEXT or state.backend == state.last:
             return x, None, (), state
         state = replace(state, backend=NEXT[state.backend])
         sol, st = _run(prob, state.backend, 0, None, args, rows, state.user[state.backend])

@@ -21,7 +21,7 @@ from ...status import Status
 from ...trajectory import Trajectory
 from ...verify import Limits
 from .cases import GeometricPath
-from .jerk import solve_jerk
+from .jerk import solve_jerk, uses_ipm
 from .topp import quadratic_excursion, time_optimal
 
 
@@ -143,10 +143,28 @@ def _jerk_law(case, path: GeometricPath, lim: Limits, info: dict, torque) -> tup
     resolves = case.jerk_resolves
     if resolves is None:
         resolves = 1 if sd0 == 0 and sd1 == 0 else 2
-    return solve_jerk(path, lim, sd0, sd1, case.time_pieces(), (info["grid"], info["sd"]),
-                      resolves, case.joint_names, torque, backend=case.jerk_nlp_solver,
-                      rows=case.jerk_constraints, options=case.solver_options,
-                      time_limit_s=case.time_limit_s)
+    fine = case.jerk_nlp_solver == "ipm" and uses_ipm(case.jerk_constraints, torque, case.solver_options, sd0, sd1)
+    m, coarse = case.time_pieces(fine), case.time_pieces()
+    args = dict(names=case.joint_names, torque=torque, backend=case.jerk_nlp_solver, rows=case.jerk_constraints,
+                options=case.solver_options)
+    t0 = time.perf_counter()
+    # the default fine allocation: the IPM alone; where it finds no law, the coarse one with
+    # the whole fallback chain (why: on a 100-waypoint bench path the IPM failed on both and
+    # fatrop / IPOPT found no law on 6 per piece, but IPOPT did on the coarse one; cases.py)
+    solo = not np.array_equal(m, coarse)
+    traj, jinfo = solve_jerk(path, lim, sd0, sd1, m, (info["grid"], info["sd"]), resolves,
+                             time_limit_s=case.time_limit_s, fallback=not solo, **args)
+    if traj is None and solo and not jinfo.get("option_error") and "time_limit" not in jinfo:
+        spent = time.perf_counter() - t0
+        left = None if case.time_limit_s is None else case.time_limit_s - spent
+        if left is None or left > 0:
+            why = f"{jinfo.get('nlp_solver', '')} {jinfo.get('ipopt_status', '')}".strip()
+            traj, jinfo = solve_jerk(path, lim, sd0, sd1, coarse, (info["grid"], info["sd"]), resolves,
+                                     time_limit_s=left, **args)
+            jinfo["allocation_fallback"] = (f"no law on {int(m[0])} time pieces per path piece ({why}): "
+                                            f"{int(coarse[1])} per piece, {int(coarse[0])} on the first and last")
+            jinfo["compute_s"] += spent
+    return traj, jinfo
 
 
 def _jerk_stats(jinfo: dict) -> dict:
@@ -165,6 +183,8 @@ def _jerk_stats(jinfo: dict) -> dict:
         stats["bernstein_rescue"] = jinfo["bernstein_rescue"]
     if "bernstein_fallback" in jinfo:
         stats["bernstein_fallback"] = jinfo["bernstein_fallback"]
+    if "allocation_fallback" in jinfo:
+        stats["jerk_allocation_fallback"] = jinfo["allocation_fallback"]
     return stats
 
 

@@ -1,0 +1,118 @@
+"""HiGHS's dual simplex for the LP steps of :mod:`.jerk_lp`, called directly, started from the
+previous step's basis.
+
+:func:`highs_lp` sets the model and options up exactly as scipy's ``linprog(method="highs",
+options={"presolve": False})`` does (the same ``x`` to the bit for a cold start,
+tests/test_path_jerk_speed.py) through scipy's own HiGHS module, without linprog's checks and
+its wrapper's Python work (~1.3 ms of a ~5.7 ms LP at 10 waypoints, ~2.5 of ~21 ms at 40;
+docs/path_timing.md, issue 28, session 5). The module is scipy's private one: any error
+(another scipy) makes the caller use linprog itself.
+
+Why a warm start (:class:`Basis`): the LPs of one round differ little -- the same columns, the
+rows near their bounds at a new linearization point, a few more exchange rows, a smaller trust
+region -- yet each cold dual simplex took ~800 iterations at 40 waypoints with 6 time pieces
+per path piece (~38 ms, 3/4 of the round). Each row carries a key (:func:`row_keys`); the next
+LP starts from the last optimal basis, mapped by key: a column keeps its status, a row seen
+before keeps its own and its slack's, a new row starts with its logical basic and its slack at
+zero. The count of basic variables can then be off, so the basis is marked ALIEN and HiGHS
+completes it (its crash repairs the rank) before the simplex starts. The optimum is the same
+LP's optimum; where the LP has several, the vertex can differ from a cold start's (measured on
+the bench paths: laws equal to 6 digits; docs/path_timing.md, session 6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+EXCHANGE_KEY = 10**12  # exchange rows' keys start here (collocated rows: +-(index + 1))
+
+
+def row_keys(keep_up: np.ndarray, keep_dn: np.ndarray, pts=None) -> np.ndarray:
+    """A key per inequality row of an LP step, in its row order: ``i + 1`` for the collocated
+    row ``i`` (piece-major index) near its upper bound, ``-(i + 1)`` near its lower one, and
+    above :data:`EXCHANGE_KEY` one per exchange point (piece, fraction to 1e-4, joint, order)."""
+    keys = [keep_up.astype(np.int64) + 1, -(keep_dn.astype(np.int64) + 1)]
+    if pts is not None and pts[0].size:
+        k, th, i, q = (np.asarray(x) for x in pts[:4])
+        keys.append(EXCHANGE_KEY + ((k.astype(np.int64) * 10001 + np.round(th * 1e4).astype(np.int64))
+                                    * 64 + i.astype(np.int64)) * 4 + q.astype(np.int64))
+    return np.concatenate(keys)
+
+
+class Basis:
+    """The last optimal basis of one round's LPs and the keys of its inequality rows (empty
+    until the first LP has been solved)."""
+
+    def __init__(self) -> None:
+        self.keys: np.ndarray | None = None
+        self.cols: list = []
+        self.rows: list = []
+        self.iterations = 0  # simplex iterations of the round's LPs so far
+
+    def start(self, h, keys: np.ndarray, n_struct: int):
+        """The basis to start an LP with inequality rows ``keys`` from, or None (no LP yet)."""
+        if self.keys is None or len(self.cols) < n_struct:
+            return None
+        at = {int(k): p for p, k in enumerate(self.keys)}
+        old = self.keys.size
+        lower, basic = h.HighsBasisStatus.kLower, h.HighsBasisStatus.kBasic
+        rows, slacks = [], []
+        for k in keys.tolist():
+            p = at.get(k)
+            rows.append(basic if p is None else self.rows[p])
+            slacks.append(lower if p is None else self.cols[n_struct + p])
+        b = h.HighsBasis()
+        b.col_status = self.cols[:n_struct] + slacks
+        b.row_status = rows + self.rows[old:]  # (then the node equations, the same every LP)
+        b.alien, b.valid = True, True
+        return b
+
+    def keep(self, solver, keys: np.ndarray) -> None:
+        b = solver.getBasis()
+        self.keys, self.cols, self.rows = keys, list(b.col_status), list(b.row_status)
+        self.iterations += int(solver.getInfo().simplex_iteration_count)
+
+
+def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, basis: Basis | None = None, keys=None,
+             n_struct: int = 0):
+    """``x`` of ``min c x`` s.t. ``A_ub x <= b_ub``, ``A_eq x = b_eq``, ``bounds`` (n, 2), or None
+    when HiGHS finds no optimum (module docstring). With ``basis`` (and the inequality rows'
+    ``keys``; the first ``n_struct`` columns are the same in every LP of the round), the solve
+    starts from the basis of the round's last LP, and its own optimal basis is kept there."""
+    import scipy.sparse as sps
+    from scipy.optimize._highspy import _core as h
+
+    def finite(v):  # HiGHS's infinity for +-inf, as linprog does
+        v = np.array(v, dtype=float)
+        big = np.isinf(v)
+        v[big] = np.sign(v[big]) * h.kHighsInf
+        return v
+
+    # as linprog: coo copies of both blocks, stacked, one column-wise matrix
+    A = sps.csc_array(sps.vstack((sps.coo_array(A_ub, dtype=float, copy=True),
+                                  sps.coo_array(A_eq, dtype=float, copy=True))))
+    lp = h.HighsLp()
+    lp.num_row_, lp.num_col_ = A.shape
+    lp.a_matrix_.num_row_, lp.a_matrix_.num_col_ = A.shape
+    lp.a_matrix_.format_ = h.MatrixFormat.kColwise
+    lp.col_cost_ = np.asarray(c, float)
+    lp.col_lower_, lp.col_upper_ = finite(bounds[:, 0]), finite(bounds[:, 1])
+    lp.row_lower_ = finite(np.concatenate([np.full(np.size(b_ub), -np.inf), b_eq]))
+    lp.row_upper_ = finite(np.concatenate([b_ub, b_eq]))
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
+    opts = h.HighsOptions()
+    opts.presolve, opts.log_to_console, opts.output_flag = "off", False, False
+    opts.highs_debug_level = h.HighsDebugLevel.kHighsDebugLevelNone
+    opts.simplex_strategy = h.simplex_constants.SimplexStrategy.kSimplexStrategyDual
+    solver = h._Highs()
+    for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(lp)):
+        if step() == h.HighsStatus.kError:
+            return None
+    start = None if basis is None else basis.start(h, keys, n_struct)
+    if start is not None and solver.setBasis(start) == h.HighsStatus.kError:
+        solver.clearSolver()  # (a basis HiGHS refuses: the cold start)
+    if solver.run() == h.HighsStatus.kError or solver.getModelStatus() != h.HighsModelStatus.kOptimal:
+        return None
+    if basis is not None:
+        basis.keep(solver, keys)
+    return np.array(solver.getSolution().col_value)
