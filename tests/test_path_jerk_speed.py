@@ -126,8 +126,8 @@ def test_the_direct_highs_call_is_linprogs_solve(seed):
     b_ub, b_eq = A_ub @ x0 + rng.random(mu), A_eq @ x0
     bounds = np.stack([np.full(n, -1.0), np.where(rng.random(n) < 0.2, np.inf, 1.0)], axis=1)
     c = rng.standard_normal(n)
-    want = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs",
-                   options={"presolve": False})
+    want = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs-ds",
+                   options={"presolve": False, "simplex_dual_edge_weight_strategy": "devex"})  # (jerk_highs.EDGE_WEIGHT)
     got = highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds)
     assert want.status == 0 and np.array_equal(got, want.x)
     # an infeasible LP: no answer (linprog says so too)

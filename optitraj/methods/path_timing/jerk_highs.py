@@ -1,9 +1,9 @@
 """HiGHS's dual simplex for the LP steps of :mod:`.jerk_lp`, called directly, started from the
 previous step's basis.
 
-:func:`highs_lp` sets the model and options up exactly as scipy's ``linprog(method="highs",
-options={"presolve": False})`` does (the same ``x`` to the bit for a cold start,
-tests/test_path_jerk_speed.py) through scipy's own HiGHS module, without linprog's checks and
+:func:`highs_lp` sets the model and options up exactly as scipy's ``linprog(method="highs-ds",
+options={"presolve": False, "simplex_dual_edge_weight_strategy": "devex"})`` does (the same
+``x`` to the bit for a cold start, tests/test_path_jerk_speed.py) through scipy's own HiGHS module, without linprog's checks and
 its wrapper's Python work (~1.3 ms of a ~5.7 ms LP at 10 waypoints, ~2.5 of ~21 ms at 40;
 docs/path_timing.md, issue 28, session 5). The module is scipy's private one: any error
 (another scipy) makes the caller use linprog itself.
@@ -24,6 +24,13 @@ from __future__ import annotations
 
 import numpy as np
 
+# The dual simplex's pricing: devex (1), not HiGHS's default choice (-1, steepest edge here).
+# Measured on the first three seed-17 bench paths of 10 / 20 / 40 waypoints (6 time pieces per
+# path piece, session 7): the same laws to 7 digits, 3-10 % less time end to end at 20-40
+# waypoints (e.g. 40 wp 217.9 -> 210.9, 217.4 -> 203.5, 175.0 -> 166.7 ms); Dantzig's (0) about the
+# same. A crash start of each round's first LP (rows within 1e-3 / 1e-4 of their bound
+# nonbasic) halved its iterations but not its time, and HiGHS refused it on 1 of 4 paths.
+EDGE_WEIGHT = 1
 EXCHANGE_KEY = 10**12  # exchange rows' keys start here (collocated rows: +-(index + 1))
 
 
@@ -104,6 +111,7 @@ def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, basis: Basis | None = None, keys
     opts.presolve, opts.log_to_console, opts.output_flag = "off", False, False
     opts.highs_debug_level = h.HighsDebugLevel.kHighsDebugLevelNone
     opts.simplex_strategy = h.simplex_constants.SimplexStrategy.kSimplexStrategyDual
+    opts.simplex_dual_edge_weight_strategy = EDGE_WEIGHT
     solver = h._Highs()
     for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(lp)):
         if step() == h.HighsStatus.kError:

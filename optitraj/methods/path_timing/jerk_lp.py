@@ -286,8 +286,9 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
         keys = row_keys(keep_up, keep_dn, None if extra is None else extra[2])
         x = highs_lp(c, A_ub, b_ub, A_eq, -res_dyn, bounds, basis, keys, N)
     except Exception:  # noqa: BLE001 - scipy's private HiGHS module differs: linprog itself
-        x = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn, bounds=bounds, method="highs",
-                    options={"presolve": False}).x  # (a few hundred rows: presolve cost more than it saved)
+        x = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=-res_dyn, bounds=bounds, method="highs-ds",
+                    options={"presolve": False, "simplex_dual_edge_weight_strategy": "devex"}).x
+        # (a few hundred rows: presolve cost more than it saved; devex: jerk_highs.EDGE_WEIGHT)
     return None if x is None else xk + x[:N]
 
 
