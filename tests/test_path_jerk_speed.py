@@ -98,7 +98,8 @@ def test_the_compiled_loop_takes_the_numpy_loops_iterates(monkeypatch):
     iterations and the same law (the passes change nothing but the order of two sums)."""
     prob, args = first_round(bench_case(6, 12))
     runs = []
-    for compiled in (True, False):
+    monkeypatch.setattr(jerk_ipm, "FUSED", False)  # (the passes inside the Python loop; the fused
+    for compiled in (True, False):                 # loop: tests/test_path_jerk_fused.py)
         monkeypatch.setattr(jerk_ipm, "COMPILED", compiled)
         s = jerk_ipm.IpmSolver(prob.n, prob.P, prob.D)
         x = s(**args)["x"]

@@ -59,6 +59,7 @@ IPM_MAX_ITER = 300  # (the bench paths take 40-170 iterations; a failed run hand
 # 1e-2) went to fatrop in 0.74 / 0.23 s; from their best iterate: 0.14 / 0.12 s, laws 0.04 /
 # 0.05 % shorter, certified.
 LOOSE = (1e-4, 1e-3)
+FUSED = True  # the iterations in one compiled loop (jerk_ipm_fused); False: this module's loop
 
 
 def _factor(ab: np.ndarray, last: float, dsc: np.ndarray):
@@ -200,6 +201,18 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
         return float(((lp * sp + lm * sm) * mk).sum() + (lS * sS * mkS).sum()
                      + (zl * wl)[hasl].sum() + (zu * wu)[hasu].sum())
 
+    if COMPILED and FUSED and trace is None:  # the same loop, compiled (jerk_ipm_fused)
+        from .jerk_ipm_fused import STATUS, ipm_loop
+        from .jerk_ipm_rows import MS, MV, TH
+
+        st_rel, st_viol = (float(stall[0]), float(stall[1])) if stall else (0.0, 0.0)
+        z, taken, code = ipm_loop(z, np.asarray(lb, float), np.asarray(ub, float), fixed, hasl, hasu, pb.isH,
+                                  pb.kn, pb.c, pb.B, TH, MV, MS, mkf, mkSf, keep, dsc, zsc, sp.ravel(), sm.ravel(),
+                                  sS.ravel(), lp.ravel(), lm.ravel(), lS.ravel(), yE, zl, zu, float(nrows),
+                                  int(max_iter), float(mu0), float(mu_min), float(gap_tol), float(viol_tol),
+                                  float(obj_tol), float(kappa), float(delta_c), float(kappa_eps), float(kappa_mu),
+                                  st_rel, st_viol, LOOSE[0], LOOSE[1])
+        return {"z": z, "iterations": int(taken), "status": STATUS[code], "objective": float(z[pb.isH].sum())}
     hist, delta, taken, status, mu_t, since = [], 0.0, 0, "max_iter", mu0, 0
     best = None  # (violation, z) of the least violating iterate near complementarity
     for _ in range(max_iter):

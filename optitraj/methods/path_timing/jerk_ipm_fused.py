@@ -1,0 +1,390 @@
+"""The banded interior point's iterations in ONE compiled loop (:func:`.jerk_ipm.solve_ipm`).
+
+Why: with the row algebra compiled (:mod:`.jerk_ipm_kernel`, :mod:`.jerk_ipm_loop`) an
+iteration still cost ~0.22 ms plus ~5.5 us per time piece in Python and numpy glue (the
+stage-order products of the row gradients, the bound terms, ~40 calls per iteration): 0.52 ms
+at 54 pieces, 1.5 ms at 234 (docs/path_timing.md, issue 28, session 7). Here the loop of
+:func:`.jerk_ipm.solve_ipm` -- the same method, step for step: residuals, the barrier update,
+the condensed matrix, the shifted banded Cholesky, the direction, fraction to the boundary, the
+filter line search, the multiplier updates, the least violating iterate -- runs in numba,
+calling the same row kernels. Two things are not the same arithmetic: the banded Cholesky and
+its solves are this module's (LAPACK's ``dpbtrf`` / ``dpbtrs`` in the Python loop), and the
+stage-order gradient products sum in loop order, not numpy's. The interior point amplifies such
+round-off (:mod:`.jerk_ipm_loop`'s docstring: laws up to 0.3 % apart), so the reference is the
+Python loop's law on the bench paths to within local optima, and the answer is, as always,
+repaired, LP-stepped and certified exactly afterwards (tests/test_path_jerk_fused.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...extrema_kernel import _njit
+from . import jerk_ipm_kernel as kernel
+from . import jerk_ipm_loop as loop
+
+STATUS = ("converged", "acceptable", "no_step", "max_iter", "singular")
+
+
+@_njit
+def band_cholesky(a):  # pragma: no cover - compiled
+    """In place: the lower banded Cholesky factor of ``a`` (lower band storage, ``a[d, j] =
+    A[j + d, j]``); False when ``A`` is not positive definite (LAPACK's ``dpbtrf`` test)."""
+    bw, N = a.shape[0] - 1, a.shape[1]
+    for j in range(N):
+        s = a[0, j]
+        for k in range(max(0, j - bw), j):
+            s -= a[j - k, k] * a[j - k, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        a[0, j] = d
+        for i in range(j + 1, min(N, j + bw + 1)):
+            s = a[i - j, j]
+            for k in range(max(0, i - bw), j):
+                s -= a[i - k, k] * a[j - k, k]
+            a[i - j, j] = s / d
+    return True
+
+
+@_njit
+def band_solve(L, b):  # pragma: no cover - compiled
+    """``x`` of ``L L^T x = b`` for the factor of :func:`band_cholesky`."""
+    bw, N = L.shape[0] - 1, L.shape[1]
+    y = b.copy()
+    for i in range(N):
+        s = y[i]
+        for k in range(max(0, i - bw), i):
+            s -= L[i - k, k] * y[k]
+        y[i] = s / L[0, i]
+    for i in range(N - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, min(N, i + bw + 1)):
+            s -= L[k - i, i] * y[k]
+        y[i] = s / L[0, i]
+    return y
+
+
+@_njit
+def _factor(ab, last, dsc):  # pragma: no cover - compiled
+    """As :func:`.jerk_ipm._factor`: (factor, shift, ok)."""
+    for v in ab.ravel():
+        if not np.isfinite(v):
+            return ab, 0.0, False
+    delta = 0.0
+    while delta <= 1e10:
+        a = ab.copy()
+        for i in range(a.shape[1]):
+            a[0, i] += delta * dsc[i]
+        if band_cholesky(a):
+            return a, delta, True
+        delta = max(1e-8, last / 3.0) if delta == 0.0 else delta * 8.0
+    return ab, delta, False
+
+
+@_njit
+def _grad_rows(P, N, G, Jy, u, lS, yE, ms):  # pragma: no cover - compiled
+    """:func:`.jerk_ipm_rows.grad_rows`: the gradient of ``sum u q - sum lS s' + yE . e`` in
+    the stage order; ``u`` (P, K, n, 3), ``lS`` (P, K), ``yE`` (P, 3)."""
+    K, n = G.shape[1], G.shape[2]
+    out = np.zeros(N)
+    g = np.zeros(4)
+    for p in range(P):
+        loc = np.zeros(5)
+        for k in range(K):
+            for a in range(4):
+                acc = 0.0
+                for i in range(n):
+                    for r in range(3):
+                        acc += u[p, k, i, r] * G[p, k, i, r, a]
+                g[a] = acc
+            g[1] -= lS[p, k] * ms[k]
+            for c in range(5):
+                acc = 0.0
+                for a in range(4):
+                    acc += g[a] * Jy[p, k, a, c]
+                loc[c] += acc
+        for c in range(5):
+            acc = 0.0
+            for a in range(3):
+                acc += yE[p, a] * Jy[p, K - 1, a, c]
+            out[5 * p + c] += loc[c] - acc
+        for a in range(3):
+            out[5 * (p + 1) + a] += yE[p, a]
+    return out
+
+
+@_njit
+def _jdz(P, G, Jy, dz, ms):  # pragma: no cover - compiled
+    """:func:`.jerk_ipm_rows._jdz`: first-order change of q (flat, (P, K, n, 3)), of s' at the
+    points (flat (P, K), masked) and of the node equations (P, 3) along ``dz``."""
+    K, n = G.shape[1], G.shape[2]
+    dq = np.empty((P, K, n, 3))
+    dsd = np.empty((P, K))
+    de = np.empty((P, 3))
+    dy = np.empty(4)
+    for p in range(P):
+        base = 5 * p
+        for k in range(K):
+            for a in range(4):
+                acc = 0.0
+                for c in range(5):
+                    acc += Jy[p, k, a, c] * dz[base + c]
+                dy[a] = acc
+            for i in range(n):
+                for r in range(3):
+                    acc = 0.0
+                    for a in range(4):
+                        acc += G[p, k, i, r, a] * dy[a]
+                    dq[p, k, i, r] = acc
+            dsd[p, k] = dy[1] * ms[k]
+            if k == K - 1:
+                for a in range(3):
+                    de[p, a] = dz[base + 5 + a] - dy[a]
+    return dq.ravel(), dsd.ravel(), de
+
+
+@_njit
+def _rows(z, P, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
+    """The rows at ``z`` (:class:`.jerk_ipm_rows.Rows`, compiled)."""
+    Z = np.ascontiguousarray(z[:5 * P].reshape(P, 5))
+    Xn = np.empty((P, 3))
+    for p in range(P - 1):
+        Xn[p, 0], Xn[p, 1], Xn[p, 2] = Z[p + 1, 0], Z[p + 1, 1], Z[p + 1, 2]
+    Xn[P - 1, 0], Xn[P - 1, 1], Xn[P - 1, 2] = z[5 * P], z[5 * P + 1], z[5 * P + 2]
+    return kernel.rows(Z, Xn, kn, c, B, th, mv, ms)
+
+
+@_njit
+def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, mu):  # pragma: no cover
+    """(violation |c + s|_1, barrier function), as ``merit`` in :func:`.jerk_ipm.solve_ipm`."""
+    a = kernel.merit(sp, dp.ravel(), mkf)
+    b = kernel.merit(sm, dm.ravel(), mkf)
+    c = kernel.merit(sS, ds.ravel(), mkSf)
+    th, lg, lo = a[0] + b[0] + c[0], a[1] + b[1] + c[1], min(a[2], b[2], c[2])
+    th += np.abs(e).sum()
+    bar = lg
+    for i in range(z.shape[0]):
+        if hasl[i]:
+            if wl[i] <= 0.0:
+                return th, np.inf
+            bar += np.log(wl[i])
+    for i in range(z.shape[0]):
+        if hasu[i]:
+            if wu[i] <= 0.0:
+                return th, np.inf
+            bar += np.log(wu[i])
+    if lo <= 0.0:
+        return th, np.inf
+    f = 0.0
+    for i in range(z.shape[0]):
+        if isH[i]:
+            f += z[i]
+    return th, f - mu * bar
+
+
+@_njit
+def _accepts(theta, phi, theta0, phi0, dphi, step, theta_max, theta_min):  # pragma: no cover
+    """:func:`optitraj.interior_point.filter_accepts`."""
+    if theta > theta_max:
+        return False
+    if dphi < 0 and step * (-dphi) ** 2.3 > theta0 ** 1.1 and theta0 <= theta_min:
+        return phi <= phi0 + 1e-4 * step * dphi
+    return theta <= (1 - 1e-5) * theta0 or phi <= phi0 - 1e-8 * theta0
+
+
+@_njit
+def _bound_ratio(w, dz, has, sign):  # pragma: no cover - compiled
+    """``min(-w / (sign dz))`` over the bounded entries stepping toward their bound (inf if none)."""
+    out = np.inf
+    for i in range(w.shape[0]):
+        if has[i]:
+            d = sign * dz[i]
+            if d < 0.0 and -w[i] / d < out:
+                out = -w[i] / d
+    return out
+
+
+@_njit
+def _ratio_masked(v, dv, has):  # pragma: no cover - compiled
+    out = np.inf
+    for i in range(v.shape[0]):
+        if has[i] and dv[i] < 0.0 and -v[i] / dv[i] < out:
+            out = -v[i] / dv[i]
+    return out
+
+
+@_njit
+def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf, keep, dsc, zsc,
+             sp, sm, sS, lp, lm, lS, yE, zl, zu, nrows, max_iter, mu0, mu_min, gap_tol, viol_tol,
+             obj_tol, kappa, delta_c, kappa_eps, kappa_mu, stall_rel, stall_viol, loose_gap,
+             loose_viol):  # pragma: no cover - compiled
+    """The iterations of :func:`.jerk_ipm.solve_ipm` from its starting point (every array flat
+    except ``yE`` (P, 3); ``stall_rel`` <= 0: no stall rule). Returns ``(z, iterations, status
+    index into STATUS)``."""
+    P, K, n = B.shape[0], B.shape[1], B.shape[2]
+    N = z.shape[0]
+    gf = np.zeros(N)
+    for i in range(N):
+        if isH[i]:
+            gf[i] = 1.0
+    inv_d = 1.0 / delta_c
+    dp, dm, ds, e, Jy, G, Pkc, st = _rows(z, P, kn, c, B, th, mv, ms)
+    J = z[:5 * P].reshape(P, 5)[:, 4].copy()
+    wl = np.where(hasl, z - lb, 1.0)
+    wu = np.where(hasu, ub - z, 1.0)
+    hist = np.empty(max_iter + 1)
+    nh = 0
+    delta, taken, status, mu_t, since = 0.0, 0, 3, mu0, 0
+    best_viol, best_z, has_best = np.inf, z.copy(), False
+    for _ in range(max_iter):
+        f = 0.0
+        for i in range(N):
+            if isH[i]:
+                f += z[i]
+        rp, rm, rS, viol, gap = loop.residuals(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp, lm, lS,
+                                               mkf, mkSf)
+        viol = max(viol, np.abs(e).max())
+        for i in range(N):
+            if hasl[i]:
+                gap += zl[i] * wl[i]
+            if hasu[i]:
+                gap += zu[i] * wu[i]
+        if gap < loose_gap * f and (not has_best or viol < best_viol):
+            best_viol, best_z, has_best = viol, z.copy(), True
+        hist[nh] = f
+        nh += 1
+        if gap < gap_tol * f and viol < viol_tol and nh > 2 and abs(hist[nh - 3] - f) < obj_tol * f:
+            status = 0
+            break
+        dsum = np.zeros(N)
+        for i in range(N):
+            if hasl[i]:
+                dsum[i] += zl[i] / wl[i]
+            if hasu[i]:
+                dsum[i] += zu[i] / wu[i]
+        u, um, w = loop.weights(lp, lm, sp, sm, mkf)
+        u4, w4 = u.reshape(P, K, n, 3), w.reshape(P, K, n, 3)
+        lS2, sS2 = lS.reshape(P, K), sS.reshape(P, K)
+        M, d2 = kernel.lagrangian_blocks(Pkc, st, J, B, G, u4, w4, lS2 / sS2, lS2, yE, th, mv, ms)
+        JeL = np.ascontiguousarray(-Jy[:, K - 1, :3, :])
+        ab = kernel.assemble(Jy, M, d2, JeL, dsum, keep, fixed, inv_d)
+        L, delta, ok_f = _factor(ab, delta, dsc)
+        if not ok_f:
+            status = 4
+            break
+        if mu_t > mu_min:
+            rd = gf + _grad_rows(P, N, G, Jy, um.reshape(P, K, n, 3), (lS * mkSf).reshape(P, K), yE, ms) - zl + zu
+            for i in range(N):
+                if fixed[i]:
+                    rd[i] = 0.0
+            scale = max(1.0, ((lp * mkf).sum() + (lm * mkf).sum()) / nrows)
+            stalled = False
+            if stall_rel > 0.0 and nh - since > 3 and viol < stall_viol:
+                hi4, lo4 = hist[nh - 4:nh].max(), hist[nh - 4:nh].min()
+                stalled = hi4 - lo4 < stall_rel * f
+            rdn = np.abs(rd * zsc).max() / scale
+            while mu_t > mu_min:
+                comp = loop.centrality(lp, sp, lm, sm, mkf, mu_t)
+                if max(rdn, viol, comp) > kappa_eps * mu_t and not stalled:
+                    break
+                mu_t, stalled, since = max(mu_min, min(kappa_mu * mu_t, mu_t ** 1.5)), False, nh
+        t = mu_t
+        theta0, phi0 = _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, t)
+        tmax, tmin = 1e4 * max(1.0, theta0), 1e-4 * max(1.0, theta0)
+        ok = False
+        ap, ad = 0.0, 0.0
+        zn, spn, smn, sSn, wln, wun = z, sp, sm, sS, wl, wu
+        rn = (dp, dm, ds, e, Jy, G, Pkc, st)
+        dz = np.zeros(N)
+        dlp, dlm, dlS = lp, lm, lS
+        dzl, dzu, dyE = zl, zu, yE
+        for attempt in range(3):
+            if attempt:
+                delta = max(delta * 100.0, 1e-4)
+                a = ab.copy()
+                for i in range(N):
+                    a[0, i] += delta * dsc[i]
+                if not band_cholesky(a):
+                    continue
+                L = a
+            uv, vS = loop.newton_weights(t, lp, rp, sp, lm, rm, sm, lS, rS, sS, mkf, mkSf)
+            rhs = -gf - _grad_rows(P, N, G, Jy, uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d, ms)
+            for i in range(N):
+                if hasl[i]:
+                    rhs[i] += t / wl[i]
+                if hasu[i]:
+                    rhs[i] -= t / wu[i]
+                if fixed[i]:
+                    rhs[i] = 0.0
+            dz = band_solve(L, rhs)
+            for i in range(N):
+                if fixed[i]:
+                    dz[i] = 0.0
+            dq, dsd, de = _jdz(P, G, Jy, dz, ms)
+            dsp, dlp, rp1, rd1 = kernel.slack_step(lp, sp, rp, -dq, t)
+            dsm, dlm, rp2, rd2 = kernel.slack_step(lm, sm, rm, dq, t)
+            dsS, dlS, rp3, rd3 = kernel.slack_step(lS, sS, rS, dsd, t)
+            dyE = (de + e) * inv_d
+            dzl = np.zeros(N)
+            dzu = np.zeros(N)
+            for i in range(N):
+                if hasl[i]:
+                    dzl[i] = (t - zl[i] * wl[i] - zl[i] * dz[i]) / wl[i]
+                if hasu[i]:
+                    dzu[i] = (t - zu[i] * wu[i] + zu[i] * dz[i]) / wu[i]
+            tau = max(0.99, 1.0 - t)
+            bpr = min(_bound_ratio(wl, dz, hasl, 1.0), _bound_ratio(wu, dz, hasu, -1.0))
+            bdr = min(_ratio_masked(zl, dzl, hasl), _ratio_masked(zu, dzu, hasu))
+            ap = min(min(1.0, tau * bpr), tau * min(rp1, rp2, rp3))
+            ad = min(min(1.0, tau * bdr), tau * min(rd1, rd2, rd3))
+            rows_slope = loop.barrier_slope(dsp, sp, dsm, sm, dsS, sS, mkf, mkSf)
+            dphi = 0.0
+            for i in range(N):
+                if isH[i]:
+                    dphi += dz[i]
+            bs = rows_slope
+            for i in range(N):
+                if hasl[i]:
+                    bs += dz[i] / wl[i]
+                if hasu[i]:
+                    bs -= dz[i] / wu[i]
+            dphi -= t * bs
+            for _ls in range(25):
+                zn = z + ap * dz
+                rn = _rows(zn, P, kn, c, B, th, mv, ms)
+                wln = np.where(hasl, zn - lb, 1.0)
+                wun = np.where(hasu, ub - zn, 1.0)
+                spn, smn, sSn = loop.moved(sp, dsp, ap), loop.moved(sm, dsm, ap), loop.moved(sS, dsS, ap)
+                th_, ph = _merit(zn, isH, rn[0], rn[1], rn[2], rn[3], spn, smn, sSn, wln, wun, hasl, hasu,
+                                 mkf, mkSf, t)
+                ok = _accepts(th_, ph, theta0, phi0, dphi, ap, tmax, tmin)
+                if ok:
+                    break
+                ap *= 0.5
+            if ok:
+                break
+        if not ok:
+            status = 1 if gap < 10 * gap_tol * f and viol < 10 * viol_tol else 2
+            break
+        z, sp, sm, sS, wl, wu = zn, spn, smn, sSn, wln, wun
+        dp, dm, ds, e, Jy, G, Pkc, st = rn
+        J = z[:5 * P].reshape(P, 5)[:, 4].copy()
+        taken += 1
+        lp = loop.multiplier(lp, dlp, sp, ad, t, kappa)
+        lm = loop.multiplier(lm, dlm, sm, ad, t, kappa)
+        lS = loop.multiplier(lS, dlS, sS, ad, t, kappa)
+        yE = yE + ap * dyE
+        zl2, zu2 = np.zeros(N), np.zeros(N)
+        for i in range(N):
+            if hasl[i]:
+                zl2[i] = min(max(zl[i] + ad * dzl[i], t / (kappa * wl[i])), kappa * t / wl[i])
+            if hasu[i]:
+                zu2[i] = min(max(zu[i] + ad * dzu[i], t / (kappa * wu[i])), kappa * t / wu[i])
+        zl, zu = zl2, zu2
+    if status >= 2 and has_best and best_viol < loose_viol:
+        z, status = best_z, 1
+    return z, taken, status
+
+
+__all__ = ["STATUS", "band_cholesky", "band_solve", "ipm_loop"]

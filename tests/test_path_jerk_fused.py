@@ -1,0 +1,90 @@
+"""The banded interior point's iterations in one compiled loop (optitraj.methods.path_timing.jerk_ipm_fused).
+
+Oracles: scipy's LAPACK banded Cholesky and solve (``cholesky_banded``, ``cho_solve_banded``) for
+this module's own, on random positive definite band matrices and on indefinite ones (refused
+alike); the Python loop of :func:`.jerk_ipm.solve_ipm` (``FUSED`` off, the same row kernels) on
+whole first rounds of bench paths: the same status, the same iterations up to the round-off the
+interior point amplifies, the same objective; and the planner's laws through either loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+from test_path_jerk_ipm import bench_case, first_round
+
+import optitraj
+from optitraj.methods.path_timing import jerk_ipm
+from optitraj.methods.path_timing.jerk_ipm_kernel import COMPILED
+
+pytestmark = pytest.mark.skipif(not COMPILED, reason="numba absent or OPTITRAJ_NO_JIT set")
+
+
+def _band(rng, N, bw, shift):
+    """Lower band storage of ``A = R R^T + shift I`` with R banded lower (bandwidth ``bw``)."""
+    R = np.tril(rng.standard_normal((N, N)))
+    R = np.triu(R, -bw)
+    A = R @ R.T
+    A = np.triu(np.tril(A, bw), -bw)  # R R^T has bandwidth 2 bw: keep bw (then shift to be PD)
+    A += shift * np.eye(N)
+    ab = np.zeros((bw + 1, N))
+    for d in range(bw + 1):
+        ab[d, :N - d] = np.diag(A, -d)
+    return A, ab
+
+
+@pytest.mark.parametrize("seed, N", [(0, 8), (1, 23), (2, 123)])
+def test_banded_cholesky_and_solve_are_lapacks(seed, N):
+    from optitraj.methods.path_timing.jerk_ipm_fused import band_cholesky, band_solve
+
+    rng = np.random.default_rng(seed)
+    A, ab = _band(rng, N, 7, 3.0 * N)
+    want = cholesky_banded(ab, lower=True)
+    got = ab.copy()
+    assert band_cholesky(got)
+    assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+    b = rng.standard_normal(N)
+    x = band_solve(got, b)
+    assert np.abs(x - cho_solve_banded((want, True), b)).max() <= 1e-12 * np.abs(x).max()
+    assert np.abs(A @ x - b).max() <= 1e-10 * np.abs(b).max()
+    bad = ab.copy()
+    bad[0, N // 2] = -1.0  # a negative diagonal entry: not positive definite
+    with pytest.raises(LinAlgError):
+        cholesky_banded(bad, lower=True)
+    assert not band_cholesky(bad.copy())
+
+
+@pytest.mark.parametrize("W, seed", [(6, 12), (10, 21), (14, 5)])
+def test_the_fused_loop_reaches_the_python_loops_optimum(monkeypatch, W, seed):
+    """A whole first round through both loops (the default stopping rule, tolerances 1e-5): both
+    converge, to the same objective within 5e-5 (relative). The iteration counts are NOT compared:
+    the interior point amplifies round-off -- the Python loop with this module's Cholesky alone
+    went from 66 to 88 iterations on the first case (objectives equal to 1e-7), and the fused
+    loop took 56 -- so only the optimum is the oracle's."""
+    prob, args = first_round(bench_case(W, seed))
+    runs = []
+    for fused in (True, False):
+        monkeypatch.setattr(jerk_ipm, "FUSED", fused)
+        s = jerk_ipm.IpmSolver(prob.n, prob.P, prob.D)
+        x = s(**args)["x"]
+        runs.append((np.asarray(x).ravel(), s.stats()))
+    (x1, st1), (x0, st0) = runs
+    assert st1["ipm_status"] == st0["ipm_status"] == "converged"
+    assert x1[:prob.P].sum() == pytest.approx(x0[:prob.P].sum(), rel=5e-5)
+    # and the fused answer meets the rows as the Python loop's does (node equations, bounds)
+    pb = jerk_ipm.JerkData(prob.n, prob.P, prob.D, args["p"], args["lbg"], args["ubg"])
+    for x in (x1, x0):
+        rw = jerk_ipm.Rows(pb, x[jerk_ipm.stage_index(prob.P)])
+        assert np.abs(rw.e).max() <= 1e-4 and min(rw.dp.min(), rw.dm.min()) >= -1e-4
+
+
+@pytest.mark.parametrize("W, seed", [(10, 21), (20, 4)])
+def test_the_planner_gives_the_same_certified_law_through_either_loop(monkeypatch, W, seed):
+    out = []
+    for fused in (True, False):
+        monkeypatch.setattr(jerk_ipm, "FUSED", fused)
+        r = optitraj.solve(bench_case(W, seed), "path_topp")
+        assert r.certified and r.solver_stats["nlp_solver"] == "ipm"
+        out.append(r.duration_s)
+    assert out[0] == pytest.approx(out[1], rel=3e-3)  # (local optima: the Python loop's round-off)
