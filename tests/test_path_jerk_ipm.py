@@ -179,13 +179,13 @@ def test_cases_the_ipm_does_not_handle_go_to_fatrop():
 
 
 def test_the_default_allocation_falls_back_to_coarser_pieces_where_the_ipm_fails(monkeypatch):
-    """A 10-waypoint path (9 pieces): by default 6 time pieces on every path piece (54), the IPM
-    alone. An IPM that fails on those 54 pieces only: the planner solves the coarse allocation
+    """A 10-waypoint path (9 pieces): by default 7 time pieces on every path piece (63), the IPM
+    alone. An IPM that fails on those 63 pieces only: the planner solves the coarse allocation
     (3 per piece, 6 on the first and last: 33) and says so; one that fails everywhere: the
     coarse allocation goes down the fallback chain to fatrop. Every law certifies. A case that
     names pieces_per_segment gets no second allocation."""
     base = optitraj.solve(bench_case(10, 21), "path_topp")
-    assert base.metrics["time_pieces"] == 54 and "jerk_allocation_fallback" not in base.solver_stats
+    assert base.metrics["time_pieces"] == 63 and "jerk_allocation_fallback" not in base.solver_stats
     assert base.solver_stats["nlp_solver"] == "ipm" and base.certified
     real = jerk_ipm.solve_ipm
 
@@ -196,11 +196,11 @@ def test_the_default_allocation_falls_back_to_coarser_pieces_where_the_ipm_fails
             return real(pb, *a, **k)
         return fake
 
-    monkeypatch.setattr(jerk_ipm, "solve_ipm", fails_on(54))
+    monkeypatch.setattr(jerk_ipm, "solve_ipm", fails_on(63))
     r = optitraj.solve(bench_case(10, 21), "path_topp")
     st = r.solver_stats
     assert r.metrics["time_pieces"] == 33 and st["nlp_solver"] == "ipm" and r.certified
-    assert st["jerk_allocation_fallback"].startswith("no law on 6 time pieces per path piece (ipm")
+    assert st["jerk_allocation_fallback"].startswith("no law on 7 time pieces per path piece (ipm")
     assert "3 per piece, 6 on the first and last" in st["jerk_allocation_fallback"]
     assert r.duration_s >= base.duration_s * (1 - 5e-3)  # coarser pieces: no shorter law (to local optima)
     monkeypatch.setattr(jerk_ipm, "solve_ipm", fails_on(None))
@@ -208,6 +208,6 @@ def test_the_default_allocation_falls_back_to_coarser_pieces_where_the_ipm_fails
     st = r.solver_stats
     assert r.metrics["time_pieces"] == 33 and st["nlp_solver"] == "fatrop" and r.certified
     assert "jerk_allocation_fallback" in st and any(f.startswith("round 1: ipm") for f in st["nlp_fallback"])
-    r = optitraj.solve(bench_case(10, 21, pieces_per_segment=6), "path_topp")
+    r = optitraj.solve(bench_case(10, 21, pieces_per_segment=7), "path_topp")
     st = r.solver_stats
-    assert r.metrics["time_pieces"] == 54 and st["nlp_solver"] == "fatrop" and "jerk_allocation_fallback" not in st
+    assert r.metrics["time_pieces"] == 63 and st["nlp_solver"] == "fatrop" and "jerk_allocation_fallback" not in st

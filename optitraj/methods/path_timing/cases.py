@@ -64,6 +64,9 @@ from .geometry import (  # noqa: F401  (re-exported: the names this module alway
 ROBOTS = {"puma560": (puma560_dynamics, 6)}
 
 
+
+FINE_PIECES = 7  # time pieces per path piece where the banded IPM solves the law (time_pieces)
+
 class PathLimitsSpec(LimitsSpec):
     """Kinematic limits plus joint torque (which needs the case's ``robot``)."""
 
@@ -127,13 +130,14 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
     end_path_velocity: float = Field(0.0, ge=0, description="ds/dt at s = 1 (1/s).")
     grid_per_segment: int = Field(50, ge=2, le=400, description="Path grid intervals per spline piece (no-jerk law; 50: durations within 1e-3 of TOPP-RA's, 40 gave up to 1.6e-3 longer).")
     pieces_per_segment: int | None = Field(
-        None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 (a short path "
-        "with 3 gave laws 2-12 % longer, the door path 48 %), except where fatrop or IPOPT solves the law (torque "
-        "rows, a moving end, Bernstein rows, solver_options) on a path of 8 or more pieces: 3, with 6 on the "
-        "first and last. If the banded IPM finds no law on the default 6, the planner tries that coarser "
+        None, ge=1, le=32, description="Time pieces per path piece (jerk-limited law); default 6 on a path of "
+        "fewer than 8 pieces (with 3 a short path gave laws 2-12 % longer, the door path 48 %); on a longer one 7 "
+        "where the banded IPM solves the law, else (torque rows, a moving end, Bernstein rows, solver_options) 3 "
+        "with 6 on the first and last. If the IPM finds no law on the 7, the planner tries that coarser "
         "allocation with the fatrop/IPOPT fallback (said in solver_stats.jerk_allocation_fallback). More pieces "
-        "give shorter laws for more solve time: on 7-joint bench paths of 10-40 waypoints 6 gave laws 0.5-1.3 % "
-        "shorter than 3 (medians) for 1.5-1.7x the time (docs/path_timing.md, session 7).")
+        "give shorter laws for more solve time: on 7-joint bench paths of 10-40 waypoints the median law was "
+        "0.9959-0.9988x COPP TOPP3's with 7 (27 paths, at 0.30-0.42x its time), 0.9993-1.0008x with 6, "
+        "1.005-1.012x with 3 / 6 (docs/path_timing.md, session 7).")
     max_backoff: int = Field(4, ge=0, le=20, description="No-jerk law: re-solves with limits backed off by the measured excess.")
     jerk_resolves: int | None = Field(
         None, ge=0, le=10, description="Jerk-limited law: NLP re-solves with limits backed off by the measured "
@@ -235,29 +239,32 @@ class PathMinTimeCase(UrdfRobotCase, CaseBase):
         return path_parameter(self.q(), self.path_parameter)
 
     def time_pieces(self, fine: bool = False) -> np.ndarray:
-        """Time pieces of the jerk-limited law on each path piece: ``pieces_per_segment`` on
-        every piece when given; else 6 on every piece when the path has fewer than 8 pieces
-        or ``fine`` (the banded IPM solves the law, :func:`.jerk.uses_ipm`); else 3, with 6 on
-        the first and last path pieces (an int array, one per piece).
+        """Time pieces of the jerk-limited law on each path piece (an int array, one per piece):
+        ``pieces_per_segment`` on every piece when given; else 6 on every piece of a path of
+        fewer than 8 pieces; on a longer one :data:`FINE_PIECES` on every piece when ``fine``
+        (the banded IPM solves the law, :func:`.jerk.uses_ipm`), else 3 with 6 on the first
+        and last path pieces.
 
-        Why 6: the jerk-limited law has cubic pieces in ``s(t)``; on a path of few pieces 3
-        per path piece are too few to follow the speed profile (24 random 7-joint paths of
-        3-10 waypoints: 1.00-1.12x COPP's TOPP3 law with 3, 0.98-1.02x with 6). On longer
-        paths 3 cost 0.5-1.5 % of duration against COPP's law (issue 28's target: <= 1.00x).
-        With the banded IPM's looser stop before the LP steps and the warm-started LP steps
-        (session 7, docs/path_timing.md) 6 everywhere gives 0.9991-0.9997x COPP's law (medians
-        at 10-40 waypoints) at 0.38-0.48x its time end to end. Where fatrop or IPOPT solves the
-        law (torque rows, a moving end, Bernstein rows, ``solver_options``) each piece costs
-        more, so long paths keep 3 -- except on their first and last path pieces, which get
-        6: there the law ramps up from rest and down to it under the jerk limit, and 3 pieces
-        cannot follow the ramp. The planner falls back to the coarse allocation when the IPM
-        finds no law on the fine one (:func:`.planner._jerk_law`).
+        Why: the jerk-limited law has cubic pieces in ``s(t)``; on a path of few pieces 3 per
+        path piece are too few to follow the speed profile (24 random 7-joint paths of 3-10
+        waypoints: 1.00-1.12x COPP's TOPP3 law with 3, 0.98-1.02x with 6). On longer paths 3
+        cost 0.5-1.5 % of duration against COPP's law (issue 28's target: <= 1.00x), and 6
+        left the medians at 0.9993-1.0008x; 7 gave 0.9959-0.9988x at 0.30-0.42x COPP's time
+        end to end (27 bench paths of 10-40 waypoints, docs/path_timing.md, session 7). Where
+        fatrop or IPOPT solves the law (torque rows, a moving end, Bernstein rows,
+        ``solver_options``) each piece costs more, so long paths keep 3 -- except on their
+        first and last path pieces, which get 6: there the law ramps up from rest and down to
+        it under the jerk limit, and 3 pieces cannot follow the ramp. The planner falls back to
+        the coarse allocation when the IPM finds no law on the fine one
+        (:func:`.planner._jerk_law`).
         """
         K = self.path().knots.size - 1
         if self.pieces_per_segment is not None:
             return np.full(K, self.pieces_per_segment)
-        if K < 8 or fine:
+        if K < 8:
             return np.full(K, 6)
+        if fine:
+            return np.full(K, FINE_PIECES)
         m = np.full(K, 3)
         m[0] = m[-1] = 6
         return m
