@@ -47,36 +47,41 @@ def row_keys(keep_up: np.ndarray, keep_dn: np.ndarray, pts=None) -> np.ndarray:
 
 
 class Basis:
-    """The last optimal basis of one round's LPs and the keys of its inequality rows (empty
-    until the first LP has been solved)."""
+    """The last optimal basis of one round's LPs (HiGHS's status codes as small ints) and the
+    keys of its inequality rows (empty until the first LP has been solved)."""
 
     def __init__(self) -> None:
         self.keys: np.ndarray | None = None
-        self.cols: list = []
-        self.rows: list = []
+        self.cols = np.zeros(0, np.int8)
+        self.rows = np.zeros(0, np.int8)
         self.iterations = 0  # simplex iterations of the round's LPs so far
 
     def start(self, h, keys: np.ndarray, n_struct: int):
-        """The basis to start an LP with inequality rows ``keys`` from, or None (no LP yet)."""
-        if self.keys is None or len(self.cols) < n_struct:
+        """The basis to start an LP with inequality rows ``keys`` from, or None (no LP yet). A
+        key seen more than once in the last LP maps to its last row (as a dict would)."""
+        if self.keys is None or self.cols.size < n_struct:
             return None
-        at = {int(k): p for p, k in enumerate(self.keys)}
         old = self.keys.size
-        lower, basic = h.HighsBasisStatus.kLower, h.HighsBasisStatus.kBasic
-        rows, slacks = [], []
-        for k in keys.tolist():
-            p = at.get(k)
-            rows.append(basic if p is None else self.rows[p])
-            slacks.append(lower if p is None else self.cols[n_struct + p])
+        order = np.argsort(self.keys, kind="stable")
+        sk = self.keys[order]
+        pos = np.searchsorted(sk, keys, side="right") - 1
+        found = (pos >= 0) & (sk[np.maximum(pos, 0)] == keys)
+        at = order[np.maximum(pos, 0)]
+        rows = np.where(found, self.rows[at], int(h.HighsBasisStatus.kBasic))
+        slacks = np.where(found, self.cols[n_struct + at], int(h.HighsBasisStatus.kLower))
+        enum = [h.HighsBasisStatus(v) for v in range(5)]
         b = h.HighsBasis()
-        b.col_status = self.cols[:n_struct] + slacks
-        b.row_status = rows + self.rows[old:]  # (then the node equations, the same every LP)
+        b.col_status = [enum[v] for v in np.concatenate([self.cols[:n_struct], slacks]).tolist()]
+        # (then the node equations' rows, the same every LP)
+        b.row_status = [enum[v] for v in np.concatenate([rows, self.rows[old:]]).tolist()]
         b.alien, b.valid = True, True
         return b
 
     def keep(self, solver, keys: np.ndarray) -> None:
         b = solver.getBasis()
-        self.keys, self.cols, self.rows = keys, list(b.col_status), list(b.row_status)
+        self.keys = keys
+        self.cols = np.array([int(v) for v in b.col_status], np.int8)
+        self.rows = np.array([int(v) for v in b.row_status], np.int8)
         self.iterations += int(solver.getInfo().simplex_iteration_count)
 
 
@@ -98,22 +103,20 @@ def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, basis: Basis | None = None, keys
     # as linprog: coo copies of both blocks, stacked, one column-wise matrix
     A = sps.csc_array(sps.vstack((sps.coo_array(A_ub, dtype=float, copy=True),
                                   sps.coo_array(A_eq, dtype=float, copy=True))))
-    lp = h.HighsLp()
-    lp.num_row_, lp.num_col_ = A.shape
-    lp.a_matrix_.num_row_, lp.a_matrix_.num_col_ = A.shape
-    lp.a_matrix_.format_ = h.MatrixFormat.kColwise
-    lp.col_cost_ = np.asarray(c, float)
-    lp.col_lower_, lp.col_upper_ = finite(bounds[:, 0]), finite(bounds[:, 1])
-    lp.row_lower_ = finite(np.concatenate([np.full(np.size(b_ub), -np.inf), b_eq]))
-    lp.row_upper_ = finite(np.concatenate([b_ub, b_eq]))
-    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
+    m, n = A.shape
+    model = (n, m, A.nnz, int(h.MatrixFormat.kColwise), int(h.ObjSense.kMinimize), 0.0,
+             np.ascontiguousarray(c, float), finite(bounds[:, 0]), finite(bounds[:, 1]),
+             finite(np.concatenate([np.full(np.size(b_ub), -np.inf), b_eq])), finite(np.concatenate([b_ub, b_eq])),
+             A.indptr[:-1].astype(np.int32), A.indices.astype(np.int32), A.data.astype(float), np.zeros(n, np.int32))
     opts = h.HighsOptions()
     opts.presolve, opts.log_to_console, opts.output_flag = "off", False, False
     opts.highs_debug_level = h.HighsDebugLevel.kHighsDebugLevelNone
     opts.simplex_strategy = h.simplex_constants.SimplexStrategy.kSimplexStrategyDual
     opts.simplex_dual_edge_weight_strategy = EDGE_WEIGHT
     solver = h._Highs()
-    for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(lp)):
+    # (the model as arrays: HiGHS copies them in C++; the HighsLp fields took a Python-level
+    # conversion per element, ~2 ms per LP at 40 waypoints)
+    for step in (lambda: solver.passOptions(opts), lambda: solver.passModel(*model)):
         if step() == h.HighsStatus.kError:
             return None
     start = None if basis is None else basis.start(h, keys, n_struct)
