@@ -59,13 +59,13 @@ BACKENDS = ("ipm", "fatrop", "ipopt")
 RESOLVES = ("lp", "nlp")
 CERTIFIED = 1 + 1e-9  # a worst ratio up to this is within the limits
 # The banded IPM's stopping rule when LP steps follow it (jerk_ipm.solve_ipm's arguments): the
-# rows met to 1e-3 of their bounds, the gap and the objective's change to 1e-3, a barrier
-# problem "stalled" at a 1e-4 change over 4 iterations below a 1e-2 violation. Why: the LP steps
-# (exchange rows at the exact peaks) and the exact repair finish the law anyway, and with 6 time
-# pieces per path piece the IPM spent a third of its iterations taking the violation from 1e-3
-# to 1e-5: 25-45 % fewer iterations. The laws move: at 6 per piece within +-0.06 %; at 3 per piece
-# 2 of 9 20-waypoint bench paths ended 0.2-0.3 % longer (other local optima; docs/path_timing.md)
-IPM_BEFORE_LP = {"gap_tol": 1e-3, "viol_tol": 1e-3, "obj_tol": 1e-3, "stall": (1e-4, 1e-2)}
+# gap, the violation and the objective's change to 1e-4 (the default 1e-5; the default stall
+# rule). Why: the LP steps (exchange rows at the exact peaks) and the exact repair finish the law
+# anyway; with 7 time pieces per path piece the IPM spent 0-36 % of its iterations (median ~20 %)
+# going from 1e-4 to 1e-5, for laws within +-0.1 % (docs/path_timing.md, session 7). 1e-3 saved
+# another 2-24 % of the time end to end but broke issue 28's round-off item: a 20-waypoint bench path's law moved
+# by 0.54 % under a 1e-12 perturbation of the path (another local optimum), within 0.03 % at 1e-4
+IPM_BEFORE_LP = {"gap_tol": 1e-4, "viol_tol": 1e-4, "obj_tol": 1e-4}
 
 
 def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m):
