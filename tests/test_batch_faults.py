@@ -16,7 +16,7 @@ import psutil
 ROOT = Path(__file__).parent.parent
 CART = ROOT / "problems" / "puma560_polynomial_cartesian.yaml"
 SWEEP = ["-c", "quintic", "--sweep", "duration=5:12:10", "--sweep", "samples=201", "--workers", "2"]
-LONG = ["-c", "quintic", "--sweep", "duration=5:12:40", "--sweep", "samples=201", "--workers", "2"]
+LONG = ["-c", "quintic", "--sweep", "duration=5:12:80", "--sweep", "samples=201", "--workers", "2"]
 
 
 def _batch(out, log):
@@ -126,7 +126,8 @@ def test_workers_dying_past_max_restarts_exit_3_keep_records_and_resume(tmp_path
 
 def test_ctrl_c_stops_the_batch_with_exit_130_no_traceback_and_a_resume_command(tmp_path):
     # Ctrl-C in a terminal sends SIGINT to the whole process group: the parent AND its workers.
-    # 40 tasks (~5-10 s): the signal lands while solves are running, not after the last one
+    # 80 tasks (~10-20 s): the signal lands while solves are running, not after the last one (with 40
+    # the whole batch, 7 s, once ended before the signal, during a full suite on two cores)
     out = tmp_path / "b"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     with open(tmp_path / "log", "w") as log:
@@ -154,4 +155,4 @@ def test_ctrl_c_stops_the_batch_with_exit_130_no_traceback_and_a_resume_command(
     done = subprocess.run([sys.executable, "-m", "optitraj.cli", *shlex.split(line[0])[1:]], env=env,
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert len(list(records.glob("*.json"))) == 40
+    assert len(list(records.glob("*.json"))) == 80
