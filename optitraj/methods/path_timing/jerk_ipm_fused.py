@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...extrema_kernel import _njit
+from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from . import jerk_ipm_loop as loop
 
@@ -183,34 +184,19 @@ def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, mu)
     return th, f - mu * bar
 
 
-@_njit
-def _accepts(theta, phi, theta0, phi0, dphi, step, theta_max, theta_min):  # pragma: no cover
-    """:func:`optitraj.interior_point.filter_accepts`."""
-    if theta > theta_max:
-        return False
-    if dphi < 0 and step * (-dphi) ** 2.3 > theta0 ** 1.1 and theta0 <= theta_min:
-        return phi <= phi0 + 1e-4 * step * dphi
-    return theta <= (1 - 1e-5) * theta0 or phi <= phi0 - 1e-8 * theta0
+_accepts = _njit(filter_accepts)  # the Python loop's acceptance test, compiled from the same source
 
 
 @_njit
 def _bound_ratio(w, dz, has, sign):  # pragma: no cover - compiled
-    """``min(-w / (sign dz))`` over the bounded entries stepping toward their bound (inf if none)."""
+    """``min(-w / (sign dz))`` over the entries of ``has`` where ``sign dz < 0`` (inf if none): the
+    primal bounds' step limit (``w`` the gaps) and, with sign 1, the bound multipliers'."""
     out = np.inf
     for i in range(w.shape[0]):
         if has[i]:
             d = sign * dz[i]
             if d < 0.0 and -w[i] / d < out:
                 out = -w[i] / d
-    return out
-
-
-@_njit
-def _ratio_masked(v, dv, has):  # pragma: no cover - compiled
-    out = np.inf
-    for i in range(v.shape[0]):
-        if has[i] and dv[i] < 0.0 and -v[i] / dv[i] < out:
-            out = -v[i] / dv[i]
     return out
 
 
@@ -335,7 +321,7 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                     dzu[i] = (t - zu[i] * wu[i] + zu[i] * dz[i]) / wu[i]
             tau = max(0.99, 1.0 - t)
             bpr = min(_bound_ratio(wl, dz, hasl, 1.0), _bound_ratio(wu, dz, hasu, -1.0))
-            bdr = min(_ratio_masked(zl, dzl, hasl), _ratio_masked(zu, dzu, hasu))
+            bdr = min(_bound_ratio(zl, dzl, hasl, 1.0), _bound_ratio(zu, dzu, hasu, 1.0))
             ap = min(min(1.0, tau * bpr), tau * min(rp1, rp2, rp3))
             ad = min(min(1.0, tau * bdr), tau * min(rd1, rd2, rd3))
             rows_slope = loop.barrier_slope(dsp, sp, dsm, sm, dsS, sS, mkf, mkSf)
