@@ -152,3 +152,40 @@ def test_the_row_jacobian_through_casadis_buffer_is_the_plain_call():
         got = ev(*args)
         want = [np.asarray(x) for x in ev.f(*args)]
         assert all(g.shape == w.shape and np.array_equal(g, w) for g, w in zip(got, want))
+
+
+def test_the_kept_basis_is_highs_own_basis(monkeypatch):
+    """The LP steps' warm basis, rebuilt from the basic variables and the solution
+    (:meth:`.jerk_highs.Basis.keep`), is HiGHS's own ``getBasis()``, status for status, on
+    every LP of a bench path's round and on an LP with fixed, free and one-sided columns."""
+    import scipy.sparse as sps
+
+    import optitraj
+    from optitraj.methods.path_timing import jerk_highs
+
+    seen = []
+    orig = jerk_highs.Basis.keep
+
+    def spy(self, solver, keys, model, sol):
+        orig(self, solver, keys, model, sol)
+        b = solver.getBasis()
+        seen.append((np.array_equal(self.cols, [int(v) for v in b.col_status]),
+                     np.array_equal(self.rows, [int(v) for v in b.row_status])))
+
+    monkeypatch.setattr(jerk_highs.Basis, "keep", spy)
+    r = optitraj.solve(bench_case(8, 3), "path_topp")
+    assert r.certified and len(seen) >= 2 and all(a and b for a, b in seen)
+    rng = np.random.default_rng(4)
+    n, mu, me = 50, 70, 15
+    x0 = rng.uniform(-0.5, 0.5, n)
+    A_ub = sps.random(mu, n, density=0.15, random_state=4, format="csr")
+    A_eq = sps.random(me, n, density=0.2, random_state=5, format="csr")
+    lo = np.where(rng.random(n) < 0.2, -np.inf, -1.0)
+    up = np.where(rng.random(n) < 0.2, np.inf, 1.0)
+    fix = rng.random(n) < 0.15
+    lo[fix] = up[fix] = x0[fix]
+    seen.clear()
+    basis = jerk_highs.Basis()
+    x = jerk_highs.highs_lp(rng.standard_normal(n), A_ub, A_ub @ x0 + rng.random(mu), A_eq, A_eq @ x0,
+                            np.stack([lo, up], axis=1), basis, np.arange(mu), n)
+    assert x is not None and seen == [(True, True)]

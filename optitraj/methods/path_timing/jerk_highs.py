@@ -77,12 +77,42 @@ class Basis:
         b.alien, b.valid = True, True
         return b
 
-    def keep(self, solver, keys: np.ndarray) -> None:
-        b = solver.getBasis()
+    def keep(self, solver, keys: np.ndarray, model: tuple, sol) -> None:
+        """The optimal basis of ``solver`` (its ``model`` as passed, ``sol`` its solution).
+
+        The statuses are not read from ``getBasis()`` (a list of enum objects: ~0.4 us each
+        to convert, ~4 ms per LP at 100 waypoints) but rebuilt from the basic variables and
+        the solution, as HiGHS reports them: basic; a nonbasic at its lower or upper bound (the
+        nearer); free and nonbasic at zero; a fixed one at lower unless its dual is negative
+        (a row's: positive; HiGHS's row duals have the other sign). Measured equal to
+        ``getBasis()`` on every LP of the nine seed-17 bench paths of 10 / 40 / 100 waypoints
+        (tests/test_path_jerk_speed.py checks it on a bench path)."""
+        _, idx = solver.getBasicVariables()
         self.keys = keys
-        self.cols = np.array([int(v) for v in b.col_status], np.int8)
-        self.rows = np.array([int(v) for v in b.row_status], np.int8)
+        self.cols = _statuses(np.asarray(sol.col_value), model[7], model[8], np.asarray(sol.col_dual), 1.0)
+        self.rows = _statuses(np.asarray(sol.row_value), model[9], model[10], np.asarray(sol.row_dual), -1.0)
+        idx = np.asarray(idx)
+        self.cols[idx[idx >= 0]] = BASIC
+        self.rows[-idx[idx < 0] - 1] = BASIC
         self.iterations += int(solver.getInfo().simplex_iteration_count)
+
+
+LOWER, BASIC, UPPER, ZERO = 0, 1, 2, 3  # HiGHS's HighsBasisStatus codes
+
+
+def _statuses(v: np.ndarray, lo: np.ndarray, up: np.ndarray, dual: np.ndarray, sign: float) -> np.ndarray:
+    """Nonbasic statuses of values ``v`` within ``[lo, up]`` (HiGHS's infinity for +-inf):
+    :meth:`Basis.keep`'s rule, before the basic ones are set."""
+    from scipy.optimize._highspy import _core as h
+
+    inf = h.kHighsInf
+    out = np.where(np.abs(v - lo) <= np.abs(v - up), LOWER, UPPER).astype(np.int8)
+    out[(lo <= -inf) & (up < inf)] = UPPER
+    out[(up >= inf) & (lo > -inf)] = LOWER
+    out[(lo <= -inf) & (up >= inf)] = ZERO
+    fixed = lo == up
+    out[fixed] = np.where(sign * dual[fixed] < 0, UPPER, LOWER)
+    return out
 
 
 def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, basis: Basis | None = None, keys=None,
@@ -124,6 +154,7 @@ def highs_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, basis: Basis | None = None, keys
         solver.clearSolver()  # (a basis HiGHS refuses: the cold start)
     if solver.run() == h.HighsStatus.kError or solver.getModelStatus() != h.HighsModelStatus.kOptimal:
         return None
+    sol = solver.getSolution()
     if basis is not None:
-        basis.keep(solver, keys)
-    return np.array(solver.getSolution().col_value)
+        basis.keep(solver, keys, model, sol)
+    return np.array(sol.col_value)

@@ -62,19 +62,34 @@ LOOSE = (1e-4, 1e-3)
 FUSED = True  # the iterations in one compiled loop (jerk_ipm_fused); False: this module's loop
 
 
+def first_shift(last: float) -> float:
+    """The first diagonal shift to try: ``last / 3`` after a shifted iteration, else 0.
+
+    IPOPT's inertia rule tries 0 first at every iteration, then ``max(1e-8, last / 3)``, then
+    8x that until positive definite. Here the unshifted matrix is tried only once the shift has
+    decayed to its floor: on the nine seed-17 bench paths (10-40 waypoints) it was positive
+    definite at 0-4 % of the iterations, so the try at 0 cost a Cholesky at ~all of them (2.6
+    per iteration, docs/path_timing.md, issue 28, session 8)."""
+    return 0.0 if last / 3.0 < SHIFT_FLOOR else last / 3.0
+
+
+SHIFT_FLOOR = 1e-8  # the smallest nonzero diagonal shift (IPOPT's delta_w_min is 1e-20; its first 1e-4)
+
+
 def _factor(ab: np.ndarray, last: float, dsc: np.ndarray):
     """Banded Cholesky, shifted by delta diag(dsc) until positive definite (IPOPT's inertia
-    rule, in the scaled variables: ``dsc`` = 1 / scale^2 per variable)."""
+    rule, in the scaled variables: ``dsc`` = 1 / scale^2 per variable; the first shift tried:
+    :func:`first_shift`)."""
     if not np.all(np.isfinite(ab)):
         return None, 0.0
-    delta = 0.0
+    delta = first_shift(last)
     while delta <= 1e10:
         a = ab.copy()
         a[0] += delta * dsc
         try:
             return cholesky_banded(a, lower=True, check_finite=False), delta
         except LinAlgError:
-            delta = max(1e-8, last / 3.0) if delta == 0.0 else delta * 8.0
+            delta = max(SHIFT_FLOOR, last / 3.0) if delta == 0.0 else delta * 8.0
     return None, delta
 
 

@@ -72,7 +72,7 @@ def _factor(ab, last, dsc):  # pragma: no cover - compiled
     for v in ab.ravel():
         if not np.isfinite(v):
             return ab, 0.0, False
-    delta = 0.0
+    delta = 0.0 if last / 3.0 < 1e-8 else last / 3.0  # (jerk_ipm.first_shift)
     while delta <= 1e10:
         a = ab.copy()
         for i in range(a.shape[1]):
@@ -157,8 +157,11 @@ def _rows(z, P, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
 
 
 @_njit
-def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, mu):  # pragma: no cover
-    """(violation |c + s|_1, barrier function), as ``merit`` in :func:`.jerk_ipm.solve_ipm`."""
+def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf):  # pragma: no cover
+    """``(violation |c + s|_1, objective, log-barrier sum, all slacks and gaps positive)``: the
+    parts of ``merit`` in :func:`.jerk_ipm.solve_ipm` (barrier function = objective - mu x
+    log-barrier sum, inf where not positive). Why parts: the accepted trial point's are the next
+    iteration's current ones, for any mu (one pass per iteration instead of two)."""
     a = kernel.merit(sp, dp.ravel(), mkf)
     b = kernel.merit(sm, dm.ravel(), mkf)
     c = kernel.merit(sS, ds.ravel(), mkSf)
@@ -168,20 +171,26 @@ def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, mu)
     for i in range(z.shape[0]):
         if hasl[i]:
             if wl[i] <= 0.0:
-                return th, np.inf
+                return th, 0.0, 0.0, False
             bar += np.log(wl[i])
     for i in range(z.shape[0]):
         if hasu[i]:
             if wu[i] <= 0.0:
-                return th, np.inf
+                return th, 0.0, 0.0, False
             bar += np.log(wu[i])
     if lo <= 0.0:
-        return th, np.inf
+        return th, 0.0, 0.0, False
     f = 0.0
     for i in range(z.shape[0]):
         if isH[i]:
             f += z[i]
-    return th, f - mu * bar
+    return th, f, bar, True
+
+
+@_njit
+def _phi(parts, mu):  # pragma: no cover - compiled
+    """The barrier function from :func:`_merit`'s parts."""
+    return parts[1] - mu * parts[2] if parts[3] else np.inf
 
 
 _accepts = _njit(filter_accepts)  # the Python loop's acceptance test, compiled from the same source
@@ -223,6 +232,7 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
     nh = 0
     delta, taken, status, mu_t, since = 0.0, 0, 3, mu0, 0
     best_viol, best_z, has_best = np.inf, z.copy(), False
+    parts, has_parts = (0.0, 0.0, 0.0, False), False  # the current point's merit parts, once known
     for _ in range(max_iter):
         f = 0.0
         for i in range(N):
@@ -276,12 +286,15 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                     break
                 mu_t, stalled, since = max(mu_min, min(kappa_mu * mu_t, mu_t ** 1.5)), False, nh
         t = mu_t
-        theta0, phi0 = _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf, t)
+        if not has_parts:
+            parts = _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf)
+        theta0, phi0 = parts[0], _phi(parts, t)
         tmax, tmin = 1e4 * max(1.0, theta0), 1e-4 * max(1.0, theta0)
         ok = False
         ap, ad = 0.0, 0.0
         zn, spn, smn, sSn, wln, wun = z, sp, sm, sS, wl, wu
         rn = (dp, dm, ds, e, Jy, G, Pkc, st)
+        trial = parts
         dz = np.zeros(N)
         dlp, dlm, dlS = lp, lm, lS
         dzl, dzu, dyE = zl, zu, yE
@@ -342,9 +355,9 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 wln = np.where(hasl, zn - lb, 1.0)
                 wun = np.where(hasu, ub - zn, 1.0)
                 spn, smn, sSn = loop.moved(sp, dsp, ap), loop.moved(sm, dsm, ap), loop.moved(sS, dsS, ap)
-                th_, ph = _merit(zn, isH, rn[0], rn[1], rn[2], rn[3], spn, smn, sSn, wln, wun, hasl, hasu,
-                                 mkf, mkSf, t)
-                ok = _accepts(th_, ph, theta0, phi0, dphi, ap, tmax, tmin)
+                trial = _merit(zn, isH, rn[0], rn[1], rn[2], rn[3], spn, smn, sSn, wln, wun, hasl, hasu,
+                               mkf, mkSf)
+                ok = _accepts(trial[0], _phi(trial, t), theta0, phi0, dphi, ap, tmax, tmin)
                 if ok:
                     break
                 ap *= 0.5
@@ -355,6 +368,7 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
             break
         z, sp, sm, sS, wl, wu = zn, spn, smn, sSn, wln, wun
         dp, dm, ds, e, Jy, G, Pkc, st = rn
+        parts, has_parts = trial, True
         J = z[:5 * P].reshape(P, 5)[:, 4].copy()
         taken += 1
         lp = loop.multiplier(lp, dlp, sp, ad, t, kappa)

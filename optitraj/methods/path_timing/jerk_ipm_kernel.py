@@ -79,9 +79,16 @@ def rows(Z, Xn, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
     K = th.shape[0]
     dp, dm = np.empty((P, K, n, 3)), np.empty((P, K, n, 3))
     ds, e = np.empty((P, K)), np.empty((P, 3))
-    Jy, G = np.zeros((P, K, 4, 5)), np.zeros((P, K, n, 3, 4))
-    Pk, st = np.zeros((P, K, n, 6)), np.empty((P, K, 4))
+    Jy, G = np.zeros((P, K, 4, 5)), np.empty((P, K, n, 3, 4))
+    Pk, st = np.empty((P, K, n, 6)), np.empty((P, K, 4))
     pw = np.empty(D)
+    fac = np.zeros((6, D))  # d! / (d - m)!, the m-th derivative's factor of sigma^d
+    for m in range(6):
+        for d in range(m, D):
+            f = 1.0
+            for r in range(d - m + 1, d + 1):
+                f *= r
+            fac[m, d] = f
     for p in range(P):
         S, V, A, H, J = Z[p, 0], Z[p, 1], Z[p, 2], Z[p, 3], Z[p, 4]
         for k in range(K):
@@ -100,35 +107,43 @@ def rows(Z, Xn, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
             pw[0] = 1.0
             for d in range(1, D):
                 pw[d] = pw[d - 1] * sig
+            vk, ak, jk = mv[k, 0] != 0.0, mv[k, 1] != 0.0, mv[k, 2] != 0.0
             for i in range(n):
                 for m in range(6):
                     acc = 0.0
                     for d in range(m, D):
-                        f = 1.0
-                        for r in range(d - m + 1, d + 1):
-                            f *= r
-                        acc += c[p, i, d] * f * pw[d - m]
+                        acc += c[p, i, d] * fac[m, d] * pw[d - m]
                     Pk[p, k, i, m] = acc
                 P1, P2, P3, P4 = Pk[p, k, i, 1], Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4]
-                phi = (P1 * sd, P1 * sdd + P2 * sd * sd, P1 * J + 3 * P2 * sd * sdd + P3 * sd * sd * sd)
-                for r in range(3):
-                    if mv[k, r] != 0.0:
-                        x = phi[r] / B[p, k, i, r]
-                        dp[p, k, i, r], dm[p, k, i, r] = 1.0 - x, 1.0 + x
-                    else:
-                        dp[p, k, i, r], dm[p, k, i, r] = 1.0, 1.0
-                if mv[k, 0] != 0.0:
+                phi0 = P1 * sd
+                phi1 = P1 * sdd + P2 * sd * sd
+                phi2 = P1 * J + 3 * P2 * sd * sdd + P3 * sd * sd * sd
+                Gi = G[p, k, i]
+                Gi[:, :] = 0.0
+                if vk:
+                    x = phi0 / B[p, k, i, 0]
+                    dp[p, k, i, 0], dm[p, k, i, 0] = 1.0 - x, 1.0 + x
                     b = 1.0 / B[p, k, i, 0]
-                    G[p, k, i, 0, 0], G[p, k, i, 0, 1] = P2 * sd * b, P1 * b
-                if mv[k, 1] != 0.0:
+                    Gi[0, 0], Gi[0, 1] = P2 * sd * b, P1 * b
+                else:
+                    dp[p, k, i, 0], dm[p, k, i, 0] = 1.0, 1.0
+                if ak:
+                    x = phi1 / B[p, k, i, 1]
+                    dp[p, k, i, 1], dm[p, k, i, 1] = 1.0 - x, 1.0 + x
                     b = 1.0 / B[p, k, i, 1]
-                    G[p, k, i, 1, 0], G[p, k, i, 1, 1] = (P2 * sdd + P3 * sd * sd) * b, 2 * P2 * sd * b
-                    G[p, k, i, 1, 2] = P1 * b
-                if mv[k, 2] != 0.0:
+                    Gi[1, 0], Gi[1, 1] = (P2 * sdd + P3 * sd * sd) * b, 2 * P2 * sd * b
+                    Gi[1, 2] = P1 * b
+                else:
+                    dp[p, k, i, 1], dm[p, k, i, 1] = 1.0, 1.0
+                if jk:
+                    x = phi2 / B[p, k, i, 2]
+                    dp[p, k, i, 2], dm[p, k, i, 2] = 1.0 - x, 1.0 + x
                     b = 1.0 / B[p, k, i, 2]
-                    G[p, k, i, 2, 0] = (P2 * J + 3 * P3 * sd * sdd + P4 * sd * sd * sd) * b
-                    G[p, k, i, 2, 1] = (3 * P2 * sdd + 3 * P3 * sd * sd) * b
-                    G[p, k, i, 2, 2], G[p, k, i, 2, 3] = 3 * P2 * sd * b, P1 * b
+                    Gi[2, 0] = (P2 * J + 3 * P3 * sd * sdd + P4 * sd * sd * sd) * b
+                    Gi[2, 1] = (3 * P2 * sdd + 3 * P3 * sd * sd) * b
+                    Gi[2, 2], Gi[2, 3] = 3 * P2 * sd * b, P1 * b
+                else:
+                    dp[p, k, i, 2], dm[p, k, i, 2] = 1.0, 1.0
         e[p, 0] = Xn[p, 0] - (st[p, K - 1, 0] + kn[p])
         e[p, 1] = Xn[p, 1] - st[p, K - 1, 1]
         e[p, 2] = Xn[p, 2] - st[p, K - 1, 2]
@@ -138,21 +153,25 @@ def rows(Z, Xn, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
 @_njit
 def lagrangian_blocks(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms):  # pragma: no cover - compiled
     """Per point, ``Hy = sum u d2q/dy2 + G^T diag(w) G`` (P, K, 4, 4) and, per piece, the
-    y-gradient times the second derivatives of y (P, 5, 5) (see ``jerk_ipm._condensed``)."""
+    y-gradient times the second derivatives of y (P, 5, 5) (see ``jerk_ipm._condensed``).
+    The sums run over (joint, row) in that order in scalar accumulators, over each row's
+    nonzero pattern of ``G`` (velocity: y0, y1; acceleration: y0-y2; jerk: y0-y3)."""
     P, K, n = G.shape[0], G.shape[1], G.shape[2]
     Hy, H5 = np.zeros((P, K, 4, 4)), np.zeros((P, 5, 5))
-    g = np.zeros(4)
     for p in range(P):
         Jp = J[p]
         for k in range(K):
             sd, sdd, t = st[p, k, 1], st[p, k, 2], st[p, k, 3]
-            g[:] = 0.0
+            g0 = g1 = g2 = g3 = 0.0
             h00 = h01 = h02 = h03 = h11 = h12 = 0.0
+            m00 = m01 = m02 = m03 = m10 = m11 = m12 = m13 = 0.0
+            m20 = m21 = m22 = m23 = m30 = m31 = m32 = m33 = 0.0
+            vk, ak, jk = mv[k, 0] != 0.0, mv[k, 1] != 0.0, mv[k, 2] != 0.0
             for i in range(n):
                 P2, P3, P4, P5 = Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4], Pk[p, k, i, 5]
-                uv = u[p, k, i, 0] / B[p, k, i, 0] if mv[k, 0] != 0.0 else 0.0
-                ua = u[p, k, i, 1] / B[p, k, i, 1] if mv[k, 1] != 0.0 else 0.0
-                uj = u[p, k, i, 2] / B[p, k, i, 2] if mv[k, 2] != 0.0 else 0.0
+                uv = u[p, k, i, 0] / B[p, k, i, 0] if vk else 0.0
+                ua = u[p, k, i, 1] / B[p, k, i, 1] if ak else 0.0
+                uj = u[p, k, i, 2] / B[p, k, i, 2] if jk else 0.0
                 h00 += (uv * P3 * sd + ua * (P3 * sdd + P4 * sd * sd)
                         + uj * (P3 * Jp + 3 * P4 * sd * sdd + P5 * sd * sd * sd))
                 h01 += uv * P2 + ua * 2 * P3 * sd + uj * (3 * P3 * sdd + 3 * P4 * sd * sd)
@@ -160,34 +179,71 @@ def lagrangian_blocks(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms):  # pragma:
                 h03 += uj * P2
                 h11 += ua * 2 * P2 + uj * 6 * P3 * sd
                 h12 += uj * 3 * P2
-                for r in range(3):
-                    ur, wr = u[p, k, i, r], w[p, k, i, r]
-                    for a in range(4):
-                        ga = G[p, k, i, r, a]
-                        if ga != 0.0:
-                            g[a] += ur * ga
-                            for b in range(4):
-                                Hy[p, k, a, b] += wr * ga * G[p, k, i, r, b]
-            Hy[p, k, 0, 0] += h00
-            Hy[p, k, 0, 1] += h01
-            Hy[p, k, 1, 0] += h01
-            Hy[p, k, 0, 2] += h02
-            Hy[p, k, 2, 0] += h02
-            Hy[p, k, 0, 3] += h03
-            Hy[p, k, 3, 0] += h03
-            Hy[p, k, 1, 1] += h11 + wS[p, k] * ms[k]
-            Hy[p, k, 1, 2] += h12
-            Hy[p, k, 2, 1] += h12
-            g[1] -= lS[p, k] * ms[k]
+                if vk:
+                    ur, wr = u[p, k, i, 0], w[p, k, i, 0]
+                    a0, a1 = G[p, k, i, 0, 0], G[p, k, i, 0, 1]
+                    g0 += ur * a0
+                    g1 += ur * a1
+                    x0, x1 = wr * a0, wr * a1
+                    m00 += x0 * a0
+                    m01 += x0 * a1
+                    m10 += x1 * a0
+                    m11 += x1 * a1
+                if ak:
+                    ur, wr = u[p, k, i, 1], w[p, k, i, 1]
+                    a0, a1, a2 = G[p, k, i, 1, 0], G[p, k, i, 1, 1], G[p, k, i, 1, 2]
+                    g0 += ur * a0
+                    g1 += ur * a1
+                    g2 += ur * a2
+                    x0, x1, x2 = wr * a0, wr * a1, wr * a2
+                    m00 += x0 * a0
+                    m01 += x0 * a1
+                    m02 += x0 * a2
+                    m10 += x1 * a0
+                    m11 += x1 * a1
+                    m12 += x1 * a2
+                    m20 += x2 * a0
+                    m21 += x2 * a1
+                    m22 += x2 * a2
+                if jk:
+                    ur, wr = u[p, k, i, 2], w[p, k, i, 2]
+                    a0, a1, a2, a3 = G[p, k, i, 2, 0], G[p, k, i, 2, 1], G[p, k, i, 2, 2], G[p, k, i, 2, 3]
+                    g0 += ur * a0
+                    g1 += ur * a1
+                    g2 += ur * a2
+                    g3 += ur * a3
+                    x0, x1, x2, x3 = wr * a0, wr * a1, wr * a2, wr * a3
+                    m00 += x0 * a0
+                    m01 += x0 * a1
+                    m02 += x0 * a2
+                    m03 += x0 * a3
+                    m10 += x1 * a0
+                    m11 += x1 * a1
+                    m12 += x1 * a2
+                    m13 += x1 * a3
+                    m20 += x2 * a0
+                    m21 += x2 * a1
+                    m22 += x2 * a2
+                    m23 += x2 * a3
+                    m30 += x3 * a0
+                    m31 += x3 * a1
+                    m32 += x3 * a2
+                    m33 += x3 * a3
+            H = Hy[p, k]
+            H[0, 0], H[0, 1], H[0, 2], H[0, 3] = m00 + h00, m01 + h01, m02 + h02, m03 + h03
+            H[1, 0], H[1, 1], H[1, 2], H[1, 3] = m10 + h01, m11 + (h11 + wS[p, k] * ms[k]), m12 + h12, m13
+            H[2, 0], H[2, 1], H[2, 2], H[2, 3] = m20 + h02, m21 + h12, m22, m23
+            H[3, 0], H[3, 1], H[3, 2], H[3, 3] = m30 + h03, m31, m32, m33
+            g1 -= lS[p, k] * ms[k]
             if k == K - 1:
-                g[0] -= yE[p, 0]
-                g[1] -= yE[p, 1]
-                g[2] -= yE[p, 2]
+                g0 -= yE[p, 0]
+                g1 -= yE[p, 1]
+                g2 -= yE[p, 2]
             q = th[k]
-            H5[p, 1, 3] += g[0] * q
-            H5[p, 2, 3] += g[0] * q * t + g[1] * q
-            H5[p, 3, 3] += g[0] * q * q * sdd + g[1] * q * q * Jp
-            H5[p, 3, 4] += g[0] * q * t * t / 2 + g[1] * q * t + g[2] * q
+            H5[p, 1, 3] += g0 * q
+            H5[p, 2, 3] += g0 * q * t + g1 * q
+            H5[p, 3, 3] += g0 * q * q * sdd + g1 * q * q * Jp
+            H5[p, 3, 4] += g0 * q * t * t / 2 + g1 * q * t + g2 * q
         H5[p, 3, 1], H5[p, 3, 2], H5[p, 4, 3] = H5[p, 1, 3], H5[p, 2, 3], H5[p, 3, 4]
     return Hy, H5
 
@@ -208,18 +264,19 @@ def ratio(v, dv):  # pragma: no cover - compiled
 def slack_step(lam, s, r, dc, t):  # pragma: no cover - compiled
     """The slack and multiplier steps of one row group (flat arrays): ``ds = dc - r``,
     ``dl = (t - lam s - lam ds) / s``, and ``min(-s / ds)``, ``min(-lam / dl)`` over the
-    negative steps (inf if none)."""
+    negative steps (inf if none). Two passes: the steps (no branch: vectorized), then the
+    ratios (selects instead of branches); the same numbers as one branching pass, ~2x faster."""
     n = s.shape[0]
     ds, dl = np.empty(n), np.empty(n)
-    rp, rd = np.inf, np.inf
     for i in range(n):
         a = dc[i] - r[i]
-        b = (t - lam[i] * s[i] - lam[i] * a) / s[i]
-        ds[i], dl[i] = a, b
-        if a < 0.0 and -s[i] / a < rp:
-            rp = -s[i] / a
-        if b < 0.0 and -lam[i] / b < rd:
-            rd = -lam[i] / b
+        ds[i] = a
+        dl[i] = (t - lam[i] * s[i] - lam[i] * a) / s[i]
+    rp, rd = np.inf, np.inf
+    for i in range(n):
+        a, b = ds[i], dl[i]
+        rp = min(rp, -s[i] / a if a < 0.0 else np.inf)
+        rd = min(rd, -lam[i] / b if b < 0.0 else np.inf)
     return ds, dl, rp, rd
 
 

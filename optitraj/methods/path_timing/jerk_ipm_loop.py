@@ -22,22 +22,23 @@ from ...extrema_kernel import _njit
 @_njit
 def residuals(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
     """``rp = sp - dp``, ``rm = sm - dm``, ``rS = sS - ds``, the largest masked ``|r|`` and the
-    rows' complementarity ``sum mk (lp sp + lm sm) + sum mkS lS sS`` (flat arrays)."""
+    rows' complementarity ``sum mk (lp sp + lm sm) + sum mkS lS sS`` (flat arrays). The masks
+    select (adding 0.0 where they are 0): no branch in the loops."""
     n, m = sp.shape[0], sS.shape[0]
     rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
     viol, gap = 0.0, 0.0
     for i in range(n):
         a, b = sp[i] - dp[i], sm[i] - dm[i]
         rp[i], rm[i] = a, b
-        if mk[i] != 0.0:
-            viol = max(viol, abs(a), abs(b))
-            gap += lp[i] * sp[i] + lm[i] * sm[i]
+        on = mk[i] != 0.0
+        viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
+        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
     for i in range(m):
         c = sS[i] - ds[i]
         rS[i] = c
-        if mkS[i] != 0.0:
-            viol = max(viol, abs(c))
-            gap += lS[i] * sS[i]
+        on = mkS[i] != 0.0
+        viol = max(viol, abs(c) if on else 0.0)
+        gap += lS[i] * sS[i] if on else 0.0
     return rp, rm, rS, viol, gap
 
 
@@ -46,8 +47,7 @@ def centrality(lp, sp, lm, sm, mk, mu):  # pragma: no cover - compiled
     """``max(mk |lp sp - mu|, mk |lm sm - mu|)`` (flat arrays)."""
     out = 0.0
     for i in range(sp.shape[0]):
-        if mk[i] != 0.0:
-            out = max(out, abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu))
+        out = max(out, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if mk[i] != 0.0 else 0.0)
     return out
 
 
@@ -81,11 +81,9 @@ def barrier_slope(dsp, sp, dsm, sm, dsS, sS, mk, mkS):  # pragma: no cover - com
     """``sum mk (dsp / sp + dsm / sm) + sum mkS dsS / sS`` (flat arrays)."""
     out = 0.0
     for i in range(sp.shape[0]):
-        if mk[i] != 0.0:
-            out += dsp[i] / sp[i] + dsm[i] / sm[i]
+        out += dsp[i] / sp[i] + dsm[i] / sm[i] if mk[i] != 0.0 else 0.0
     for i in range(sS.shape[0]):
-        if mkS[i] != 0.0:
-            out += dsS[i] / sS[i]
+        out += dsS[i] / sS[i] if mkS[i] != 0.0 else 0.0
     return out
 
 
