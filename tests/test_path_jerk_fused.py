@@ -90,3 +90,42 @@ def test_the_planner_gives_the_same_certified_law_through_either_loop(monkeypatc
         assert r.certified and r.solver_stats["nlp_solver"] == "ipm"
         out.append(r.duration_s)
     assert out[0] == pytest.approx(out[1], rel=3e-3)  # (local optima: the Python loop's round-off)
+
+
+def test_the_fused_step_pass_is_the_separate_kernels():
+    """``_step_rows`` (the rows' change, the slack and multiplier steps, their step ratios and
+    the barrier's slope in one pass) against the separate kernels it replaces: ``_jdz``'s numpy
+    products (to round-off: they sum in numpy's order), then ``kernel.slack_step`` and
+    ``loop.barrier_slope`` on them."""
+    from optitraj.methods.path_timing import jerk_ipm_kernel as kernel
+    from optitraj.methods.path_timing import jerk_ipm_loop as loop
+    from optitraj.methods.path_timing import jerk_ipm_rows as R
+    from optitraj.methods.path_timing.jerk_ipm_fused import _step_rows
+
+    prob, args = first_round(bench_case(6, 12))
+    pb = R.JerkData(prob.n, prob.P, prob.D, args["p"], args["lbg"], args["ubg"])
+    z = np.asarray(args["x0"])[R.stage_index(prob.P)]
+    rw = R.Rows(pb, z)
+    rng = np.random.default_rng(3)
+    sh, shS = rw.dp.shape, rw.ds.shape
+    lp, lm, lS = rng.random(sh) + 0.01, rng.random(sh) + 0.01, rng.random(shS) + 0.01
+    sp, sm, sS = rng.random(sh) + 0.05, rng.random(sh) + 0.05, rng.random(shS) + 0.05
+    rp, rm, rS = (rng.standard_normal(x.shape) * 0.1 for x in (sp, sm, sS))
+    dz = rng.standard_normal(pb.N) * 1e-2
+    mk = np.ascontiguousarray(np.broadcast_to(R.MASK, sh)).ravel()
+    mkS = np.ascontiguousarray(np.broadcast_to(R.MASK_S, shS)).ravel()
+    t = 1e-3
+    f = [x.ravel() for x in (lp, sp, rp, lm, sm, rm, lS, sS, rS)]
+    dsp, dlp, dsm, dlm, dsS, dlS, de, rpa, rda, slope = _step_rows(
+        prob.P, rw.G, rw.Jy, dz, R.MS, *f, t, mk, mkS)
+    dq, dsd, de_ref = R._jdz(pb, rw, dz)
+    want = [kernel.slack_step(lam.ravel(), s_.ravel(), r.ravel(), c.ravel(), t)
+            for lam, s_, r, c in ((lp, sp, rp, -dq), (lm, sm, rm, dq), (lS, sS, rS, dsd))]
+    tol = 1e-12
+    for got, ref in ((dsp, want[0][0]), (dlp, want[0][1]), (dsm, want[1][0]), (dlm, want[1][1]),
+                     (dsS, want[2][0]), (dlS, want[2][1]), (de, de_ref)):
+        assert np.abs(got - ref).max() <= tol * max(1.0, np.abs(ref).max())
+    assert rpa == pytest.approx(min(w[2] for w in want), rel=1e-9)
+    assert rda == pytest.approx(min(w[3] for w in want), rel=1e-9)
+    ref_slope = loop.barrier_slope(want[0][0], sp.ravel(), want[1][0], sm.ravel(), want[2][0], sS.ravel(), mk, mkS)
+    assert slope == pytest.approx(ref_slope, rel=1e-9)

@@ -116,14 +116,86 @@ def _grad_rows(P, N, G, Jy, u, lS, yE, ms):  # pragma: no cover - compiled
 
 
 @_njit
-def _jdz(P, G, Jy, dz, ms):  # pragma: no cover - compiled
-    """:func:`.jerk_ipm_rows._jdz`: first-order change of q (flat, (P, K, n, 3)), of s' at the
-    points (flat (P, K), masked) and of the node equations (P, 3) along ``dz``."""
+def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover - compiled
+    """:func:`_grad_rows` of two weightings in one pass over ``G`` (each summed exactly as
+    alone): the dual residual's and the Newton right-hand side's at the current mu."""
     K, n = G.shape[1], G.shape[2]
-    dq = np.empty((P, K, n, 3))
-    dsd = np.empty((P, K))
+    out, out2 = np.zeros(N), np.zeros(N)
+    g, g2 = np.zeros(4), np.zeros(4)
+    for p in range(P):
+        loc, loc2 = np.zeros(5), np.zeros(5)
+        for k in range(K):
+            for a in range(4):
+                acc, acc2 = 0.0, 0.0
+                for i in range(n):
+                    for r in range(3):
+                        ga = G[p, k, i, r, a]
+                        acc += u[p, k, i, r] * ga
+                        acc2 += u2[p, k, i, r] * ga
+                g[a], g2[a] = acc, acc2
+            g[1] -= lS[p, k] * ms[k]
+            g2[1] -= lS2[p, k] * ms[k]
+            for c in range(5):
+                acc, acc2 = 0.0, 0.0
+                for a in range(4):
+                    acc += g[a] * Jy[p, k, a, c]
+                    acc2 += g2[a] * Jy[p, k, a, c]
+                loc[c] += acc
+                loc2[c] += acc2
+        for c in range(5):
+            acc, acc2 = 0.0, 0.0
+            for a in range(3):
+                acc += yE[p, a] * Jy[p, K - 1, a, c]
+                acc2 += yE2[p, a] * Jy[p, K - 1, a, c]
+            out[5 * p + c] += loc[c] - acc
+            out2[5 * p + c] += loc2[c] - acc2
+        for a in range(3):
+            out[5 * (p + 1) + a] += yE[p, a]
+            out2[5 * (p + 1) + a] += yE2[p, a]
+    return out, out2
+
+
+@_njit
+def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
+    """``loop.residuals`` and ``loop.weights`` in one pass (the same operations in the same
+    order): ``rp, rm, rS, viol, gap, u, um, w``."""
+    n, m = sp.shape[0], sS.shape[0]
+    rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
+    u, um, w = np.empty(n), np.empty(n), np.empty(n)
+    viol, gap = 0.0, 0.0
+    for i in range(n):
+        a, b = sp[i] - dp[i], sm[i] - dm[i]
+        rp[i], rm[i] = a, b
+        on = mk[i] != 0.0
+        viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
+        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
+        u[i] = lp[i] - lm[i]
+        um[i] = u[i] * mk[i]
+        w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
+    for i in range(m):
+        c = sS[i] - ds[i]
+        rS[i] = c
+        on = mkS[i] != 0.0
+        viol = max(viol, abs(c) if on else 0.0)
+        gap += lS[i] * sS[i] if on else 0.0
+    return rp, rm, rS, viol, gap, u, um, w
+
+
+@_njit
+def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkSf):  # pragma: no cover
+    """The first-order change of the rows along ``dz`` (:func:`.jerk_ipm_rows._jdz`, summed in
+    loop order), the three ``kernel.slack_step`` calls and ``loop.barrier_slope`` in ONE pass over
+    the rows: the same operations in the same order as those calls, the rows' changes ``dq`` not
+    stored (one pass instead of five over ~70,000 rows at 100 waypoints; session 8). Returns ``dsp, dlp, dsm, dlm, dsS, dlS, de``, the primal and dual step
+    ratios ``(min over the three groups)`` and the barrier's slope along the step."""
+    K, n = G.shape[1], G.shape[2]
+    N3 = P * K * n * 3
+    dsp, dlp, dsm, dlm = np.empty(N3), np.empty(N3), np.empty(N3), np.empty(N3)
+    dsS, dlS = np.empty(P * K), np.empty(P * K)
     de = np.empty((P, 3))
     dy = np.empty(4)
+    rpr, rdr = np.inf, np.inf
+    slope = 0.0
     for p in range(P):
         base = 5 * p
         for k in range(K):
@@ -137,12 +209,32 @@ def _jdz(P, G, Jy, dz, ms):  # pragma: no cover - compiled
                     acc = 0.0
                     for a in range(4):
                         acc += G[p, k, i, r, a] * dy[a]
-                    dq[p, k, i, r] = acc
-            dsd[p, k] = dy[1] * ms[k]
+                    j = ((p * K + k) * n + i) * 3 + r
+                    x = -acc - rp[j]  # the p side: d(slack) = -dq - rp
+                    y = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
+                    dsp[j], dlp[j] = x, y
+                    rpr = min(rpr, -sp[j] / x if x < 0.0 else np.inf)
+                    rdr = min(rdr, -lp[j] / y if y < 0.0 else np.inf)
+                    x2 = acc - rm[j]  # the m side: dq - rm
+                    y2 = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
+                    dsm[j], dlm[j] = x2, y2
+                    rpr = min(rpr, -sm[j] / x2 if x2 < 0.0 else np.inf)
+                    rdr = min(rdr, -lm[j] / y2 if y2 < 0.0 else np.inf)
+                    slope += x / sp[j] + x2 / sm[j] if mkf[j] != 0.0 else 0.0
+            q = p * K + k
+            x = dy[1] * ms[k] - rS[q]
+            y = (t - lS[q] * sS[q] - lS[q] * x) / sS[q]
+            dsS[q], dlS[q] = x, y
             if k == K - 1:
                 for a in range(3):
                     de[p, a] = dz[base + 5 + a] - dy[a]
-    return dq.ravel(), dsd.ravel(), de
+    rps, rds = np.inf, np.inf
+    for q in range(P * K):
+        x, y = dsS[q], dlS[q]
+        rps = min(rps, -sS[q] / x if x < 0.0 else np.inf)
+        rds = min(rds, -lS[q] / y if y < 0.0 else np.inf)
+        slope += x / sS[q] if mkSf[q] != 0.0 else 0.0
+    return dsp, dlp, dsm, dlm, dsS, dlS, de, min(rpr, rps), min(rdr, rds), slope
 
 
 @_njit
@@ -238,8 +330,8 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
         for i in range(N):
             if isH[i]:
                 f += z[i]
-        rp, rm, rS, viol, gap = loop.residuals(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp, lm, lS,
-                                               mkf, mkSf)
+        rp, rm, rS, viol, gap, u, um, w = _row_state(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp, lm,
+                                                     lS, mkf, mkSf)
         viol = max(viol, np.abs(e).max())
         for i in range(N):
             if hasl[i]:
@@ -259,7 +351,6 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 dsum[i] += zl[i] / wl[i]
             if hasu[i]:
                 dsum[i] += zu[i] / wu[i]
-        u, um, w = loop.weights(lp, lm, sp, sm, mkf)
         u4, w4 = u.reshape(P, K, n, 3), w.reshape(P, K, n, 3)
         lS2, sS2 = lS.reshape(P, K), sS.reshape(P, K)
         M, d2 = kernel.lagrangian_blocks(Pkc, st, J, B, G, u4, w4, lS2 / sS2, lS2, yE, th, mv, ms)
@@ -269,8 +360,14 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
         if not ok_f:
             status = 4
             break
-        if mu_t > mu_min:
-            rd = gf + _grad_rows(P, N, G, Jy, um.reshape(P, K, n, 3), (lS * mkSf).reshape(P, K), yE, ms) - zl + zu
+        t_rhs = -1.0  # the mu of the Newton right-hand side's row gradient g_rhs, once computed
+        g_rhs = gf
+        if mu_t > mu_min:  # the dual residual, and the right-hand side's gradient at this mu
+            uv, vS = loop.newton_weights(mu_t, lp, rp, sp, lm, rm, sm, lS, rS, sS, mkf, mkSf)
+            g_rd, g_rhs = _grad_rows2(P, N, G, Jy, um.reshape(P, K, n, 3), (lS * mkSf).reshape(P, K), yE,
+                                      uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d, ms)
+            t_rhs = mu_t
+            rd = gf + g_rd - zl + zu
             for i in range(N):
                 if fixed[i]:
                     rd[i] = 0.0
@@ -307,8 +404,11 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 if not band_cholesky(a):
                     continue
                 L = a
-            uv, vS = loop.newton_weights(t, lp, rp, sp, lm, rm, sm, lS, rS, sS, mkf, mkSf)
-            rhs = -gf - _grad_rows(P, N, G, Jy, uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d, ms)
+            if t_rhs != t:  # mu changed above (or is at its floor): the gradient at this mu
+                uv, vS = loop.newton_weights(t, lp, rp, sp, lm, rm, sm, lS, rS, sS, mkf, mkSf)
+                g_rhs = _grad_rows(P, N, G, Jy, uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d, ms)
+                t_rhs = t
+            rhs = -gf - g_rhs
             for i in range(N):
                 if hasl[i]:
                     rhs[i] += t / wl[i]
@@ -320,10 +420,8 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
             for i in range(N):
                 if fixed[i]:
                     dz[i] = 0.0
-            dq, dsd, de = _jdz(P, G, Jy, dz, ms)
-            dsp, dlp, rp1, rd1 = kernel.slack_step(lp, sp, rp, -dq, t)
-            dsm, dlm, rp2, rd2 = kernel.slack_step(lm, sm, rm, dq, t)
-            dsS, dlS, rp3, rd3 = kernel.slack_step(lS, sS, rS, dsd, t)
+            dsp, dlp, dsm, dlm, dsS, dlS, de, rpa, rda, rows_slope = _step_rows(
+                P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkSf)
             dyE = (de + e) * inv_d
             dzl = np.zeros(N)
             dzu = np.zeros(N)
@@ -335,9 +433,8 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
             tau = max(0.99, 1.0 - t)
             bpr = min(_bound_ratio(wl, dz, hasl, 1.0), _bound_ratio(wu, dz, hasu, -1.0))
             bdr = min(_bound_ratio(zl, dzl, hasl, 1.0), _bound_ratio(zu, dzu, hasu, 1.0))
-            ap = min(min(1.0, tau * bpr), tau * min(rp1, rp2, rp3))
-            ad = min(min(1.0, tau * bdr), tau * min(rd1, rd2, rd3))
-            rows_slope = loop.barrier_slope(dsp, sp, dsm, sm, dsS, sS, mkf, mkSf)
+            ap = min(min(1.0, tau * bpr), tau * rpa)
+            ad = min(min(1.0, tau * bdr), tau * rda)
             dphi = 0.0
             for i in range(N):
                 if isH[i]:
