@@ -100,7 +100,7 @@ def test_the_fused_step_pass_is_the_separate_kernels():
     from optitraj.methods.path_timing import jerk_ipm_kernel as kernel
     from optitraj.methods.path_timing import jerk_ipm_loop as loop
     from optitraj.methods.path_timing import jerk_ipm_rows as R
-    from optitraj.methods.path_timing.jerk_ipm_fused import _step_rows
+    from optitraj.methods.path_timing.jerk_ipm_passes import _step_rows
 
     prob, args = first_round(bench_case(6, 12))
     pb = R.JerkData(prob.n, prob.P, prob.D, args["p"], args["lbg"], args["ubg"])

@@ -13,6 +13,11 @@ stage-order gradient products sum in loop order, not numpy's. The interior point
 round-off (:mod:`.jerk_ipm_loop`'s docstring: laws up to 0.3 % apart), so the reference is the
 Python loop's law on the bench paths to within local optima, and the answer is, as always,
 repaired, LP-stepped and certified exactly afterwards (tests/test_path_jerk_fused.py).
+
+Session 8 (the same arithmetic, less work per iteration: 0.78-0.79x the IPM's time on the
+seed-17 40 / 100-waypoint first rounds, the same iterations and objectives): the passes that
+the loop needs together run as one (:mod:`.jerk_ipm_passes`), and the accepted trial point's
+merit parts are the next iteration's current ones (one merit pass per iteration, not two).
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from ...extrema_kernel import _njit
 from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from . import jerk_ipm_loop as loop
+from .jerk_ipm_passes import _grad_rows, _grad_rows2, _merit, _phi, _row_state, _rows, _step_rows
 
 STATUS = ("converged", "acceptable", "no_step", "max_iter", "singular")
 
@@ -81,208 +87,6 @@ def _factor(ab, last, dsc):  # pragma: no cover - compiled
             return a, delta, True
         delta = max(1e-8, last / 3.0) if delta == 0.0 else delta * 8.0
     return ab, delta, False
-
-
-@_njit
-def _grad_rows(P, N, G, Jy, u, lS, yE, ms):  # pragma: no cover - compiled
-    """:func:`.jerk_ipm_rows.grad_rows`: the gradient of ``sum u q - sum lS s' + yE . e`` in
-    the stage order; ``u`` (P, K, n, 3), ``lS`` (P, K), ``yE`` (P, 3)."""
-    K, n = G.shape[1], G.shape[2]
-    out = np.zeros(N)
-    g = np.zeros(4)
-    for p in range(P):
-        loc = np.zeros(5)
-        for k in range(K):
-            for a in range(4):
-                acc = 0.0
-                for i in range(n):
-                    for r in range(3):
-                        acc += u[p, k, i, r] * G[p, k, i, r, a]
-                g[a] = acc
-            g[1] -= lS[p, k] * ms[k]
-            for c in range(5):
-                acc = 0.0
-                for a in range(4):
-                    acc += g[a] * Jy[p, k, a, c]
-                loc[c] += acc
-        for c in range(5):
-            acc = 0.0
-            for a in range(3):
-                acc += yE[p, a] * Jy[p, K - 1, a, c]
-            out[5 * p + c] += loc[c] - acc
-        for a in range(3):
-            out[5 * (p + 1) + a] += yE[p, a]
-    return out
-
-
-@_njit
-def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover - compiled
-    """:func:`_grad_rows` of two weightings in one pass over ``G`` (each summed exactly as
-    alone): the dual residual's and the Newton right-hand side's at the current mu."""
-    K, n = G.shape[1], G.shape[2]
-    out, out2 = np.zeros(N), np.zeros(N)
-    g, g2 = np.zeros(4), np.zeros(4)
-    for p in range(P):
-        loc, loc2 = np.zeros(5), np.zeros(5)
-        for k in range(K):
-            for a in range(4):
-                acc, acc2 = 0.0, 0.0
-                for i in range(n):
-                    for r in range(3):
-                        ga = G[p, k, i, r, a]
-                        acc += u[p, k, i, r] * ga
-                        acc2 += u2[p, k, i, r] * ga
-                g[a], g2[a] = acc, acc2
-            g[1] -= lS[p, k] * ms[k]
-            g2[1] -= lS2[p, k] * ms[k]
-            for c in range(5):
-                acc, acc2 = 0.0, 0.0
-                for a in range(4):
-                    acc += g[a] * Jy[p, k, a, c]
-                    acc2 += g2[a] * Jy[p, k, a, c]
-                loc[c] += acc
-                loc2[c] += acc2
-        for c in range(5):
-            acc, acc2 = 0.0, 0.0
-            for a in range(3):
-                acc += yE[p, a] * Jy[p, K - 1, a, c]
-                acc2 += yE2[p, a] * Jy[p, K - 1, a, c]
-            out[5 * p + c] += loc[c] - acc
-            out2[5 * p + c] += loc2[c] - acc2
-        for a in range(3):
-            out[5 * (p + 1) + a] += yE[p, a]
-            out2[5 * (p + 1) + a] += yE2[p, a]
-    return out, out2
-
-
-@_njit
-def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
-    """``loop.residuals`` and ``loop.weights`` in one pass (the same operations in the same
-    order): ``rp, rm, rS, viol, gap, u, um, w``."""
-    n, m = sp.shape[0], sS.shape[0]
-    rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
-    u, um, w = np.empty(n), np.empty(n), np.empty(n)
-    viol, gap = 0.0, 0.0
-    for i in range(n):
-        a, b = sp[i] - dp[i], sm[i] - dm[i]
-        rp[i], rm[i] = a, b
-        on = mk[i] != 0.0
-        viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
-        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
-        u[i] = lp[i] - lm[i]
-        um[i] = u[i] * mk[i]
-        w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
-    for i in range(m):
-        c = sS[i] - ds[i]
-        rS[i] = c
-        on = mkS[i] != 0.0
-        viol = max(viol, abs(c) if on else 0.0)
-        gap += lS[i] * sS[i] if on else 0.0
-    return rp, rm, rS, viol, gap, u, um, w
-
-
-@_njit
-def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkSf):  # pragma: no cover
-    """The first-order change of the rows along ``dz`` (:func:`.jerk_ipm_rows._jdz`, summed in
-    loop order), the three ``kernel.slack_step`` calls and ``loop.barrier_slope`` in ONE pass over
-    the rows: the same operations in the same order as those calls, the rows' changes ``dq`` not
-    stored (one pass instead of five over ~70,000 rows at 100 waypoints; session 8). Returns ``dsp, dlp, dsm, dlm, dsS, dlS, de``, the primal and dual step
-    ratios ``(min over the three groups)`` and the barrier's slope along the step."""
-    K, n = G.shape[1], G.shape[2]
-    N3 = P * K * n * 3
-    dsp, dlp, dsm, dlm = np.empty(N3), np.empty(N3), np.empty(N3), np.empty(N3)
-    dsS, dlS = np.empty(P * K), np.empty(P * K)
-    de = np.empty((P, 3))
-    dy = np.empty(4)
-    rpr, rdr = np.inf, np.inf
-    slope = 0.0
-    for p in range(P):
-        base = 5 * p
-        for k in range(K):
-            for a in range(4):
-                acc = 0.0
-                for c in range(5):
-                    acc += Jy[p, k, a, c] * dz[base + c]
-                dy[a] = acc
-            for i in range(n):
-                for r in range(3):
-                    acc = 0.0
-                    for a in range(4):
-                        acc += G[p, k, i, r, a] * dy[a]
-                    j = ((p * K + k) * n + i) * 3 + r
-                    x = -acc - rp[j]  # the p side: d(slack) = -dq - rp
-                    y = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
-                    dsp[j], dlp[j] = x, y
-                    rpr = min(rpr, -sp[j] / x if x < 0.0 else np.inf)
-                    rdr = min(rdr, -lp[j] / y if y < 0.0 else np.inf)
-                    x2 = acc - rm[j]  # the m side: dq - rm
-                    y2 = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
-                    dsm[j], dlm[j] = x2, y2
-                    rpr = min(rpr, -sm[j] / x2 if x2 < 0.0 else np.inf)
-                    rdr = min(rdr, -lm[j] / y2 if y2 < 0.0 else np.inf)
-                    slope += x / sp[j] + x2 / sm[j] if mkf[j] != 0.0 else 0.0
-            q = p * K + k
-            x = dy[1] * ms[k] - rS[q]
-            y = (t - lS[q] * sS[q] - lS[q] * x) / sS[q]
-            dsS[q], dlS[q] = x, y
-            if k == K - 1:
-                for a in range(3):
-                    de[p, a] = dz[base + 5 + a] - dy[a]
-    rps, rds = np.inf, np.inf
-    for q in range(P * K):
-        x, y = dsS[q], dlS[q]
-        rps = min(rps, -sS[q] / x if x < 0.0 else np.inf)
-        rds = min(rds, -lS[q] / y if y < 0.0 else np.inf)
-        slope += x / sS[q] if mkSf[q] != 0.0 else 0.0
-    return dsp, dlp, dsm, dlm, dsS, dlS, de, min(rpr, rps), min(rdr, rds), slope
-
-
-@_njit
-def _rows(z, P, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
-    """The rows at ``z`` (:class:`.jerk_ipm_rows.Rows`, compiled)."""
-    Z = np.ascontiguousarray(z[:5 * P].reshape(P, 5))
-    Xn = np.empty((P, 3))
-    for p in range(P - 1):
-        Xn[p, 0], Xn[p, 1], Xn[p, 2] = Z[p + 1, 0], Z[p + 1, 1], Z[p + 1, 2]
-    Xn[P - 1, 0], Xn[P - 1, 1], Xn[P - 1, 2] = z[5 * P], z[5 * P + 1], z[5 * P + 2]
-    return kernel.rows(Z, Xn, kn, c, B, th, mv, ms)
-
-
-@_njit
-def _merit(z, isH, dp, dm, ds, e, sp, sm, sS, wl, wu, hasl, hasu, mkf, mkSf):  # pragma: no cover
-    """``(violation |c + s|_1, objective, log-barrier sum, all slacks and gaps positive)``: the
-    parts of ``merit`` in :func:`.jerk_ipm.solve_ipm` (barrier function = objective - mu x
-    log-barrier sum, inf where not positive). Why parts: the accepted trial point's are the next
-    iteration's current ones, for any mu (one pass per iteration instead of two)."""
-    a = kernel.merit(sp, dp.ravel(), mkf)
-    b = kernel.merit(sm, dm.ravel(), mkf)
-    c = kernel.merit(sS, ds.ravel(), mkSf)
-    th, lg, lo = a[0] + b[0] + c[0], a[1] + b[1] + c[1], min(a[2], b[2], c[2])
-    th += np.abs(e).sum()
-    bar = lg
-    for i in range(z.shape[0]):
-        if hasl[i]:
-            if wl[i] <= 0.0:
-                return th, 0.0, 0.0, False
-            bar += np.log(wl[i])
-    for i in range(z.shape[0]):
-        if hasu[i]:
-            if wu[i] <= 0.0:
-                return th, 0.0, 0.0, False
-            bar += np.log(wu[i])
-    if lo <= 0.0:
-        return th, 0.0, 0.0, False
-    f = 0.0
-    for i in range(z.shape[0]):
-        if isH[i]:
-            f += z[i]
-    return th, f, bar, True
-
-
-@_njit
-def _phi(parts, mu):  # pragma: no cover - compiled
-    """The barrier function from :func:`_merit`'s parts."""
-    return parts[1] - mu * parts[2] if parts[3] else np.inf
 
 
 _accepts = _njit(filter_accepts)  # the Python loop's acceptance test, compiled from the same source
