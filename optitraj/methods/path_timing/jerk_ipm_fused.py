@@ -134,8 +134,8 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
         for i in range(N):
             if isH[i]:
                 f += z[i]
-        rp, rm, rS, viol, gap, u, um, w = _row_state(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp, lm,
-                                                     lS, mkf, mkSf)
+        rp, rm, rS, viol, gap, u, um, w, comp0 = _row_state(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp,
+                                                            lm, lS, mkf, mkSf, mu_t)
         viol = max(viol, np.abs(e).max())
         for i in range(N):
             if hasl[i]:
@@ -181,8 +181,9 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 hi4, lo4 = hist[nh - 4:nh].max(), hist[nh - 4:nh].min()
                 stalled = hi4 - lo4 < stall_rel * f
             rdn = np.abs(rd * zsc).max() / scale
+            mu_c = mu_t  # (comp0 is the centrality at this mu)
             while mu_t > mu_min:
-                comp = loop.centrality(lp, sp, lm, sm, mkf, mu_t)
+                comp = comp0 if mu_t == mu_c else loop.centrality(lp, sp, lm, sm, mkf, mu_t)
                 if max(rdn, viol, comp) > kappa_eps * mu_t and not stalled:
                     break
                 mu_t, stalled, since = max(mu_min, min(kappa_mu * mu_t, mu_t ** 1.5)), False, nh

@@ -14,6 +14,8 @@ import numpy as np
 from ...extrema_kernel import _njit
 from . import jerk_ipm_kernel as kernel
 
+TINY = 1e-290  # (see _step_rows: a step below it in magnitude counts as not negative)
+
 
 @_njit
 def _grad_rows(P, N, G, Jy, u, lS, yE, ms):  # pragma: no cover - compiled
@@ -88,19 +90,20 @@ def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover -
 
 
 @_njit
-def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
-    """``loop.residuals`` and ``loop.weights`` in one pass (the same operations in the same
-    order): ``rp, rm, rS, viol, gap, u, um, w``."""
+def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS, mu):  # pragma: no cover - compiled
+    """``loop.residuals``, ``loop.weights`` and ``loop.centrality`` (at ``mu``) in one pass (the
+    same operations in the same order): ``rp, rm, rS, viol, gap, u, um, w, centrality``."""
     n, m = sp.shape[0], sS.shape[0]
     rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
     u, um, w = np.empty(n), np.empty(n), np.empty(n)
-    viol, gap = 0.0, 0.0
+    viol, gap, comp = 0.0, 0.0, 0.0
     for i in range(n):
         a, b = sp[i] - dp[i], sm[i] - dm[i]
         rp[i], rm[i] = a, b
         on = mk[i] != 0.0
         viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
         gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
+        comp = max(comp, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if on else 0.0)
         u[i] = lp[i] - lm[i]
         um[i] = u[i] * mk[i]
         w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
@@ -110,7 +113,7 @@ def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover
         on = mkS[i] != 0.0
         viol = max(viol, abs(c) if on else 0.0)
         gap += lS[i] * sS[i] if on else 0.0
-    return rp, rm, rS, viol, gap, u, um, w
+    return rp, rm, rS, viol, gap, u, um, w, comp
 
 
 @_njit
@@ -145,13 +148,13 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
                     x = -acc - rp[j]  # the p side: d(slack) = -dq - rp
                     y = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
                     dsp[j], dlp[j] = x, y
-                    rpr = min(rpr, -sp[j] / x if x < 0.0 else np.inf)
-                    rdr = min(rdr, -lp[j] / y if y < 0.0 else np.inf)
                     x2 = acc - rm[j]  # the m side: dq - rm
                     y2 = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
                     dsm[j], dlm[j] = x2, y2
-                    rpr = min(rpr, -sm[j] / x2 if x2 < 0.0 else np.inf)
-                    rdr = min(rdr, -lm[j] / y2 if y2 < 0.0 else np.inf)
+                    # the step ratios without branches: -v / min(dv, -TINY) is -v / dv for dv <
+                    # -TINY and >= v / TINY (~inf: the step is 1 anyway) otherwise
+                    rpr = min(rpr, -sp[j] / min(x, -TINY), -sm[j] / min(x2, -TINY))
+                    rdr = min(rdr, -lp[j] / min(y, -TINY), -lm[j] / min(y2, -TINY))
                     slope += x / sp[j] + x2 / sm[j] if mkf[j] != 0.0 else 0.0
             q = p * K + k
             x = dy[1] * ms[k] - rS[q]
