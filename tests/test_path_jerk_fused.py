@@ -129,3 +129,27 @@ def test_the_fused_step_pass_is_the_separate_kernels():
     assert rda == pytest.approx(min(w[3] for w in want), rel=1e-9)
     ref_slope = loop.barrier_slope(want[0][0], sp.ravel(), want[1][0], sm.ravel(), want[2][0], sS.ravel(), mk, mkS)
     assert slope == pytest.approx(ref_slope, rel=1e-9)
+
+
+def test_the_piecewise_newton_band_is_assemble_of_the_blocks():
+    """``kernel.newton_band`` (the Lagrangian blocks and the band piece by piece) gives
+    ``assemble(lagrangian_blocks(...))`` to the bit."""
+    from optitraj.methods.path_timing import jerk_ipm_kernel as kernel
+    from optitraj.methods.path_timing import jerk_ipm_rows as R
+
+    prob, args = first_round(bench_case(6, 12))
+    pb = R.JerkData(prob.n, prob.P, prob.D, args["p"], args["lbg"], args["ubg"])
+    ix = R.stage_index(prob.P)
+    z = np.asarray(args["x0"])[ix]
+    rw = R.Rows(pb, z)
+    rng = np.random.default_rng(9)
+    sh, shS = rw.dp.shape, rw.ds.shape
+    u, w = rng.standard_normal(sh), rng.random(sh) * R.MASK
+    wS, lS, yE = rng.random(shS), rng.random(shS), rng.standard_normal((pb.P, 3))
+    fixed = np.asarray(args["lbx"])[ix] == np.asarray(args["ubx"])[ix]
+    keep, dsum = kernel.keep_mask(fixed), rng.random(pb.N)
+    JeL = np.ascontiguousarray(-rw.Jy[:, -1, :3, :])
+    blocks = (rw.Pkc, rw.st, rw.J, pb.B, rw.G, u, w, wS, lS, yE, R.TH, R.MV, R.MS)
+    want = kernel.assemble(rw.Jy, *kernel.lagrangian_blocks(*blocks), JeL, dsum, keep, fixed, 1e9)
+    got = kernel.newton_band(*blocks, rw.Jy, JeL, dsum, keep, fixed, 1e9)
+    assert np.array_equal(got, want)

@@ -157,9 +157,9 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 dsum[i] += zu[i] / wu[i]
         u4, w4 = u.reshape(P, K, n, 3), w.reshape(P, K, n, 3)
         lS2, sS2 = lS.reshape(P, K), sS.reshape(P, K)
-        M, d2 = kernel.lagrangian_blocks(Pkc, st, J, B, G, u4, w4, lS2 / sS2, lS2, yE, th, mv, ms)
         JeL = np.ascontiguousarray(-Jy[:, K - 1, :3, :])
-        ab = kernel.assemble(Jy, M, d2, JeL, dsum, keep, fixed, inv_d)
+        ab = kernel.newton_band(Pkc, st, J, B, G, u4, w4, lS2 / sS2, lS2, yE, th, mv, ms, Jy, JeL, dsum, keep,
+                                fixed, inv_d)
         L, delta, ok_f = _factor(ab, delta, dsc)
         if not ok_f:
             status = 4

@@ -11,49 +11,50 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...extrema_kernel import COMPILED, _njit
+from ...extrema_kernel import COMPILED, _njit, _njit_inline
 
 NLOC = 8
 
 
-@_njit
-def assemble(Jy, M, H5, JeL, dsum, keep, fixed, inv_delta):  # pragma: no cover - compiled
-    """Banded lower storage (8, N) of ``sum_k Jy^T M Jy + H5 + Je^T Je / delta + diag(dsum)``
-    (``Je = [JeL, I3]`` per piece), pinned rows and columns replaced by the identity."""
-    P, K = M.shape[0], M.shape[1]
-    N = dsum.shape[0]
-    ab = np.zeros((NLOC, N))
-    K8 = np.zeros((NLOC, NLOC))
-    T = np.zeros((4, 5))
-    for p in range(P):
-        K8[:, :] = 0.0
-        for k in range(K):
-            for a in range(4):
-                for c in range(5):
-                    acc = 0.0
-                    for b in range(4):
-                        acc += M[p, k, a, b] * Jy[p, k, b, c]
-                    T[a, c] = acc
+@_njit_inline
+def _piece_band(Jy, Mp, H5p, JeL, p, inv_delta, K8, T, ab):  # pragma: no cover - compiled
+    """Piece ``p``'s 8 x 8 block of :func:`assemble` (``Mp`` (K, 4, 4), ``H5p`` (5, 5); ``K8``
+    (8, 8) and ``T`` (4, 5) work arrays), added into the band ``ab``."""
+    K = Mp.shape[0]
+    K8[:, :] = 0.0
+    for k in range(K):
+        for a in range(4):
             for c in range(5):
-                for d in range(c, 5):
-                    acc = 0.0
-                    for a in range(4):
-                        acc += Jy[p, k, a, c] * T[a, d]
-                    K8[d, c] += acc
+                acc = 0.0
+                for b in range(4):
+                    acc += Mp[k, a, b] * Jy[p, k, b, c]
+                T[a, c] = acc
         for c in range(5):
             for d in range(c, 5):
                 acc = 0.0
-                for q in range(3):
-                    acc += JeL[p, q, c] * JeL[p, q, d]
-                K8[d, c] += H5[p, d, c] + acc * inv_delta
+                for a in range(4):
+                    acc += Jy[p, k, a, c] * T[a, d]
+                K8[d, c] += acc
+    for c in range(5):
+        for d in range(c, 5):
+            acc = 0.0
             for q in range(3):
-                K8[5 + q, c] += JeL[p, q, c] * inv_delta
+                acc += JeL[p, q, c] * JeL[p, q, d]
+            K8[d, c] += H5p[d, c] + acc * inv_delta
         for q in range(3):
-            K8[5 + q, 5 + q] += inv_delta
-        base = 5 * p
-        for c in range(NLOC):
-            for d in range(c, NLOC):
-                ab[d - c, base + c] += K8[d, c]
+            K8[5 + q, c] += JeL[p, q, c] * inv_delta
+    for q in range(3):
+        K8[5 + q, 5 + q] += inv_delta
+    base = 5 * p
+    for c in range(NLOC):
+        for d in range(c, NLOC):
+            ab[d - c, base + c] += K8[d, c]
+
+
+@_njit_inline
+def _finish_band(ab, dsum, keep, fixed):  # pragma: no cover - compiled
+    """The bound terms on the diagonal, pinned rows and columns replaced by the identity."""
+    N = dsum.shape[0]
     for i in range(N):
         ab[0, i] += dsum[i]
     for d in range(NLOC):
@@ -62,6 +63,35 @@ def assemble(Jy, M, H5, JeL, dsum, keep, fixed, inv_delta):  # pragma: no cover 
     for i in range(N):
         if fixed[i]:
             ab[0, i] = 1.0
+
+
+@_njit
+def assemble(Jy, M, H5, JeL, dsum, keep, fixed, inv_delta):  # pragma: no cover - compiled
+    """Banded lower storage (8, N) of ``sum_k Jy^T M Jy + H5 + Je^T Je / delta + diag(dsum)``
+    (``Je = [JeL, I3]`` per piece), pinned rows and columns replaced by the identity."""
+    P = M.shape[0]
+    ab = np.zeros((NLOC, dsum.shape[0]))
+    K8, T = np.zeros((NLOC, NLOC)), np.zeros((4, 5))
+    for p in range(P):
+        _piece_band(Jy, M[p], H5[p], JeL, p, inv_delta, K8, T, ab)
+    _finish_band(ab, dsum, keep, fixed)
+    return ab
+
+
+@_njit
+def newton_band(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms, Jy, JeL, dsum, keep, fixed,
+                inv_delta):  # pragma: no cover - compiled
+    """``assemble(Jy, *lagrangian_blocks(...), JeL, dsum, keep, fixed, inv_delta)`` piece by piece
+    (the same numbers; the point blocks never stored)."""
+    P, K = G.shape[0], G.shape[1]
+    ab = np.zeros((NLOC, dsum.shape[0]))
+    K8, T = np.zeros((NLOC, NLOC)), np.zeros((4, 5))
+    Hp, H5p = np.empty((K, 4, 4)), np.empty((5, 5))
+    for p in range(P):
+        H5p[:, :] = 0.0
+        _piece_hessian(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms, p, Hp, H5p)
+        _piece_band(Jy, Hp, H5p, JeL, p, inv_delta, K8, T, ab)
+    _finish_band(ab, dsum, keep, fixed)
     return ab
 
 
@@ -150,101 +180,109 @@ def rows(Z, Xn, kn, c, B, th, mv, ms):  # pragma: no cover - compiled
     return dp, dm, ds, e, Jy, G, Pk, st
 
 
+@_njit_inline
+def _piece_hessian(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms, p, Hp, H5p):  # pragma: no cover
+    """:func:`lagrangian_blocks` of piece ``p`` into ``Hp`` (K, 4, 4) and ``H5p`` (5, 5, zeros
+    on entry)."""
+    K, n = G.shape[1], G.shape[2]
+    Jp = J[p]
+    for k in range(K):
+        sd, sdd, t = st[p, k, 1], st[p, k, 2], st[p, k, 3]
+        g0 = g1 = g2 = g3 = 0.0
+        h00 = h01 = h02 = h03 = h11 = h12 = 0.0
+        m00 = m01 = m02 = m03 = m10 = m11 = m12 = m13 = 0.0
+        m20 = m21 = m22 = m23 = m30 = m31 = m32 = m33 = 0.0
+        vk, ak, jk = mv[k, 0] != 0.0, mv[k, 1] != 0.0, mv[k, 2] != 0.0
+        for i in range(n):
+            P2, P3, P4, P5 = Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4], Pk[p, k, i, 5]
+            uv = u[p, k, i, 0] / B[p, k, i, 0] if vk else 0.0
+            ua = u[p, k, i, 1] / B[p, k, i, 1] if ak else 0.0
+            uj = u[p, k, i, 2] / B[p, k, i, 2] if jk else 0.0
+            h00 += (uv * P3 * sd + ua * (P3 * sdd + P4 * sd * sd)
+                    + uj * (P3 * Jp + 3 * P4 * sd * sdd + P5 * sd * sd * sd))
+            h01 += uv * P2 + ua * 2 * P3 * sd + uj * (3 * P3 * sdd + 3 * P4 * sd * sd)
+            h02 += ua * P2 + uj * 3 * P3 * sd
+            h03 += uj * P2
+            h11 += ua * 2 * P2 + uj * 6 * P3 * sd
+            h12 += uj * 3 * P2
+            if vk:
+                ur, wr = u[p, k, i, 0], w[p, k, i, 0]
+                a0, a1 = G[p, k, i, 0, 0], G[p, k, i, 0, 1]
+                g0 += ur * a0
+                g1 += ur * a1
+                x0, x1 = wr * a0, wr * a1
+                m00 += x0 * a0
+                m01 += x0 * a1
+                m10 += x1 * a0
+                m11 += x1 * a1
+            if ak:
+                ur, wr = u[p, k, i, 1], w[p, k, i, 1]
+                a0, a1, a2 = G[p, k, i, 1, 0], G[p, k, i, 1, 1], G[p, k, i, 1, 2]
+                g0 += ur * a0
+                g1 += ur * a1
+                g2 += ur * a2
+                x0, x1, x2 = wr * a0, wr * a1, wr * a2
+                m00 += x0 * a0
+                m01 += x0 * a1
+                m02 += x0 * a2
+                m10 += x1 * a0
+                m11 += x1 * a1
+                m12 += x1 * a2
+                m20 += x2 * a0
+                m21 += x2 * a1
+                m22 += x2 * a2
+            if jk:
+                ur, wr = u[p, k, i, 2], w[p, k, i, 2]
+                a0, a1, a2, a3 = G[p, k, i, 2, 0], G[p, k, i, 2, 1], G[p, k, i, 2, 2], G[p, k, i, 2, 3]
+                g0 += ur * a0
+                g1 += ur * a1
+                g2 += ur * a2
+                g3 += ur * a3
+                x0, x1, x2, x3 = wr * a0, wr * a1, wr * a2, wr * a3
+                m00 += x0 * a0
+                m01 += x0 * a1
+                m02 += x0 * a2
+                m03 += x0 * a3
+                m10 += x1 * a0
+                m11 += x1 * a1
+                m12 += x1 * a2
+                m13 += x1 * a3
+                m20 += x2 * a0
+                m21 += x2 * a1
+                m22 += x2 * a2
+                m23 += x2 * a3
+                m30 += x3 * a0
+                m31 += x3 * a1
+                m32 += x3 * a2
+                m33 += x3 * a3
+        H = Hp[k]
+        H[0, 0], H[0, 1], H[0, 2], H[0, 3] = m00 + h00, m01 + h01, m02 + h02, m03 + h03
+        H[1, 0], H[1, 1], H[1, 2], H[1, 3] = m10 + h01, m11 + (h11 + wS[p, k] * ms[k]), m12 + h12, m13
+        H[2, 0], H[2, 1], H[2, 2], H[2, 3] = m20 + h02, m21 + h12, m22, m23
+        H[3, 0], H[3, 1], H[3, 2], H[3, 3] = m30 + h03, m31, m32, m33
+        g1 -= lS[p, k] * ms[k]
+        if k == K - 1:
+            g0 -= yE[p, 0]
+            g1 -= yE[p, 1]
+            g2 -= yE[p, 2]
+        q = th[k]
+        H5p[1, 3] += g0 * q
+        H5p[2, 3] += g0 * q * t + g1 * q
+        H5p[3, 3] += g0 * q * q * sdd + g1 * q * q * Jp
+        H5p[3, 4] += g0 * q * t * t / 2 + g1 * q * t + g2 * q
+    H5p[3, 1], H5p[3, 2], H5p[4, 3] = H5p[1, 3], H5p[2, 3], H5p[3, 4]
+
+
 @_njit
 def lagrangian_blocks(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms):  # pragma: no cover - compiled
     """Per point, ``Hy = sum u d2q/dy2 + G^T diag(w) G`` (P, K, 4, 4) and, per piece, the
     y-gradient times the second derivatives of y (P, 5, 5) (see ``jerk_ipm._condensed``).
     The sums run over (joint, row) in that order in scalar accumulators, over each row's
     nonzero pattern of ``G`` (velocity: y0, y1; acceleration: y0-y2; jerk: y0-y3)."""
-    P, K, n = G.shape[0], G.shape[1], G.shape[2]
+    P, K = G.shape[0], G.shape[1]
     Hy, H5 = np.zeros((P, K, 4, 4)), np.zeros((P, 5, 5))
     for p in range(P):
-        Jp = J[p]
-        for k in range(K):
-            sd, sdd, t = st[p, k, 1], st[p, k, 2], st[p, k, 3]
-            g0 = g1 = g2 = g3 = 0.0
-            h00 = h01 = h02 = h03 = h11 = h12 = 0.0
-            m00 = m01 = m02 = m03 = m10 = m11 = m12 = m13 = 0.0
-            m20 = m21 = m22 = m23 = m30 = m31 = m32 = m33 = 0.0
-            vk, ak, jk = mv[k, 0] != 0.0, mv[k, 1] != 0.0, mv[k, 2] != 0.0
-            for i in range(n):
-                P2, P3, P4, P5 = Pk[p, k, i, 2], Pk[p, k, i, 3], Pk[p, k, i, 4], Pk[p, k, i, 5]
-                uv = u[p, k, i, 0] / B[p, k, i, 0] if vk else 0.0
-                ua = u[p, k, i, 1] / B[p, k, i, 1] if ak else 0.0
-                uj = u[p, k, i, 2] / B[p, k, i, 2] if jk else 0.0
-                h00 += (uv * P3 * sd + ua * (P3 * sdd + P4 * sd * sd)
-                        + uj * (P3 * Jp + 3 * P4 * sd * sdd + P5 * sd * sd * sd))
-                h01 += uv * P2 + ua * 2 * P3 * sd + uj * (3 * P3 * sdd + 3 * P4 * sd * sd)
-                h02 += ua * P2 + uj * 3 * P3 * sd
-                h03 += uj * P2
-                h11 += ua * 2 * P2 + uj * 6 * P3 * sd
-                h12 += uj * 3 * P2
-                if vk:
-                    ur, wr = u[p, k, i, 0], w[p, k, i, 0]
-                    a0, a1 = G[p, k, i, 0, 0], G[p, k, i, 0, 1]
-                    g0 += ur * a0
-                    g1 += ur * a1
-                    x0, x1 = wr * a0, wr * a1
-                    m00 += x0 * a0
-                    m01 += x0 * a1
-                    m10 += x1 * a0
-                    m11 += x1 * a1
-                if ak:
-                    ur, wr = u[p, k, i, 1], w[p, k, i, 1]
-                    a0, a1, a2 = G[p, k, i, 1, 0], G[p, k, i, 1, 1], G[p, k, i, 1, 2]
-                    g0 += ur * a0
-                    g1 += ur * a1
-                    g2 += ur * a2
-                    x0, x1, x2 = wr * a0, wr * a1, wr * a2
-                    m00 += x0 * a0
-                    m01 += x0 * a1
-                    m02 += x0 * a2
-                    m10 += x1 * a0
-                    m11 += x1 * a1
-                    m12 += x1 * a2
-                    m20 += x2 * a0
-                    m21 += x2 * a1
-                    m22 += x2 * a2
-                if jk:
-                    ur, wr = u[p, k, i, 2], w[p, k, i, 2]
-                    a0, a1, a2, a3 = G[p, k, i, 2, 0], G[p, k, i, 2, 1], G[p, k, i, 2, 2], G[p, k, i, 2, 3]
-                    g0 += ur * a0
-                    g1 += ur * a1
-                    g2 += ur * a2
-                    g3 += ur * a3
-                    x0, x1, x2, x3 = wr * a0, wr * a1, wr * a2, wr * a3
-                    m00 += x0 * a0
-                    m01 += x0 * a1
-                    m02 += x0 * a2
-                    m03 += x0 * a3
-                    m10 += x1 * a0
-                    m11 += x1 * a1
-                    m12 += x1 * a2
-                    m13 += x1 * a3
-                    m20 += x2 * a0
-                    m21 += x2 * a1
-                    m22 += x2 * a2
-                    m23 += x2 * a3
-                    m30 += x3 * a0
-                    m31 += x3 * a1
-                    m32 += x3 * a2
-                    m33 += x3 * a3
-            H = Hy[p, k]
-            H[0, 0], H[0, 1], H[0, 2], H[0, 3] = m00 + h00, m01 + h01, m02 + h02, m03 + h03
-            H[1, 0], H[1, 1], H[1, 2], H[1, 3] = m10 + h01, m11 + (h11 + wS[p, k] * ms[k]), m12 + h12, m13
-            H[2, 0], H[2, 1], H[2, 2], H[2, 3] = m20 + h02, m21 + h12, m22, m23
-            H[3, 0], H[3, 1], H[3, 2], H[3, 3] = m30 + h03, m31, m32, m33
-            g1 -= lS[p, k] * ms[k]
-            if k == K - 1:
-                g0 -= yE[p, 0]
-                g1 -= yE[p, 1]
-                g2 -= yE[p, 2]
-            q = th[k]
-            H5[p, 1, 3] += g0 * q
-            H5[p, 2, 3] += g0 * q * t + g1 * q
-            H5[p, 3, 3] += g0 * q * q * sdd + g1 * q * q * Jp
-            H5[p, 3, 4] += g0 * q * t * t / 2 + g1 * q * t + g2 * q
-        H5[p, 3, 1], H5[p, 3, 2], H5[p, 4, 3] = H5[p, 1, 3], H5[p, 2, 3], H5[p, 3, 4]
+        _piece_hessian(Pk, st, J, B, G, u, w, wS, lS, yE, th, mv, ms, p, Hy[p], H5[p])
     return Hy, H5
 
 
@@ -309,4 +347,4 @@ def keep_mask(fixed: np.ndarray) -> np.ndarray:
     return keep
 
 
-__all__ = ["COMPILED", "assemble", "keep_mask", "lagrangian_blocks", "merit", "ratio", "rows", "slack_step"]
+__all__ = ["COMPILED", "assemble", "newton_band", "keep_mask", "lagrangian_blocks", "merit", "ratio", "rows", "slack_step"]
