@@ -230,8 +230,13 @@ def run_jerk(sizes: list[int], per_size: int, repeats: int, seed: int = 17,
 
 
 def report_jerk(rows: list[dict]) -> None:
-    def med(xs):  # over the paths where the tool gave a law
-        return float(np.nanmedian(list(xs)))
+    def med(xs):  # over the paths where the tool gave a law (nan where it gave none)
+        xs = np.asarray(list(xs), float)
+        return float(np.median(xs[np.isfinite(xs)])) if np.isfinite(xs).any() else float("nan")
+
+    def top(xs, fn=np.max):  # the largest (or smallest) where the tool gave a law, else nan
+        xs = np.asarray(list(xs), float)
+        return float(fn(xs[np.isfinite(xs)])) if np.isfinite(xs).any() else float("nan")
 
     print("\njerk (medians; ms) | COPP TOPP3 knot stations (lam) | COPP TOPP3 plain (lam) | ours end to "
           "end wall / CPU | ours / COPP knots (wall; CPU) | first call wall / CPU (x warm) | T ours / COPP "
@@ -247,13 +252,13 @@ def report_jerk(rows: list[dict]) -> None:
         tp = med(r["ours_T"] / (r["plain_T"] * r["plain_lam"]) for r in rs)
         solvers = sorted({str(r["solver"]) for r in rs})
         print(f"{size:4d} waypoints | {1e3 * med(r['copp_s'] for r in rs):.1f} "
-              f"({np.nanmax([r['copp_lam'] for r in rs]):.4f}) | {1e3 * med(r['plain_s'] for r in rs):.1f} "
-              f"({np.nanmax([r['plain_lam'] for r in rs]):.4f}) | {1e3 * med(r['ours_e2e'] for r in rs):.1f} / "
+              f"({top(r['copp_lam'] for r in rs):.4f}) | {1e3 * med(r['plain_s'] for r in rs):.1f} "
+              f"({top(r['plain_lam'] for r in rs):.4f}) | {1e3 * med(r['ours_e2e'] for r in rs):.1f} / "
               f"{1e3 * med(r['ours_cpu'] for r in rs):.1f} | "
               f"{med(r['ours_e2e'] / r['copp_s'] for r in rs):.3f}x; "
               f"{med(r['ours_cpu'] / r['copp_s'] for r in rs):.3f}x | "
               f"{1e3 * f['cold_e2e']:.1f} / {1e3 * f['cold_cpu']:.1f} ({f['cold_e2e'] / f['ours_e2e']:.2f}x) | "
-              f"{med(tk):.4f} ({np.nanmin(tk):.4f}-{np.nanmax(tk):.4f}) | {tp:.4f} | "
+              f"{med(tk):.4f} ({top(tk, np.min):.4f}-{top(tk):.4f}) | {tp:.4f} | "
               f"{100 * np.mean([r['ours_cert'] for r in rs]):.0f} % | {'/'.join(solvers)}, "
               f"{sum(r['fallback'] for r in rs)}/{len(rs)}")
 
