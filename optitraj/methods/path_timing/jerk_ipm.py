@@ -34,7 +34,7 @@ from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from . import jerk_ipm_loop as loop
-from .jerk_ipm_kernel import COMPILED
+from .jerk_ipm_kernel import COMPILED, SHIFT_FLOOR, first_shift
 from .jerk_ipm_rows import (
     DELTA,
     MASK,
@@ -60,20 +60,6 @@ IPM_MAX_ITER = 300  # (the bench paths take 40-170 iterations; a failed run hand
 # 0.05 % shorter, certified.
 LOOSE = (1e-4, 1e-3)
 FUSED = True  # the iterations in one compiled loop (jerk_ipm_fused); False: this module's loop
-
-
-def first_shift(last: float) -> float:
-    """The first diagonal shift to try: ``last / 3`` after a shifted iteration, else 0.
-
-    IPOPT's inertia rule tries 0 first at every iteration, then ``max(1e-8, last / 3)``, then
-    8x that until positive definite. Here the unshifted matrix is tried only once the shift has
-    decayed to its floor: on the nine seed-17 bench paths (10-40 waypoints) it was positive
-    definite at 0-4 % of the iterations, so the try at 0 cost a Cholesky at ~all of them (2.6
-    per iteration, docs/path_timing.md, issue 28, session 8)."""
-    return 0.0 if last / 3.0 < SHIFT_FLOOR else last / 3.0
-
-
-SHIFT_FLOOR = 1e-8  # the smallest nonzero diagonal shift (IPOPT's delta_w_min is 1e-20; its first 1e-4)
 
 
 def _factor(ab: np.ndarray, last: float, dsc: np.ndarray):
@@ -232,10 +218,12 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
     best = None  # (violation, z) of the least violating iterate near complementarity
     for _ in range(max_iter):
         f = float(z[pb.isH].sum())
-        if COMPILED:  # residuals, violation, complementarity: one pass (jerk_ipm_loop)
-            rp, rm, rS, viol, gap = loop.residuals(sp.ravel(), rw.dp.ravel(), sm.ravel(), rw.dm.ravel(), sS.ravel(),
-                                                   rw.ds.ravel(), lp.ravel(), lm.ravel(), lS.ravel(), mkf, mkSf)
+        if COMPILED:  # residuals, violation, complementarity, row weights: one pass (jerk_ipm_loop)
+            rp, rm, rS, viol, gap, u, um, w, _ = loop.row_state(
+                sp.ravel(), rw.dp.ravel(), sm.ravel(), rw.dm.ravel(), sS.ravel(), rw.ds.ravel(), lp.ravel(), lm.ravel(),
+                lS.ravel(), mkf, mkSf, mu_t)
             rp, rm, rS = rp.reshape(sp.shape), rm.reshape(sp.shape), rS.reshape(sS.shape)
+            u, um, w = u.reshape(sp.shape), um.reshape(sp.shape), w.reshape(sp.shape)
             viol = float(max(viol, np.abs(rw.e).max()))
             gap += float((zl * wl)[hasl].sum() + (zu * wu)[hasu].sum())
         else:
@@ -250,10 +238,7 @@ def solve_ipm(pb: JerkData, z0: np.ndarray, lb: np.ndarray, ub: np.ndarray, max_
             status = "converged"
             break
         dsum = np.where(hasl, zl / wl, 0.0) + np.where(hasu, zu / wu, 0.0)
-        if COMPILED:
-            u, um, w = loop.weights(lp.ravel(), lm.ravel(), sp.ravel(), sm.ravel(), mkf)
-            u, um, w = u.reshape(sp.shape), um.reshape(sp.shape), w.reshape(sp.shape)
-        else:
+        if not COMPILED:
             u, w = lp - lm, (lp / sp + lm / sm) * MASK
             um = u * mk
         ab = _condensed(pb, rw, lp, lm, lS, yE, sp, sm, sS, dsum, fixed, delta_c, keep, uw=(u, w))

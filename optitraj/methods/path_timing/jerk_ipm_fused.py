@@ -28,7 +28,7 @@ from ...extrema_kernel import _njit
 from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from . import jerk_ipm_loop as loop
-from .jerk_ipm_passes import _grad_rows, _grad_rows2, _merit, _phi, _row_state, _rows, _step_rows
+from .jerk_ipm_passes import _grad_rows, _grad_rows2, _merit, _phi, _rows, _step_rows
 
 STATUS = ("converged", "acceptable", "no_step", "max_iter", "singular")
 
@@ -78,14 +78,14 @@ def _factor(ab, last, dsc):  # pragma: no cover - compiled
     for v in ab.ravel():
         if not np.isfinite(v):
             return ab, 0.0, False
-    delta = 0.0 if last / 3.0 < 1e-8 else last / 3.0  # (jerk_ipm.first_shift)
+    delta = kernel.first_shift(last)
     while delta <= 1e10:
         a = ab.copy()
         for i in range(a.shape[1]):
             a[0, i] += delta * dsc[i]
         if band_cholesky(a):
             return a, delta, True
-        delta = max(1e-8, last / 3.0) if delta == 0.0 else delta * 8.0
+        delta = max(kernel.SHIFT_FLOOR, last / 3.0) if delta == 0.0 else delta * 8.0
     return ab, delta, False
 
 
@@ -134,7 +134,7 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
         for i in range(N):
             if isH[i]:
                 f += z[i]
-        rp, rm, rS, viol, gap, u, um, w, comp0 = _row_state(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp,
+        rp, rm, rS, viol, gap, u, um, w, comp0 = loop.row_state(sp, dp.ravel(), sm, dm.ravel(), sS, ds.ravel(), lp,
                                                             lm, lS, mkf, mkSf, mu_t)
         viol = max(viol, np.abs(e).max())
         for i in range(N):

@@ -16,6 +16,21 @@ from ...extrema_kernel import COMPILED, _njit, _njit_inline
 NLOC = 8
 
 
+SHIFT_FLOOR = 1e-8  # the smallest nonzero diagonal shift (IPOPT's delta_w_min is 1e-20; its first 1e-4)
+
+
+@_njit
+def first_shift(last):  # pragma: no cover - compiled (also called from Python)
+    """The first diagonal shift to try: ``last / 3`` after a shifted iteration, else 0.
+
+    IPOPT's inertia rule tries 0 first at every iteration, then ``max(1e-8, last / 3)``, then
+    8x that until positive definite. Here the unshifted matrix is tried only once the shift has
+    decayed to its floor: on the nine seed-17 bench paths (10-40 waypoints) it was positive
+    definite at 0-4 % of the iterations, so the try at 0 cost a Cholesky at ~all of them (2.6
+    per iteration, docs/path_timing.md, issue 28, session 8)."""
+    return 0.0 if last / 3.0 < SHIFT_FLOOR else last / 3.0
+
+
 @_njit_inline
 def _piece_band(Jy, Mp, H5p, JeL, p, inv_delta, K8, T, ab):  # pragma: no cover - compiled
     """Piece ``p``'s 8 x 8 block of :func:`assemble` (``Mp`` (K, 4, 4), ``H5p`` (5, 5); ``K8``
@@ -347,4 +362,5 @@ def keep_mask(fixed: np.ndarray) -> np.ndarray:
     return keep
 
 
-__all__ = ["COMPILED", "assemble", "newton_band", "keep_mask", "lagrangian_blocks", "merit", "ratio", "rows", "slack_step"]
+__all__ = ["COMPILED", "SHIFT_FLOOR", "assemble", "first_shift", "keep_mask", "lagrangian_blocks", "merit",
+           "newton_band", "ratio", "rows", "slack_step"]

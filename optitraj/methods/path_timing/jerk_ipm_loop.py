@@ -20,25 +20,39 @@ from ...extrema_kernel import _njit
 
 
 @_njit
-def residuals(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
-    """``rp = sp - dp``, ``rm = sm - dm``, ``rS = sS - ds``, the largest masked ``|r|`` and the
-    rows' complementarity ``sum mk (lp sp + lm sm) + sum mkS lS sS`` (flat arrays). The masks
-    select (adding 0.0 where they are 0): no branch in the loops."""
+def row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS, mu):  # pragma: no cover - compiled
+    """The start of an iteration in one pass (flat arrays): ``rp = sp - dp``, ``rm = sm - dm``,
+    ``rS = sS - ds``, the largest masked ``|r|``, the rows' complementarity ``sum mk (lp sp + lm
+    sm) + sum mkS lS sS``, the row weights of :func:`weights` and :func:`centrality` at ``mu``:
+    ``rp, rm, rS, viol, gap, u, um, w, centrality``. The masks select (adding 0.0 where they are
+    0): no branch in the loops."""
     n, m = sp.shape[0], sS.shape[0]
     rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
-    viol, gap = 0.0, 0.0
+    u, um, w = np.empty(n), np.empty(n), np.empty(n)
+    viol, gap, comp = 0.0, 0.0, 0.0
     for i in range(n):
         a, b = sp[i] - dp[i], sm[i] - dm[i]
         rp[i], rm[i] = a, b
         on = mk[i] != 0.0
         viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
         gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
+        comp = max(comp, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if on else 0.0)
+        u[i] = lp[i] - lm[i]
+        um[i] = u[i] * mk[i]
+        w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
     for i in range(m):
         c = sS[i] - ds[i]
         rS[i] = c
         on = mkS[i] != 0.0
         viol = max(viol, abs(c) if on else 0.0)
         gap += lS[i] * sS[i] if on else 0.0
+    return rp, rm, rS, viol, gap, u, um, w, comp
+
+
+@_njit
+def residuals(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS):  # pragma: no cover - compiled
+    """``rp, rm, rS, viol, gap`` of :func:`row_state`."""
+    rp, rm, rS, viol, gap, _u, _um, _w, _c = row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS, 0.0)
     return rp, rm, rS, viol, gap
 
 
@@ -107,4 +121,5 @@ def multiplier(lam, dlam, s, a, t, kappa):  # pragma: no cover - compiled
     return out
 
 
-__all__ = ["barrier_slope", "centrality", "moved", "multiplier", "newton_weights", "residuals", "weights"]
+__all__ = ["barrier_slope", "centrality", "moved", "multiplier", "newton_weights", "residuals", "row_state",
+           "weights"]

@@ -90,33 +90,6 @@ def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover -
 
 
 @_njit
-def _row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS, mu):  # pragma: no cover - compiled
-    """``loop.residuals``, ``loop.weights`` and ``loop.centrality`` (at ``mu``) in one pass (the
-    same operations in the same order): ``rp, rm, rS, viol, gap, u, um, w, centrality``."""
-    n, m = sp.shape[0], sS.shape[0]
-    rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
-    u, um, w = np.empty(n), np.empty(n), np.empty(n)
-    viol, gap, comp = 0.0, 0.0, 0.0
-    for i in range(n):
-        a, b = sp[i] - dp[i], sm[i] - dm[i]
-        rp[i], rm[i] = a, b
-        on = mk[i] != 0.0
-        viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
-        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
-        comp = max(comp, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if on else 0.0)
-        u[i] = lp[i] - lm[i]
-        um[i] = u[i] * mk[i]
-        w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
-    for i in range(m):
-        c = sS[i] - ds[i]
-        rS[i] = c
-        on = mkS[i] != 0.0
-        viol = max(viol, abs(c) if on else 0.0)
-        gap += lS[i] * sS[i] if on else 0.0
-    return rp, rm, rS, viol, gap, u, um, w, comp
-
-
-@_njit
 def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkSf):  # pragma: no cover
     """The first-order change of the rows along ``dz`` (:func:`.jerk_ipm_rows._jdz`, summed in
     loop order), the three ``kernel.slack_step`` calls and ``loop.barrier_slope`` in ONE pass over
@@ -220,4 +193,4 @@ def _phi(parts, mu):  # pragma: no cover - compiled
     return parts[1] - mu * parts[2] if parts[3] else np.inf
 
 
-__all__ = ["_grad_rows", "_grad_rows2", "_merit", "_phi", "_row_state", "_rows", "_step_rows"]
+__all__ = ["_grad_rows", "_grad_rows2", "_merit", "_phi", "_rows", "_step_rows"]
