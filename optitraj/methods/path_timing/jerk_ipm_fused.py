@@ -28,7 +28,7 @@ from ...extrema_kernel import _njit
 from ...interior_point import filter_accepts
 from . import jerk_ipm_kernel as kernel
 from . import jerk_ipm_loop as loop
-from .jerk_ipm_passes import _grad_rows, _grad_rows2, _merit, _phi, _rows, _step_rows
+from .jerk_ipm_passes import _grad_rows2, _merit, _phi, _rows, _step_rows
 
 STATUS = ("converged", "acceptable", "no_step", "max_iter", "singular")
 
@@ -211,7 +211,8 @@ def ipm_loop(z, lb, ub, fixed, hasl, hasu, isH, kn, c, B, th, mv, ms, mkf, mkSf,
                 L = a
             if t_rhs != t:  # mu changed above (or is at its floor): the gradient at this mu
                 uv, vS = loop.newton_weights(t, lp, rp, sp, lm, rm, sm, lS, rS, sS, mkf, mkSf)
-                g_rhs = _grad_rows(P, N, G, Jy, uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d, ms)
+                uv4, vS2, yEe = uv.reshape(P, K, n, 3), vS.reshape(P, K), yE + e * inv_d
+                _, g_rhs = _grad_rows2(P, N, G, Jy, uv4, vS2, yEe, uv4, vS2, yEe, ms)  # (rare: one is enough)
                 t_rhs = t
             rhs = -gf - g_rhs
             for i in range(N):

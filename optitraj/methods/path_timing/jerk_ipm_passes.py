@@ -18,41 +18,11 @@ TINY = 1e-290  # (see _step_rows: a step below it in magnitude counts as not neg
 
 
 @_njit
-def _grad_rows(P, N, G, Jy, u, lS, yE, ms):  # pragma: no cover - compiled
-    """:func:`.jerk_ipm_rows.grad_rows`: the gradient of ``sum u q - sum lS s' + yE . e`` in
-    the stage order; ``u`` (P, K, n, 3), ``lS`` (P, K), ``yE`` (P, 3)."""
-    K, n = G.shape[1], G.shape[2]
-    out = np.zeros(N)
-    g = np.zeros(4)
-    for p in range(P):
-        loc = np.zeros(5)
-        for k in range(K):
-            for a in range(4):
-                acc = 0.0
-                for i in range(n):
-                    for r in range(3):
-                        acc += u[p, k, i, r] * G[p, k, i, r, a]
-                g[a] = acc
-            g[1] -= lS[p, k] * ms[k]
-            for c in range(5):
-                acc = 0.0
-                for a in range(4):
-                    acc += g[a] * Jy[p, k, a, c]
-                loc[c] += acc
-        for c in range(5):
-            acc = 0.0
-            for a in range(3):
-                acc += yE[p, a] * Jy[p, K - 1, a, c]
-            out[5 * p + c] += loc[c] - acc
-        for a in range(3):
-            out[5 * (p + 1) + a] += yE[p, a]
-    return out
-
-
-@_njit
 def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover - compiled
-    """:func:`_grad_rows` of two weightings in one pass over ``G`` (each summed exactly as
-    alone): the dual residual's and the Newton right-hand side's at the current mu."""
+    """:func:`.jerk_ipm_rows.grad_rows` (the gradient of ``sum u q - sum lS s' + yE . e`` in the
+    stage order, summed in loop order; ``u`` (P, K, n, 3), ``lS`` (P, K), ``yE`` (P, 3)) of two
+    weightings in one pass over ``G``, each summed exactly as alone: the dual residual's and the
+    Newton right-hand side's at the current mu."""
     K, n = G.shape[1], G.shape[2]
     out, out2 = np.zeros(N), np.zeros(N)
     g, g2 = np.zeros(4), np.zeros(4)
@@ -193,4 +163,4 @@ def _phi(parts, mu):  # pragma: no cover - compiled
     return parts[1] - mu * parts[2] if parts[3] else np.inf
 
 
-__all__ = ["_grad_rows", "_grad_rows2", "_merit", "_phi", "_rows", "_step_rows"]
+__all__ = ["_grad_rows2", "_merit", "_phi", "_rows", "_step_rows"]
