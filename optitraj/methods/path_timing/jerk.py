@@ -64,27 +64,28 @@ CERTIFIED = 1 + 1e-9  # a worst ratio up to this is within the limits
 # anyway; with 7 time pieces per path piece the IPM spent 0-36 % of its iterations (median ~20 %)
 # going from 1e-4 to 1e-5, for laws within +-0.1 % (docs/path_timing.md, session 7). 1e-3 saved
 # another 2-24 % of the time end to end but broke issue 28's round-off item: a 20-waypoint bench path's law moved
-# by 0.54 % under a 1e-12 perturbation of the path (another local optimum), within 0.03 % at 1e-4
-IPM_BEFORE_LP = {"gap_tol": 1e-4, "viol_tol": 1e-4, "obj_tol": 1e-4}
+# by 0.54 % under a 1e-12 perturbation of the path (another local optimum), within 0.03 % at 1e-4.
+# The violation alone to 1e-3 (session 9): the last iterations had the gap and the objective
+# settled and waited for the rows' violation (max over rows, relative to the bound) to go from
+# ~2e-4 to 1e-4 -- what the exact repair, the exchange rows and the slow-down fix anyway. On 30
+# bench paths of seeds 17, 5 and 11 (10-100 waypoints): 10 % fewer IPM iterations, 0.971x the
+# time end to end (median; 0.81-0.97x at 100 waypoints), laws within -6.2e-4 .. +4.6e-4
+IPM_BEFORE_LP = {"gap_tol": 1e-4, "viol_tol": 1e-3, "obj_tol": 1e-4}
 
 
 def initial_guess(grid: np.ndarray, sd: np.ndarray, knots: np.ndarray, m):
     """Node times/states from the no-jerk law, with ``m`` (an int, or one per path piece) equal
     time pieces per path piece."""
     breaks, law = const_accel_law(grid, sd)
-
-    def state(t):
-        i = int(np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, law.shape[0] - 1))
-        tau = t - breaks[i]
-        c = law[i]
-        return c[0] + c[1] * tau + c[2] * tau**2, c[1] + 2 * c[2] * tau, 2 * c[2]
-
     # times at which s(t) passes each knot (the knots are grid points)
     tk = breaks[np.searchsorted(grid, knots).clip(0, grid.size - 1)]
     ms = np.broadcast_to(np.asarray(m), (knots.size - 1,))
     times = np.concatenate([np.linspace(a, b, mk + 1)[:-1] for a, b, mk in zip(tk[:-1], tk[1:], ms)]
                            + [[tk[-1]]])
-    X = np.array([state(t) for t in times])
+    # the law's state at every node time (its piece by a search over the breaks)
+    i = np.clip(np.searchsorted(breaks, times, side="right") - 1, 0, law.shape[0] - 1)
+    tau, c = times - breaks[i], law[i]
+    X = np.stack([c[:, 0] + c[:, 1] * tau + c[:, 2] * tau**2, c[:, 1] + 2 * c[:, 2] * tau, 2 * c[:, 2]], axis=1)
     X[0, 2] = X[-1, 2] = 0.0
     return np.diff(times), X
 
