@@ -66,6 +66,17 @@ def test_the_stage_order_scatter_is_np_add_at():
 
 
 def test_the_exact_repair_is_the_minimum_norm_correction():
+    _check_exact_repair(h_tiny=None, rel=1e-10)
+
+
+def test_the_exact_repair_meets_nearly_dependent_rows():
+    # a piece of 1e-6 s between two pinned path positions (as on paper 001's door path): the
+    # rows' condition number is ~2e8, the banded normal equations lose their accuracy there and
+    # the KKT solve takes over; the oracle itself is good to ~cond x eps relative
+    _check_exact_repair(h_tiny=1e-6, rel=1e-7)
+
+
+def _check_exact_repair(h_tiny, rel):
     rng = np.random.default_rng(4)
     P = 6
     h = rng.random(P) + 0.2
@@ -73,6 +84,10 @@ def test_the_exact_repair_is_the_minimum_norm_correction():
     lbx, ubx = np.full(x.size, -np.inf), np.full(x.size, np.inf)
     for i in (P, 2 * P, 2 * P + 1, 3 * P + 1, 3 * P + 2, 4 * P + 2):  # pins: s ends, s' and s'' ends
         lbx[i] = ubx[i] = rng.random()
+    if h_tiny is not None:  # piece 2 tiny, the path position pinned at both of its ends
+        h[2] = x[2] = h_tiny
+        lbx[P + 2] = ubx[P + 2] = 0.3
+        lbx[P + 3] = ubx[P + 3] = 0.3 + 1e-7
     got, dz = exact_law(x, P, lbx, ubx)
     # oracle: the same linear equations written densely, numpy's minimum-norm least squares
     nz = 4 * P + 3
@@ -88,7 +103,7 @@ def test_the_exact_repair_is_the_minimum_norm_correction():
     A = np.vstack([np.vstack([rows[k][j] for k in range(P)]) for j in range(3)] + [np.eye(nz)[pinned]])
     b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
     want = np.linalg.lstsq(A, b - A @ x[P:], rcond=None)[0]
-    assert np.abs(dz - want).max() <= 1e-10 * max(1.0, np.abs(want).max())
+    assert np.abs(dz - want).max() <= rel * max(1.0, np.abs(want).max())
     assert np.abs(A @ got[P:] - b).max() <= 1e-12
     assert np.array_equal(got[:P], h)
 

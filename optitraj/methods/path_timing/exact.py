@@ -62,12 +62,16 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
 
     With the durations ``h`` fixed, the node equations (exact cubic integration) and the
     pinned states (``lbx == ubx``: knots, end speeds, end accelerations) are LINEAR in
-    ``z = (s, s', s'', s''')`` at the nodes: the minimum-norm correction ``dz`` with
-    ``A (z + dz) = b`` is one sparse KKT solve. Returns the corrected vector (``xk``'s layout)
-    and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
+    ``z = (s, s', s'', s''')`` at the nodes, ``A z = b``: the minimum-norm correction is
+    ``dz = A^T y`` with ``(A A^T) y = b - A z``. Every row touches one piece's node states (or
+    one pinned state), so with the rows in stage order ``A A^T`` is banded (bandwidth ~7): one
+    banded Cholesky (LAPACK) and one refinement step, where the sparse LU of the KKT system
+    ``[[I, A^T], [A, 0]]`` took ~2.3 ms at 693 pieces; that solve stays the fallback where nearly
+    dependent rows cost the normal equations their accuracy (docs/path_timing.md, session 9).
+    Returns the corrected vector (``xk``'s layout) and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
     """
     import scipy.sparse as sp
-    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+    from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 
     h = xk[:P]
     nz = 4 * P + 3  # s (P+1), v (P+1), a (P+1), j (P)
@@ -91,23 +95,56 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     pinned = np.flatnonzero(lbx[P:] == ubx[P:])  # indices into z (same order as xk[P:])
     put(3 * P + np.arange(pinned.size), pinned, np.ones(pinned.size))
     m = 3 * P + pinned.size
-    r_, c_, v_ = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-    A = sp.csr_matrix((v_, (r_, c_)), shape=(m, nz))
-    b = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
+    # the rows in stage order (node k's s, s', s'', s''' at 4k .. 4k+3), each by the first state
+    # it touches: piece k's three equations start at s_k, s'_k, s''_k, a pin at its own state
+    node = 4 * np.arange(P + 1)
+    stage = np.concatenate([node, node + 1, node + 2, 4 * k + 3])
+    first = np.concatenate([4 * k, 4 * k + 1, 4 * k + 2, stage[pinned]])
+    order = np.empty(m, dtype=np.int64)
+    order[np.argsort(first, kind="stable")] = np.arange(m)
+    A = sp.csr_matrix((np.concatenate(vals), (order[np.concatenate(rows)], np.concatenate(cols))), shape=(m, nz))
+    b = np.empty(m)
+    b[order] = np.concatenate([np.zeros(3 * P), lbx[P:][pinned]])
     z = xk[P:].copy()
-    # [[I, A^T], [A, 0]] built in one step (the same matrix as scipy's bmat, ~1.5 ms less)
-    d = np.arange(nz)
-    kkt = sp.csc_matrix((np.concatenate([np.ones(nz), v_, v_]),
-                         (np.concatenate([d, c_, nz + r_]), np.concatenate([d, nz + r_, c_]))),
-                        shape=(nz + m, nz + m))
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", MatrixRankWarning)  # singular: reported just below
-        dz = spsolve(kkt, np.concatenate([np.zeros(nz), b - A @ z]))[:nz]
+    M = (A @ A.T).tocoo()
+    low = M.row >= M.col
+    off = (M.row - M.col)[low]
+    ab = np.zeros((int(off.max()) + 1 if off.size else 1, m))
+    ab[off, M.col[low]] = M.data[low]
+    dz = np.full(nz, np.nan)
+    with np.errstate(all="ignore"):
+        try:
+            L = (cholesky_banded(ab, lower=True, check_finite=False), True)
+            dz = A.T @ cho_solve_banded(L, b - A @ z, check_finite=False)
+            dz += A.T @ cho_solve_banded(L, b - A @ (z + dz), check_finite=False)  # one refinement
+        except (LinAlgError, ValueError):
+            pass
+    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
+        # nearly dependent rows (e.g. a piece of ~1e-6 s between two pinned knots: paper 001's
+        # door path): the normal equations square the condition number, the KKT system does not
+        dz = _kkt_correction(A, b - A @ z)
     if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
         raise ValueError("the node equations cannot be met for these durations")
     z += dz
     z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
     return np.concatenate([h, z]), dz
+
+
+def _kkt_correction(A, r: np.ndarray) -> np.ndarray:
+    """The minimum-norm ``dz`` with ``A dz = r`` by a sparse LU of ``[[I, A^T], [A, 0]]`` (nan
+    where that matrix is singular)."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+
+    m, nz = A.shape
+    C = A.tocoo()
+    d = np.arange(nz)
+    kkt = sp.csc_matrix((np.concatenate([np.ones(nz), C.data, C.data]),
+                         (np.concatenate([d, C.col, nz + C.row]), np.concatenate([d, nz + C.row, C.col]))),
+                        shape=(nz + m, nz + m))
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", MatrixRankWarning)  # singular: the caller reports it
+        return spsolve(kkt, np.concatenate([np.zeros(nz), r]))[:nz]
 
 
 def law_to_trajectory(xk: np.ndarray, P: int, path, seg: np.ndarray, names: tuple[str, ...] = ()):
