@@ -60,6 +60,26 @@ def test_row_jacobian_matches_finite_differences(D):
         assert np.allclose(g[:, k], np.asarray(f(*x[:, k], kn[k], c[:, D * k: D * (k + 1)], w[k])).ravel())
 
 
+@pytest.mark.parametrize("D", [4, 6])
+def test_the_compiled_rows_are_casadis_to_round_off(D):
+    """The LP steps' rows and Jacobian by the hand-written loop (jerk_lp_rows) against CasADi's
+    mapped function of the same rows (itself checked against finite differences above)."""
+    from optitraj.methods.path_timing.jerk_lp_rows import piece_rows
+
+    rng = np.random.default_rng(10 + D)
+    n, P = 7, 6
+    x = np.vstack([rng.uniform(0.01, 0.5, P), rng.uniform(0, 1, P), rng.uniform(0, 1, P),
+                   rng.normal(size=P), rng.normal(size=P)])  # (h, s0, v0, a0, j) per piece
+    kn, w = rng.uniform(0, 0.5, P), rng.uniform(1, 30, P)
+    c = rng.normal(size=(n, D * P))
+    want_g, want_j = jerk_lp._piece_jacobian(n, D, P)(*x[:, None, :], kn[None], c, w[None])
+    want_j = want_j.reshape(want_g.shape[0], P, 5)
+    g, jac = piece_rows(*x, kn, c, w, np.asarray(jerk_lp.LP_TAU), n, D)
+    assert g.shape == want_g.shape and jac.shape == want_j.shape
+    assert np.abs(g - want_g).max() <= 1e-13 * np.abs(want_g).max()
+    assert np.abs(jac - want_j).max() <= 1e-13 * np.abs(want_j).max()
+
+
 @pytest.fixture()
 def fresh(monkeypatch):
     """Solver caches of this test only (the steps and the NLP re-solve are compared)."""

@@ -47,6 +47,7 @@ from __future__ import annotations
 import numpy as np
 
 from .jerk_highs import Basis, highs_lp, row_keys  # noqa: F401  (highs_lp: also this module's name)
+from .jerk_lp_rows import COMPILED, piece_rows
 from .jerk_nlp import Round
 
 TR_H = 0.1  # trust region on every duration, relative
@@ -59,6 +60,10 @@ MIN_GAIN = 1e-3  # a step that shortens the certified duration by less ends the 
 
 LP_TAU = tuple(np.linspace(0.0, 1.0, 5))  # collocation points of the LP's rows (as jerk_rows.TAU)
 WARM_BASIS = True  # each LP of a round starts from the previous LP's basis (jerk_highs)
+# the rows and their Jacobian by the compiled loop of jerk_lp_rows (CasADi's mapped function,
+# _piece_jacobian, without numba: ~7 ms per LP step at 693 pieces against ~0.4 ms)
+ROWS_COMPILED = COMPILED
+_TAUS = np.asarray(LP_TAU)
 EXCHANGE = 0.97  # a (piece, joint, order) whose exact peak reaches this fraction of its limit
 # gets a row AT that peak (the exchange method); None: back-off factors only (the older steps)
 
@@ -228,10 +233,13 @@ def lp_step(n: int, D: int, P: int, par: np.ndarray, xk: np.ndarray, lo: np.ndar
     j = xk[4 * P + 3:]
     cs = par[: D * n * P].reshape(n, D * P, order="F")
     kn, w = par[D * n * P: D * n * P + P], par[D * n * P + P:]
-    g, jac = _piece_jacobian(n, D, P)(h[None], s[None, :-1], v[None, :-1], a[None, :-1],
-                                             j[None], kn[None], cs, w[None])
-    g = np.asarray(g)  # (rows, P)
-    jac = np.asarray(jac).reshape(g.shape[0], P, 5)  # d row / d (h, s0, v0, a0, j) of its piece
+    if ROWS_COMPILED:  # (rows, P) and d row / d (h, s0, v0, a0, j) of its piece (rows, P, 5)
+        g, jac = piece_rows(h, s[:-1], v[:-1], a[:-1], j, kn, np.ascontiguousarray(cs), w, _TAUS, n, D)
+    else:
+        g, jac = _piece_jacobian(n, D, P)(h[None], s[None, :-1], v[None, :-1], a[None, :-1],
+                                          j[None], kn[None], cs, w[None])
+        g = np.asarray(g)
+        jac = np.asarray(jac).reshape(g.shape[0], P, 5)
     nrow = g.shape[0]
     g = g.T.ravel()  # piece-major, as lo / hi
     jac = np.transpose(jac, (1, 0, 2)).reshape(P * nrow, 5)
