@@ -15,6 +15,7 @@ from ...extrema_kernel import _njit
 from . import jerk_ipm_kernel as kernel
 
 TINY = 1e-290  # (see _step_rows: a step below it in magnitude counts as not negative)
+SURE = 1e-12  # (see _step_rows: a ratio is computed unless v + r dv >= SURE v)
 
 
 @_njit
@@ -94,10 +95,20 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
                     x2 = acc - rm[j]  # the m side: dq - rm
                     y2 = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
                     dsm[j], dlm[j] = x2, y2
-                    # the step ratios without branches: -v / min(dv, -TINY) is -v / dv for dv <
-                    # -TINY and >= v / TINY (~inf: the step is 1 anyway) otherwise
-                    rpr = min(rpr, -sp[j] / min(x, -TINY), -sm[j] / min(x2, -TINY))
-                    rdr = min(rdr, -lp[j] / min(y, -TINY), -lm[j] / min(y2, -TINY))
+                    # the step ratios: -v / min(dv, -TINY) is -v / dv for dv < -TINY and >= v /
+                    # TINY (~inf: the step is 1 anyway) otherwise. Divided only where the ratio
+                    # can be below the smallest so far r: skipped where v + r dv >= SURE v, which
+                    # (its rounding ~1e-16 v) puts -v / dv above r by ~1e-12 relative, so the
+                    # minimum is the one of dividing every row, to the bit; the divisions were
+                    # ~half of this pass's time at 100 waypoints (session 9: the IPM 0.915x)
+                    if sp[j] + rpr * x < SURE * sp[j]:
+                        rpr = min(rpr, -sp[j] / min(x, -TINY))
+                    if sm[j] + rpr * x2 < SURE * sm[j]:
+                        rpr = min(rpr, -sm[j] / min(x2, -TINY))
+                    if lp[j] + rdr * y < SURE * lp[j]:
+                        rdr = min(rdr, -lp[j] / min(y, -TINY))
+                    if lm[j] + rdr * y2 < SURE * lm[j]:
+                        rdr = min(rdr, -lm[j] / min(y2, -TINY))
                     slope += x / sp[j] + x2 / sm[j] if mkf[j] != 0.0 else 0.0
             q = p * K + k
             x = dy[1] * ms[k] - rS[q]
