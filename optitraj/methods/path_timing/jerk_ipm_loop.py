@@ -30,16 +30,16 @@ def row_state(sp, dp, sm, dm, sS, ds, lp, lm, lS, mk, mkS, mu):  # pragma: no co
     rp, rm, rS = np.empty(n), np.empty(n), np.empty(m)
     u, um, w = np.empty(n), np.empty(n), np.empty(n)
     viol, gap, comp = 0.0, 0.0, 0.0
-    for i in range(n):
-        a, b = sp[i] - dp[i], sm[i] - dm[i]
-        rp[i], rm[i] = a, b
-        on = mk[i] != 0.0
-        viol = max(viol, max(abs(a), abs(b)) if on else 0.0)
-        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
-        comp = max(comp, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if on else 0.0)
+    for i in range(n):  # element by element, no reduction: numba vectorizes it (the divisions)
+        rp[i], rm[i] = sp[i] - dp[i], sm[i] - dm[i]
         u[i] = lp[i] - lm[i]
         um[i] = u[i] * mk[i]
         w[i] = (lp[i] / sp[i] + lm[i] / sm[i]) * mk[i]
+    for i in range(n):  # the reductions, in the same order (one loop: 0.21 -> 0.17 ms at 100 wp)
+        on = mk[i] != 0.0
+        viol = max(viol, max(abs(rp[i]), abs(rm[i])) if on else 0.0)
+        gap += lp[i] * sp[i] + lm[i] * sm[i] if on else 0.0
+        comp = max(comp, max(abs(lp[i] * sp[i] - mu), abs(lm[i] * sm[i] - mu)) if on else 0.0)
     for i in range(m):
         c = sS[i] - ds[i]
         rS[i] = c

@@ -70,6 +70,7 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
     K, n = G.shape[1], G.shape[2]
     N3 = P * K * n * 3
     dsp, dlp, dsm, dlm = np.empty(N3), np.empty(N3), np.empty(N3), np.empty(N3)
+    qp, qm = np.empty(N3), np.empty(N3)  # dsp / sp, dsm / sm (the barrier's slope)
     dsS, dlS = np.empty(P * K), np.empty(P * K)
     de = np.empty((P, 3))
     dy = np.empty(4)
@@ -89,27 +90,8 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
                     for a in range(4):
                         acc += G[p, k, i, r, a] * dy[a]
                     j = ((p * K + k) * n + i) * 3 + r
-                    x = -acc - rp[j]  # the p side: d(slack) = -dq - rp
-                    y = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
-                    dsp[j], dlp[j] = x, y
-                    x2 = acc - rm[j]  # the m side: dq - rm
-                    y2 = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
-                    dsm[j], dlm[j] = x2, y2
-                    # the step ratios: -v / min(dv, -TINY) is -v / dv for dv < -TINY and >= v /
-                    # TINY (~inf: the step is 1 anyway) otherwise. Divided only where the ratio
-                    # can be below the smallest so far r: skipped where v + r dv >= SURE v, which
-                    # (its rounding ~1e-16 v) puts -v / dv above r by ~1e-12 relative, so the
-                    # minimum is the one of dividing every row, to the bit; the divisions were
-                    # ~half of this pass's time at 100 waypoints (session 9: the IPM 0.915x)
-                    if sp[j] + rpr * x < SURE * sp[j]:
-                        rpr = min(rpr, -sp[j] / min(x, -TINY))
-                    if sm[j] + rpr * x2 < SURE * sm[j]:
-                        rpr = min(rpr, -sm[j] / min(x2, -TINY))
-                    if lp[j] + rdr * y < SURE * lp[j]:
-                        rdr = min(rdr, -lp[j] / min(y, -TINY))
-                    if lm[j] + rdr * y2 < SURE * lm[j]:
-                        rdr = min(rdr, -lm[j] / min(y2, -TINY))
-                    slope += x / sp[j] + x2 / sm[j] if mkf[j] != 0.0 else 0.0
+                    dsp[j] = -acc - rp[j]  # the p side: d(slack) = -dq - rp
+                    dsm[j] = acc - rm[j]  # the m side: dq - rm
             q = p * K + k
             x = dy[1] * ms[k] - rS[q]
             y = (t - lS[q] * sS[q] - lS[q] * x) / sS[q]
@@ -117,6 +99,28 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
             if k == K - 1:
                 for a in range(3):
                     de[p, a] = dz[base + 5 + a] - dy[a]
+    for j in range(N3):  # element by element: numba vectorizes the divisions
+        x, x2 = dsp[j], dsm[j]
+        dlp[j] = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
+        dlm[j] = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
+        qp[j], qm[j] = x / sp[j], x2 / sm[j]
+    for j in range(N3):
+        x, x2, y, y2 = dsp[j], dsm[j], dlp[j], dlm[j]
+        # the step ratios: -v / min(dv, -TINY) is -v / dv for dv < -TINY and >= v /
+        # TINY (~inf: the step is 1 anyway) otherwise. Divided only where the ratio
+        # can be below the smallest so far r: skipped where v + r dv >= SURE v, which
+        # (its rounding ~1e-16 v) puts -v / dv above r by ~1e-12 relative, so the
+        # minimum is the one of dividing every row, to the bit; the divisions were
+        # ~half of this pass's time at 100 waypoints (session 9: the IPM 0.915x)
+        if sp[j] + rpr * x < SURE * sp[j]:
+            rpr = min(rpr, -sp[j] / min(x, -TINY))
+        if sm[j] + rpr * x2 < SURE * sm[j]:
+            rpr = min(rpr, -sm[j] / min(x2, -TINY))
+        if lp[j] + rdr * y < SURE * lp[j]:
+            rdr = min(rdr, -lp[j] / min(y, -TINY))
+        if lm[j] + rdr * y2 < SURE * lm[j]:
+            rdr = min(rdr, -lm[j] / min(y2, -TINY))
+        slope += qp[j] + qm[j] if mkf[j] != 0.0 else 0.0
     rps, rds = np.inf, np.inf
     for q in range(P * K):
         x, y = dsS[q], dlS[q]
