@@ -65,6 +65,8 @@ TARGETS: dict[str, list[str]] = {
                                 "tests/test_cli.py", "-k", "not entry_point"],
     # the jerk law's LP-step re-solve: its own tests (Jacobians, agreement with the NLP re-solve)
     "optitraj/methods/path_timing/jerk_lp.py": ["tests/test_path_jerk_lp.py"],
+    # the LP steps' compiled rows (session 9): checked against CasADi's function of the same rows
+    "optitraj/methods/path_timing/jerk_lp_rows.py": ["tests/test_path_jerk_lp.py", "-k", "compiled_rows"],
 }
 
 _SWAP_BIN = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult,

@@ -49,14 +49,11 @@ def piece_rows(h, s0, v0, a0, j, kn, cs, w, taus, n, D):  # pragma: no cover - c
             dS[0], dS[1], dS[2], dS[3], dS[4] = wp * th * sd, wp, wp * t, wp * t * t / 2, wp * t * t * t / 6
             dV[0], dV[1], dV[2], dV[3], dV[4] = wp * th * sdd, 0.0, wp, wp * t, wp * t * t / 2
             dA[0], dA[1], dA[2], dA[3], dA[4] = wp * th * j[p], 0.0, 0.0, wp, wp * t
-            for m in range(D):  # b[r, m] = m! / (m - r)! S^(m - r), 0 for r > m
+            for m in range(D):  # b[r, m] = m! / (m - r)! S^(m - r); 0 for r > m (never written)
                 fac = 1.0
-                for r in range(5):
-                    if r > m:
-                        b[r, m] = 0.0
-                    else:
-                        b[r, m] = fac * S ** (m - r) if m > r else fac
-                        fac *= m - r
+                for r in range(min(m, 4) + 1):
+                    b[r, m] = fac * S ** (m - r) if m > r else fac
+                    fac *= m - r
             V2 = V * V
             for i in range(n):
                 # the basis sums of the module docstring: v = sum C_m b1 V, a = sum C_m (b1 A + b2 V^2),
