@@ -68,7 +68,8 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
     banded Cholesky (LAPACK) and one refinement step, where the sparse LU of the KKT system
     ``[[I, A^T], [A, 0]]`` took ~2.3 ms at 693 pieces; that solve stays the fallback where nearly
     dependent rows cost the normal equations their accuracy (docs/path_timing.md, session 9).
-    Returns the corrected vector (``xk``'s layout) and ``dz``. ``ValueError`` if the equations cannot be met (the caller then uses IPOPT).
+    Returns the corrected vector (``xk``'s layout) and ``dz``. ``ValueError`` if the equations
+    cannot be met (the caller then uses IPOPT).
     """
     import scipy.sparse as sp
     from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
@@ -119,12 +120,16 @@ def exact_law(xk: np.ndarray, P: int, lbx: np.ndarray, ubx: np.ndarray):
             dz += A.T @ cho_solve_banded(L, b - A @ (z + dz), check_finite=False)  # one refinement
         except (LinAlgError, ValueError):
             pass
-    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
+
+    def met(dz):
+        return bool(np.all(np.isfinite(dz))) and np.abs(A @ (z + dz) - b).max() <= 1e-12
+
+    if not met(dz):
         # nearly dependent rows (e.g. a piece of ~1e-6 s between two pinned knots: paper 001's
         # door path): the normal equations square the condition number, the KKT system does not
         dz = _kkt_correction(A, b - A @ z)
-    if not np.all(np.isfinite(dz)) or np.abs(A @ (z + dz) - b).max() > 1e-12:
-        raise ValueError("the node equations cannot be met for these durations")
+        if not met(dz):
+            raise ValueError("the node equations cannot be met for these durations")
     z += dz
     z[pinned] = lbx[P:][pinned]  # the pins bit-exact (they hold to round-off already)
     return np.concatenate([h, z]), dz

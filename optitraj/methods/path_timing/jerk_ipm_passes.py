@@ -63,14 +63,16 @@ def _grad_rows2(P, N, G, Jy, u, lS, yE, u2, lS2, yE2, ms):  # pragma: no cover -
 @_njit
 def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkSf):  # pragma: no cover
     """The first-order change of the rows along ``dz`` (:func:`.jerk_ipm_rows._jdz`, summed in
-    loop order), the three ``kernel.slack_step`` calls and ``loop.barrier_slope`` in ONE pass over
-    the rows: the same operations in the same order as those calls, the rows' changes ``dq`` not
-    stored (one pass instead of five over ~70,000 rows at 100 waypoints; session 8). Returns ``dsp, dlp, dsm, dlm, dsS, dlS, de``, the primal and dual step
-    ratios ``(min over the three groups)`` and the barrier's slope along the step."""
+    loop order), the three ``kernel.slack_step`` calls and ``loop.barrier_slope``: the same
+    operations in the same order as those calls, the rows' changes ``dq`` not stored. Three
+    passes over the ~70,000 rows of a 100-waypoint law instead of five (session 8): the slack
+    steps, then the dual steps and slope terms (element-wise: vectorized), then the ratios and the
+    slope's sum (session 9). Returns ``dsp, dlp, dsm, dlm, dsS, dlS, de``, the primal and dual
+    step ratios ``(min over the three groups)`` and the barrier's slope along the step."""
     K, n = G.shape[1], G.shape[2]
     N3 = P * K * n * 3
     dsp, dlp, dsm, dlm = np.empty(N3), np.empty(N3), np.empty(N3), np.empty(N3)
-    qp, qm = np.empty(N3), np.empty(N3)  # dsp / sp, dsm / sm (the barrier's slope)
+    qs = np.empty(N3)  # dsp / sp + dsm / sm (the barrier's slope terms)
     dsS, dlS = np.empty(P * K), np.empty(P * K)
     de = np.empty((P, 3))
     dy = np.empty(4)
@@ -103,7 +105,7 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
         x, x2 = dsp[j], dsm[j]
         dlp[j] = (t - lp[j] * sp[j] - lp[j] * x) / sp[j]
         dlm[j] = (t - lm[j] * sm[j] - lm[j] * x2) / sm[j]
-        qp[j], qm[j] = x / sp[j], x2 / sm[j]
+        qs[j] = x / sp[j] + x2 / sm[j]
     for j in range(N3):
         x, x2, y, y2 = dsp[j], dsm[j], dlp[j], dlm[j]
         # the step ratios: -v / min(dv, -TINY) is -v / dv for dv < -TINY and >= v /
@@ -120,7 +122,7 @@ def _step_rows(P, G, Jy, dz, ms, lp, sp, rp, lm, sm, rm, lS, sS, rS, t, mkf, mkS
             rdr = min(rdr, -lp[j] / min(y, -TINY))
         if lm[j] + rdr * y2 < SURE * lm[j]:
             rdr = min(rdr, -lm[j] / min(y2, -TINY))
-        slope += qp[j] + qm[j] if mkf[j] != 0.0 else 0.0
+        slope += qs[j] if mkf[j] != 0.0 else 0.0
     rps, rds = np.inf, np.inf
     for q in range(P * K):
         x, y = dsS[q], dlS[q]

@@ -46,8 +46,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...extrema_kernel import COMPILED
 from .jerk_highs import Basis, highs_lp, row_keys  # noqa: F401  (highs_lp: also this module's name)
-from .jerk_lp_rows import COMPILED, piece_rows
+from .jerk_lp_rows import piece_rows
 from .jerk_nlp import Round
 
 TR_H = 0.1  # trust region on every duration, relative

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...extrema_kernel import COMPILED, _njit  # noqa: F401  (COMPILED: the caller's switch)
+from ...extrema_kernel import _njit
 
 
 @_njit
